@@ -1,0 +1,3 @@
+std_msgs/Header header
+nav2_msgs/CostmapMetaData metadata
+uint8[] data

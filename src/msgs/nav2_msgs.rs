@@ -1,0 +1,26 @@
+//! `nav2_msgs`: Nav2's raw cost map (0..252 graded, 254 lethal, 255 unknown).
+use super::builtin_interfaces::Time;
+use super::geometry_msgs::Pose;
+use super::std_msgs::Header;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CostmapMetaData {
+    pub map_load_time: Time,
+    pub update_time: Time,
+    pub layer: String,
+    pub resolution: f32,
+    pub size_x: u32,
+    pub size_y: u32,
+    pub origin: Pose,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Costmap {
+    pub header: Header,
+    pub metadata: CostmapMetaData,
+    #[serde(with = "serde_bytes")]
+    pub data: Vec<u8>,
+}
+
+super::ros_message!("nav2_msgs", CostmapMetaData, Costmap);
