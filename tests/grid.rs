@@ -1,0 +1,235 @@
+//! The gridding and the GridMap convention, against hand-computed cells.
+
+use irl_costmap::grid::{channel, grid_points, point_cloud, FeatureGrid, GridError, GridSpec, CHANNELS};
+use irl_costmap::msgs::grid_map_msgs::GridMap;
+use irl_costmap::msgs::sensor_msgs::{PointCloud2, PointField};
+use irl_costmap::msgs::std_msgs::Header;
+
+fn header() -> Header {
+    Header { frame_id: "base_link".into(), ..Default::default() }
+}
+
+/// 4 x 4 cells of 1 m: origin (-2, -2), so x = 0.5 is column 2 and y = -1.5 is row 0.
+const SPEC: GridSpec = GridSpec { rows: 4, cols: 4, resolution: 1.0 };
+
+fn sample_points() -> Vec<[f32; 4]> {
+    vec![
+        [0.5, 0.5, 1.0, 10.0],
+        [0.7, 0.2, 0.2, 20.0],
+        [0.9, 0.9, 0.6, 30.0],
+        [-1.5, 1.9, 0.3, 5.0],
+        [2.0, 0.0, 9.0, 1.0],      // x = 2 is past the last column
+        [f32::NAN, 0.0, 9.0, 1.0], // NaN points are skipped
+        [0.5, 0.5, f32::NAN, 1.0],
+    ]
+}
+
+fn cell(grid: &FeatureGrid, row: usize, col: usize) -> Vec<f32> {
+    (0..CHANNELS.len()).map(|c| grid.channel(c)[row * grid.spec.cols + col]).collect()
+}
+
+#[test]
+fn gridding_matches_hand_computed_cells() {
+    let grid = grid_points(&point_cloud(header(), &sample_points()), SPEC, 0.0).unwrap();
+    let c = cell(&grid, 2, 2);
+    let expect = [1.0, 0.2, 0.6, 0.8, 4f32.ln(), 20.0, 1.0];
+    for (k, (got, want)) in c.iter().zip(expect).enumerate() {
+        assert!((got - want).abs() < 1e-6, "channel {}: {got} != {want}", CHANNELS[k]);
+    }
+    assert_eq!(cell(&grid, 3, 0), [0.3, 0.3, 0.3, 0.0, 2f32.ln(), 5.0, 1.0]);
+    let observed: f32 = grid.channel(channel::OBSERVED).iter().sum();
+    assert_eq!(observed, 2.0, "only two cells saw points");
+    assert_eq!(cell(&grid, 0, 0), [0.0; 7], "empty cells are all zero");
+    assert_eq!(grid.header.frame_id, "base_link");
+}
+
+#[test]
+fn heights_are_relative_to_the_ground_plane() {
+    let grid = grid_points(&point_cloud(header(), &sample_points()), SPEC, -1.5).unwrap();
+    assert!((cell(&grid, 3, 0)[channel::MAX_Z] - 1.8).abs() < 1e-6);
+    assert!((cell(&grid, 2, 2)[channel::RANGE_Z] - 0.8).abs() < 1e-6, "ranges do not move");
+}
+
+/// The same points in an unusual layout: big endian, fields shuffled, float64 intensity, a
+/// padded point step, two rows with padded row steps.
+fn unusual_cloud(points: &[[f32; 4]]) -> PointCloud2 {
+    let f = |name: &str, offset, datatype| PointField { name: name.into(), offset, datatype, count: 1 };
+    let (point_step, width) = (28u32, points.len().div_ceil(2) as u32);
+    let row_step = point_step * width + 5;
+    let mut data = vec![0u8; (row_step * 2) as usize];
+    for (k, p) in points.iter().enumerate() {
+        let base = (k / width as usize) * row_step as usize + (k % width as usize) * point_step as usize;
+        data[base..base + 8].copy_from_slice(&(p[3] as f64).to_be_bytes());
+        data[base + 12..base + 16].copy_from_slice(&p[2].to_be_bytes());
+        data[base + 16..base + 20].copy_from_slice(&p[0].to_be_bytes());
+        data[base + 20..base + 24].copy_from_slice(&p[1].to_be_bytes());
+    }
+    PointCloud2 {
+        header: header(),
+        height: 2,
+        width,
+        fields: vec![
+            f("intensity", 0, PointField::FLOAT64),
+            f("z", 12, PointField::FLOAT32),
+            f("x", 16, PointField::FLOAT32),
+            f("y", 20, PointField::FLOAT32),
+        ],
+        is_bigendian: true,
+        point_step,
+        row_step,
+        data,
+        is_dense: false,
+    }
+}
+
+#[test]
+fn any_field_order_step_and_byte_order_grid_the_same() {
+    let mut points = sample_points();
+    points.push([0.1, 0.1, 0.4, 7.0]); // an even count fills both rows
+    let plain = grid_points(&point_cloud(header(), &points), SPEC, 0.0).unwrap();
+    let unusual = grid_points(&unusual_cloud(&points), SPEC, 0.0).unwrap();
+    assert_eq!(plain, unusual);
+}
+
+#[test]
+fn clouds_without_z_or_with_short_data_are_errors() {
+    let mut cloud = point_cloud(header(), &sample_points());
+    cloud.fields.retain(|f| f.name != "z");
+    assert_eq!(grid_points(&cloud, SPEC, 0.0).unwrap_err(), GridError::MissingField("z", "x, y, intensity".into()));
+
+    let mut cloud = point_cloud(header(), &sample_points());
+    cloud.width += 1;
+    let err = grid_points(&cloud, SPEC, 0.0).unwrap_err();
+    assert!(matches!(err, GridError::BadStep { .. }), "{err}");
+    cloud.row_step += 16;
+    let err = grid_points(&cloud, SPEC, 0.0).unwrap_err();
+    assert_eq!(err, GridError::ShortData { width: 8, height: 1, needed: 128, len: 112 });
+    assert!(err.to_string().contains("declares 8 x 1 points"), "{err}");
+
+    let mut cloud = point_cloud(header(), &sample_points());
+    cloud.point_step = 14; // the intensity float at 12 no longer fits
+    assert!(matches!(grid_points(&cloud, SPEC, 0.0), Err(GridError::FieldOutsidePoint { .. })));
+}
+
+/// Features whose every value tells its channel and cell apart.
+fn distinct_features(spec: GridSpec) -> FeatureGrid {
+    let mut grid = FeatureGrid::empty(header(), spec);
+    for (k, v) in grid.data.iter_mut().enumerate() {
+        *v = k as f32 * 0.5 - 3.0;
+    }
+    grid
+}
+
+#[test]
+fn grid_map_uses_the_grid_map_index_convention() {
+    // 2 rows (y) x 3 columns (x).
+    let spec = GridSpec { rows: 2, cols: 3, resolution: 0.5 };
+    let grid = distinct_features(spec);
+    let msg = grid.to_grid_map();
+    assert_eq!((msg.info.length_x, msg.info.length_y), (1.5, 1.0));
+    assert_eq!(msg.layers, CHANNELS);
+    let layer = &msg.data[channel::MAX_Z];
+    assert_eq!(layer.layout.dim[0].label, "column_index");
+    assert_eq!((layer.layout.dim[0].size, layer.layout.dim[1].size), (2, 3));
+    let ours = grid.channel(channel::MAX_Z);
+    // grid_map index (0, 0), stored first, is the +x/+y corner: our row 1, column 2.
+    assert_eq!(layer.data[0], ours[3 + 2]);
+    // The first index runs toward -x: storage 1 is our row 1, column 1.
+    assert_eq!(layer.data[1], ours[3 + 1]);
+    // The second index (the outer one, column-major) runs toward -y: storage 3 is row 0, column 2.
+    assert_eq!(layer.data[3], ours[2]);
+    // Our cell (0, 0), the -x/-y corner, is stored last.
+    assert_eq!(layer.data[5], ours[0]);
+}
+
+#[test]
+fn grid_map_round_trips() {
+    let grid = distinct_features(GridSpec { rows: 5, cols: 7, resolution: 0.25 });
+    assert_eq!(FeatureGrid::from_grid_map(&grid.to_grid_map()).unwrap(), grid);
+}
+
+/// Rewrites a start-0 GridMap as the same map in a circular buffer started at (outer, inner).
+fn shift_start(msg: &GridMap, outer: usize, inner: usize) -> GridMap {
+    let (sx, sy) = ((msg.info.length_x / msg.info.resolution) as usize, (msg.info.length_y / msg.info.resolution) as usize);
+    let mut out = msg.clone();
+    for (layer, shifted) in msg.data.iter().zip(out.data.iter_mut()) {
+        for b in 0..sy {
+            for a in 0..sx {
+                shifted.data[((b + inner) % sy) * sx + (a + outer) % sx] = layer.data[b * sx + a];
+            }
+        }
+    }
+    out.outer_start_index = outer as u16;
+    out.inner_start_index = inner as u16;
+    out
+}
+
+#[test]
+fn circular_start_indices_are_honoured() {
+    let grid = distinct_features(GridSpec { rows: 5, cols: 7, resolution: 0.25 });
+    let shifted = shift_start(&grid.to_grid_map(), 3, 2);
+    assert_ne!(shifted.data, grid.to_grid_map().data);
+    assert_eq!(FeatureGrid::from_grid_map(&shifted).unwrap(), grid);
+}
+
+#[test]
+fn row_major_layers_are_read_too() {
+    let grid = distinct_features(GridSpec { rows: 3, cols: 4, resolution: 1.0 });
+    let mut msg = grid.to_grid_map();
+    for layer in &mut msg.data {
+        let (sx, sy) = (4, 3);
+        let col_major = layer.data.clone();
+        for b in 0..sy {
+            for a in 0..sx {
+                layer.data[a * sy + b] = col_major[b * sx + a];
+            }
+        }
+        layer.layout.dim.swap(0, 1);
+        layer.layout.dim[0].size = sx as u32;
+        layer.layout.dim[1].size = sy as u32;
+    }
+    assert_eq!(FeatureGrid::from_grid_map(&msg).unwrap(), grid);
+}
+
+#[test]
+fn bad_grid_maps_are_errors() {
+    let good = distinct_features(GridSpec { rows: 4, cols: 4, resolution: 0.5 }).to_grid_map();
+
+    let mut msg = good.clone();
+    msg.layers.retain(|l| l != "intensity" && l != "count");
+    msg.data.truncate(msg.layers.len());
+    let err = FeatureGrid::from_grid_map(&msg).unwrap_err();
+    assert!(matches!(&err, GridError::MissingLayers { missing, .. } if missing == &["count", "intensity"]), "{err}");
+
+    let mut msg = good.clone();
+    msg.data[2].data.pop();
+    assert!(matches!(FeatureGrid::from_grid_map(&msg), Err(GridError::LayerSize { len: 15, expected: 16, .. })));
+
+    let mut msg = good.clone();
+    msg.data[3].data[5] = f32::NAN;
+    let err = FeatureGrid::from_grid_map(&msg).unwrap_err();
+    assert_eq!(err, GridError::NonFinite { layer: "range_z".into(), count: 1, row: 2, col: 2 });
+
+    let mut msg = good.clone();
+    msg.info.length_x = 1e5;
+    msg.info.length_y = 1e5;
+    msg.info.resolution = 0.1;
+    assert!(matches!(FeatureGrid::from_grid_map(&msg), Err(GridError::TooLarge { .. })), "10^12 cells");
+
+    let mut msg = good.clone();
+    msg.info.resolution = f64::NAN;
+    assert!(matches!(FeatureGrid::from_grid_map(&msg), Err(GridError::BadResolution(_))));
+
+    let mut msg = good;
+    msg.outer_start_index = 4;
+    assert!(matches!(FeatureGrid::from_grid_map(&msg), Err(GridError::StartIndex { .. })));
+}
+
+#[test]
+fn corner_pose_is_the_occupancy_grid_origin() {
+    let grid = FeatureGrid::empty(header(), GridSpec::default());
+    let corner = grid.corner_pose();
+    assert_eq!((corner.position.x, corner.position.y), (-25.0, -25.0));
+    assert_eq!(GridSpec::default().cell_of(0.0, 0.0), Some((100, 100)), "the vehicle is in the centre cell");
+    assert_eq!(GridSpec::default().cell_center(100, 100), (0.125, 0.125));
+}
