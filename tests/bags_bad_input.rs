@@ -6,22 +6,26 @@ use irl_costmap::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use irl_costmap::msgs::rosgraph_msgs::Clock;
 use std::path::{Path, PathBuf};
 
-const FRAMES: usize = 40;
+const FRAMES: usize = 80;
 
-/// A bag of `FRAMES` 100x100 occupancy grids (several MCAP chunks) plus a clock.
+/// A bag of `FRAMES` 200x200 occupancy grids (four MCAP chunks) plus a clock.
 fn write_bag(dir: &Path) -> PathBuf {
     let bag = dir.join("bag");
     let mut writer = BagWriter::create(&bag).unwrap();
     let grids = writer.add_topic::<OccupancyGrid>("/map", &[Qos::latched()]).unwrap();
     let clock = writer.add_topic::<Clock>("/clock", &[Qos::reliable(10)]).unwrap();
     for k in 0..FRAMES {
-        // Pseudo-random cells so chunks do not compress to nothing.
-        let data = (0..10_000u32).map(|c| ((c.wrapping_mul(2654435761) >> 7) ^ k as u32) as i8).collect();
-        writer.write(grids, k as u64 * 100, &OccupancyGrid { data, ..Default::default() }).unwrap();
+        let grid = OccupancyGrid { data: grid_data(k), ..Default::default() };
+        writer.write(grids, k as u64 * 100, &grid).unwrap();
         writer.write(clock, k as u64 * 100, &Clock::default()).unwrap();
     }
     writer.finish().unwrap();
     bag
+}
+
+/// Pseudo-random cells, so chunks do not compress to nothing.
+fn grid_data(frame: usize) -> Vec<i8> {
+    (0..40_000u32).map(|c| ((c.wrapping_mul(2654435761) >> 7) ^ frame as u32) as i8).collect()
 }
 
 fn mcap_file(bag: &Path) -> PathBuf {
@@ -34,7 +38,7 @@ fn truncated_mcap_yields_the_messages_before_the_cut_then_an_error() {
     let bag = write_bag(dir.path());
     let file = mcap_file(&bag);
     let bytes = std::fs::read(&file).unwrap();
-    std::fs::write(&file, &bytes[..bytes.len() * 6 / 10]).unwrap();
+    std::fs::write(&file, &bytes[..bytes.len() * 8 / 10]).unwrap();
 
     let items: Vec<_> = BagReader::open(&bag).unwrap().messages(&["/map"]).collect();
     let read = items.iter().filter(|m| m.is_ok()).count();
@@ -51,7 +55,7 @@ fn corrupt_chunk_is_reported_with_its_file_and_offset() {
     let bag = write_bag(dir.path());
     let file = mcap_file(&bag);
     let mut bytes = std::fs::read(&file).unwrap();
-    let middle = bytes.len() / 2;
+    let middle = bytes.len() * 8 / 10;
     for b in &mut bytes[middle..middle + 64] {
         *b ^= 0x5a;
     }
@@ -62,7 +66,12 @@ fn corrupt_chunk_is_reported_with_its_file_and_offset() {
     assert_eq!(errors.len(), 1, "one error, then the stream ends");
     let BagError::Mcap { offset, messages, .. } = errors[0] else { panic!("{}", errors[0]) };
     assert!(*offset > 0 && *messages > 0, "{}", errors[0]);
-    assert!(items.iter().filter(|m| m.is_ok()).count() > 0, "the chunks before it were read");
+    // Every message yielded comes from an intact chunk, so it decodes to what was written.
+    let good: Vec<_> = items.iter().filter_map(|m| m.as_ref().ok()).filter(|m| m.topic() == "/map").collect();
+    assert!(!good.is_empty() && good.len() < FRAMES, "{} grids from the intact chunk", good.len());
+    for (k, msg) in good.iter().enumerate() {
+        assert_eq!(msg.decode::<OccupancyGrid>().unwrap().data, grid_data(k));
+    }
 }
 
 #[test]

@@ -218,7 +218,8 @@ impl Messages {
         let bytes_read = Arc::new(AtomicU64::new(0));
         let source = CountingReader { inner: BufReader::with_capacity(1 << 16, file), count: bytes_read.clone() };
         let options = mcap::sans_io::LinearReaderOptions {
-            validate_chunk_crcs: true,
+            // Check a chunk before yielding any of its messages: nothing corrupt gets out.
+            prevalidate_chunk_crcs: true,
             record_length_limit: Some(RECORD_LENGTH_LIMIT),
             ..Default::default()
         };
