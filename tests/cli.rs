@@ -1,0 +1,42 @@
+//! The binaries as a user runs them.
+
+use irl_costmap::bag::{BagWriter, Qos};
+use irl_costmap::msgs::builtin_interfaces::Time;
+use irl_costmap::msgs::nav_msgs::Odometry;
+use irl_costmap::msgs::rosgraph_msgs::Clock;
+use std::process::Command;
+
+#[test]
+fn bags_info_prints_topics_types_counts_and_span() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = dir.path().join("drive");
+    let mut writer = BagWriter::create(&bag).unwrap();
+    let odom = writer.add_topic::<Odometry>("/odom", &[Qos::reliable(50)]).unwrap();
+    let clock = writer.add_topic::<Clock>("/clock", &[Qos::reliable(1)]).unwrap();
+    for k in 0..101u64 {
+        let t = 5_000_000_000 + k * 20_000_000; // 50 Hz for 2 s
+        writer.write(odom, t, &Odometry::default()).unwrap();
+        if k % 10 == 0 {
+            writer.write(clock, t, &Clock { clock: Time::from_nanos(t) }).unwrap();
+        }
+    }
+    writer.finish().unwrap();
+
+    let out = Command::new(env!("CARGO_BIN_EXE_costmap_train")).args(["bags", "info"]).arg(&bag).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("Messages:  112"), "{text}");
+    assert!(text.contains("Time span: 5.000 s .. 7.000 s (2.000 s)"), "{text}");
+    let odom_line = text.lines().find(|l| l.starts_with("/odom")).unwrap();
+    let cols: Vec<&str> = odom_line.split_whitespace().collect();
+    assert_eq!(cols, ["/odom", "nav_msgs/msg/Odometry", "101", "2.000", "50.00"]);
+    assert!(text.contains("rosgraph_msgs/msg/Clock"));
+}
+
+#[test]
+fn bags_info_on_a_missing_bag_fails_with_the_path() {
+    let out = Command::new(env!("CARGO_BIN_EXE_costmap_train")).args(["bags", "info", "/no/such/bag"]).output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("/no/such/bag/metadata.yaml: No such file"), "{err}");
+}
