@@ -7,9 +7,20 @@
 //! - [`msgs`]: the ROS 2 messages, CDR encoding and the schema text written into bags.
 //! - [`bag`]: rosbag2 MCAP bags, read as a bounded-memory stream and written as rosbag2 does.
 //! - [`grid`]: PointCloud2 -> per-cell lidar features, and those features <-> GridMap.
+//! - [`prior`]: the manual cost function (the human prior).
+//! - [`sim`]: the synthetic world, lidar and drivers that make our data set, with ground truth.
+//! - [`demo`]: demonstrations: the driven path from odometry, in a grid's frame.
+//! - [`viz`]: pictures of feature grids, cost maps and paths.
+//! - [`params`]: ROS 2 parameter files into typed configs.
 //! - [`progress`]: progress bars for long work.
 
 pub mod bag;
+pub mod demo;
 pub mod grid;
 pub mod msgs;
+pub mod params;
+pub mod pose;
+pub mod prior;
 pub mod progress;
+pub mod sim;
+pub mod viz;

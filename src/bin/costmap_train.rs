@@ -30,6 +30,21 @@ enum BagsCommand {
         /// The bag directory (with metadata.yaml) or one .mcap file.
         bag: PathBuf,
     },
+    /// Render one /lidar/grid frame as a PNG: max_z, range_z, intensity, and the ground truth
+    /// (if recorded) with the path driven next and the vehicle.
+    Frame {
+        /// The bag directory (with metadata.yaml) or one .mcap file.
+        bag: PathBuf,
+        /// Which grid frame (0 = the first).
+        #[arg(long, default_value_t = 0)]
+        index: usize,
+        /// Length of the driven path to draw (m).
+        #[arg(long, default_value_t = 15.0)]
+        demo_length: f32,
+        /// Where to write the PNG.
+        #[arg(long)]
+        png: PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -55,6 +70,13 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 })?;
             bar.finish_and_clear();
             print!("{info}");
+        }
+        Command::Bags { command: BagsCommand::Frame { bag, index, demo_length, png } } => {
+            let reader = BagReader::open(&bag)?;
+            let picture = irl_costmap::viz::bag_frame(&reader, index, demo_length)?
+                .ok_or_else(|| anyhow::anyhow!("{} has no /lidar/grid frame #{index}", bag.display()))?;
+            picture.save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+            println!("{}", png.display());
         }
     }
     Ok(())

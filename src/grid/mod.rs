@@ -6,10 +6,12 @@
 //! stored row-major with cell (0, 0) at the grid's min-x/min-y corner, exactly as
 //! `nav_msgs/OccupancyGrid` lays out its data.
 
+mod distance;
 mod features;
 mod grid_map;
 mod point_cloud;
 
+pub use distance::distance_transform;
 pub use features::{grid_points, Accumulator};
 pub use grid_map::MAX_GRID_CELLS;
 pub use point_cloud::{point_cloud, CloudPoints};

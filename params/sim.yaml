@@ -1,0 +1,25 @@
+# costmap_sim: synthetic drives (DESIGN.md section 4). Flags override these.
+costmap_sim:
+  ros__parameters:
+    scene: city            # city | stairs | bollards | grass | underpass | slope
+    seed: 7                # same seed, same bags
+    duration: 60.0         # seconds of driving per driver
+    drivers: 13            # one bag per driver, each with its own style
+    points: false          # also record /lidar/points (PointCloud2, large)
+    frame_rate: 10         # lidar grids per second (Hz)
+    odom_rate: 50          # odometry and simulation steps per second (Hz)
+    lethal_inflation: 0.45 # true lethal reach beyond an obstacle: half width + clearance (m)
+    grid:                  # the egocentric feature grid (DESIGN.md section 2)
+      rows: 200            # cells along y
+      cols: 200            # cells along x
+      resolution: 0.25     # metres per cell
+    lidar:                 # HDL-32E-like spinning lidar
+      beams: 32
+      min_elevation_deg: -30.67
+      max_elevation_deg: 10.67
+      azimuth_steps: 1024  # firings per revolution
+      height: 1.8          # sensor height above the ground (m)
+      max_range: 40.0      # m
+      range_noise: 0.02    # std dev (m)
+      intensity_noise: 0.05 # relative std dev
+      dropout: 0.03        # probability a return is lost

@@ -1,0 +1,67 @@
+//! costmap_sim: synthetic drives with the paper's corner cases, recorded as rosbag2 bags with
+//! ground truth. One bag per driver under `--out`.
+
+use clap::Parser;
+use irl_costmap::sim::{Scene, SimConfig};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(version, about = "Simulate drives through a synthetic world and record them as rosbag2 MCAP bags")]
+struct Cli {
+    /// Scene preset: the city mix or one corner case.
+    #[arg(long, value_enum)]
+    scene: Option<Scene>,
+    /// Seed of the world and the drives: the same seed gives the same bags.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Seconds of driving per driver.
+    #[arg(long)]
+    duration: Option<f32>,
+    /// Number of drivers, each with its own style and its own bag.
+    #[arg(long)]
+    drivers: Option<usize>,
+    /// Also record the raw point clouds on /lidar/points (about 0.5 MB a frame).
+    #[arg(long)]
+    points: bool,
+    /// Directory for the bags (created; existing bags are never overwritten).
+    #[arg(long)]
+    out: PathBuf,
+    /// Parameter file (ROS 2 layout, section `costmap_sim`); flags override it.
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/sim.yaml"))]
+    params: PathBuf,
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("costmap_sim: {err}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> anyhow::Result<()> {
+    let mut config: SimConfig = irl_costmap::params::load(&cli.params, "costmap_sim")?;
+    config.scene = cli.scene.unwrap_or(config.scene);
+    config.seed = cli.seed.unwrap_or(config.seed);
+    config.duration = cli.duration.unwrap_or(config.duration);
+    config.drivers = cli.drivers.unwrap_or(config.drivers);
+    config.points |= cli.points;
+    config.validate().map_err(anyhow::Error::msg)?;
+
+    std::fs::create_dir_all(&cli.out)?;
+    let total = config.frames_per_driver() * config.drivers as u64;
+    let bar = irl_costmap::progress::count_bar(total, &format!("{} seed {}", config.scene.name(), config.seed));
+    let start = Instant::now();
+    let bags = config.run(&cli.out, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    let secs = start.elapsed().as_secs_f64();
+    for bag in &bags {
+        println!("{}", bag.display());
+    }
+    eprintln!("{total} frames from {} drivers in {secs:.1} s ({:.1} frames/s)", bags.len(), total as f64 / secs);
+    Ok(())
+}

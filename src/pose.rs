@@ -1,0 +1,61 @@
+//! Planar poses: the vehicle in the odometry frame, and moves between that frame and the
+//! vehicle's own (x forward, y left).
+
+use crate::msgs::geometry_msgs::Pose;
+
+/// A position (m) and heading (rad) in the plane.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Pose2 {
+    pub x: f32,
+    pub y: f32,
+    pub yaw: f32,
+}
+
+impl Pose2 {
+    /// The planar part of a 3D pose (roll and pitch dropped).
+    pub fn from_pose(pose: &Pose) -> Pose2 {
+        Pose2 { x: pose.position.x as f32, y: pose.position.y as f32, yaw: pose.orientation.yaw() as f32 }
+    }
+
+    /// A point given in this pose's frame, in the parent frame.
+    pub fn to_parent(&self, x: f32, y: f32) -> (f32, f32) {
+        let (s, c) = self.yaw.sin_cos();
+        (self.x + c * x - s * y, self.y + s * x + c * y)
+    }
+
+    /// A point given in the parent frame, in this pose's frame.
+    pub fn to_local(&self, x: f32, y: f32) -> (f32, f32) {
+        let (s, c) = self.yaw.sin_cos();
+        let (dx, dy) = (x - self.x, y - self.y);
+        (c * dx + s * dy, -s * dx + c * dy)
+    }
+
+    /// The pose a fraction `t` of the way from `self` to `other` (heading the short way round).
+    pub fn lerp(&self, other: &Pose2, t: f32) -> Pose2 {
+        let dyaw = (other.yaw - self.yaw + std::f32::consts::PI).rem_euclid(std::f32::consts::TAU) - std::f32::consts::PI;
+        Pose2 { x: self.x + t * (other.x - self.x), y: self.y + t * (other.y - self.y), yaw: self.yaw + t * dyaw }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn local_and_parent_are_inverse() {
+        let p = Pose2 { x: 3.0, y: -1.0, yaw: 2.5 };
+        let (lx, ly) = p.to_local(7.0, 4.0);
+        let (x, y) = p.to_parent(lx, ly);
+        assert!((x - 7.0).abs() < 1e-5 && (y - 4.0).abs() < 1e-5);
+        let ahead = Pose2 { yaw: std::f32::consts::FRAC_PI_2, ..Default::default() }.to_local(0.0, 2.0);
+        assert!((ahead.0 - 2.0).abs() < 1e-6 && ahead.1.abs() < 1e-6, "facing +y, +y is ahead");
+    }
+
+    #[test]
+    fn lerp_turns_the_short_way() {
+        let a = Pose2 { yaw: 3.0, ..Default::default() };
+        let b = Pose2 { yaw: -3.0, ..Default::default() };
+        let mid = a.lerp(&b, 0.5).yaw;
+        assert!((mid.abs() - std::f32::consts::PI).abs() < 1e-3, "{mid}");
+    }
+}

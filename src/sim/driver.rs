@@ -1,0 +1,254 @@
+//! Drivers: each with its own style, planning routes on the true cost with noise (soft-optimal
+//! choices), and following them with a kinematic vehicle at 50 Hz.
+
+use crate::pose::Pose2;
+use super::world::{Material, World};
+use crate::grid::distance_transform;
+use rand::Rng;
+use rand_distr::StandardNormal;
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+/// Metres per cell of the planning grid.
+pub const PLAN_RESOLUTION: f32 = 0.25;
+
+/// How one driver likes to drive.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriverStyle {
+    /// Cruise speed (m/s).
+    pub speed: f32,
+    /// Distance beyond the lethal region inside which the driver is uneasy (m).
+    pub margin: f32,
+    /// Preferred distance to the nearest obstacle: keeps to an edge or to the middle (m).
+    pub lane: f32,
+    /// Extra cost per metre on the road rather than the pavement.
+    pub road_aversion: f32,
+    /// How much the driver's route choices vary (log-normal cost noise).
+    pub noise: f32,
+}
+
+impl DriverStyle {
+    pub fn sample(rng: &mut impl Rng) -> DriverStyle {
+        DriverStyle {
+            speed: rng.random_range(1.0..2.2),
+            margin: rng.random_range(0.15..0.8),
+            lane: rng.random_range(0.8..3.0),
+            road_aversion: rng.random_range(0.0..1.0),
+            noise: rng.random_range(0.15..0.5),
+        }
+    }
+}
+
+/// The planning grid: true lethal cells at [`PLAN_RESOLUTION`] and the clearance of the rest.
+#[derive(Debug, Clone)]
+pub struct PlanningMap {
+    pub cols: usize,
+    pub rows: usize,
+    pub lethal: Vec<bool>,
+    /// Distance to the nearest lethal cell (m).
+    pub clearance: Vec<f32>,
+    pub road: Vec<bool>,
+}
+
+impl PlanningMap {
+    /// Downsamples the world's true lethal mask: a planning cell is lethal when any world
+    /// cell inside it is.
+    pub fn new(world: &World, lethal_world: &[bool]) -> PlanningMap {
+        let ratio = (PLAN_RESOLUTION / world.resolution).round() as usize;
+        let (cols, rows) = (world.cols / ratio, world.rows / ratio);
+        let mut lethal = vec![false; rows * cols];
+        let mut road = vec![false; rows * cols];
+        for r in 0..rows * ratio {
+            for c in 0..cols * ratio {
+                let k = (r / ratio) * cols + c / ratio;
+                let w = r * world.cols + c;
+                lethal[k] |= lethal_world[w];
+                road[k] |= world.material[w] == Material::Road;
+            }
+        }
+        let clearance = distance_transform(&lethal, rows, cols).into_iter().map(|d| d * PLAN_RESOLUTION).collect();
+        PlanningMap { cols, rows, lethal, clearance, road }
+    }
+
+    pub fn cell(&self, x: f32, y: f32) -> Option<usize> {
+        let (c, r) = ((x / PLAN_RESOLUTION).floor(), (y / PLAN_RESOLUTION).floor());
+        (c >= 0.0 && r >= 0.0 && (c as usize) < self.cols && (r as usize) < self.rows).then(|| r as usize * self.cols + c as usize)
+    }
+
+    pub fn center(&self, k: usize) -> (f32, f32) {
+        (((k % self.cols) as f32 + 0.5) * PLAN_RESOLUTION, ((k / self.cols) as f32 + 0.5) * PLAN_RESOLUTION)
+    }
+
+    /// The cost per metre of each cell for this driver on this route: the style's terms times a
+    /// smooth log-normal noise field (a coarse random grid, bilinearly interpolated).
+    fn route_costs(&self, style: &DriverStyle, rng: &mut impl Rng) -> Vec<f32> {
+        const NOISE_CELL: usize = 16; // 4 m
+        let (nc, nr) = (self.cols / NOISE_CELL + 2, self.rows / NOISE_CELL + 2);
+        let coarse: Vec<f32> = (0..nc * nr).map(|_| style.noise * rng.sample::<f32, _>(StandardNormal)).collect();
+        (0..self.rows * self.cols)
+            .map(|k| {
+                let d = self.clearance[k];
+                let margin = 4.0 * (1.0 - d / style.margin).max(0.0);
+                let lane = 0.3 * ((d - style.lane) / style.lane).powi(2).min(1.0);
+                let road = if self.road[k] { style.road_aversion } else { 0.0 };
+                let (fx, fy) = ((k % self.cols) as f32 / NOISE_CELL as f32, (k / self.cols) as f32 / NOISE_CELL as f32);
+                let (ix, iy) = (fx as usize, fy as usize);
+                let (tx, ty) = (fx - ix as f32, fy - iy as f32);
+                let at = |x: usize, y: usize| coarse[y * nc + x];
+                let noise = (1.0 - ty) * ((1.0 - tx) * at(ix, iy) + tx * at(ix + 1, iy))
+                    + ty * ((1.0 - tx) * at(ix, iy + 1) + tx * at(ix + 1, iy + 1));
+                (1.0 + margin + lane + road) * noise.exp()
+            })
+            .collect()
+    }
+
+    /// The cheapest 8-connected path from `start` to `goal` under `costs`, as cell indices.
+    fn shortest_path(&self, costs: &[f32], start: usize, goal: usize) -> Option<Vec<usize>> {
+        let n = self.rows * self.cols;
+        let mut dist = vec![f32::INFINITY; n];
+        let mut prev = vec![usize::MAX; n];
+        let mut heap = BinaryHeap::new();
+        dist[start] = 0.0;
+        // Non-negative f32 order like their bit patterns.
+        heap.push(Reverse((0u32, start)));
+        while let Some(Reverse((bits, k))) = heap.pop() {
+            let d = f32::from_bits(bits);
+            if k == goal {
+                break;
+            }
+            if d > dist[k] {
+                continue;
+            }
+            let (r, c) = ((k / self.cols) as i64, (k % self.cols) as i64);
+            for (dr, dc) in NEIGHBOURS {
+                let (nr, nc) = (r + dr, c + dc);
+                if nr < 0 || nc < 0 || nr >= self.rows as i64 || nc >= self.cols as i64 {
+                    continue;
+                }
+                let j = nr as usize * self.cols + nc as usize;
+                if self.lethal[j] {
+                    continue;
+                }
+                let len = if dr != 0 && dc != 0 { std::f32::consts::SQRT_2 } else { 1.0 } * PLAN_RESOLUTION;
+                let nd = d + len * 0.5 * (costs[k] + costs[j]);
+                if nd < dist[j] {
+                    dist[j] = nd;
+                    prev[j] = k;
+                    heap.push(Reverse((nd.to_bits(), j)));
+                }
+            }
+        }
+        if !dist[goal].is_finite() {
+            return None;
+        }
+        let mut path = vec![goal];
+        while let Some(&last) = path.last() {
+            if last == start {
+                break;
+            }
+            path.push(prev[last]);
+        }
+        path.reverse();
+        Some(path)
+    }
+
+    /// A random drivable cell with at least `clearance` metres to anything lethal.
+    pub fn random_free_cell(&self, rng: &mut impl Rng, clearance: f32) -> usize {
+        loop {
+            let k = rng.random_range(0..self.rows * self.cols);
+            if self.clearance[k] >= clearance {
+                return k;
+            }
+        }
+    }
+}
+
+const NEIGHBOURS: [(i64, i64); 8] = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)];
+
+/// One driver in one world: routes, a pure-pursuit controller and a unicycle model.
+pub struct Drive<'a> {
+    map: &'a PlanningMap,
+    style: DriverStyle,
+    pub pose: Pose2,
+    /// Forward speed (m/s) and yaw rate (rad/s) of the last step.
+    pub speed: f32,
+    pub yaw_rate: f32,
+    route: Vec<(f32, f32)>,
+    next_waypoint: usize,
+}
+
+/// Lateral acceleration the drivers allow in curves (m/s^2).
+const MAX_LATERAL_ACCEL: f32 = 0.8;
+const MAX_ACCEL: f32 = 1.0;
+const MAX_YAW_RATE: f32 = 1.2;
+
+impl<'a> Drive<'a> {
+    /// Starts at a random free spot, facing its first route.
+    pub fn new(map: &'a PlanningMap, style: DriverStyle, rng: &mut impl Rng) -> Drive<'a> {
+        let start = map.random_free_cell(rng, 1.0);
+        let (x, y) = map.center(start);
+        let mut drive = Drive { map, style, pose: Pose2 { x, y, yaw: 0.0 }, speed: 0.0, yaw_rate: 0.0, route: Vec::new(), next_waypoint: 0 };
+        drive.plan(rng);
+        if let Some(&(tx, ty)) = drive.route.get(4.min(drive.route.len().saturating_sub(1))) {
+            drive.pose.yaw = (ty - y).atan2(tx - x);
+        }
+        drive
+    }
+
+    /// A new route from here to a random goal 15-60 m away.
+    fn plan(&mut self, rng: &mut impl Rng) {
+        let Some(start) = self.map.cell(self.pose.x, self.pose.y) else { return };
+        for _ in 0..50 {
+            let goal = self.map.random_free_cell(rng, self.style.margin.max(0.5));
+            let (gx, gy) = self.map.center(goal);
+            let dist = ((gx - self.pose.x).powi(2) + (gy - self.pose.y).powi(2)).sqrt();
+            if !(15.0..=60.0).contains(&dist) {
+                continue;
+            }
+            let costs = self.map.route_costs(&self.style, rng);
+            if let Some(path) = self.map.shortest_path(&costs, start, goal) {
+                self.route = path.into_iter().map(|k| self.map.center(k)).collect();
+                self.next_waypoint = 0;
+                return;
+            }
+        }
+    }
+
+    /// Advances `dt` seconds along the route, planning a new one at its end.
+    pub fn step(&mut self, dt: f32, rng: &mut impl Rng) {
+        if self.route.is_empty() || self.next_waypoint + 1 >= self.route.len() {
+            self.plan(rng);
+        }
+        let p = self.pose;
+        // Pass the waypoints already reached, then look ahead.
+        while self.next_waypoint + 1 < self.route.len() {
+            let (wx, wy) = self.route[self.next_waypoint];
+            if (wx - p.x).powi(2) + (wy - p.y).powi(2) > 0.5f32.powi(2) {
+                break;
+            }
+            self.next_waypoint += 1;
+        }
+        let lookahead = (0.8 * self.speed + 0.6).max(1.0);
+        let target = self.route[self.next_waypoint..]
+            .iter()
+            .find(|(x, y)| (x - p.x).powi(2) + (y - p.y).powi(2) >= lookahead * lookahead)
+            .or(self.route.last())
+            .copied()
+            .unwrap_or((p.x, p.y));
+        let alpha = wrap_angle((target.1 - p.y).atan2(target.0 - p.x) - p.yaw);
+        let curvature = 2.0 * alpha.sin() / lookahead;
+        let corner_speed = (MAX_LATERAL_ACCEL / curvature.abs().max(1e-3)).sqrt();
+        let near_end = self.next_waypoint + 3 >= self.route.len();
+        let target_speed = if alpha.abs() > 1.2 || near_end { 0.3 } else { self.style.speed.min(corner_speed) };
+        self.speed += (target_speed - self.speed).clamp(-MAX_ACCEL * dt, MAX_ACCEL * dt);
+        self.yaw_rate = (self.speed.max(0.3) * curvature).clamp(-MAX_YAW_RATE, MAX_YAW_RATE);
+        self.pose.yaw = wrap_angle(p.yaw + self.yaw_rate * dt);
+        self.pose.x += self.speed * self.pose.yaw.cos() * dt;
+        self.pose.y += self.speed * self.pose.yaw.sin() * dt;
+    }
+}
+
+pub fn wrap_angle(a: f32) -> f32 {
+    let two_pi = std::f32::consts::TAU;
+    (a + std::f32::consts::PI).rem_euclid(two_pi) - std::f32::consts::PI
+}

@@ -1,0 +1,247 @@
+//! costmap_sim's library side: synthetic drives with the paper's corner cases, recorded as
+//! rosbag2 bags with ground truth (DESIGN.md section 4).
+//!
+//! A run builds one world for its scene and seed, then simulates each driver's drive on it
+//! (in parallel) into its own bag: `/lidar/grid` (GridMap, 10 Hz), `/ground_truth/cost` and
+//! `/ground_truth/corner_cases` (OccupancyGrid, same stamp and frame as the grid), `/odom`
+//! (50 Hz), `/clock`, and optionally `/lidar/points`. Everything is deterministic for a seed.
+
+mod driver;
+mod lidar;
+mod scenes;
+mod world;
+
+pub use driver::{wrap_angle, Drive, DriverStyle, PlanningMap, PLAN_RESOLUTION};
+pub use lidar::{Blocks, LidarConfig};
+pub use scenes::{corner_cases, CornerCase, Scene, WORLD_RESOLUTION};
+pub use world::{Material, World};
+
+use crate::bag::{BagError, BagWriter, Qos};
+use crate::grid::{grid_points, point_cloud, FeatureGrid, GridSpec};
+use crate::msgs::builtin_interfaces::Time;
+use crate::msgs::geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, Twist, TwistWithCovariance, Vector3};
+use crate::msgs::grid_map_msgs::GridMap;
+use crate::msgs::nav_msgs::{MapMetaData, OccupancyGrid, Odometry};
+use crate::msgs::rosgraph_msgs::Clock;
+use crate::msgs::sensor_msgs::PointCloud2;
+use crate::msgs::std_msgs::Header;
+use crate::pose::Pose2;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Sim time of the first message (ns): an ordinary epoch time, since 0 means "unset" in ROS.
+pub const START_TIME_NS: u64 = 1_700_000_000_000_000_000;
+
+/// Everything a run depends on; `params/sim.yaml` holds the defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SimConfig {
+    pub scene: Scene,
+    pub seed: u64,
+    /// Seconds of driving per driver.
+    pub duration: f32,
+    pub drivers: usize,
+    /// Also record `/lidar/points` (large).
+    pub points: bool,
+    pub grid: GridSpec,
+    pub lidar: LidarConfig,
+    /// Lidar grids per second.
+    pub frame_rate: u32,
+    /// Odometry (and simulation steps) per second.
+    pub odom_rate: u32,
+    /// Half the vehicle's width plus the clearance a careful driver keeps: how far the true
+    /// lethal region reaches beyond an obstacle (less than the prior's 0.6 m inflation).
+    pub lethal_inflation: f32,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            scene: Scene::City,
+            seed: 7,
+            duration: 60.0,
+            drivers: 13,
+            points: false,
+            grid: GridSpec::default(),
+            lidar: LidarConfig::default(),
+            frame_rate: 10,
+            odom_rate: 50,
+            lethal_inflation: 0.45,
+        }
+    }
+}
+
+/// The world of a run with what is derived from it once.
+pub struct SimWorld {
+    pub world: World,
+    /// True lethal cells at world resolution.
+    pub lethal: Vec<bool>,
+    pub corner_cases: Vec<CornerCase>,
+    pub planning: PlanningMap,
+    pub blocks: Blocks,
+}
+
+impl SimWorld {
+    pub fn new(config: &SimConfig) -> SimWorld {
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        let world = config.scene.build(&mut rng);
+        let lethal = world.lethal_mask(config.lethal_inflation);
+        let corner_cases = corner_cases(&world);
+        let planning = PlanningMap::new(&world, &lethal);
+        let blocks = Blocks::new(&world);
+        SimWorld { world, lethal, corner_cases, planning, blocks }
+    }
+
+    /// Samples a per-world-cell quantity at the centres of the vehicle's grid cells, as an
+    /// OccupancyGrid in the vehicle frame; cells outside the world are -1.
+    fn grid_of(&self, spec: GridSpec, pose: Pose2, header: &Header, value: impl Fn(usize) -> i8) -> OccupancyGrid {
+        let mut data = Vec::with_capacity(spec.cells());
+        for row in 0..spec.rows {
+            for col in 0..spec.cols {
+                let (vx, vy) = spec.cell_center(row, col);
+                let (wx, wy) = pose.to_parent(vx, vy);
+                data.push(self.world.cell(wx, wy).map_or(-1, &value));
+            }
+        }
+        let frame = FeatureGrid::empty(header.clone(), spec);
+        OccupancyGrid {
+            header: header.clone(),
+            info: MapMetaData {
+                map_load_time: header.stamp,
+                resolution: spec.resolution,
+                width: spec.cols as u32,
+                height: spec.rows as u32,
+                origin: frame.corner_pose(),
+            },
+            data,
+        }
+    }
+
+    /// `/ground_truth/cost`: 100 where the truth is lethal, 0 where it is free.
+    pub fn truth_grid(&self, spec: GridSpec, pose: Pose2, header: &Header) -> OccupancyGrid {
+        self.grid_of(spec, pose, header, |k| if self.lethal[k] { 100 } else { 0 })
+    }
+
+    /// `/ground_truth/corner_cases`: the [`CornerCase`] code of each cell.
+    pub fn corner_case_grid(&self, spec: GridSpec, pose: Pose2, header: &Header) -> OccupancyGrid {
+        self.grid_of(spec, pose, header, |k| self.corner_cases[k] as i8)
+    }
+}
+
+/// One lidar frame as the simulator records it.
+pub struct Frame {
+    pub features: FeatureGrid,
+    pub cloud: PointCloud2,
+}
+
+impl SimConfig {
+    /// Rejects configurations that cannot run.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.drivers == 0 || !(self.duration > 0.0) {
+            return Err(format!("need at least one driver and a positive duration (got {} drivers, {} s)", self.drivers, self.duration));
+        }
+        if self.frame_rate == 0 || self.odom_rate == 0 || self.odom_rate % self.frame_rate != 0 {
+            return Err(format!("odom_rate ({}) must be a positive multiple of frame_rate ({})", self.odom_rate, self.frame_rate));
+        }
+        if self.grid.cells() == 0 || !(self.grid.resolution > 0.0) {
+            return Err(format!("grid {}x{} at {} m is empty", self.grid.rows, self.grid.cols, self.grid.resolution));
+        }
+        Ok(())
+    }
+
+    /// Grid frames each driver records.
+    pub fn frames_per_driver(&self) -> u64 {
+        (self.duration * self.frame_rate as f32).round() as u64
+    }
+
+    /// Scans and grids the lidar at `pose`; `frame` seeds its noise.
+    pub fn frame(&self, sim: &SimWorld, pose: Pose2, header: Header, frame_seed: u64) -> Frame {
+        let points = self.lidar.scan(&sim.world, &sim.blocks, pose, frame_seed);
+        let cloud = point_cloud(header, &points);
+        let features = grid_points(&cloud, self.grid, 0.0).expect("our own clouds are well formed");
+        Frame { features, cloud }
+    }
+
+    /// Simulates every driver into `out/<scene>_s<seed>_d<NN>/`, calling `progress` once per
+    /// grid frame. Returns the bag directories.
+    pub fn run(&self, out: &Path, progress: &(dyn Fn() + Sync)) -> Result<Vec<PathBuf>, BagError> {
+        let sim = SimWorld::new(self);
+        (0..self.drivers)
+            .into_par_iter()
+            .map(|d| {
+                let bag = out.join(format!("{}_s{}_d{:02}", self.scene.name(), self.seed, d));
+                self.drive(&sim, d, &bag, progress)?;
+                Ok(bag)
+            })
+            .collect()
+    }
+
+    /// One driver's drive, recorded into the bag `dir`.
+    pub fn drive(&self, sim: &SimWorld, driver: usize, dir: &Path, progress: &(dyn Fn() + Sync)) -> Result<(), BagError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed.wrapping_mul(1000).wrapping_add(driver as u64 + 1));
+        let style = DriverStyle::sample(&mut rng);
+        let mut drive = Drive::new(&sim.planning, style, &mut rng);
+
+        let mut bag = BagWriter::create(dir)?;
+        let grid_topic = bag.add_topic::<GridMap>("/lidar/grid", &[Qos::sensor_data(5)])?;
+        let truth_topic = bag.add_topic::<OccupancyGrid>("/ground_truth/cost", &[Qos::reliable(5)])?;
+        let corner_topic = bag.add_topic::<OccupancyGrid>("/ground_truth/corner_cases", &[Qos::reliable(5)])?;
+        let odom_topic = bag.add_topic::<Odometry>("/odom", &[Qos::reliable(50)])?;
+        let clock_topic = bag.add_topic::<Clock>("/clock", &[Qos::reliable(1)])?;
+        let points_topic = if self.points { Some(bag.add_topic::<PointCloud2>("/lidar/points", &[Qos::sensor_data(5)])?) } else { None };
+
+        let steps_per_frame = (self.odom_rate / self.frame_rate) as u64;
+        let dt = 1.0 / self.odom_rate as f32;
+        let step_ns = 1_000_000_000 / self.odom_rate as u64;
+        for step in 0..self.frames_per_driver() * steps_per_frame {
+            let time = START_TIME_NS + step * step_ns;
+            let stamp = Time::from_nanos(time);
+            bag.write(clock_topic, time, &Clock { clock: stamp })?;
+            bag.write(odom_topic, time, &odometry(stamp, drive.pose, drive.speed, drive.yaw_rate))?;
+            if step % steps_per_frame == 0 {
+                let header = Header { stamp, frame_id: "base_link".into() };
+                let frame_seed = self.seed ^ ((driver as u64) << 40) ^ step;
+                let frame = self.frame(sim, drive.pose, header.clone(), frame_seed);
+                bag.write(grid_topic, time, &frame.features.to_grid_map())?;
+                bag.write(truth_topic, time, &sim.truth_grid(self.grid, drive.pose, &header))?;
+                bag.write(corner_topic, time, &sim.corner_case_grid(self.grid, drive.pose, &header))?;
+                if let Some(topic) = points_topic {
+                    bag.write(topic, time, &frame.cloud)?;
+                }
+                progress();
+            }
+            drive.step(dt, &mut rng);
+        }
+        bag.finish()?;
+        Ok(())
+    }
+}
+
+/// The vehicle's odometry: its pose in `odom` (the world frame) and its body-frame twist.
+fn odometry(stamp: Time, pose: Pose2, speed: f32, yaw_rate: f32) -> Odometry {
+    let mut covariance = [0.0; 36];
+    for i in 0..6 {
+        covariance[i * 7] = 1e-4;
+    }
+    Odometry {
+        header: Header { stamp, frame_id: "odom".into() },
+        child_frame_id: "base_link".into(),
+        pose: PoseWithCovariance {
+            pose: Pose {
+                position: Point { x: pose.x as f64, y: pose.y as f64, z: 0.0 },
+                orientation: Quaternion::from_yaw(pose.yaw as f64),
+            },
+            covariance,
+        },
+        twist: TwistWithCovariance {
+            twist: Twist {
+                linear: Vector3 { x: speed as f64, y: 0.0, z: 0.0 },
+                angular: Vector3 { x: 0.0, y: 0.0, z: yaw_rate as f64 },
+            },
+            covariance,
+        },
+    }
+}
