@@ -13,8 +13,9 @@ use irl_costmap::msgs::sensor_msgs::*;
 use irl_costmap::msgs::std_msgs::*;
 use irl_costmap::msgs::RosMessage;
 use std::fmt::Debug;
-use std::path::Path as FsPath;
-use std::process::Command;
+
+mod common;
+use common::rosbags_peer as peer;
 
 /// One message type's sample: how to write it, and how to check what came back.
 struct Case {
@@ -153,17 +154,6 @@ fn cases() -> Vec<Case> {
         case(status.clone()),
         case(DiagnosticArray { header: header(15), status: vec![status.clone(), status] }),
     ]
-}
-
-fn peer(command: &str, bag: &FsPath, json: &FsPath) {
-    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rosbags_peer.py");
-    let out = Command::new("python3")
-        .args([script, command])
-        .arg(bag)
-        .arg(json)
-        .output()
-        .expect("python3 runs (CI installs it with `pip install rosbags`)");
-    assert!(out.status.success(), "rosbags_peer.py {command} failed:\n{}", String::from_utf8_lossy(&out.stderr));
 }
 
 #[test]

@@ -175,6 +175,8 @@ pub struct Drive<'a> {
     pub yaw_rate: f32,
     route: Vec<(f32, f32)>,
     next_waypoint: usize,
+    /// Steps to wait before planning again after no route was found.
+    replan_in: u32,
 }
 
 /// Lateral acceleration the drivers allow in curves (m/s^2).
@@ -187,7 +189,7 @@ impl<'a> Drive<'a> {
     pub fn new(map: &'a PlanningMap, style: DriverStyle, rng: &mut impl Rng) -> Drive<'a> {
         let start = map.random_free_cell(rng, 1.0);
         let (x, y) = map.center(start);
-        let mut drive = Drive { map, style, pose: Pose2 { x, y, yaw: 0.0 }, speed: 0.0, yaw_rate: 0.0, route: Vec::new(), next_waypoint: 0 };
+        let mut drive = Drive { map, style, pose: Pose2 { x, y, yaw: 0.0 }, speed: 0.0, yaw_rate: 0.0, route: Vec::new(), next_waypoint: 0, replan_in: 0 };
         drive.plan(rng);
         if let Some(&(tx, ty)) = drive.route.get(4.min(drive.route.len().saturating_sub(1))) {
             drive.pose.yaw = (ty - y).atan2(tx - x);
@@ -195,8 +197,9 @@ impl<'a> Drive<'a> {
         drive
     }
 
-    /// A new route from here to a random goal 15-60 m away.
+    /// A new route from here to a random goal 15-60 m away (none if no goal is reachable).
     fn plan(&mut self, rng: &mut impl Rng) {
+        self.route.clear();
         let Some(start) = self.map.cell(self.pose.x, self.pose.y) else { return };
         for _ in 0..50 {
             let goal = self.map.random_free_cell(rng, self.style.margin.max(0.5));
@@ -217,9 +220,20 @@ impl<'a> Drive<'a> {
     /// Advances `dt` seconds along the route, planning a new one at its end.
     pub fn step(&mut self, dt: f32, rng: &mut impl Rng) {
         if self.route.is_empty() || self.next_waypoint + 1 >= self.route.len() {
-            self.plan(rng);
+            if self.replan_in > 0 {
+                self.replan_in -= 1;
+            } else {
+                self.plan(rng);
+                // Stuck (nothing reachable from here): stand, and try again in a second.
+                self.replan_in = if self.route.is_empty() { 50 } else { 0 };
+            }
         }
         let p = self.pose;
+        if self.route.is_empty() {
+            self.speed = 0.0;
+            self.yaw_rate = 0.0;
+            return;
+        }
         // Pass the waypoints already reached, then look ahead.
         while self.next_waypoint + 1 < self.route.len() {
             let (wx, wy) = self.route[self.next_waypoint];

@@ -89,7 +89,7 @@ impl SimWorld {
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         let world = config.scene.build(&mut rng);
         let lethal = world.lethal_mask(config.lethal_inflation);
-        let corner_cases = corner_cases(&world);
+        let corner_cases = corner_cases(&world, &lethal);
         let planning = PlanningMap::new(&world, &lethal);
         let blocks = Blocks::new(&world);
         SimWorld { world, lethal, corner_cases, planning, blocks }

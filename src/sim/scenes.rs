@@ -92,13 +92,13 @@ fn stairs_tile(w: &mut World, x0: f32, y0: f32) {
     w.raise_box(x0 + 37.8, y0 + 2.0, x0 + 38.0, y0 + 28.0, Material::Wall, 1.0);
 }
 
-/// A row of 0.2 m bollards 1.8 m apart (1.6 m gaps: passable for the vehicle, closed for a
-/// prior that inflates by 0.6 m), and a 3 x 3 cluster.
+/// A row of 0.2 m bollards 1.6 m apart (1.4 m gaps: passable for the vehicle, nearly closed
+/// for a prior that inflates by 0.6 m), and a 3 x 3 cluster.
 fn bollards_tile(w: &mut World, x0: f32, y0: f32) {
     let mut y = 1.0;
     while y < TILE_H {
         w.fill_disc(x0 + TILE_W / 2.0, y0 + y, 0.1, Material::Bollard, 1.0);
-        y += 1.8;
+        y += 1.6;
     }
     for i in 0..3 {
         for j in 0..3 {
@@ -172,9 +172,12 @@ pub enum CornerCase {
     Stairs = 1,
     Grass = 2,
     BollardCore = 3,
-    /// Drivable cells within 1 m of a bollard: free in truth, lethal to the prior.
+    /// Cells the truth calls free within 0.7 m of a bollard (the prior's 0.6 m inflation plus
+    /// a cell): the room a careful driver has that the prior takes away.
     BollardSurroundings = 4,
+    /// The drivable surface of a grated ramp.
     Slope = 5,
+    /// The drivable floor under a deck.
     UnderpassFloor = 6,
 }
 
@@ -210,16 +213,18 @@ impl CornerCase {
     }
 }
 
-/// The corner-case class of every world cell.
-pub fn corner_cases(world: &World) -> Vec<CornerCase> {
+/// The corner-case class of every world cell; `lethal` is the true lethal mask (the drivable
+/// classes only take cells it leaves free).
+pub fn corner_cases(world: &World, lethal: &[bool]) -> Vec<CornerCase> {
     let bollard: Vec<bool> = world.material.iter().map(|m| *m == Material::Bollard).collect();
     let dist = distance_transform(&bollard, world.rows, world.cols);
-    let near = 1.0 / world.resolution;
+    let near = 0.7 / world.resolution;
     (0..world.material.len())
         .map(|k| match world.material[k] {
             Material::Stairs => CornerCase::Stairs,
             Material::Grass => CornerCase::Grass,
             Material::Bollard => CornerCase::BollardCore,
+            _ if lethal[k] => CornerCase::None,
             Material::GratedRamp => CornerCase::Slope,
             m if m.drivable() && dist[k] <= near => CornerCase::BollardSurroundings,
             m if m.drivable() && world.ceiling[k].is_finite() => CornerCase::UnderpassFloor,

@@ -3,6 +3,8 @@
 
     rosbags_peer.py read BAG OUT.json   every message of BAG (AnyReader) as JSON
     rosbags_peer.py write BAG IN.json   the messages of IN.json written as a rosbag2 MCAP bag
+    rosbags_peer.py summary BAG OUT.json  per topic its type and count, and the facts of a
+                                        simulated drive (grid layers and sizes, stamps, poses)
 
 Messages are plain JSON objects keyed by ROS field names. Standard types use rosbags' own
 ROS 2 Humble definitions; grid_map_msgs and nav2_msgs, which rosbags does not ship, are
@@ -89,6 +91,32 @@ def write(bag, inp):
             writer.write(conns[key], row["timestamp"], store.serialize_cdr(msg, row["type"]))
 
 
+def summary(bag, out):
+    topics, grid, stamps, odom = {}, None, {}, []
+    with AnyReader([Path(bag)], default_typestore=typestore()) as reader:
+        for conn in reader.connections:
+            topics[conn.topic] = {"type": conn.msgtype, "count": conn.msgcount}
+        for conn, timestamp, raw in reader.messages(connections=reader.connections):
+            if conn.topic == "/clock":
+                continue
+            msg = reader.deserialize(raw, conn.msgtype)
+            stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+            stamps.setdefault(conn.topic, []).append([timestamp, stamp, msg.header.frame_id])
+            if conn.topic == "/lidar/grid" and grid is None:
+                grid = {
+                    "layers": list(msg.layers),
+                    "resolution": msg.info.resolution,
+                    "length": [msg.info.length_x, msg.info.length_y],
+                    "layer_sizes": [len(d.data) for d in msg.data],
+                }
+            if conn.topic == "/odom":
+                p = msg.pose.pose.position
+                odom.append([p.x, p.y])
+            if conn.topic == "/lidar/points" and "points" not in topics[conn.topic]:
+                topics[conn.topic]["points"] = msg.width * msg.height
+    Path(out).write_text(json.dumps({"topics": topics, "grid": grid, "stamps": stamps, "odom": odom}))
+
+
 if __name__ == "__main__":
     command, bag, path = sys.argv[1:4]
-    {"read": read, "write": write}[command](bag, path)
+    {"read": read, "write": write, "summary": summary}[command](bag, path)

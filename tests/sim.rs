@@ -1,0 +1,171 @@
+//! The simulator's bags: readable by rosbags, the configured grid, continuous odometry, ground
+//! truth aligned with what the lidar sees, deterministic, and the manual prior wrong on each
+//! corner case in the paper's way.
+
+mod common;
+
+use irl_costmap::bag::BagReader;
+use irl_costmap::grid::{channel, FeatureGrid, CHANNELS};
+use irl_costmap::msgs::grid_map_msgs::GridMap;
+use irl_costmap::msgs::nav_msgs::OccupancyGrid;
+use irl_costmap::prior::PriorConfig;
+use irl_costmap::sim::{CornerCase, Scene, SimConfig};
+use std::path::{Path, PathBuf};
+
+fn simulate(dir: &Path, scene: Scene, seed: u64, duration: f32, drivers: usize, points: bool) -> Vec<PathBuf> {
+    let config = SimConfig { scene, seed, duration, drivers, points, ..Default::default() };
+    config.run(&dir.join(scene.name()), &|| {}).unwrap()
+}
+
+/// Every grid frame of a bag with its ground truth and corner-case labels.
+fn frames(bag: &Path) -> Vec<(FeatureGrid, OccupancyGrid, OccupancyGrid)> {
+    let reader = BagReader::open(bag).unwrap();
+    let grids: Vec<FeatureGrid> =
+        reader.messages(&["/lidar/grid"]).map(|m| FeatureGrid::from_grid_map(&m.unwrap().decode::<GridMap>().unwrap()).unwrap()).collect();
+    let occupancy = |topic| reader.messages(&[topic]).map(|m| m.unwrap().decode::<OccupancyGrid>().unwrap()).collect::<Vec<_>>();
+    let (truths, corners) = (occupancy("/ground_truth/cost"), occupancy("/ground_truth/corner_cases"));
+    assert_eq!((grids.len(), truths.len()), (corners.len(), corners.len()));
+    grids.into_iter().zip(truths).zip(corners).map(|((g, t), c)| (g, t, c)).collect()
+}
+
+#[test]
+fn simulated_bag_reads_in_rosbags_with_the_configured_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = &simulate(dir.path(), Scene::Stairs, 3, 2.0, 1, true)[0];
+    let summary = common::rosbags_json("summary", bag);
+    let topics = &summary["topics"];
+    assert_eq!(topics["/lidar/grid"]["type"], "grid_map_msgs/msg/GridMap");
+    assert_eq!(topics["/lidar/grid"]["count"], 20, "10 Hz for 2 s");
+    assert_eq!(topics["/odom"]["count"], 100, "50 Hz for 2 s");
+    assert_eq!(topics["/ground_truth/cost"]["count"], 20);
+    assert_eq!(topics["/clock"]["type"], "rosgraph_msgs/msg/Clock");
+    assert!(topics["/lidar/points"]["points"].as_u64().unwrap() > 20_000, "a full revolution of points");
+    let grid = &summary["grid"];
+    assert_eq!(grid["layers"], serde_json::json!(CHANNELS));
+    assert_eq!(grid["resolution"], 0.25);
+    assert_eq!(grid["length"], serde_json::json!([50.0, 50.0]));
+    assert!(grid["layer_sizes"].as_array().unwrap().iter().all(|n| n == 40_000));
+
+    // Ground truth has its grid's stamp and frame.
+    let stamps = &summary["stamps"];
+    assert_eq!(stamps["/lidar/grid"], stamps["/ground_truth/cost"]);
+    assert_eq!(stamps["/lidar/grid"][0][2], "base_link");
+    // Odometry is continuous: 20 ms apart and never more than a fast step apart.
+    let odom = summary["odom"].as_array().unwrap();
+    for pair in odom.windows(2) {
+        let (a, b) = (&pair[0], &pair[1]);
+        let step = ((b[0].as_f64().unwrap() - a[0].as_f64().unwrap()).powi(2) + (b[1].as_f64().unwrap() - a[1].as_f64().unwrap()).powi(2)).sqrt();
+        assert!(step < 2.5 * 0.02 * 1.01, "odometry jumps {step} m in one step");
+    }
+    let times: Vec<u64> = stamps["/odom"].as_array().unwrap().iter().map(|s| s[1].as_u64().unwrap()).collect();
+    assert!(times.windows(2).all(|w| w[1] - w[0] == 20_000_000));
+}
+
+#[test]
+fn ground_truth_is_lethal_where_the_lidar_sees_walls_and_cars() {
+    let dir = tempfile::tempdir().unwrap();
+    let (mut tall, mut tall_lethal, mut lethal, mut cells) = (0usize, 0usize, 0usize, 0usize);
+    for bag in simulate(dir.path(), Scene::City, 5, 3.0, 2, false) {
+        for (grid, truth, _) in frames(&bag) {
+            let (max_z, min_z, observed) = (grid.channel(channel::MAX_Z), grid.channel(channel::MIN_Z), grid.channel(channel::OBSERVED));
+            for k in 0..grid.spec.cells() {
+                // Walls, buildings, cars: returns well above the ground from the cell's floor up.
+                if observed[k] > 0.0 && max_z[k] > 1.0 && min_z[k] < 0.5 {
+                    tall += 1;
+                    tall_lethal += (truth.data[k] == 100) as usize;
+                }
+                lethal += (truth.data[k] == 100) as usize;
+                cells += (truth.data[k] >= 0) as usize;
+            }
+        }
+    }
+    assert!(tall > 1_000, "{tall} tall cells seen");
+    assert!(tall_lethal as f64 > 0.97 * tall as f64, "{tall_lethal} of {tall} tall cells lethal in truth");
+    let share = lethal as f64 / cells as f64;
+    assert!((0.05..0.6).contains(&share), "lethal share {share}");
+}
+
+#[test]
+fn same_seed_same_bag_and_another_seed_another() {
+    let dir = tempfile::tempdir().unwrap();
+    let read = |bag: &Path| {
+        let reader = BagReader::open(bag).unwrap();
+        (std::fs::read(&reader.files()[0]).unwrap(), std::fs::read(bag.join("metadata.yaml")).unwrap())
+    };
+    let a = simulate(&dir.path().join("a"), Scene::Bollards, 11, 1.0, 1, false);
+    let b = simulate(&dir.path().join("b"), Scene::Bollards, 11, 1.0, 1, false);
+    let c = simulate(&dir.path().join("c"), Scene::Bollards, 12, 1.0, 1, false);
+    assert!(read(&a[0]) == read(&b[0]), "same seed, same bytes");
+    assert!(read(&a[0]).0 != read(&c[0]).0);
+}
+
+/// Over every frame of a corner-case scene: how many observed cells of `case` the prior calls
+/// free (cost 0) and how many it calls obstacles (cost 1), and how many of them the truth
+/// calls lethal.
+struct Verdicts {
+    prior_free: usize,
+    prior_obstacle: usize,
+    truth_lethal: usize,
+    cells: usize,
+}
+
+fn prior_on(scene: Scene, case: CornerCase) -> Verdicts {
+    let dir = tempfile::tempdir().unwrap();
+    let prior = PriorConfig::default();
+    let mut v = Verdicts { prior_free: 0, prior_obstacle: 0, truth_lethal: 0, cells: 0 };
+    for bag in simulate(dir.path(), scene, 21, 6.0, 3, false) {
+        for (grid, truth, corners) in frames(&bag) {
+            let cost = prior.cost(&grid);
+            let observed = grid.channel(channel::OBSERVED);
+            for k in 0..grid.spec.cells() {
+                if CornerCase::from_code(corners.data[k]) != case || observed[k] == 0.0 {
+                    continue;
+                }
+                v.cells += 1;
+                v.prior_free += (cost[k] == 0.0) as usize;
+                v.prior_obstacle += (cost[k] == 1.0) as usize;
+                v.truth_lethal += (truth.data[k] == 100) as usize;
+            }
+        }
+    }
+    eprintln!("{:?} {}: {} cells, prior free {}, prior obstacle {}, truth lethal {}", scene, case.name(), v.cells, v.prior_free, v.prior_obstacle, v.truth_lethal);
+    v
+}
+
+#[test]
+fn prior_calls_stairs_free() {
+    let v = prior_on(Scene::Stairs, CornerCase::Stairs);
+    assert!(v.cells > 300 && v.truth_lethal == v.cells, "stairs are lethal in truth");
+    assert!(v.prior_free as f64 > 0.6 * v.cells as f64, "the prior calls most stairs free");
+}
+
+#[test]
+fn prior_calls_grass_free() {
+    let v = prior_on(Scene::Grass, CornerCase::Grass);
+    assert!(v.cells > 300 && v.truth_lethal == v.cells, "grass is lethal in truth");
+    assert!(v.prior_free as f64 > 0.9 * v.cells as f64, "the prior calls grass free");
+}
+
+#[test]
+fn prior_calls_slopes_obstacles() {
+    let v = prior_on(Scene::Slope, CornerCase::Slope);
+    assert!(v.cells > 300 && v.truth_lethal == 0, "grated ramps are drivable in truth");
+    // Where the deck is more than 0.3 m up and the cell saw both deck and ground.
+    assert!(v.prior_obstacle > 300 && v.prior_obstacle as f64 > 0.4 * v.cells as f64, "the prior calls ramp cells obstacles");
+}
+
+#[test]
+fn prior_calls_underpass_floors_obstacles() {
+    let v = prior_on(Scene::Underpass, CornerCase::UnderpassFloor);
+    assert!(v.cells > 300 && v.truth_lethal == 0, "the floor under the deck is drivable in truth");
+    assert!(v.prior_obstacle as f64 > 0.5 * v.cells as f64, "the prior calls it an obstacle");
+}
+
+#[test]
+fn prior_inflates_bollards_shut() {
+    let v = prior_on(Scene::Bollards, CornerCase::BollardSurroundings);
+    // 0.55 m to 1 m from a bollard: free in truth, inside the prior's inflation whenever the
+    // bollard was seen.
+    assert!(v.cells > 300 && v.truth_lethal == 0);
+    assert!(v.prior_obstacle > 300 && v.prior_obstacle as f64 > 0.4 * v.cells as f64, "the prior calls the surroundings obstacles");
+}
