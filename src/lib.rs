@@ -7,6 +7,7 @@
 //! - [`msgs`]: the ROS 2 messages, CDR encoding and the schema text written into bags.
 //! - [`bag`]: rosbag2 MCAP bags, read as a bounded-memory stream and written as rosbag2 does.
 //! - [`grid`]: PointCloud2 -> per-cell lidar features, and those features <-> GridMap.
+//! - [`mdp`]: the MaxEnt MDP on the cost grid: soft values, policy, visitations, NLL, gradient.
 //! - [`prior`]: the manual cost function (the human prior).
 //! - [`sim`]: the synthetic world, lidar and drivers that make our data set, with ground truth.
 //! - [`demo`]: demonstrations: the driven path from odometry, in a grid's frame.
@@ -17,6 +18,7 @@
 pub mod bag;
 pub mod demo;
 pub mod grid;
+pub mod mdp;
 pub mod msgs;
 pub mod params;
 pub mod pose;

@@ -1,0 +1,467 @@
+//! The MaxEnt MDP on the cost grid (DESIGN.md section 3), in plain Rust over f32 slices.
+//!
+//! States are cells; the 8 actions move to the 8 neighbours (never off the grid). A step from
+//! s to s' earns `r = -len * (beta + alpha * c(s'))`, len 1 straight and sqrt(2) diagonal.
+//! The demonstration's last cell is the goal: absorbing, V(goal) = 0.
+//! - backward: soft value iteration in log space, V(s) = log sum_a exp(r + V(s'_a));
+//! - policy: pi(a|s) = exp(r + V(s'_a) - V(s)), every row summing to 1;
+//! - NLL of a demonstration: -sum_t log pi(a_t|s_t) = V(start) - R(demo);
+//! - forward: expected length-weighted visitations E[mu] from the start, mass absorbed at the
+//!   goal; the gradient of the NLL w.r.t. the cost is alpha * (mu_D - E[mu]).
+//!
+//! The sweeps are Gauss-Seidel across rows (each row sees the rows updated before it in this
+//! sweep, alternating top-down and bottom-up) and vectorised along each row, with a
+//! polynomial exp/ln; unreached states hold a large negative sentinel instead of -inf so the
+//! inner loop has no branches.
+
+use multiversion::multiversion;
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+const SQRT2: f32 = std::f32::consts::SQRT_2;
+/// "Minus infinity": values at or below [`UNREACHED`] are states the goal cannot be reached from.
+const NEG: f32 = -1e30;
+const UNREACHED: f32 = -1e29;
+
+/// The 8 actions as (row step, column step, length).
+pub const ACTIONS: [(i32, i32, f32); 8] =
+    [(-1, -1, SQRT2), (-1, 0, 1.0), (-1, 1, SQRT2), (0, -1, 1.0), (0, 1, 1.0), (1, -1, SQRT2), (1, 0, 1.0), (1, 1, SQRT2)];
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MdpConfig {
+    /// Weight of the cost in a step's reward.
+    pub alpha: f32,
+    /// Cost per unit length of any step; must satisfy 4 e^-beta + 4 e^-(sqrt2 beta) < 1.
+    pub beta: f32,
+    /// Most soft value iteration sweeps.
+    pub vi_max_iters: usize,
+    /// Sweeps stop when no value changes by more than this.
+    pub vi_tolerance: f32,
+    /// Forward-pass steps per cell of the demonstration's length.
+    pub svf_steps_per_demo_cell: f32,
+    /// The forward pass stops when less mass than this is left outside the goal.
+    pub svf_tolerance: f32,
+}
+
+impl Default for MdpConfig {
+    fn default() -> Self {
+        MdpConfig { alpha: 10.0, beta: 2.0, vi_max_iters: 1000, vi_tolerance: 1e-4, svf_steps_per_demo_cell: 4.0, svf_tolerance: 1e-4 }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MdpError {
+    #[error("beta = {beta} makes the soft values diverge: need 4 e^-beta + 4 e^-(sqrt2 beta) < 1 (beta > 1.78), got {sum:.3}")]
+    Divergent { beta: f32, sum: f32 },
+    #[error("alpha = {0} must be finite and >= 0")]
+    Alpha(f32),
+    #[error("cost map has {len} values, expected {rows} x {cols}")]
+    Size { len: usize, rows: usize, cols: usize },
+    #[error("cost map has a non-finite value at cell {0}")]
+    NonFinite(usize),
+    #[error("demonstration has {0} cells: it needs a start and a different goal")]
+    ShortDemo(usize),
+    #[error("demonstration steps from cell {from} to {to}, which are not neighbours")]
+    NotAdjacent { from: usize, to: usize },
+}
+
+impl MdpConfig {
+    /// Checks the convergence bound and alpha.
+    pub fn validate(&self) -> Result<(), MdpError> {
+        let sum = 4.0 * (-self.beta).exp() + 4.0 * (-SQRT2 * self.beta).exp();
+        if !(sum < 1.0) {
+            return Err(MdpError::Divergent { beta: self.beta, sum });
+        }
+        if !(self.alpha.is_finite() && self.alpha >= 0.0) {
+            return Err(MdpError::Alpha(self.alpha));
+        }
+        Ok(())
+    }
+}
+
+/// e^x for x <= 0: Cody-Waite reduction to r in [-ln2/2, ln2/2], then a degree-7 Taylor
+/// polynomial (relative error ~1e-7); tiny for the sentinel.
+#[inline(always)]
+fn exp_neg(x: f32) -> f32 {
+    let x = x.max(-87.0);
+    let n = (x * std::f32::consts::LOG2_E).round();
+    let r = x - n * 0.693_145_751_953_125 - n * 1.428_606_765_330_187e-6;
+    let p = 1.0 + r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r / 5040.0))))));
+    f32::from_bits((p.to_bits() as i32 + ((n as i32) << 23)) as u32)
+}
+
+/// ln y for y in [1, 8] (the sum of a log-sum-exp after subtracting the max).
+#[inline(always)]
+fn ln_small(y: f32) -> f32 {
+    let bits = y.to_bits() as i32;
+    let mut e = (bits >> 23) - 127;
+    let mut m = f32::from_bits(((bits & 0x007f_ffff) | 0x3f80_0000) as u32);
+    if m > SQRT2 {
+        m *= 0.5;
+        e += 1;
+    }
+    let s = (m - 1.0) / (m + 1.0);
+    let s2 = s * s;
+    let series = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
+    e as f32 * std::f32::consts::LN_2 + series
+}
+
+/// The 8 terms of a cell from padded rows above, at and below it (`c` is the cell's column,
+/// so its neighbours are at c, c+1, c+2 of the padded rows); in [`ACTIONS`] order.
+#[inline(always)]
+fn terms(up_s: &[f32], up_d: &[f32], mid_s: &[f32], down_s: &[f32], down_d: &[f32], c: usize) -> [f32; 8] {
+    [up_d[c], up_s[c + 1], up_d[c + 2], mid_s[c], mid_s[c + 2], down_d[c], down_s[c + 1], down_d[c + 2]]
+}
+
+#[inline(always)]
+fn log_sum_exp(t: &[f32; 8]) -> f32 {
+    let m = t.iter().fold(NEG, |a, &b| a.max(b));
+    let sum: f32 = t.iter().map(|&x| exp_neg(x - m)).sum();
+    m + ln_small(sum)
+}
+
+/// New soft values of one row.
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
+fn value_row(out: &mut [f32], up_s: &[f32], up_d: &[f32], mid_s: &[f32], down_s: &[f32], down_d: &[f32]) {
+    for (c, o) in out.iter_mut().enumerate() {
+        *o = log_sum_exp(&terms(up_s, up_d, mid_s, down_s, down_d, c));
+    }
+}
+
+/// The MDP of one cost map: step rewards precomputed per cell entered.
+#[derive(Debug, Clone)]
+pub struct GridMdp {
+    pub rows: usize,
+    pub cols: usize,
+    pub config: MdpConfig,
+    /// beta + alpha * c(s'), the cost per unit length of entering each (unpadded) cell.
+    step_cost: Vec<f32>,
+}
+
+/// Soft values of every state for one goal.
+#[derive(Debug, Clone)]
+pub struct SoftValues {
+    /// V(s), row-major; `f32::NEG_INFINITY` where the goal is unreachable.
+    pub values: Vec<f32>,
+    pub goal: usize,
+    pub sweeps: usize,
+    pub converged: bool,
+}
+
+impl GridMdp {
+    pub fn new(cost: &[f32], rows: usize, cols: usize, config: MdpConfig) -> Result<GridMdp, MdpError> {
+        config.validate()?;
+        if cost.len() != rows * cols {
+            return Err(MdpError::Size { len: cost.len(), rows, cols });
+        }
+        if let Some(k) = cost.iter().position(|c| !c.is_finite()) {
+            return Err(MdpError::NonFinite(k));
+        }
+        let step_cost = cost.iter().map(|c| config.beta + config.alpha * c).collect();
+        Ok(GridMdp { rows, cols, config, step_cost })
+    }
+
+    fn padded(&self, r: usize, c: usize) -> usize {
+        (r + 1) * (self.cols + 2) + c + 1
+    }
+
+    /// The reward of stepping from cell `from` to its neighbour `to`.
+    pub fn reward(&self, from: usize, to: usize) -> f32 {
+        let diagonal = from / self.cols != to / self.cols && from % self.cols != to % self.cols;
+        -(if diagonal { SQRT2 } else { 1.0 }) * self.step_cost[to]
+    }
+
+    /// R(path): the summed rewards of its steps.
+    pub fn path_reward(&self, path: &[usize]) -> f32 {
+        path.windows(2).map(|w| self.reward(w[0], w[1])).sum()
+    }
+
+    /// Soft value iteration toward `goal`.
+    pub fn soft_values(&self, goal: usize) -> SoftValues {
+        let (rows, cols) = (self.rows, self.cols);
+        let width = cols + 2;
+        let mut v = vec![NEG; (rows + 2) * width];
+        let (mut ws, mut wd) = (vec![NEG; v.len()], vec![NEG; v.len()]);
+        let goal_p = self.padded(goal / cols, goal % cols);
+        v[goal_p] = 0.0;
+        let refresh = |r: usize, v: &[f32], ws: &mut [f32], wd: &mut [f32]| {
+            for c in 0..cols {
+                let p = (r + 1) * width + c + 1;
+                let q = self.step_cost[r * cols + c];
+                ws[p] = v[p] - q;
+                wd[p] = v[p] - SQRT2 * q;
+            }
+        };
+        for r in 0..rows {
+            refresh(r, &v, &mut ws, &mut wd);
+        }
+        let mut row = vec![0.0f32; cols];
+        let (mut sweeps, mut converged) = (0, false);
+        while sweeps < self.config.vi_max_iters && !converged {
+            let down = sweeps % 2 == 0;
+            sweeps += 1;
+            let mut max_delta = 0.0f32;
+            let mut all_reached = true;
+            for i in 0..rows {
+                let r = if down { i } else { rows - 1 - i };
+                let at = |rr: usize| rr * width..(rr + 1) * width;
+                value_row(&mut row, &ws[at(r)], &wd[at(r)], &ws[at(r + 1)], &ws[at(r + 2)], &wd[at(r + 2)]);
+                for (c, &new) in row.iter().enumerate() {
+                    let p = (r + 1) * width + c + 1;
+                    if p == goal_p {
+                        continue;
+                    }
+                    let old = v[p];
+                    if new <= UNREACHED {
+                        all_reached = false;
+                    } else if old > UNREACHED {
+                        max_delta = max_delta.max((new - old).abs());
+                    } else {
+                        max_delta = f32::INFINITY;
+                    }
+                    v[p] = new;
+                }
+                refresh(r, &v, &mut ws, &mut wd);
+            }
+            converged = all_reached && max_delta < self.config.vi_tolerance;
+        }
+        let values = (0..rows * cols)
+            .map(|k| {
+                let x = v[self.padded(k / cols, k % cols)];
+                if x <= UNREACHED { f32::NEG_INFINITY } else { x }
+            })
+            .collect();
+        SoftValues { values, goal, sweeps, converged }
+    }
+
+    /// The MaxEnt policy of these values: pi(a|s) by the softmax of each state's terms.
+    pub fn policy(&self, values: &SoftValues) -> Policy {
+        let (rows, cols) = (self.rows, self.cols);
+        let mut probs: [Vec<f32>; 8] = std::array::from_fn(|_| vec![0.0; rows * cols]);
+        for s in 0..rows * cols {
+            if s == values.goal {
+                continue; // absorbing
+            }
+            let (r, c) = ((s / cols) as i32, (s % cols) as i32);
+            let t: [f32; 8] = std::array::from_fn(|a| {
+                let (dr, dc, len) = ACTIONS[a];
+                let (nr, nc) = (r + dr, c + dc);
+                if nr < 0 || nc < 0 || nr >= rows as i32 || nc >= cols as i32 {
+                    return f32::NEG_INFINITY;
+                }
+                let n = nr as usize * cols + nc as usize;
+                -len * self.step_cost[n] + values.values[n]
+            });
+            let m = t.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+            if m == f32::NEG_INFINITY {
+                continue; // the goal is unreachable from here
+            }
+            let e: [f32; 8] = t.map(|x| (x - m).exp());
+            let sum: f32 = e.iter().sum();
+            for a in 0..8 {
+                probs[a][s] = e[a] / sum;
+            }
+        }
+        Policy { rows, cols, goal: values.goal, probs }
+    }
+}
+
+/// pi(a|s) for every state, as 8 planes in [`ACTIONS`] order; zero rows at the goal.
+#[derive(Debug, Clone)]
+pub struct Policy {
+    pub rows: usize,
+    pub cols: usize,
+    pub goal: usize,
+    pub probs: [Vec<f32>; 8],
+}
+
+/// What the forward pass computed.
+#[derive(Debug, Clone)]
+pub struct Visitation {
+    /// E[mu](s'): expected length-weighted entries into each state.
+    pub expected: Vec<f32>,
+    /// Mass absorbed at the goal, and left outside it, after each step.
+    pub absorbed: Vec<f32>,
+    pub left: Vec<f32>,
+}
+
+impl Policy {
+    /// The action index that moves `from` to its neighbour `to`.
+    pub fn action(&self, from: usize, to: usize) -> Option<usize> {
+        let dr = (to / self.cols) as i32 - (from / self.cols) as i32;
+        let dc = (to % self.cols) as i32 - (from % self.cols) as i32;
+        ACTIONS.iter().position(|&(r, c, _)| (r, c) == (dr, dc))
+    }
+
+    /// -sum_t log pi(a_t|s_t) over the steps of `path`.
+    pub fn nll(&self, path: &[usize]) -> Result<f32, MdpError> {
+        let mut nll = 0.0f64;
+        for w in path.windows(2) {
+            let a = self.action(w[0], w[1]).ok_or(MdpError::NotAdjacent { from: w[0], to: w[1] })?;
+            nll -= (self.probs[a][w[0]] as f64).ln();
+        }
+        Ok(nll as f32)
+    }
+
+    /// The forward pass from `start` for at most `steps` steps (or until less than `tolerance`
+    /// mass is left), absorbing at the goal.
+    pub fn visitation(&self, start: usize, steps: usize, tolerance: f32) -> Visitation {
+        let (rows, cols) = (self.rows, self.cols);
+        let mut d = vec![0.0f32; rows * cols];
+        let mut next = vec![0.0f32; rows * cols];
+        let mut expected = vec![0.0f32; rows * cols];
+        d[start] = 1.0;
+        let (mut absorbed, mut absorbed_log, mut left_log) = (0.0f32, Vec::new(), Vec::new());
+        // The box holding all mass grows by one cell a step.
+        let (mut r0, mut r1, mut c0, mut c1) = (start / cols, start / cols, start % cols, start % cols);
+        for _ in 0..steps {
+            let (nr0, nr1, nc0, nc1) = (r0.saturating_sub(1), (r1 + 1).min(rows - 1), c0.saturating_sub(1), (c1 + 1).min(cols - 1));
+            for r in nr0..=nr1 {
+                next[r * cols + nc0..=r * cols + nc1].fill(0.0);
+            }
+            for (a, &(dr, dc, len)) in ACTIONS.iter().enumerate() {
+                let pa = &self.probs[a];
+                for r in r0..=r1 {
+                    let tr = r as i32 + dr;
+                    if tr < 0 || tr >= rows as i32 {
+                        continue;
+                    }
+                    let (lo, hi) = ((c0 as i32).max(-dc) as usize, (c1 as i32).min(cols as i32 - 1 - dc) as usize);
+                    if lo > hi {
+                        continue;
+                    }
+                    let src = r * cols;
+                    let dst = (tr as usize * cols) as i32 + dc;
+                    scatter_row(&mut next, &mut expected, &d[src + lo..=src + hi], &pa[src + lo..=src + hi], (dst + lo as i32) as usize, len);
+                }
+            }
+            absorbed += next[self.goal];
+            next[self.goal] = 0.0;
+            std::mem::swap(&mut d, &mut next);
+            (r0, r1, c0, c1) = (nr0, nr1, nc0, nc1);
+            let left: f32 = (r0..=r1).map(|r| d[r * cols + c0..=r * cols + c1].iter().sum::<f32>()).sum();
+            absorbed_log.push(absorbed);
+            left_log.push(left);
+            if left < tolerance {
+                break;
+            }
+        }
+        Visitation { expected, absorbed: absorbed_log, left: left_log }
+    }
+
+    /// A path sampled from the policy from `start` until the goal or `max_steps` steps.
+    pub fn sample(&self, start: usize, max_steps: usize, rng: &mut impl Rng) -> Vec<usize> {
+        let mut path = vec![start];
+        let mut s = start;
+        while s != self.goal && path.len() <= max_steps {
+            let u: f32 = rng.random();
+            let mut acc = 0.0;
+            let mut chosen = None;
+            for (a, &(dr, dc, _)) in ACTIONS.iter().enumerate() {
+                let p = self.probs[a][s];
+                if p > 0.0 {
+                    chosen = Some((dr, dc));
+                    acc += p;
+                    if u < acc {
+                        break;
+                    }
+                }
+            }
+            let Some((dr, dc)) = chosen else { break };
+            s = ((s / self.cols) as i32 + dr) as usize * self.cols + ((s % self.cols) as i32 + dc) as usize;
+            path.push(s);
+        }
+        path
+    }
+}
+
+/// next[dst + i] += d[i] * p[i]; expected[dst + i] += len * d[i] * p[i].
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
+fn scatter_row(next: &mut [f32], expected: &mut [f32], d: &[f32], p: &[f32], dst: usize, len: f32) {
+    let n = d.len();
+    let (next, expected) = (&mut next[dst..dst + n], &mut expected[dst..dst + n]);
+    for i in 0..n {
+        let m = d[i] * p[i];
+        next[i] += m;
+        expected[i] += len * m;
+    }
+}
+
+/// mu_D: the summed step lengths entering each cell along a demonstration.
+pub fn demo_visitation(path: &[usize], rows: usize, cols: usize) -> Vec<f32> {
+    let mut mu = vec![0.0f32; rows * cols];
+    for w in path.windows(2) {
+        let diagonal = w[0] / cols != w[1] / cols && w[0] % cols != w[1] % cols;
+        mu[w[1]] += if diagonal { SQRT2 } else { 1.0 };
+    }
+    mu
+}
+
+/// A path (grid-frame metres) as an 8-connected cell path, cut where it leaves the grid.
+pub fn rasterize(points: &[(f32, f32)], spec: &crate::grid::GridSpec) -> Vec<usize> {
+    let mut cells: Vec<(i64, i64)> = Vec::new();
+    for &(x, y) in points {
+        let Some((r, c)) = spec.cell_of(x, y) else { break };
+        let (r, c) = (r as i64, c as i64);
+        match cells.last().copied() {
+            None => cells.push((r, c)),
+            Some((pr, pc)) => {
+                let n = (r - pr).abs().max((c - pc).abs());
+                for k in 1..=n {
+                    let step = (pr + ((r - pr) as f64 * k as f64 / n as f64).round() as i64, pc + ((c - pc) as f64 * k as f64 / n as f64).round() as i64);
+                    cells.push(step);
+                }
+            }
+        }
+    }
+    cells.dedup();
+    cells.into_iter().map(|(r, c)| r as usize * spec.cols + c as usize).collect()
+}
+
+/// NLL and its gradient w.r.t. the cost map for one demonstration.
+#[derive(Debug, Clone)]
+pub struct DemoLoss {
+    /// -sum_t log pi(a_t|s_t).
+    pub nll: f32,
+    /// dNLL/dc(s) = alpha * (mu_D - E[mu]).
+    pub grad: Vec<f32>,
+    pub sweeps: usize,
+    pub converged: bool,
+}
+
+impl GridMdp {
+    /// The whole inner loop for one demonstration (a cell path): values toward its last cell,
+    /// the policy, its NLL, the forward pass from its first cell and the gradient.
+    pub fn demo_loss(&self, path: &[usize]) -> Result<DemoLoss, MdpError> {
+        if path.len() < 2 || path[0] == path[path.len() - 1] {
+            return Err(MdpError::ShortDemo(path.len()));
+        }
+        let values = self.soft_values(*path.last().expect("checked"));
+        let policy = self.policy(&values);
+        let nll = policy.nll(path)?;
+        let steps = (self.config.svf_steps_per_demo_cell * path.len() as f32).ceil() as usize;
+        let visits = policy.visitation(path[0], steps, self.config.svf_tolerance);
+        let mu_d = demo_visitation(path, self.rows, self.cols);
+        let grad = mu_d.iter().zip(&visits.expected).map(|(d, e)| self.config.alpha * (d - e)).collect();
+        Ok(DemoLoss { nll, grad, sweeps: values.sweeps, converged: values.converged })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_exp_and_ln_are_accurate() {
+        for k in 0..2000 {
+            let x = -(k as f32) * 0.02;
+            let (fast, exact) = (exp_neg(x), x.exp());
+            assert!((fast - exact).abs() <= 2.5e-7 * exact + 1e-38, "exp({x}): {fast} vs {exact}");
+        }
+        for k in 0..700 {
+            let y = 1.0 + k as f32 * 0.01;
+            assert!((ln_small(y) - y.ln()).abs() < 3e-7, "ln({y})");
+        }
+    }
+}
