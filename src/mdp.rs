@@ -22,6 +22,8 @@ const SQRT2: f32 = std::f32::consts::SQRT_2;
 /// "Minus infinity": values at or below [`UNREACHED`] are states the goal cannot be reached from.
 const NEG: f32 = -1e30;
 const UNREACHED: f32 = -1e29;
+/// Forward-pass mass below which a cell no longer keeps the pass's box open.
+const MASS_EPSILON: f32 = 1e-12;
 
 /// The 8 actions as (row step, column step, length).
 pub const ACTIONS: [(i32, i32, f32); 8] =
@@ -84,49 +86,82 @@ impl MdpConfig {
 /// polynomial (relative error ~1e-7); tiny for the sentinel.
 #[inline(always)]
 fn exp_neg(x: f32) -> f32 {
+    // Adding 1.5 * 2^23 rounds to an integer held in the low mantissa bits: n as a float and
+    // as an integer without a (scalarising) float-to-int conversion.
+    const MAGIC: f32 = 12_582_912.0;
     let x = x.max(-87.0);
-    let n = (x * std::f32::consts::LOG2_E).round();
+    let shifted = x * std::f32::consts::LOG2_E + MAGIC;
+    let n = shifted - MAGIC;
+    let k = shifted.to_bits() as i32 - MAGIC.to_bits() as i32;
     let r = x - n * 0.693_145_751_953_125 - n * 1.428_606_765_330_187e-6;
     let p = 1.0 + r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r / 5040.0))))));
-    f32::from_bits((p.to_bits() as i32 + ((n as i32) << 23)) as u32)
+    f32::from_bits((p.to_bits() as i32 + (k << 23)) as u32)
 }
 
 /// ln y for y in [1, 8] (the sum of a log-sum-exp after subtracting the max).
 #[inline(always)]
 fn ln_small(y: f32) -> f32 {
     let bits = y.to_bits() as i32;
-    let mut e = (bits >> 23) - 127;
-    let mut m = f32::from_bits(((bits & 0x007f_ffff) | 0x3f80_0000) as u32);
-    if m > SQRT2 {
-        m *= 0.5;
-        e += 1;
-    }
+    let e = (bits >> 23) - 127;
+    let m = f32::from_bits(((bits & 0x007f_ffff) | 0x3f80_0000) as u32);
+    // Keep m in [sqrt(1/2), sqrt(2)) so the series converges fast.
+    let big = m > SQRT2;
+    let (m, e) = (if big { m * 0.5 } else { m }, e + big as i32);
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
     let series = 2.0 * s * (1.0 + s2 * (1.0 / 3.0 + s2 * (1.0 / 5.0 + s2 * (1.0 / 7.0 + s2 * (1.0 / 9.0)))));
     e as f32 * std::f32::consts::LN_2 + series
 }
 
-/// The 8 terms of a cell from padded rows above, at and below it (`c` is the cell's column,
-/// so its neighbours are at c, c+1, c+2 of the padded rows); in [`ACTIONS`] order.
-#[inline(always)]
-fn terms(up_s: &[f32], up_d: &[f32], mid_s: &[f32], down_s: &[f32], down_d: &[f32], c: usize) -> [f32; 8] {
-    [up_d[c], up_s[c + 1], up_d[c + 2], mid_s[c], mid_s[c + 2], down_d[c], down_s[c + 1], down_d[c + 2]]
-}
-
-#[inline(always)]
-fn log_sum_exp(t: &[f32; 8]) -> f32 {
-    let m = t.iter().fold(NEG, |a, &b| a.max(b));
-    let sum: f32 = t.iter().map(|&x| exp_neg(x - m)).sum();
-    m + ln_small(sum)
-}
-
-/// New soft values of one row.
+/// New soft values of one row from the padded rows above (`up_*`), at (`mid_s`) and below
+/// (`down_*`) it: `*_s` hold V(n) - q(n), `*_d` hold V(n) - sqrt2 q(n), so a cell's 8 terms
+/// sit at columns c, c+1, c+2 of those rows, in [`ACTIONS`] order. `out` first holds the
+/// running max, `sum` the sum of exponentials: one pass per term along the row, so the
+/// compiler vectorises across cells.
 #[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
-fn value_row(out: &mut [f32], up_s: &[f32], up_d: &[f32], mid_s: &[f32], down_s: &[f32], down_d: &[f32]) {
-    for (c, o) in out.iter_mut().enumerate() {
-        *o = log_sum_exp(&terms(up_s, up_d, mid_s, down_s, down_d, c));
+fn value_row(out: &mut [f32], sum: &mut [f32], up_s: &[f32], up_d: &[f32], mid_s: &[f32], down_s: &[f32], down_d: &[f32]) {
+    let n = out.len();
+    let sum = &mut sum[..n];
+    let inputs: [&[f32]; 8] =
+        [&up_d[..n], &up_s[1..n + 1], &up_d[2..n + 2], &mid_s[..n], &mid_s[2..n + 2], &down_d[..n], &down_s[1..n + 1], &down_d[2..n + 2]];
+    out.fill(NEG);
+    for input in inputs {
+        for (m, &x) in out.iter_mut().zip(input) {
+            *m = m.max(x);
+        }
     }
+    sum.fill(0.0);
+    for input in inputs {
+        for ((acc, &m), &x) in sum.iter_mut().zip(out.iter()).zip(input) {
+            *acc += exp_neg(x - m);
+        }
+    }
+    for (o, &acc) in out.iter_mut().zip(sum.iter()) {
+        *o += ln_small(acc);
+    }
+}
+
+/// A row's terms for entering its cells: V - q straight, V - sqrt2 q diagonal.
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
+fn entry_terms(ws: &mut [f32], wd: &mut [f32], v: &[f32], q: &[f32]) {
+    for (((s, d), &v), &q) in ws.iter_mut().zip(wd.iter_mut()).zip(v).zip(q) {
+        *s = v - q;
+        *d = v - SQRT2 * q;
+    }
+}
+
+/// Writes a row's new values over the old ones; returns the largest change (infinite where a
+/// state was first reached) and how many states are still unreached.
+#[multiversion(targets("x86_64+avx512f+avx512vl+fma", "x86_64+avx2+fma"))]
+fn commit_row(v: &mut [f32], new: &[f32]) -> (f32, u32) {
+    let (mut delta, mut unreached) = (0.0f32, 0u32);
+    for (old, &new) in v.iter_mut().zip(new) {
+        let change = if *old > UNREACHED { (new - *old).abs() } else if new > UNREACHED { f32::INFINITY } else { 0.0 };
+        delta = delta.max(change);
+        unreached += (new <= UNREACHED) as u32;
+        *old = new;
+    }
+    (delta, unreached)
 }
 
 /// The MDP of one cost map: step rewards precomputed per cell entered.
@@ -186,17 +221,13 @@ impl GridMdp {
         let goal_p = self.padded(goal / cols, goal % cols);
         v[goal_p] = 0.0;
         let refresh = |r: usize, v: &[f32], ws: &mut [f32], wd: &mut [f32]| {
-            for c in 0..cols {
-                let p = (r + 1) * width + c + 1;
-                let q = self.step_cost[r * cols + c];
-                ws[p] = v[p] - q;
-                wd[p] = v[p] - SQRT2 * q;
-            }
+            let cells = (r + 1) * width + 1..(r + 1) * width + 1 + cols;
+            entry_terms(&mut ws[cells.clone()], &mut wd[cells.clone()], &v[cells], &self.step_cost[r * cols..(r + 1) * cols]);
         };
         for r in 0..rows {
             refresh(r, &v, &mut ws, &mut wd);
         }
-        let mut row = vec![0.0f32; cols];
+        let (mut row, mut scratch) = (vec![0.0f32; cols], vec![0.0f32; cols]);
         let (mut sweeps, mut converged) = (0, false);
         while sweeps < self.config.vi_max_iters && !converged {
             let down = sweeps % 2 == 0;
@@ -206,22 +237,13 @@ impl GridMdp {
             for i in 0..rows {
                 let r = if down { i } else { rows - 1 - i };
                 let at = |rr: usize| rr * width..(rr + 1) * width;
-                value_row(&mut row, &ws[at(r)], &wd[at(r)], &ws[at(r + 1)], &ws[at(r + 2)], &wd[at(r + 2)]);
-                for (c, &new) in row.iter().enumerate() {
-                    let p = (r + 1) * width + c + 1;
-                    if p == goal_p {
-                        continue;
-                    }
-                    let old = v[p];
-                    if new <= UNREACHED {
-                        all_reached = false;
-                    } else if old > UNREACHED {
-                        max_delta = max_delta.max((new - old).abs());
-                    } else {
-                        max_delta = f32::INFINITY;
-                    }
-                    v[p] = new;
+                value_row(&mut row, &mut scratch, &ws[at(r)], &wd[at(r)], &ws[at(r + 1)], &ws[at(r + 2)], &wd[at(r + 2)]);
+                if r == goal / cols {
+                    row[goal % cols] = 0.0;
                 }
+                let (delta, unreached) = commit_row(&mut v[(r + 1) * width + 1..(r + 1) * width + 1 + cols], &row);
+                max_delta = max_delta.max(delta);
+                all_reached &= unreached == 0;
                 refresh(r, &v, &mut ws, &mut wd);
             }
             converged = all_reached && max_delta < self.config.vi_tolerance;
@@ -343,6 +365,20 @@ impl Policy {
             let left: f32 = (r0..=r1).map(|r| d[r * cols + c0..=r * cols + c1].iter().sum::<f32>()).sum();
             absorbed_log.push(absorbed);
             left_log.push(left);
+            // Shrink the box to the cells still holding mass (the rest is below float noise).
+            let holds = |r: usize| d[r * cols + c0..=r * cols + c1].iter().any(|&m| m > MASS_EPSILON);
+            let (Some(top), Some(bottom)) = ((r0..=r1).find(|&r| holds(r)), (r0..=r1).rev().find(|&r| holds(r))) else { break };
+            let holds_col = |c: usize| (top..=bottom).any(|r| d[r * cols + c] > MASS_EPSILON);
+            let (left_c, right_c) = ((c0..=c1).find(|&c| holds_col(c)).unwrap_or(c0), (c0..=c1).rev().find(|&c| holds_col(c)).unwrap_or(c1));
+            // Mass outside the new box is dropped from the state (it is < 1e-12 a cell).
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    if r < top || r > bottom || c < left_c || c > right_c {
+                        d[r * cols + c] = 0.0;
+                    }
+                }
+            }
+            (r0, r1, c0, c1) = (top, bottom, left_c, right_c);
             if left < tolerance {
                 break;
             }
