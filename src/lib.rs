@@ -8,21 +8,33 @@
 //! - [`bag`]: rosbag2 MCAP bags, read as a bounded-memory stream and written as rosbag2 does.
 //! - [`grid`]: PointCloud2 -> per-cell lidar features, and those features <-> GridMap.
 //! - [`mdp`]: the MaxEnt MDP on the cost grid: soft values, policy, visitations, NLL, gradient.
+//! - [`model`]: the MS-FCN in burn and the model file.
 //! - [`prior`]: the manual cost function (the human prior).
 //! - [`sim`]: the synthetic world, lidar and drivers that make our data set, with ground truth.
+//! - [`dataset`]: training samples from bags, split by drive.
 //! - [`demo`]: demonstrations: the driven path from odometry, in a grid's frame.
+//! - [`train`]: pretraining to the prior and MEDIRL refinement, early stopping, checkpoints.
 //! - [`viz`]: pictures of feature grids, cost maps and paths.
 //! - [`params`]: ROS 2 parameter files into typed configs.
 //! - [`progress`]: progress bars for long work.
 
 pub mod bag;
+pub mod dataset;
 pub mod demo;
 pub mod grid;
 pub mod mdp;
+pub mod model;
 pub mod msgs;
 pub mod params;
 pub mod pose;
 pub mod prior;
 pub mod progress;
 pub mod sim;
+pub mod train;
 pub mod viz;
+
+/// The compute device for the network: burn's pure-Rust CPU backend (`flex`), the one that is
+/// usable on CPUs (its convolutions use every core).
+pub fn device() -> burn::tensor::Device {
+    burn::tensor::Device::flex()
+}

@@ -467,6 +467,15 @@ pub struct DemoLoss {
 }
 
 impl GridMdp {
+    /// The NLL of one demonstration (a cell path) under this cost: values toward its last
+    /// cell, the policy, and -sum_t log pi(a_t|s_t); no forward pass.
+    pub fn demo_nll(&self, path: &[usize]) -> Result<f32, MdpError> {
+        if path.len() < 2 || path[0] == path[path.len() - 1] {
+            return Err(MdpError::ShortDemo(path.len()));
+        }
+        self.policy(&self.soft_values(*path.last().expect("checked"))).nll(path)
+    }
+
     /// The whole inner loop for one demonstration (a cell path): values toward its last cell,
     /// the policy, its NLL, the forward pass from its first cell and the gradient.
     pub fn demo_loss(&self, path: &[usize]) -> Result<DemoLoss, MdpError> {

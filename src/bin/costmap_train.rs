@@ -3,6 +3,8 @@
 
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
+use irl_costmap::dataset::DatasetConfig;
+use irl_costmap::train::{EpochReport, Mode, Progress, TrainConfig};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -15,6 +17,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Train a cost model from bags: prior regression then MEDIRL (`pretrained`), or MEDIRL
+    /// from random weights (`scratch`). Writes the model with the best validation NLL.
+    Train(TrainArgs),
     /// Inspect recorded bags.
     Bags {
         #[command(subcommand)]
@@ -47,6 +52,108 @@ enum BagsCommand {
     },
 }
 
+#[derive(clap::Args)]
+struct TrainArgs {
+    /// scratch | pretrained
+    #[arg(long, value_enum)]
+    mode: Option<Mode>,
+    /// Bags, or folders of bags; each bag is one drive (splits never cut a drive).
+    #[arg(long, num_args = 1.., required = true)]
+    bags: Vec<PathBuf>,
+    /// The model file to write (SafeTensors); its checkpoint goes beside it.
+    #[arg(long)]
+    out: PathBuf,
+    /// MEDIRL epochs (at most).
+    #[arg(long)]
+    epochs: Option<usize>,
+    /// Prior-regression epochs (mode pretrained).
+    #[arg(long)]
+    pretrain_epochs: Option<usize>,
+    /// MEDIRL learning rate.
+    #[arg(long)]
+    lr: Option<f64>,
+    #[arg(long)]
+    batch_size: Option<usize>,
+    /// Seed of the initialisation and the shuffling.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Every n-th grid frame becomes a sample.
+    #[arg(long)]
+    frame_stride: Option<usize>,
+    /// Continue from the checkpoint beside --out.
+    #[arg(long)]
+    resume: bool,
+    /// Parameter file (ROS 2 layout, section `costmap_train`); flags override it.
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
+    params: PathBuf,
+}
+
+/// Draws a bar per epoch and a line when it ends.
+struct Bars {
+    bar: Option<indicatif::ProgressBar>,
+    losses: (f32, usize),
+}
+
+impl Progress for Bars {
+    fn start_epoch(&mut self, phase: &str, epoch: usize, batches: usize) {
+        let bar = irl_costmap::progress::count_bar(batches as u64, &format!("{phase} epoch {epoch}"));
+        self.bar = Some(bar);
+        self.losses = (0.0, 0);
+    }
+    fn batch(&mut self, loss: f32) {
+        self.losses = (self.losses.0 + loss, self.losses.1 + 1);
+        if let Some(bar) = &self.bar {
+            bar.set_message(format!("loss {:.4}", self.losses.0 / self.losses.1 as f32));
+            bar.inc(1);
+        }
+    }
+    fn end_epoch(&mut self, r: &EpochReport) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+        let loss = if r.phase == "pretrain" { "mse to prior" } else { "train NLL" };
+        eprintln!("{:>8} epoch {:>3}: {loss} {:.4}, val NLL {:.3}{} ({:.1} s)", r.phase, r.epoch, r.train_loss, r.val_nll, if r.best { "  * best" } else { "" }, r.seconds);
+    }
+}
+
+fn run_train(args: TrainArgs) -> anyhow::Result<()> {
+    let mut config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
+    config.mode = args.mode.unwrap_or(config.mode);
+    config.epochs = args.epochs.unwrap_or(config.epochs);
+    config.pretrain_epochs = args.pretrain_epochs.unwrap_or(config.pretrain_epochs);
+    config.lr = args.lr.unwrap_or(config.lr);
+    config.batch_size = args.batch_size.unwrap_or(config.batch_size);
+    config.seed = args.seed.unwrap_or(config.seed);
+    config.dataset.frame_stride = args.frame_stride.unwrap_or(config.dataset.frame_stride);
+    config.validate()?;
+
+    let bags = DatasetConfig::find_bags(&args.bags)?;
+    let bar = irl_costmap::progress::count_bar(bags.len() as u64, "reading bags");
+    let mut drives = Vec::new();
+    for bag in &bags {
+        drives.push(config.dataset.load_drive(bag)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let skipped: usize = drives.iter().map(|d| d.skipped_short).sum();
+    let split = config.dataset.split(drives)?;
+    let count = |d: &[irl_costmap::dataset::Drive]| (d.len(), d.iter().map(|x| x.samples.len()).sum::<usize>());
+    let ((tr, trs), (va, vas), (te, tes)) = (count(&split.train), count(&split.val), count(&split.test));
+    eprintln!("{} bags: train {tr} drives / {trs} samples, validation {va} / {vas}, test {te} / {tes}; {skipped} frames skipped (less than {} m of future path)", bags.len(), config.dataset.demo_length);
+
+    let device = irl_costmap::device().autodiff();
+    let mut bars = Bars { bar: None, losses: (0.0, 0) };
+    let outcome = irl_costmap::train::train(&config, &split, &args.out, args.resume, &device, &mut bars)?;
+    println!(
+        "best validation NLL {:.3} per demonstration (manual prior {:.3}), {} mode -> {}",
+        outcome.best_val_nll,
+        outcome.prior_val_nll,
+        config.mode.name(),
+        args.out.display()
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
@@ -60,6 +167,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
+        Command::Train(args) => run_train(args)?,
         Command::Bags { command: BagsCommand::Info { bag } } => {
             let reader = BagReader::open(&bag)?;
             let bar = irl_costmap::progress::bytes_bar("scanning");

@@ -1,0 +1,44 @@
+# costmap_train train: learning the cost map (DESIGN.md section 3). Flags override these.
+costmap_train:
+  ros__parameters:
+    mode: pretrained        # scratch (MEDIRL from random init) | pretrained (prior regression, then MEDIRL)
+    epochs: 20              # MEDIRL epochs at most (early stopping may end sooner)
+    pretrain_epochs: 4      # prior-regression epochs before MEDIRL (mode pretrained)
+    lr: 0.001               # Adam learning rate for MEDIRL
+    pretrain_lr: 0.003      # Adam learning rate for the prior regression
+    weight_decay: 0.00001   # Adam weight decay
+    batch_size: 4           # demonstrations per step
+    patience: 4             # MEDIRL epochs without a better validation NLL before stopping
+    seed: 0                 # initialisation and shuffling
+    threshold: 0.5          # cost at and above which the node publishes a cell as lethal (100)
+    net:                    # the MS-FCN
+      in_channels: 7        # the lidar feature channels
+      width: 16             # channels of every hidden layer
+      activation: sigmoid   # sigmoid (as in the paper) | relu
+    mdp:                    # the MaxEnt MDP on the grid
+      alpha: 10.0           # weight of the cost in a step's reward
+      beta: 2.0             # cost per unit length; needs 4 e^-beta + 4 e^-(sqrt2 beta) < 1 (beta > 1.78)
+      vi_max_iters: 1000    # most soft value iteration sweeps
+      vi_tolerance: 0.0001  # sweeps stop when no value changes by more than this
+      svf_steps_per_demo_cell: 4.0  # forward-pass steps per cell of demonstration
+      svf_tolerance: 0.0001 # forward pass stops when less mass is left outside the goal
+    prior:                  # the manual cost function used for pretraining (see params/prior.yaml)
+      height_threshold: 0.3
+      inflation_radius: 0.6
+      unknown_cost: 0.5
+    dataset:                # samples from bags
+      grid_topic: /lidar/grid
+      points_topic: /lidar/points   # gridded in the trainer when a bag has no grid_topic
+      odom_topic: /odom
+      truth_topic: /ground_truth/cost
+      corner_cases_topic: /ground_truth/corner_cases
+      demo_length: 15.0     # metres of future path that make a demonstration
+      frame_stride: 5       # every n-th grid frame becomes a sample
+      ground_z: 0.0         # ground plane height in the point clouds' frame (m)
+      val_fraction: 0.2     # share of the drives held out for validation
+      test_fraction: 0.2    # share of the drives held out for test
+      split_seed: 0
+      grid:
+        rows: 200
+        cols: 200
+        resolution: 0.25

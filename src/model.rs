@@ -1,0 +1,264 @@
+//! The MS-FCN (Wulfmeier, Wang & Posner 2016) in burn, and the model file that carries it.
+//!
+//! The network: a full-resolution branch (5x5 then 3x3 convolutions) and a 2x-pooled branch
+//! (max pool, two 3x3 convolutions, bilinear upsampling back), concatenated before two 1x1
+//! convolutions; sigmoid activations as in the paper (ReLU as an option) and one output
+//! channel through a sigmoid: the cost c(s) in (0, 1) of every cell.
+//!
+//! The model file is a SafeTensors file (PyTorch-compatible keys) whose metadata holds a
+//! [`ModelHeader`]: the network config, the input normalisation learned on the training set,
+//! the grid it was trained for, the channel names, the threshold and the MDP parameters.
+
+use crate::grid::{FeatureGrid, GridSpec, CHANNELS};
+use crate::mdp::MdpConfig;
+use burn::module::Module;
+use burn::nn::conv::{Conv2d, Conv2dConfig};
+use burn::nn::interpolate::{Interpolate2d, Interpolate2dConfig, InterpolateMode};
+use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
+use burn::nn::PaddingConfig2d;
+use burn::store::{ModuleSnapshot, SafetensorsStore};
+use burn::tensor::activation::{relu, sigmoid};
+use burn::tensor::{Device, Tensor, TensorData};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// Hidden activation of the network.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Activation {
+    Sigmoid,
+    Relu,
+}
+
+/// The network's shape.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MsFcnConfig {
+    /// Input channels (the lidar features).
+    pub in_channels: usize,
+    /// Channels of every hidden layer.
+    pub width: usize,
+    pub activation: Activation,
+}
+
+impl Default for MsFcnConfig {
+    fn default() -> Self {
+        MsFcnConfig { in_channels: CHANNELS.len(), width: 16, activation: Activation::Sigmoid }
+    }
+}
+
+impl MsFcnConfig {
+    pub fn init(&self, device: &Device) -> MsFcn {
+        let conv = |i, o, k| Conv2dConfig::new([i, o], [k, k]).with_padding(PaddingConfig2d::Same).init(device);
+        let w = self.width;
+        MsFcn {
+            full_5x5: conv(self.in_channels, w, 5),
+            full_3x3: conv(w, w, 3),
+            pool: MaxPool2dConfig::new([2, 2]).init(),
+            coarse_3x3_a: conv(w, w, 3),
+            coarse_3x3_b: conv(w, w, 3),
+            mix_1x1: conv(2 * w, w, 1),
+            out_1x1: conv(w, 1, 1),
+            activation: self.activation,
+        }
+    }
+}
+
+#[derive(Module, Debug)]
+pub struct MsFcn {
+    full_5x5: Conv2d,
+    full_3x3: Conv2d,
+    pool: MaxPool2d,
+    coarse_3x3_a: Conv2d,
+    coarse_3x3_b: Conv2d,
+    mix_1x1: Conv2d,
+    out_1x1: Conv2d,
+    #[module(skip)]
+    activation: Activation,
+}
+
+impl MsFcn {
+    fn act(&self, x: Tensor<4>) -> Tensor<4> {
+        match self.activation {
+            Activation::Sigmoid => sigmoid(x),
+            Activation::Relu => relu(x),
+        }
+    }
+
+    /// Normalised features `[batch, channels, rows, cols]` -> costs `[batch, 1, rows, cols]`.
+    pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
+        let [_, _, rows, cols] = x.dims();
+        let full = self.act(self.full_3x3.forward(self.act(self.full_5x5.forward(x))));
+        let coarse = self.pool.forward(full.clone());
+        let coarse = self.act(self.coarse_3x3_b.forward(self.act(self.coarse_3x3_a.forward(coarse))));
+        let up = Interpolate2dConfig::new()
+            .with_output_size(Some([rows, cols]))
+            .with_mode(InterpolateMode::Linear)
+            .with_align_corners(false)
+            .init();
+        let coarse = Interpolate2d::forward(&up, coarse);
+        let mixed = self.act(self.mix_1x1.forward(Tensor::cat(vec![full, coarse], 1)));
+        sigmoid(self.out_1x1.forward(mixed))
+    }
+}
+
+/// Per-channel input normalisation, learned on the training set.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Normalization {
+    pub mean: Vec<f32>,
+    pub std: Vec<f32>,
+}
+
+impl Normalization {
+    /// Mean and standard deviation of each channel over every cell of `grids`.
+    pub fn fit<'a>(grids: impl Iterator<Item = &'a FeatureGrid>) -> Normalization {
+        let c = CHANNELS.len();
+        let (mut sum, mut sq, mut n) = (vec![0.0f64; c], vec![0.0f64; c], 0u64);
+        for g in grids {
+            for (k, (s, q)) in sum.iter_mut().zip(sq.iter_mut()).enumerate() {
+                for &v in g.channel(k) {
+                    *s += v as f64;
+                    *q += (v as f64) * (v as f64);
+                }
+            }
+            n += g.spec.cells() as u64;
+        }
+        let n = n.max(1) as f64;
+        let mean: Vec<f32> = sum.iter().map(|s| (s / n) as f32).collect();
+        let std = sq.iter().zip(&mean).map(|(q, &m)| ((q / n - (m as f64).powi(2)).max(0.0).sqrt() as f32).max(1e-3)).collect();
+        Normalization { mean, std }
+    }
+
+    pub fn identity() -> Normalization {
+        Normalization { mean: vec![0.0; CHANNELS.len()], std: vec![1.0; CHANNELS.len()] }
+    }
+}
+
+/// What a model file records besides the weights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ModelHeader {
+    pub format: String,
+    pub net: MsFcnConfig,
+    pub channels: Vec<String>,
+    pub grid: GridSpec,
+    pub normalization: Normalization,
+    /// Cost at and above which a cell is published as lethal.
+    pub threshold: f32,
+    pub mdp: MdpConfig,
+    /// How it was trained: `scratch` or `pretrained`, epochs, best validation NLL.
+    pub training: TrainingRecord,
+}
+
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TrainingRecord {
+    pub mode: String,
+    pub pretrain_epochs: usize,
+    pub epochs: usize,
+    pub best_val_nll: Option<f32>,
+    pub seed: u64,
+}
+
+pub const FORMAT: &str = "irl_costmap-model/1";
+const METADATA_KEY: &str = "irl_costmap";
+
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("{path}: {source}")]
+    Io { path: PathBuf, source: std::io::Error },
+    #[error("{path}: not an irl_costmap model file: {why}")]
+    NotAModel { path: PathBuf, why: String },
+    #[error("{path}: the model was made for channels {found:?}, this build reads {expected:?}")]
+    Channels { path: PathBuf, found: Vec<String>, expected: Vec<String> },
+    #[error("{path}: weights do not load: {why}")]
+    Weights { path: PathBuf, why: String },
+    #[error("the model was trained at {model} m per cell, the input grid is {input} m per cell")]
+    Resolution { model: f32, input: f32 },
+    #[error("the input grid has a non-finite value in channel {channel} (cell {cell})")]
+    NonFinite { channel: &'static str, cell: usize },
+}
+
+/// A trained cost model: the network with its header, on a device.
+#[derive(Debug)]
+pub struct CostModel {
+    pub header: ModelHeader,
+    pub net: MsFcn,
+    pub device: Device,
+}
+
+impl CostModel {
+    pub fn new(header: ModelHeader, device: &Device) -> CostModel {
+        CostModel { net: header.net.init(device), header, device: device.clone() }
+    }
+
+    /// Normalised input tensor `[batch, channels, rows, cols]` of grids of one size, after
+    /// checking their resolution and values.
+    pub fn input(&self, grids: &[&FeatureGrid]) -> Result<Tensor<4>, ModelError> {
+        let spec = grids[0].spec;
+        let mut data = Vec::with_capacity(grids.len() * CHANNELS.len() * spec.cells());
+        for g in grids {
+            if (g.spec.resolution - self.header.grid.resolution).abs() > 1e-6 {
+                return Err(ModelError::Resolution { model: self.header.grid.resolution, input: g.spec.resolution });
+            }
+            for (c, name) in CHANNELS.iter().enumerate() {
+                let (m, s) = (self.header.normalization.mean[c], self.header.normalization.std[c]);
+                for (cell, &v) in g.channel(c).iter().enumerate() {
+                    if !v.is_finite() {
+                        return Err(ModelError::NonFinite { channel: name, cell });
+                    }
+                    data.push((v - m) / s);
+                }
+            }
+        }
+        let shape = [grids.len(), CHANNELS.len(), spec.rows, spec.cols];
+        Ok(Tensor::from_data(TensorData::new(data, shape), &self.device))
+    }
+
+    /// The cost of every cell of `grid`, row-major, in (0, 1).
+    pub fn cost(&self, grid: &FeatureGrid) -> Result<Vec<f32>, ModelError> {
+        let out = self.net.forward(self.input(&[grid])?);
+        Ok(out.into_data().try_to_vec::<f32>().expect("f32 output"))
+    }
+
+    /// Writes the model file.
+    pub fn save(&self, path: &Path) -> Result<(), ModelError> {
+        let header = serde_json::to_string(&self.header).expect("headers serialise");
+        let mut store = SafetensorsStore::from_file(path).metadata(METADATA_KEY, header).overwrite(true);
+        self.net.save_into(&mut store).map_err(|e| ModelError::Weights { path: path.into(), why: e.to_string() })
+    }
+
+    /// Reads a model file onto `device`, checking that it is ours and made for our channels.
+    pub fn load(path: &Path, device: &Device) -> Result<CostModel, ModelError> {
+        let header = read_header(path)?;
+        let expected: Vec<String> = CHANNELS.iter().map(|c| c.to_string()).collect();
+        if header.channels != expected {
+            return Err(ModelError::Channels { path: path.into(), found: header.channels, expected });
+        }
+        let mut model = CostModel::new(header, device);
+        let mut store = SafetensorsStore::from_file(path);
+        let applied = model.net.load_from(&mut store).map_err(|e| ModelError::Weights { path: path.into(), why: e.to_string() })?;
+        if !applied.missing.is_empty() || !applied.errors.is_empty() {
+            return Err(ModelError::Weights { path: path.into(), why: format!("missing {:?}, errors {:?}", applied.missing, applied.errors) });
+        }
+        Ok(model)
+    }
+}
+
+/// The [`ModelHeader`] in a SafeTensors file's metadata (an 8-byte length, then JSON).
+pub fn read_header(path: &Path) -> Result<ModelHeader, ModelError> {
+    let not = |why: String| ModelError::NotAModel { path: path.into(), why };
+    let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: path.into(), source })?;
+    let len = bytes.get(..8).map(|b| u64::from_le_bytes(b.try_into().unwrap())).ok_or_else(|| not(format!("{} bytes, too short for a SafeTensors header", bytes.len())))?;
+    let json = bytes.get(8..8 + len.min(bytes.len() as u64) as usize).filter(|j| j.len() as u64 == len).ok_or_else(|| not(format!("header of {len} bytes but the file has {}", bytes.len())))?;
+    let value: serde_json::Value = serde_json::from_slice(json).map_err(|e| not(format!("header is not JSON: {e}")))?;
+    let text = value.get("__metadata__").and_then(|m| m.get(METADATA_KEY)).and_then(|t| t.as_str()).ok_or_else(|| not("no irl_costmap header in its metadata".into()))?;
+    let header: ModelHeader = serde_json::from_str(text).map_err(|e| not(format!("bad irl_costmap header: {e}")))?;
+    if header.format != FORMAT {
+        return Err(not(format!("format `{}`, this build reads `{FORMAT}`", header.format)));
+    }
+    // The tensors follow the header: a file cut short fails here, not at first use.
+    let data_len = value.as_object().into_iter().flatten().filter_map(|(_, t)| t.get("data_offsets")?.get(1)?.as_u64()).max().unwrap_or(0);
+    if (bytes.len() as u64) < 8 + len + data_len {
+        return Err(not(format!("truncated: {} bytes, the header promises {}", bytes.len(), 8 + len + data_len)));
+    }
+    Ok(header)
+}

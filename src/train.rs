@@ -1,0 +1,315 @@
+//! Learning the cost map (DESIGN.md section 3): dense MSE regression of the network to the
+//! manual prior (pretraining), then MaxEnt deep IRL refinement on the demonstrations, with
+//! Adam, weight decay, early stopping on the validation NLL, a checkpoint each epoch and
+//! resuming from it. The training loop lives here, apart from the model.
+
+use crate::dataset::{DatasetConfig, Sample, Split};
+use crate::grid::{FeatureGrid, CHANNELS};
+use crate::mdp::{GridMdp, MdpConfig, MdpError};
+use crate::model::{CostModel, ModelError, ModelHeader, MsFcnConfig, Normalization, TrainingRecord, FORMAT};
+use crate::prior::PriorConfig;
+use burn::optim::decay::WeightDecayConfig;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Tensor, TensorData};
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// MEDIRL from a random initialisation.
+    Scratch,
+    /// Regression to the manual prior, then MEDIRL.
+    Pretrained,
+}
+
+impl Mode {
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Scratch => "scratch",
+            Mode::Pretrained => "pretrained",
+        }
+    }
+}
+
+/// Everything training depends on; `params/train.yaml` holds the defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    pub mode: Mode,
+    /// MEDIRL epochs (at most; early stopping may end sooner).
+    pub epochs: usize,
+    /// Prior-regression epochs before MEDIRL (mode `pretrained`).
+    pub pretrain_epochs: usize,
+    pub lr: f64,
+    pub pretrain_lr: f64,
+    pub weight_decay: f32,
+    pub batch_size: usize,
+    /// MEDIRL epochs without a better validation NLL before stopping.
+    pub patience: usize,
+    pub seed: u64,
+    /// Cost at and above which the node publishes a cell as lethal.
+    pub threshold: f32,
+    pub net: MsFcnConfig,
+    pub mdp: MdpConfig,
+    pub prior: PriorConfig,
+    pub dataset: DatasetConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            mode: Mode::Pretrained,
+            epochs: 20,
+            pretrain_epochs: 4,
+            lr: 1e-3,
+            pretrain_lr: 3e-3,
+            weight_decay: 1e-5,
+            batch_size: 4,
+            patience: 4,
+            seed: 0,
+            threshold: 0.5,
+            net: MsFcnConfig::default(),
+            mdp: MdpConfig::default(),
+            prior: PriorConfig::default(),
+            dataset: DatasetConfig::default(),
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum TrainError {
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    #[error(transparent)]
+    Mdp(#[from] MdpError),
+    #[error("{0}")]
+    Config(String),
+    #[error("{path}: {why}")]
+    Checkpoint { path: PathBuf, why: String },
+    #[error("the {0} split has no samples (every frame lacked enough future path?)")]
+    Empty(&'static str),
+}
+
+/// One finished epoch.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct EpochReport {
+    /// `pretrain` or `medirl`.
+    pub phase: String,
+    /// 1-based, counted within the phase.
+    pub epoch: usize,
+    /// Mean training loss: MSE to the prior, or NLL per demonstration.
+    pub train_loss: f32,
+    /// Mean NLL per validation demonstration.
+    pub val_nll: f32,
+    pub seconds: f32,
+    /// Whether this epoch's model became the best (and was written).
+    pub best: bool,
+}
+
+/// Where a run stands; saved beside the checkpoint so `--resume` continues.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct RunState {
+    pretrain_done: usize,
+    medirl_done: usize,
+    best_val_nll: Option<f32>,
+    bad_epochs: usize,
+    history: Vec<EpochReport>,
+}
+
+/// The outcome of a run.
+#[derive(Debug, Clone)]
+pub struct TrainOutcome {
+    pub prior_val_nll: f32,
+    pub best_val_nll: f32,
+    pub history: Vec<EpochReport>,
+}
+
+/// Callbacks for progress: batches within an epoch, and finished epochs.
+pub trait Progress {
+    fn start_epoch(&mut self, phase: &str, epoch: usize, batches: usize);
+    fn batch(&mut self, loss: f32);
+    fn end_epoch(&mut self, report: &EpochReport);
+}
+
+impl TrainConfig {
+    pub fn validate(&self) -> Result<(), TrainError> {
+        self.mdp.validate()?;
+        if self.batch_size == 0 || !(self.lr > 0.0) || !(self.pretrain_lr > 0.0) {
+            return Err(TrainError::Config(format!("batch_size ({}) and learning rates ({}, {}) must be positive", self.batch_size, self.lr, self.pretrain_lr)));
+        }
+        if !(self.threshold > 0.0 && self.threshold <= 1.0) {
+            return Err(TrainError::Config(format!("threshold {} must be in (0, 1]", self.threshold)));
+        }
+        Ok(())
+    }
+}
+
+/// Mean NLL per demonstration of `costs` (one map per sample) under the MDP.
+pub fn mean_nll(costs: &[Vec<f32>], samples: &[&Sample], mdp: &MdpConfig) -> Result<f32, MdpError> {
+    let nlls: Result<Vec<f32>, MdpError> = samples
+        .par_iter()
+        .zip(costs)
+        .map(|(s, c)| GridMdp::new(c, s.features.spec.rows, s.features.spec.cols, *mdp)?.demo_nll(&s.demo))
+        .collect();
+    let nlls = nlls?;
+    Ok(nlls.iter().sum::<f32>() / nlls.len().max(1) as f32)
+}
+
+fn checkpoint_paths(out: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let with = |ext: &str| {
+        let mut p = out.as_os_str().to_owned();
+        p.push(ext);
+        PathBuf::from(p)
+    };
+    (with(".checkpoint.safetensors"), with(".checkpoint.optim"), with(".checkpoint.json"))
+}
+
+/// Trains on `split.train`, early-stops on `split.val`, writes the best model to `out` (and a
+/// checkpoint beside it each epoch). With `resume`, continues from that checkpoint.
+pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, device: &Device, progress: &mut dyn Progress) -> Result<TrainOutcome, TrainError> {
+    config.validate()?;
+    let train: Vec<&Sample> = Split::samples(&split.train).collect();
+    let val: Vec<&Sample> = Split::samples(&split.val).collect();
+    if train.is_empty() {
+        return Err(TrainError::Empty("training"));
+    }
+    if val.is_empty() {
+        return Err(TrainError::Empty("validation"));
+    }
+    let prior_costs: Vec<Vec<f32>> = val.iter().map(|s| config.prior.cost(&s.features)).collect();
+    let prior_val_nll = mean_nll(&prior_costs, &val, &config.mdp)?;
+
+    let header = ModelHeader {
+        format: FORMAT.into(),
+        net: config.net,
+        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+        grid: train[0].features.spec,
+        normalization: Normalization::fit(train.iter().map(|s| &s.features)),
+        threshold: config.threshold,
+        mdp: config.mdp,
+        training: TrainingRecord { mode: config.mode.name().into(), seed: config.seed, ..Default::default() },
+    };
+    let (ckpt_model, ckpt_optim, ckpt_state) = checkpoint_paths(out);
+    let ckpt_err = |path: &Path| {
+        let path = path.to_path_buf();
+        move |why: String| TrainError::Checkpoint { path, why }
+    };
+    // Burn seeds its initialisers from its own RNG.
+    device.seed(config.seed);
+    let adam = |lr_phase: &str| {
+        let _ = lr_phase;
+        AdamConfig::new().with_weight_decay(Some(WeightDecayConfig::new(config.weight_decay))).init()
+    };
+    let (mut model, mut optim, mut state) = if resume {
+        let model = CostModel::load(&ckpt_model, device)?;
+        let optim = adam("resume").load(&ckpt_optim).map_err(|e| ckpt_err(&ckpt_optim)(e.to_string()))?;
+        let text = std::fs::read_to_string(&ckpt_state).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
+        let state: RunState = serde_json::from_str(&text).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
+        (model, optim, state)
+    } else {
+        (CostModel::new(header, device), adam("new"), RunState::default())
+    };
+
+    let pretrain_epochs = if config.mode == Mode::Pretrained { config.pretrain_epochs } else { 0 };
+    let mut order: Vec<usize> = (0..train.len()).collect();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(config.seed);
+    for _ in 0..state.pretrain_done + state.medirl_done {
+        order.shuffle(&mut rng); // replay the shuffles of the epochs already done
+    }
+    loop {
+        let pretraining = state.pretrain_done < pretrain_epochs;
+        if !pretraining && (state.medirl_done >= config.epochs || (state.medirl_done > 0 && state.bad_epochs >= config.patience)) {
+            break;
+        }
+        let phase = if pretraining { "pretrain" } else { "medirl" };
+        let epoch = if pretraining { state.pretrain_done + 1 } else { state.medirl_done + 1 };
+        let start = std::time::Instant::now();
+        order.shuffle(&mut rng);
+        let batches: Vec<&[usize]> = order.chunks(config.batch_size).collect();
+        progress.start_epoch(phase, epoch, batches.len());
+        let mut loss_sum = 0.0f32;
+        for batch in &batches {
+            let samples: Vec<&Sample> = batch.iter().map(|&i| train[i]).collect();
+            let (net, loss) = if pretraining {
+                pretrain_step(&model, &mut optim, &samples, config)?
+            } else {
+                medirl_step(&model, &mut optim, &samples, config)?
+            };
+            model.net = net;
+            loss_sum += loss * samples.len() as f32;
+            progress.batch(loss);
+        }
+        let val_costs: Result<Vec<Vec<f32>>, ModelError> = val.iter().map(|s| model.cost(&s.features)).collect();
+        let val_nll = mean_nll(&val_costs?, &val, &config.mdp)?;
+        // The best model is judged by validation NLL, during MEDIRL only (pretraining targets
+        // the prior, not the demonstrations).
+        let best = !pretraining && state.best_val_nll.is_none_or(|b| val_nll < b);
+        if pretraining {
+            state.pretrain_done += 1;
+        } else {
+            state.medirl_done += 1;
+            if best {
+                state.best_val_nll = Some(val_nll);
+                state.bad_epochs = 0;
+            } else {
+                state.bad_epochs += 1;
+            }
+        }
+        model.header.training.pretrain_epochs = state.pretrain_done;
+        model.header.training.epochs = state.medirl_done;
+        model.header.training.best_val_nll = state.best_val_nll;
+        if best {
+            model.save(out)?;
+        }
+        let report = EpochReport { phase: phase.into(), epoch, train_loss: loss_sum / train.len() as f32, val_nll, seconds: start.elapsed().as_secs_f32(), best };
+        progress.end_epoch(&report);
+        state.history.push(report);
+        model.save(&ckpt_model)?;
+        optim.save(&ckpt_optim).map_err(|e| ckpt_err(&ckpt_optim)(e.to_string()))?;
+        std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises")).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
+    }
+    let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
+    Ok(TrainOutcome { prior_val_nll, best_val_nll, history: state.history })
+}
+
+fn grids<'a>(samples: &[&'a Sample]) -> Vec<&'a FeatureGrid> {
+    samples.iter().map(|s| &s.features).collect()
+}
+
+/// One step of dense MSE regression to the manual prior.
+fn pretrain_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(crate::model::MsFcn, f32), TrainError> {
+    let spec = samples[0].features.spec;
+    let target: Vec<f32> = samples.iter().flat_map(|s| config.prior.cost(&s.features)).collect();
+    let target = Tensor::<4>::from_data(TensorData::new(target, [samples.len(), 1, spec.rows, spec.cols]), &model.device);
+    let cost = model.net.forward(model.input(&grids(samples))?);
+    let loss = (cost - target).powi_scalar(2).mean();
+    let value = loss.clone().into_scalar::<f32>();
+    let grads = GradientsParams::from_grads(loss.backward(), &model.net);
+    Ok((optim.step(config.pretrain_lr, model.net.clone(), grads), value))
+}
+
+/// One MEDIRL step: the network's costs, the MDP's gradient per demonstration (in parallel),
+/// injected as loss = sum(c * g.detach()).
+fn medirl_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(crate::model::MsFcn, f32), TrainError> {
+    let spec = samples[0].features.spec;
+    let n = spec.cells();
+    let cost = model.net.forward(model.input(&grids(samples))?);
+    let values: Vec<f32> = cost.clone().detach().into_data().try_to_vec::<f32>().expect("f32 costs");
+    let losses: Result<Vec<_>, MdpError> = samples
+        .par_iter()
+        .enumerate()
+        .map(|(b, s)| GridMdp::new(&values[b * n..(b + 1) * n], spec.rows, spec.cols, config.mdp)?.demo_loss(&s.demo))
+        .collect();
+    let losses = losses?;
+    let scale = 1.0 / samples.len() as f32;
+    let g: Vec<f32> = losses.iter().flat_map(|l| l.grad.iter().map(|v| v * scale)).collect();
+    let g = Tensor::<4>::from_data(TensorData::new(g, [samples.len(), 1, spec.rows, spec.cols]), &model.device);
+    let loss = (cost * g).sum();
+    let grads = GradientsParams::from_grads(loss.backward(), &model.net);
+    let nll = losses.iter().map(|l| l.nll).sum::<f32>() * scale;
+    Ok((optim.step(config.lr, model.net.clone(), grads), nll))
+}
