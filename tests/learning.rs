@@ -1,0 +1,131 @@
+//! Learning from simulated drives: both modes beat the manual prior on validation NLL, the
+//! pretrained start is better than the scratch one, model files round-trip bit for bit, and
+//! bad inputs are clear errors.
+
+use irl_costmap::bag::{BagWriter, Qos};
+use irl_costmap::dataset::{DatasetConfig, DatasetError, Split};
+use irl_costmap::grid::{channel, CHANNELS};
+use irl_costmap::model::{CostModel, ModelError};
+use irl_costmap::msgs::rosgraph_msgs::Clock;
+use irl_costmap::sim::{Scene, SimConfig};
+use irl_costmap::train::{train, EpochReport, Mode, Progress, TrainConfig};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+struct Quiet;
+impl Progress for Quiet {
+    fn start_epoch(&mut self, _: &str, _: usize, _: usize) {}
+    fn batch(&mut self, _: f32) {}
+    fn end_epoch(&mut self, r: &EpochReport) {
+        eprintln!("{} {} train {:.4} val {:.3}", r.phase, r.epoch, r.train_loss, r.val_nll);
+    }
+}
+
+/// Five 20 s city drives, loaded once for every test of this file.
+fn split() -> &'static (tempfile::TempDir, Split, DatasetConfig) {
+    static DATA: OnceLock<(tempfile::TempDir, Split, DatasetConfig)> = OnceLock::new();
+    DATA.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        let sim = SimConfig { scene: Scene::City, seed: 1, duration: 20.0, drivers: 5, ..Default::default() };
+        let bags = sim.run(dir.path(), &|| {}).unwrap();
+        let config = DatasetConfig { frame_stride: 10, ..Default::default() };
+        let drives = bags.iter().map(|b| config.load_drive(b).unwrap()).collect();
+        let split = config.split(drives).unwrap();
+        (dir, split, config)
+    })
+}
+
+fn run(mode: Mode, out: &Path) -> irl_costmap::train::TrainOutcome {
+    let (_, split, dataset) = split();
+    let config = TrainConfig { mode, epochs: 3, pretrain_epochs: 2, patience: 3, dataset: dataset.clone(), ..Default::default() };
+    train(&config, split, out, false, &irl_costmap::device().autodiff(), &mut Quiet).unwrap()
+}
+
+#[test]
+fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
+    let dir = tempfile::tempdir().unwrap();
+    let scratch = run(Mode::Scratch, &dir.path().join("scratch.safetensors"));
+    let pretrained = run(Mode::Pretrained, &dir.path().join("pretrained.safetensors"));
+    for (name, outcome) in [("scratch", &scratch), ("pretrained", &pretrained)] {
+        assert!(outcome.best_val_nll < outcome.prior_val_nll, "{name}: best val NLL {} vs prior {}", outcome.best_val_nll, outcome.prior_val_nll);
+    }
+    // The NLL that MEDIRL starts from: after pretraining vs. random weights (the first MEDIRL
+    // epoch's validation NLL bounds it from above; compare the pretraining's last epoch).
+    let pretrained_start = pretrained.history.iter().filter(|r| r.phase == "pretrain").last().unwrap().val_nll;
+    let scratch_first = scratch.history[0].val_nll;
+    assert!(pretrained_start < scratch_first, "pretrained starts MEDIRL at {pretrained_start}, scratch after one epoch is at {scratch_first}");
+    let model = CostModel::load(&dir.path().join("pretrained.safetensors"), &irl_costmap::device()).unwrap();
+    assert_eq!(model.header.training.mode, "pretrained");
+    assert_eq!(model.header.training.best_val_nll, Some(pretrained.best_val_nll));
+}
+
+#[test]
+fn a_saved_model_predicts_the_same_map_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("m.safetensors");
+    let (_, split, _) = split();
+    let grid = &split.test[0].samples[0].features;
+    let header = irl_costmap::model::ModelHeader {
+        format: irl_costmap::model::FORMAT.into(),
+        net: Default::default(),
+        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+        grid: grid.spec,
+        normalization: irl_costmap::model::Normalization::fit(std::iter::once(grid)),
+        threshold: 0.5,
+        mdp: Default::default(),
+        training: Default::default(),
+    };
+    let device = irl_costmap::device();
+    let model = CostModel::new(header, &device);
+    let before = model.cost(grid).unwrap();
+    model.save(&path).unwrap();
+    let loaded = CostModel::load(&path, &device).unwrap();
+    assert_eq!(loaded.header, model.header);
+    let after = loaded.cost(grid).unwrap();
+    assert_eq!(before.len(), grid.spec.cells());
+    assert!(before.iter().zip(&after).all(|(a, b)| a.to_bits() == b.to_bits()), "bit for bit");
+    assert!(before.iter().all(|c| *c > 0.0 && *c < 1.0));
+
+    // Truncated, foreign, and made for other channels: clear errors.
+    let bytes = std::fs::read(&path).unwrap();
+    let cut = dir.path().join("cut.safetensors");
+    std::fs::write(&cut, &bytes[..bytes.len() - 100]).unwrap();
+    let err = CostModel::load(&cut, &device).unwrap_err();
+    assert!(err.to_string().contains("truncated"), "{err}");
+    std::fs::write(&cut, b"not a model").unwrap();
+    assert!(matches!(CostModel::load(&cut, &device), Err(ModelError::NotAModel { .. })));
+    let other = dir.path().join("other.safetensors");
+    let mut foreign = CostModel::new(model.header.clone(), &device);
+    foreign.header.channels[6] = "reflectivity".into();
+    foreign.save(&other).unwrap();
+    let err = CostModel::load(&other, &device).unwrap_err();
+    assert!(matches!(err, ModelError::Channels { .. }), "{err}");
+    assert!(matches!(CostModel::load(&dir.path().join("missing"), &device), Err(ModelError::Io { .. })));
+
+    // NaN in the grid, and another resolution.
+    let mut bad = grid.clone();
+    bad.channel_mut(channel::MEAN_Z)[123] = f32::NAN;
+    assert!(matches!(loaded.cost(&bad), Err(ModelError::NonFinite { channel: "mean_z", cell: 123 })));
+    let mut coarse = grid.clone();
+    coarse.spec.resolution = 0.5;
+    assert!(matches!(loaded.cost(&coarse), Err(ModelError::Resolution { .. })));
+}
+
+#[test]
+fn a_bag_without_odometry_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag: PathBuf = dir.path().join("no_odom");
+    let mut writer = BagWriter::create(&bag).unwrap();
+    let clock = writer.add_topic::<Clock>("/clock", &[Qos::reliable(1)]).unwrap();
+    writer.write(clock, 1, &Clock::default()).unwrap();
+    writer.finish().unwrap();
+    let err = DatasetConfig::default().load_drive(&bag).unwrap_err();
+    assert!(matches!(err, DatasetError::NoOdometry { .. }), "{err}");
+    assert!(err.to_string().contains("no odometry on /odom") && err.to_string().contains("/clock"), "{err}");
+}
+
+#[test]
+fn too_few_drives_cannot_be_split() {
+    let err = DatasetConfig::default().split(Vec::new()).unwrap_err();
+    assert!(err.to_string().contains("at least 3 drives"));
+}
