@@ -4,7 +4,7 @@ costmap_train:
     mode: pretrained        # scratch (MEDIRL from random init) | pretrained (prior regression, then MEDIRL)
     epochs: 20              # MEDIRL epochs at most (early stopping may end sooner)
     pretrain_epochs: 4      # prior-regression epochs before MEDIRL (mode pretrained)
-    lr: 0.001               # Adam learning rate for MEDIRL
+    lr: 0.003               # Adam learning rate for MEDIRL
     pretrain_lr: 0.003      # Adam learning rate for the prior regression
     weight_decay: 0.00001   # Adam weight decay
     batch_size: 4           # demonstrations per step
@@ -33,7 +33,7 @@ costmap_train:
       truth_topic: /ground_truth/cost
       corner_cases_topic: /ground_truth/corner_cases
       demo_length: 15.0     # metres of future path that make a demonstration
-      frame_stride: 5       # every n-th grid frame becomes a sample
+      frame_stride: 10      # every n-th grid frame becomes a sample (1 s at 10 Hz)
       ground_z: 0.0         # ground plane height in the point clouds' frame (m)
       val_fraction: 0.2     # share of the drives held out for validation
       test_fraction: 0.2    # share of the drives held out for test

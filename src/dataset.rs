@@ -49,7 +49,7 @@ impl Default for DatasetConfig {
             truth_topic: "/ground_truth/cost".into(),
             corner_cases_topic: "/ground_truth/corner_cases".into(),
             demo_length: 15.0,
-            frame_stride: 5,
+            frame_stride: 10,
             grid: GridSpec::default(),
             ground_z: 0.0,
             val_fraction: 0.2,

@@ -65,7 +65,7 @@ impl Default for TrainConfig {
             mode: Mode::Pretrained,
             epochs: 20,
             pretrain_epochs: 4,
-            lr: 1e-3,
+            lr: 3e-3,
             pretrain_lr: 3e-3,
             weight_decay: 1e-5,
             batch_size: 4,

@@ -110,17 +110,32 @@ pub fn side_by_side(panels: &[RgbImage]) -> RgbImage {
     out
 }
 
-/// The picture of grid frame `index` of a bag: max_z, range_z and intensity, then the ground
-/// truth (where recorded) with the path driven next (`demo_length` m, red) and the vehicle.
-/// `None` when the bag has fewer frames.
-pub fn bag_frame(reader: &crate::bag::BagReader, index: usize, demo_length: f32) -> Result<Option<RgbImage>, crate::bag::BagError> {
+#[derive(Debug, thiserror::Error)]
+pub enum FrameError {
+    #[error(transparent)]
+    Bag(#[from] crate::bag::BagError),
+    #[error(transparent)]
+    Model(#[from] crate::model::ModelError),
+    #[error("{file}: /lidar/grid message #{index}: {source}")]
+    Grid { file: std::path::PathBuf, index: u64, source: crate::grid::GridError },
+}
+
+/// The picture of grid frame `index` of a bag: max_z, range_z and intensity, the ground truth
+/// (where recorded), and the cost maps of the `prior` and the `model` if given, each cost panel
+/// with the path driven next (`demo_length` m, red) and the vehicle. `None` when the bag has
+/// fewer frames.
+pub fn bag_frame(
+    reader: &crate::bag::BagReader,
+    index: usize,
+    demo_length: f32,
+    prior: Option<&crate::prior::PriorConfig>,
+    model: Option<&crate::model::CostModel>,
+) -> Result<Option<RgbImage>, FrameError> {
     use crate::grid::channel;
     use crate::msgs::grid_map_msgs::GridMap;
     let Some(msg) = reader.messages(&["/lidar/grid"]).nth(index).transpose()? else { return Ok(None) };
-    let features = FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?).map_err(|e| crate::bag::BagError::Unsupported {
-        path: msg.file().to_path_buf(),
-        what: format!("/lidar/grid message #{}: {e}", msg.index),
-    })?;
+    let features = FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?)
+        .map_err(|source| FrameError::Grid { file: msg.file().to_path_buf(), index: msg.index, source })?;
     let stamp = features.header.stamp;
     let mut truth = None;
     for m in reader.messages(&["/ground_truth/cost"]) {
@@ -131,22 +146,26 @@ pub fn bag_frame(reader: &crate::bag::BagReader, index: usize, demo_length: f32)
         }
     }
     let spec = features.spec;
-    let mut right = match &truth {
-        Some(t) => occupancy_image(t),
-        None => RgbImage::from_pixel(spec.cols as u32 * SCALE, spec.rows as u32 * SCALE, UNKNOWN),
-    };
-    let trajectory = crate::demo::Trajectory::from_bag(reader, "/odom")?;
-    if let Some(path) = trajectory.future_path(stamp.as_nanos(), demo_length) {
-        draw_path(&mut right, spec, &path, Rgb([230, 30, 30]));
-    }
-    draw_vehicle(&mut right, spec);
     let mut panels = vec![
         feature_image(&features, channel::MAX_Z, 0.0, 3.0),
         feature_image(&features, channel::RANGE_Z, 0.0, 1.0),
         feature_image(&features, channel::INTENSITY, 0.0, 80.0),
-        right,
     ];
-    for p in &mut panels[..3] {
+    let mut costs = vec![truth.as_ref().map_or_else(|| RgbImage::from_pixel(spec.cols as u32 * SCALE, spec.rows as u32 * SCALE, UNKNOWN), occupancy_image)];
+    if let Some(prior) = prior {
+        costs.push(cost_image(spec, &prior.cost(&features)));
+    }
+    if let Some(model) = model {
+        costs.push(cost_image(spec, &model.cost(&features)?));
+    }
+    let path = crate::demo::Trajectory::from_bag(reader, "/odom")?.future_path(stamp.as_nanos(), demo_length);
+    for p in &mut costs {
+        if let Some(path) = &path {
+            draw_path(p, spec, path, Rgb([230, 30, 30]));
+        }
+    }
+    panels.extend(costs);
+    for p in &mut panels {
         draw_vehicle(p, spec);
     }
     Ok(Some(side_by_side(&panels)))

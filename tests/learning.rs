@@ -129,3 +129,19 @@ fn too_few_drives_cannot_be_split() {
     let err = DatasetConfig::default().split(Vec::new()).unwrap_err();
     assert!(err.to_string().contains("at least 3 drives"));
 }
+
+#[test]
+fn training_resumes_from_its_checkpoint() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("resumed.safetensors");
+    let (_, split, dataset) = split();
+    let config = TrainConfig { mode: Mode::Scratch, epochs: 1, dataset: dataset.clone(), seed: 3, ..Default::default() };
+    let device = irl_costmap::device().autodiff();
+    let first = train(&config, split, &out, false, &device, &mut Quiet).unwrap();
+    assert_eq!(first.history.len(), 1);
+    let more = TrainConfig { epochs: 2, ..config };
+    let resumed = train(&more, split, &out, true, &device, &mut Quiet).unwrap();
+    assert_eq!(resumed.history.len(), 2, "one epoch more, not two from scratch");
+    assert_eq!(resumed.history[0].val_nll, first.history[0].val_nll, "the first epoch is kept, not redone");
+    assert_eq!(CostModel::load(&out, &irl_costmap::device()).unwrap().header.training.epochs, if resumed.history[1].best { 2 } else { 1 });
+}

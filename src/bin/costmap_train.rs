@@ -35,8 +35,9 @@ enum BagsCommand {
         /// The bag directory (with metadata.yaml) or one .mcap file.
         bag: PathBuf,
     },
-    /// Render one /lidar/grid frame as a PNG: max_z, range_z, intensity, and the ground truth
-    /// (if recorded) with the path driven next and the vehicle.
+    /// Render one /lidar/grid frame as a PNG: max_z, range_z, intensity, the ground truth (if
+    /// recorded), the manual prior's cost map and, with --model, the model's; cost maps drawn
+    /// with the path driven next and the vehicle (obstacles blue, traversable yellow).
     Frame {
         /// The bag directory (with metadata.yaml) or one .mcap file.
         bag: PathBuf,
@@ -49,6 +50,12 @@ enum BagsCommand {
         /// Where to write the PNG.
         #[arg(long)]
         png: PathBuf,
+        /// A model file whose cost map to draw too.
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// The manual prior's parameters.
+        #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/prior.yaml"))]
+        prior: PathBuf,
     },
 }
 
@@ -140,6 +147,8 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let count = |d: &[irl_costmap::dataset::Drive]| (d.len(), d.iter().map(|x| x.samples.len()).sum::<usize>());
     let ((tr, trs), (va, vas), (te, tes)) = (count(&split.train), count(&split.val), count(&split.test));
     eprintln!("{} bags: train {tr} drives / {trs} samples, validation {va} / {vas}, test {te} / {tes}; {skipped} frames skipped (less than {} m of future path)", bags.len(), config.dataset.demo_length);
+    let names: Vec<String> = split.test.iter().map(|d| d.bag.display().to_string()).collect();
+    eprintln!("test drives (held out): {}", names.join(", "));
 
     let device = irl_costmap::device().autodiff();
     let mut bars = Bars { bar: None, losses: (0.0, 0) };
@@ -179,9 +188,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             bar.finish_and_clear();
             print!("{info}");
         }
-        Command::Bags { command: BagsCommand::Frame { bag, index, demo_length, png } } => {
+        Command::Bags { command: BagsCommand::Frame { bag, index, demo_length, png, model, prior } } => {
             let reader = BagReader::open(&bag)?;
-            let picture = irl_costmap::viz::bag_frame(&reader, index, demo_length)?
+            let prior: irl_costmap::prior::PriorConfig = irl_costmap::params::load(&prior, "costmap_train")?;
+            let model = model.map(|m| irl_costmap::model::CostModel::load(&m, &irl_costmap::device())).transpose()?;
+            let picture = irl_costmap::viz::bag_frame(&reader, index, demo_length, Some(&prior), model.as_ref())?
                 .ok_or_else(|| anyhow::anyhow!("{} has no /lidar/grid frame #{index}", bag.display()))?;
             picture.save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
             println!("{}", png.display());
