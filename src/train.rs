@@ -113,6 +113,8 @@ pub struct EpochReport {
 /// Where a run stands; saved beside the checkpoint so `--resume` continues.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 struct RunState {
+    /// Validation NLL of the weights MEDIRL starts from (random, or pretrained).
+    medirl_start_val_nll: Option<f32>,
     pretrain_done: usize,
     medirl_done: usize,
     best_val_nll: Option<f32>,
@@ -124,6 +126,8 @@ struct RunState {
 #[derive(Debug, Clone)]
 pub struct TrainOutcome {
     pub prior_val_nll: f32,
+    /// Validation NLL of the weights MEDIRL started from.
+    pub medirl_start_val_nll: f32,
     pub best_val_nll: f32,
     pub history: Vec<EpochReport>,
 }
@@ -225,6 +229,9 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
         if !pretraining && (state.medirl_done >= config.epochs || (state.medirl_done > 0 && state.bad_epochs >= config.patience)) {
             break;
         }
+        if !pretraining && state.medirl_start_val_nll.is_none() {
+            state.medirl_start_val_nll = Some(validation_nll(&model, &val, &config.mdp)?);
+        }
         let phase = if pretraining { "pretrain" } else { "medirl" };
         let epoch = if pretraining { state.pretrain_done + 1 } else { state.medirl_done + 1 };
         let start = std::time::Instant::now();
@@ -243,8 +250,7 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
             loss_sum += loss * samples.len() as f32;
             progress.batch(loss);
         }
-        let val_costs: Result<Vec<Vec<f32>>, ModelError> = val.iter().map(|s| model.cost(&s.features)).collect();
-        let val_nll = mean_nll(&val_costs?, &val, &config.mdp)?;
+        let val_nll = validation_nll(&model, &val, &config.mdp)?;
         // The best model is judged by validation NLL, during MEDIRL only (pretraining targets
         // the prior, not the demonstrations).
         let best = !pretraining && state.best_val_nll.is_none_or(|b| val_nll < b);
@@ -273,7 +279,14 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
         std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises")).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
     }
     let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
-    Ok(TrainOutcome { prior_val_nll, best_val_nll, history: state.history })
+    let medirl_start_val_nll = state.medirl_start_val_nll.expect("set before the first MEDIRL epoch");
+    Ok(TrainOutcome { prior_val_nll, medirl_start_val_nll, best_val_nll, history: state.history })
+}
+
+/// Mean NLL per validation demonstration under the model's costs.
+fn validation_nll(model: &CostModel, val: &[&Sample], mdp: &MdpConfig) -> Result<f32, TrainError> {
+    let costs: Result<Vec<Vec<f32>>, ModelError> = val.iter().map(|s| model.cost(&s.features)).collect();
+    Ok(mean_nll(&costs?, val, mdp)?)
 }
 
 fn grids<'a>(samples: &[&'a Sample]) -> Vec<&'a FeatureGrid> {

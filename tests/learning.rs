@@ -49,11 +49,13 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     for (name, outcome) in [("scratch", &scratch), ("pretrained", &pretrained)] {
         assert!(outcome.best_val_nll < outcome.prior_val_nll, "{name}: best val NLL {} vs prior {}", outcome.best_val_nll, outcome.prior_val_nll);
     }
-    // The NLL that MEDIRL starts from: after pretraining vs. random weights (the first MEDIRL
-    // epoch's validation NLL bounds it from above; compare the pretraining's last epoch).
-    let pretrained_start = pretrained.history.iter().filter(|r| r.phase == "pretrain").last().unwrap().val_nll;
-    let scratch_first = scratch.history[0].val_nll;
-    assert!(pretrained_start < scratch_first, "pretrained starts MEDIRL at {pretrained_start}, scratch after one epoch is at {scratch_first}");
+    // The validation NLL that MEDIRL starts from: pretrained weights vs. random ones.
+    assert!(
+        pretrained.medirl_start_val_nll < scratch.medirl_start_val_nll,
+        "pretrained starts MEDIRL at {}, scratch at {}",
+        pretrained.medirl_start_val_nll,
+        scratch.medirl_start_val_nll
+    );
     let model = CostModel::load(&dir.path().join("pretrained.safetensors"), &irl_costmap::device()).unwrap();
     assert_eq!(model.header.training.mode, "pretrained");
     assert_eq!(model.header.training.best_val_nll, Some(pretrained.best_val_nll));

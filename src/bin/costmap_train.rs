@@ -154,8 +154,9 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let mut bars = Bars { bar: None, losses: (0.0, 0) };
     let outcome = irl_costmap::train::train(&config, &split, &args.out, args.resume, &device, &mut bars)?;
     println!(
-        "best validation NLL {:.3} per demonstration (manual prior {:.3}), {} mode -> {}",
+        "best validation NLL {:.3} per demonstration (MEDIRL started at {:.3}; manual prior {:.3}), {} mode -> {}",
         outcome.best_val_nll,
+        outcome.medirl_start_val_nll,
         outcome.prior_val_nll,
         config.mode.name(),
         args.out.display()
