@@ -6,6 +6,7 @@
 //!
 //! - [`msgs`]: the ROS 2 messages, CDR encoding and the schema text written into bags.
 //! - [`bag`]: rosbag2 MCAP bags, read as a bounded-memory stream and written as rosbag2 does.
+//! - [`eval`]: NLL, MHD, trajectory classification and ground-truth metrics.
 //! - [`grid`]: PointCloud2 -> per-cell lidar features, and those features <-> GridMap.
 //! - [`mdp`]: the MaxEnt MDP on the cost grid: soft values, policy, visitations, NLL, gradient.
 //! - [`model`]: the MS-FCN in burn and the model file.
@@ -21,6 +22,7 @@
 pub mod bag;
 pub mod dataset;
 pub mod demo;
+pub mod eval;
 pub mod grid;
 pub mod mdp;
 pub mod model;

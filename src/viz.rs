@@ -170,3 +170,21 @@ pub fn bag_frame(
     }
     Ok(Some(side_by_side(&panels)))
 }
+
+/// A sample's picture: max_z, the ground truth (if recorded) and the cost map, with the
+/// demonstration in red and the vehicle.
+pub fn sample_picture(sample: &crate::dataset::Sample, cost: &[f32]) -> RgbImage {
+    let spec = sample.features.spec;
+    let mut panels = vec![feature_image(&sample.features, crate::grid::channel::MAX_Z, 0.0, 3.0)];
+    if let Some(truth) = &sample.truth {
+        panels.push(occupancy_image(truth));
+    }
+    panels.push(cost_image(spec, cost));
+    for p in &mut panels[1..] {
+        draw_path(p, spec, &sample.demo_path, Rgb([230, 30, 30]));
+    }
+    for p in &mut panels {
+        draw_vehicle(p, spec);
+    }
+    side_by_side(&panels)
+}

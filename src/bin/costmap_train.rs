@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
 use irl_costmap::dataset::DatasetConfig;
+use irl_costmap::eval::{CostSource, EvalConfig};
 use irl_costmap::train::{EpochReport, Mode, Progress, TrainConfig};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -20,6 +21,10 @@ enum Command {
     /// Train a cost model from bags: prior regression then MEDIRL (`pretrained`), or MEDIRL
     /// from random weights (`scratch`). Writes the model with the best validation NLL.
     Train(TrainArgs),
+    /// Evaluate a model (or the manual prior) on held-out drives: NLL, MHD of sampled paths,
+    /// trajectory classification (PR AUC, precision at 90 % recall) and, with ground truth,
+    /// per-cell ROC AUC; the numbers as JSON.
+    Eval(EvalArgs),
     /// Inspect recorded bags.
     Bags {
         #[command(subcommand)]
@@ -95,6 +100,94 @@ struct TrainArgs {
     params: PathBuf,
 }
 
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// The model file to evaluate.
+    #[arg(long, required_unless_present = "manual", conflicts_with = "manual")]
+    model: Option<PathBuf>,
+    /// Evaluate the manual prior of params/prior.yaml instead of a model.
+    #[arg(long)]
+    manual: bool,
+    /// Bags, or folders of bags (split by drive as in training).
+    #[arg(long, num_args = 1.., required = true)]
+    bags: Vec<PathBuf>,
+    /// Where to write every number as JSON.
+    #[arg(long)]
+    json: PathBuf,
+    /// A folder for pictures of the first evaluated frames.
+    #[arg(long)]
+    pictures: Option<PathBuf>,
+    /// `test`: the held-out test drives of the training split; `all`: every sample.
+    #[arg(long, value_enum, default_value_t = SplitChoice::Test)]
+    split: SplitChoice,
+    /// Training parameters (dataset, split, MDP for --manual).
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
+    params: PathBuf,
+    /// The manual prior's parameters.
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/prior.yaml"))]
+    prior: PathBuf,
+}
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+enum SplitChoice {
+    Test,
+    All,
+}
+
+/// Reads every bag into drives, with a progress bar.
+fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<irl_costmap::dataset::Drive>> {
+    let bags = DatasetConfig::find_bags(paths)?;
+    let bar = irl_costmap::progress::count_bar(bags.len() as u64, "reading bags");
+    let mut drives = Vec::new();
+    for bag in &bags {
+        drives.push(config.load_drive(bag)?);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(drives)
+}
+
+fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
+    let config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
+    let prior: irl_costmap::prior::PriorConfig = irl_costmap::params::load(&args.prior, "costmap_train")?;
+    let drives = load_drives(&config.dataset, &args.bags)?;
+    let drives = match args.split {
+        SplitChoice::Test => config.dataset.split(drives)?.test,
+        SplitChoice::All => drives,
+    };
+    let samples: Vec<&irl_costmap::dataset::Sample> = irl_costmap::dataset::Split::samples(&drives).collect();
+    let device = irl_costmap::device();
+    let model = args.model.as_ref().map(|m| irl_costmap::model::CostModel::load(m, &device)).transpose()?;
+    let (name, source, mdp) = match &model {
+        Some(m) => (args.model.as_ref().unwrap().display().to_string(), CostSource::Model(m), m.header.mdp),
+        None => ("manual".to_string(), CostSource::Manual(&prior), config.mdp),
+    };
+    let report = irl_costmap::eval::evaluate(&name, &source, &mdp, &samples, &EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() })?;
+    std::fs::write(&args.json, serde_json::to_string_pretty(&report)?)?;
+    if let Some(dir) = &args.pictures {
+        std::fs::create_dir_all(dir)?;
+        for (i, s) in samples.iter().take(6).enumerate() {
+            let png = dir.join(format!("frame_{i:02}.png"));
+            irl_costmap::viz::sample_picture(s, &source.cost(s)?).save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+        }
+    }
+    let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
+    println!(
+        "{name}: {} demos; NLL {:.2} per trajectory ({:.3} per step), MHD {:.2} m, PR AUC {:.3}, precision@90%recall {:.3} ({} collision trajectories), GT ROC AUC inside {} / outside {} -> {}",
+        report.n_demos,
+        report.nll_per_trajectory,
+        report.nll_per_step,
+        report.mhd_m,
+        report.pr_auc,
+        report.precision_at_90_recall,
+        report.n_collision_trajectories,
+        opt(report.gt_roc_auc_inside),
+        opt(report.gt_roc_auc_outside),
+        args.json.display()
+    );
+    Ok(())
+}
+
 /// Draws a bar per epoch and a line when it ends.
 struct Bars {
     bar: Option<indicatif::ProgressBar>,
@@ -134,19 +227,13 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     config.dataset.frame_stride = args.frame_stride.unwrap_or(config.dataset.frame_stride);
     config.validate()?;
 
-    let bags = DatasetConfig::find_bags(&args.bags)?;
-    let bar = irl_costmap::progress::count_bar(bags.len() as u64, "reading bags");
-    let mut drives = Vec::new();
-    for bag in &bags {
-        drives.push(config.dataset.load_drive(bag)?);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
+    let drives = load_drives(&config.dataset, &args.bags)?;
+    let n_bags = drives.len();
     let skipped: usize = drives.iter().map(|d| d.skipped_short).sum();
     let split = config.dataset.split(drives)?;
     let count = |d: &[irl_costmap::dataset::Drive]| (d.len(), d.iter().map(|x| x.samples.len()).sum::<usize>());
     let ((tr, trs), (va, vas), (te, tes)) = (count(&split.train), count(&split.val), count(&split.test));
-    eprintln!("{} bags: train {tr} drives / {trs} samples, validation {va} / {vas}, test {te} / {tes}; {skipped} frames skipped (less than {} m of future path)", bags.len(), config.dataset.demo_length);
+    eprintln!("{} bags: train {tr} drives / {trs} samples, validation {va} / {vas}, test {te} / {tes}; {skipped} frames skipped (less than {} m of future path)", n_bags, config.dataset.demo_length);
     let names: Vec<String> = split.test.iter().map(|d| d.bag.display().to_string()).collect();
     eprintln!("test drives (held out): {}", names.join(", "));
 
@@ -178,6 +265,7 @@ fn main() -> ExitCode {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Train(args) => run_train(args)?,
+        Command::Eval(args) => run_eval(args)?,
         Command::Bags { command: BagsCommand::Info { bag } } => {
             let reader = BagReader::open(&bag)?;
             let bar = irl_costmap::progress::bytes_bar("scanning");

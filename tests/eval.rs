@@ -1,0 +1,97 @@
+//! Evaluation against independent computations from the DESIGN.md definitions.
+
+use irl_costmap::dataset::{DatasetConfig, Sample};
+use irl_costmap::eval::{evaluate, CostSource, EvalConfig};
+use irl_costmap::mdp::MdpConfig;
+use irl_costmap::prior::PriorConfig;
+use irl_costmap::sim::{Scene, SimConfig};
+use std::process::Command;
+
+/// The NLL of a demonstration by the book: soft value iteration in f64, Jacobi sweeps until
+/// nothing moves by 1e-9, the policy from the converged values, -sum log pi.
+fn reference_nll(cost: &[f32], rows: usize, cols: usize, demo: &[usize], mdp: &MdpConfig) -> f64 {
+    let moves: Vec<(i64, i64, f64)> = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)]
+        .iter()
+        .map(|&(r, c)| (r, c, if r != 0 && c != 0 { 2f64.sqrt() } else { 1.0 }))
+        .collect();
+    let goal = *demo.last().unwrap();
+    let neighbours = |s: usize| {
+        let (r, c) = ((s / cols) as i64, (s % cols) as i64);
+        moves.iter().filter_map(move |&(dr, dc, len)| {
+            let (nr, nc) = (r + dr, c + dc);
+            (nr >= 0 && nc >= 0 && nr < rows as i64 && nc < cols as i64).then(|| (nr as usize * cols + nc as usize, len))
+        })
+    };
+    let reward = |n: usize, len: f64| -len * (mdp.beta as f64 + mdp.alpha as f64 * cost[n] as f64);
+    let mut v = vec![f64::NEG_INFINITY; rows * cols];
+    v[goal] = 0.0;
+    loop {
+        let mut next = v.clone();
+        let mut delta = 0.0f64;
+        for s in 0..rows * cols {
+            if s == goal {
+                continue;
+            }
+            let terms: Vec<f64> = neighbours(s).map(|(n, len)| reward(n, len) + v[n]).collect();
+            let m = terms.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+            if m == f64::NEG_INFINITY {
+                continue;
+            }
+            next[s] = m + terms.iter().map(|t| (t - m).exp()).sum::<f64>().ln();
+            delta = delta.max(if v[s].is_finite() { (next[s] - v[s]).abs() } else { f64::INFINITY });
+        }
+        v = next;
+        if delta < 1e-9 {
+            break;
+        }
+    }
+    demo.windows(2).map(|w| -(reward(w[1], neighbours(w[0]).find(|&(n, _)| n == w[1]).unwrap().1) + v[w[1]] - v[w[0]])).sum()
+}
+
+fn samples() -> (tempfile::TempDir, Vec<Sample>) {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = SimConfig { scene: Scene::Stairs, seed: 4, duration: 16.0, drivers: 1, ..Default::default() };
+    let bags = sim.run(dir.path(), &|| {}).unwrap();
+    let drive = DatasetConfig { frame_stride: 30, ..Default::default() }.load_drive(&bags[0]).unwrap();
+    (dir, drive.samples)
+}
+
+#[test]
+fn eval_nll_of_the_manual_model_equals_the_definition() {
+    let (_dir, samples) = samples();
+    let samples: Vec<&Sample> = samples.iter().take(2).collect();
+    assert_eq!(samples.len(), 2);
+    let (prior, mdp) = (PriorConfig::default(), MdpConfig::default());
+    let report = evaluate("manual", &CostSource::Manual(&prior), &mdp, &samples, &EvalConfig { mhd_samples: 10, ..Default::default() }).unwrap();
+    let spec = samples[0].features.spec;
+    let reference: f64 = samples.iter().map(|s| reference_nll(&prior.cost(&s.features), spec.rows, spec.cols, &s.demo, &mdp)).sum::<f64>() / 2.0;
+    let got = report.nll_per_trajectory as f64;
+    assert!((got - reference).abs() < 2e-3 * reference, "eval {got} vs the definition {reference}");
+    assert_eq!(report.n_demos, 2);
+    assert!(report.gt_roc_auc_inside.is_some() && report.n_gt_cells_inside > 1000);
+    assert!(report.mhd_m >= 0.0 && report.pr_auc > 0.0 && report.pr_auc <= 1.0);
+}
+
+#[test]
+fn eval_command_writes_every_named_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = SimConfig { scene: Scene::Grass, seed: 5, duration: 16.0, drivers: 3, ..Default::default() };
+    sim.run(&dir.path().join("bags"), &|| {}).unwrap();
+    let json = dir.path().join("eval.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
+        .args(["eval", "--manual", "--split", "all", "--bags"])
+        .arg(dir.path().join("bags"))
+        .arg("--json")
+        .arg(&json)
+        .arg("--pictures")
+        .arg(dir.path().join("pics"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in ["nll_per_trajectory", "nll_per_step", "mhd_m", "pr_auc", "precision_at_90_recall", "gt_roc_auc_inside", "gt_roc_auc_outside", "n_demos", "n_collision_trajectories"] {
+        assert!(report.get(key).is_some(), "missing {key}");
+    }
+    assert!(report["n_demos"].as_u64().unwrap() >= 3);
+    assert!(dir.path().join("pics/frame_00.png").is_file());
+}
