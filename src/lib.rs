@@ -11,6 +11,7 @@
 //! - [`mdp`]: the MaxEnt MDP on the cost grid: soft values, policy, visitations, NLL, gradient.
 //! - [`model`]: the MS-FCN in burn and the model file.
 //! - [`prior`]: the manual cost function (the human prior).
+//! - [`report`]: the comparison of models: table, PR curves, corner cases.
 //! - [`sim`]: the synthetic world, lidar and drivers that make our data set, with ground truth.
 //! - [`dataset`]: training samples from bags, split by drive.
 //! - [`demo`]: demonstrations: the driven path from odometry, in a grid's frame.
@@ -31,6 +32,7 @@ pub mod params;
 pub mod pose;
 pub mod prior;
 pub mod progress;
+pub mod report;
 pub mod sim;
 pub mod train;
 pub mod viz;

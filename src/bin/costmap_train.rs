@@ -25,6 +25,9 @@ enum Command {
     /// trajectory classification (PR AUC, precision at 90 % recall) and, with ground truth,
     /// per-cell ROC AUC; the numbers as JSON.
     Eval(EvalArgs),
+    /// Compare models on the same held-out samples: the paper's table (Markdown and JSON), the
+    /// PR curves of all models on one plot, and the corner cases (pictures and mean costs).
+    Report(ReportArgs),
     /// Inspect recorded bags.
     Bags {
         #[command(subcommand)]
@@ -126,6 +129,56 @@ struct EvalArgs {
     /// The manual prior's parameters.
     #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/prior.yaml"))]
     prior: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct ReportArgs {
+    /// Comma-separated models: `manual` for the prior, or model files.
+    #[arg(long, value_delimiter = ',', required = true)]
+    models: Vec<String>,
+    /// Bags, or folders of bags.
+    #[arg(long, num_args = 1.., required = true)]
+    bags: Vec<PathBuf>,
+    /// Folder for report.md, report.json, pr_curves.png and the corner-case pictures.
+    #[arg(long)]
+    out: PathBuf,
+    /// `test`: the held-out test drives of the training split; `all`: every sample.
+    #[arg(long, value_enum, default_value_t = SplitChoice::Test)]
+    split: SplitChoice,
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
+    params: PathBuf,
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/prior.yaml"))]
+    prior: PathBuf,
+}
+
+fn run_report(args: ReportArgs) -> anyhow::Result<()> {
+    let config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
+    let prior: irl_costmap::prior::PriorConfig = irl_costmap::params::load(&args.prior, "costmap_train")?;
+    let drives = load_drives(&config.dataset, &args.bags)?;
+    let drives = match args.split {
+        SplitChoice::Test => config.dataset.split(drives)?.test,
+        SplitChoice::All => drives,
+    };
+    let samples: Vec<&irl_costmap::dataset::Sample> = irl_costmap::dataset::Split::samples(&drives).collect();
+    let device = irl_costmap::device();
+    let models: Vec<Option<irl_costmap::model::CostModel>> = args
+        .models
+        .iter()
+        .map(|m| if m == "manual" { Ok(None) } else { irl_costmap::model::CostModel::load(std::path::Path::new(m), &device).map(Some) })
+        .collect::<Result<_, _>>()?;
+    let entries: Vec<irl_costmap::report::Entry> = args
+        .models
+        .iter()
+        .zip(&models)
+        .map(|(name, model)| match model {
+            Some(m) => irl_costmap::report::Entry { name: name.clone(), source: CostSource::Model(m), mdp: m.header.mdp },
+            None => irl_costmap::report::Entry { name: "manual".into(), source: CostSource::Manual(&prior), mdp: config.mdp },
+        })
+        .collect();
+    let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
+    irl_costmap::report::report(&entries, &samples, &eval, &args.out)?;
+    print!("{}", std::fs::read_to_string(args.out.join("report.md"))?);
+    Ok(())
 }
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -266,6 +319,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Train(args) => run_train(args)?,
         Command::Eval(args) => run_eval(args)?,
+        Command::Report(args) => run_report(args)?,
         Command::Bags { command: BagsCommand::Info { bag } } => {
             let reader = BagReader::open(&bag)?;
             let bar = irl_costmap::progress::bytes_bar("scanning");
