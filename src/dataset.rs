@@ -202,7 +202,11 @@ impl DatasetConfig {
                 drive.skipped_short += 1;
                 continue;
             };
-            let demo = rasterize(&path, &features.spec);
+            let mut demo = rasterize(&path, &features.spec);
+            // The goal is absorbing: a path that passed its last cell before ends there.
+            if let Some(first) = demo.iter().position(|c| Some(c) == demo.last()) {
+                demo.truncate(first + 1);
+            }
             if demo.len() < 2 || demo[0] == demo[demo.len() - 1] {
                 drive.skipped_short += 1;
                 continue;

@@ -66,6 +66,8 @@ pub enum MdpError {
     ShortDemo(usize),
     #[error("demonstration steps from cell {from} to {to}, which are not neighbours")]
     NotAdjacent { from: usize, to: usize },
+    #[error("demonstration passes its goal (cell {0}) before its end; the goal is absorbing")]
+    GoalRevisited(usize),
 }
 
 impl MdpConfig {
@@ -318,6 +320,9 @@ impl Policy {
 
     /// -sum_t log pi(a_t|s_t) over the steps of `path`.
     pub fn nll(&self, path: &[usize]) -> Result<f32, MdpError> {
+        if path[..path.len().saturating_sub(1)].contains(&self.goal) {
+            return Err(MdpError::GoalRevisited(self.goal));
+        }
         let mut nll = 0.0f64;
         for w in path.windows(2) {
             let a = self.action(w[0], w[1]).ok_or(MdpError::NotAdjacent { from: w[0], to: w[1] })?;

@@ -30,6 +30,9 @@ fn wander(rows: usize, cols: usize, start: usize, steps: usize, seed: u64) -> Ve
             }
         }
     }
+    // The goal is absorbing: end at the first visit of the last cell.
+    let first = path.iter().position(|c| Some(c) == path.last()).unwrap();
+    path.truncate(first + 1);
     path
 }
 
@@ -97,6 +100,13 @@ fn visitation_mass_adds_up_every_step() {
     }
     assert!(*visits.absorbed.last().unwrap() > 0.999, "the goal absorbs nearly everything");
     assert!(visits.absorbed.windows(2).all(|w| w[1] >= w[0]));
+}
+
+#[test]
+fn a_demonstration_through_its_goal_is_an_error_not_an_infinite_nll() {
+    let mdp = GridMdp::new(&[0.5; 16], 4, 4, MdpConfig::default()).unwrap();
+    let err = mdp.demo_nll(&[0, 5, 6, 5]).unwrap_err();
+    assert_eq!(err, MdpError::GoalRevisited(5));
 }
 
 #[test]
