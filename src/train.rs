@@ -187,16 +187,6 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
     let prior_costs: Vec<Vec<f32>> = val.iter().map(|s| config.prior.cost(&s.features)).collect();
     let prior_val_nll = mean_nll(&prior_costs, &val, &config.mdp)?;
 
-    let header = ModelHeader {
-        format: FORMAT.into(),
-        net: config.net,
-        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
-        grid: train[0].features.spec,
-        normalization: Normalization::fit(train.iter().map(|s| &s.features)),
-        threshold: config.threshold,
-        mdp: config.mdp,
-        training: TrainingRecord { mode: config.mode.name().into(), seed: config.seed, ..Default::default() },
-    };
     let (ckpt_model, ckpt_optim, ckpt_state) = checkpoint_paths(out);
     let ckpt_err = |path: &Path| {
         let path = path.to_path_buf();
@@ -204,18 +194,25 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
     };
     // Burn seeds its initialisers from its own RNG.
     device.seed(config.seed);
-    let adam = |lr_phase: &str| {
-        let _ = lr_phase;
-        AdamConfig::new().with_weight_decay(Some(WeightDecayConfig::new(config.weight_decay))).init()
-    };
+    let adam = || AdamConfig::new().with_weight_decay(Some(WeightDecayConfig::new(config.weight_decay))).init();
     let (mut model, mut optim, mut state) = if resume {
         let model = CostModel::load(&ckpt_model, device)?;
-        let optim = adam("resume").load(&ckpt_optim).map_err(|e| ckpt_err(&ckpt_optim)(e.to_string()))?;
+        let optim = adam().load(&ckpt_optim).map_err(|e| ckpt_err(&ckpt_optim)(e.to_string()))?;
         let text = std::fs::read_to_string(&ckpt_state).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
         let state: RunState = serde_json::from_str(&text).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
         (model, optim, state)
     } else {
-        (CostModel::new(header, device), adam("new"), RunState::default())
+        let header = ModelHeader {
+            format: FORMAT.into(),
+            net: config.net,
+            channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+            grid: train[0].features.spec,
+            normalization: Normalization::fit(train.iter().map(|s| &s.features)),
+            threshold: config.threshold,
+            mdp: config.mdp,
+            training: TrainingRecord { mode: config.mode.name().into(), seed: config.seed, ..Default::default() },
+        };
+        (CostModel::new(header, device), adam(), RunState::default())
     };
 
     let pretrain_epochs = if config.mode == Mode::Pretrained { config.pretrain_epochs } else { 0 };
