@@ -17,6 +17,7 @@
 //! - [`demo`]: demonstrations: the driven path from odometry, in a grid's frame.
 //! - [`train`]: pretraining to the prior and MEDIRL refinement, early stopping, checkpoints.
 //! - [`viz`]: pictures of feature grids, cost maps and paths.
+//! - [`pipeline`]: costs -> OccupancyGrid / Nav2 Costmap with the input's stamp and frame.
 //! - [`params`]: ROS 2 parameter files into typed configs.
 //! - [`progress`]: progress bars for long work.
 
@@ -29,6 +30,7 @@ pub mod mdp;
 pub mod model;
 pub mod msgs;
 pub mod params;
+pub mod pipeline;
 pub mod pose;
 pub mod prior;
 pub mod progress;
