@@ -111,19 +111,26 @@ struct EvalArgs {
     /// Evaluate the manual prior of params/prior.yaml instead of a model.
     #[arg(long)]
     manual: bool,
-    /// Bags, or folders of bags (split by drive as in training).
-    #[arg(long, num_args = 1.., required = true)]
-    bags: Vec<PathBuf>,
     /// Where to write every number as JSON.
     #[arg(long)]
     json: PathBuf,
     /// A folder for pictures of the first evaluated frames.
     #[arg(long)]
     pictures: Option<PathBuf>,
+    #[command(flatten)]
+    data: EvalData,
+}
+
+/// What an evaluation runs on.
+#[derive(clap::Args)]
+struct EvalData {
+    /// Bags, or folders of bags (split by drive as in training).
+    #[arg(long, num_args = 1.., required = true)]
+    bags: Vec<PathBuf>,
     /// `test`: the held-out test drives of the training split; `all`: every sample.
     #[arg(long, value_enum, default_value_t = SplitChoice::Test)]
     split: SplitChoice,
-    /// Training parameters (dataset, split, MDP for --manual).
+    /// Training parameters (dataset, split, and the MDP for the manual prior).
     #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
     params: PathBuf,
     /// The manual prior's parameters.
@@ -131,34 +138,34 @@ struct EvalArgs {
     prior: PathBuf,
 }
 
+impl EvalData {
+    /// The training config, the prior and the drives to evaluate on.
+    fn load(&self) -> anyhow::Result<(TrainConfig, irl_costmap::prior::PriorConfig, Vec<irl_costmap::dataset::Drive>)> {
+        let config: TrainConfig = irl_costmap::params::load(&self.params, "costmap_train")?;
+        let prior = irl_costmap::params::load(&self.prior, "costmap_train")?;
+        let drives = load_drives(&config.dataset, &self.bags)?;
+        let drives = match self.split {
+            SplitChoice::Test => config.dataset.split(drives)?.test,
+            SplitChoice::All => drives,
+        };
+        Ok((config, prior, drives))
+    }
+}
+
 #[derive(clap::Args)]
 struct ReportArgs {
     /// Comma-separated models: `manual` for the prior, or model files.
     #[arg(long, value_delimiter = ',', required = true)]
     models: Vec<String>,
-    /// Bags, or folders of bags.
-    #[arg(long, num_args = 1.., required = true)]
-    bags: Vec<PathBuf>,
     /// Folder for report.md, report.json, pr_curves.png and the corner-case pictures.
     #[arg(long)]
     out: PathBuf,
-    /// `test`: the held-out test drives of the training split; `all`: every sample.
-    #[arg(long, value_enum, default_value_t = SplitChoice::Test)]
-    split: SplitChoice,
-    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
-    params: PathBuf,
-    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/prior.yaml"))]
-    prior: PathBuf,
+    #[command(flatten)]
+    data: EvalData,
 }
 
 fn run_report(args: ReportArgs) -> anyhow::Result<()> {
-    let config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
-    let prior: irl_costmap::prior::PriorConfig = irl_costmap::params::load(&args.prior, "costmap_train")?;
-    let drives = load_drives(&config.dataset, &args.bags)?;
-    let drives = match args.split {
-        SplitChoice::Test => config.dataset.split(drives)?.test,
-        SplitChoice::All => drives,
-    };
+    let (config, prior, drives) = args.data.load()?;
     let samples: Vec<&irl_costmap::dataset::Sample> = irl_costmap::dataset::Split::samples(&drives).collect();
     let device = irl_costmap::device();
     let models: Vec<Option<irl_costmap::model::CostModel>> = args
@@ -201,13 +208,7 @@ fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<
 }
 
 fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
-    let config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
-    let prior: irl_costmap::prior::PriorConfig = irl_costmap::params::load(&args.prior, "costmap_train")?;
-    let drives = load_drives(&config.dataset, &args.bags)?;
-    let drives = match args.split {
-        SplitChoice::Test => config.dataset.split(drives)?.test,
-        SplitChoice::All => drives,
-    };
+    let (config, prior, drives) = args.data.load()?;
     let samples: Vec<&irl_costmap::dataset::Sample> = irl_costmap::dataset::Split::samples(&drives).collect();
     let device = irl_costmap::device();
     let model = args.model.as_ref().map(|m| irl_costmap::model::CostModel::load(m, &device)).transpose()?;
