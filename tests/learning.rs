@@ -35,10 +35,47 @@ fn split() -> &'static (tempfile::TempDir, Split, DatasetConfig) {
     })
 }
 
+/// Burn's CPU backend seeds one global generator: tests that initialise networks take turns,
+/// so each initialisation is the one its seed gives.
+static INIT: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn run(mode: Mode, out: &Path) -> irl_costmap::train::TrainOutcome {
     let (_, split, dataset) = split();
     let config = TrainConfig { mode, epochs: 3, pretrain_epochs: 2, patience: 3, dataset: dataset.clone(), ..Default::default() };
+    let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
     train(&config, split, out, false, &irl_costmap::device().autodiff(), &mut Quiet).unwrap()
+}
+
+/// Mean validation NLL of freshly initialised networks over `seeds`: where MEDIRL from scratch
+/// starts, on average.
+fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
+    let (_, split, _) = split();
+    let train_samples: Vec<_> = Split::samples(&split.train).collect();
+    let val: Vec<_> = Split::samples(&split.val).collect();
+    let header = irl_costmap::model::ModelHeader {
+        format: irl_costmap::model::FORMAT.into(),
+        net: Default::default(),
+        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+        grid: val[0].features.spec,
+        normalization: irl_costmap::model::Normalization::fit(train_samples.iter().map(|s| &s.features)),
+        threshold: 0.5,
+        mdp: Default::default(),
+        training: Default::default(),
+    };
+    let device = irl_costmap::device();
+    let n = seeds.end - seeds.start;
+    let total: f32 = seeds
+        .map(|seed| {
+            let model = {
+                let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
+                device.seed(seed);
+                CostModel::new(header.clone(), &device)
+            };
+            let costs: Vec<Vec<f32>> = val.iter().map(|s| model.cost(&s.features).unwrap()).collect();
+            irl_costmap::train::mean_nll(&costs, &val, &Default::default()).unwrap()
+        })
+        .sum();
+    total / n as f32
 }
 
 #[test]
@@ -49,12 +86,14 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     for (name, outcome) in [("scratch", &scratch), ("pretrained", &pretrained)] {
         assert!(outcome.best_val_nll < outcome.prior_val_nll, "{name}: best val NLL {} vs prior {}", outcome.best_val_nll, outcome.prior_val_nll);
     }
-    // The validation NLL that MEDIRL starts from: pretrained weights vs. random ones.
+    // The validation NLL that MEDIRL starts from: pretrained weights vs. random ones (a single
+    // random start varies a lot, so against the mean of several).
+    let random_start = random_init_val_nll(0..6);
+    eprintln!("MEDIRL starts: pretrained {}, scratch (seed 0) {}, random mean {random_start}", pretrained.medirl_start_val_nll, scratch.medirl_start_val_nll);
     assert!(
-        pretrained.medirl_start_val_nll < scratch.medirl_start_val_nll,
-        "pretrained starts MEDIRL at {}, scratch at {}",
-        pretrained.medirl_start_val_nll,
-        scratch.medirl_start_val_nll
+        pretrained.medirl_start_val_nll < random_start,
+        "pretrained starts MEDIRL at {}, random initialisations at {random_start} on average",
+        pretrained.medirl_start_val_nll
     );
     let model = CostModel::load(&dir.path().join("pretrained.safetensors"), &irl_costmap::device()).unwrap();
     assert_eq!(model.header.training.mode, "pretrained");
@@ -139,6 +178,7 @@ fn training_resumes_from_its_checkpoint() {
     let (_, split, dataset) = split();
     let config = TrainConfig { mode: Mode::Scratch, epochs: 1, dataset: dataset.clone(), seed: 3, ..Default::default() };
     let device = irl_costmap::device().autodiff();
+    let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
     let first = train(&config, split, &out, false, &device, &mut Quiet).unwrap();
     assert_eq!(first.history.len(), 1);
     let more = TrainConfig { epochs: 2, ..config };
