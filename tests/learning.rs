@@ -117,7 +117,10 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
         training: Default::default(),
     };
     let device = irl_costmap::device();
-    let model = CostModel::new(header, &device);
+    let model = {
+        let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
+        CostModel::new(header, &device)
+    };
     let before = model.cost(grid).unwrap();
     model.save(&path).unwrap();
     let loaded = CostModel::load(&path, &device).unwrap();
@@ -136,7 +139,10 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     std::fs::write(&cut, b"not a model").unwrap();
     assert!(matches!(CostModel::load(&cut, &device), Err(ModelError::NotAModel { .. })));
     let other = dir.path().join("other.safetensors");
-    let mut foreign = CostModel::new(model.header.clone(), &device);
+    let mut foreign = {
+        let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
+        CostModel::new(model.header.clone(), &device)
+    };
     foreign.header.channels[6] = "reflectivity".into();
     foreign.save(&other).unwrap();
     let err = CostModel::load(&other, &device).unwrap_err();
