@@ -151,10 +151,8 @@ impl BagWriter {
         state.count += 1;
         self.first_time = self.first_time.min(log_time);
         self.last_time = self.last_time.max(log_time);
-        let file = self.dir.join(&self.file_name);
-        self.mcap
-            .write_to_known_channel(&header, payload)
-            .map_err(|source| BagError::Write { file, source })
+        let result = self.mcap.write_to_known_channel(&header, payload);
+        result.map_err(|source| BagError::Write { file: self.file_path(), source })
     }
 
     /// Closes the MCAP file (summary, indexes) and writes `metadata.yaml`.

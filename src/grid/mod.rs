@@ -75,6 +75,22 @@ impl GridSpec {
         Some((row as usize, col as usize))
     }
 
+    /// The pose of the min corner of cell (0, 0) for a grid centred at `center`.
+    pub fn corner_pose(&self, center: &Pose) -> Pose {
+        let (dx, dy) = self.origin();
+        let yaw = center.orientation.yaw();
+        let (s, c) = yaw.sin_cos();
+        let (dx, dy) = (dx as f64, dy as f64);
+        Pose {
+            position: Point {
+                x: center.position.x + c * dx - s * dy,
+                y: center.position.y + s * dx + c * dy,
+                z: center.position.z,
+            },
+            orientation: Quaternion::from_yaw(yaw),
+        }
+    }
+
     /// (x, y) of the centre of cell (row, col) in the grid frame.
     pub fn cell_center(&self, row: usize, col: usize) -> (f32, f32) {
         let (x0, y0) = self.origin();
@@ -114,18 +130,7 @@ impl FeatureGrid {
     /// The pose of the min corner of cell (0, 0) in `header.frame_id`: an OccupancyGrid's
     /// `info.origin` for this grid.
     pub fn corner_pose(&self) -> Pose {
-        let (dx, dy) = self.spec.origin();
-        let yaw = self.center.orientation.yaw();
-        let (s, c) = yaw.sin_cos();
-        let (dx, dy) = (dx as f64, dy as f64);
-        Pose {
-            position: Point {
-                x: self.center.position.x + c * dx - s * dy,
-                y: self.center.position.y + s * dx + c * dy,
-                z: self.center.position.z,
-            },
-            orientation: Quaternion::from_yaw(yaw),
-        }
+        self.spec.corner_pose(&self.center)
     }
 }
 

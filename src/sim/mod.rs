@@ -106,7 +106,6 @@ impl SimWorld {
                 data.push(self.world.cell(wx, wy).map_or(-1, &value));
             }
         }
-        let frame = FeatureGrid::empty(header.clone(), spec);
         OccupancyGrid {
             header: header.clone(),
             info: MapMetaData {
@@ -114,7 +113,7 @@ impl SimWorld {
                 resolution: spec.resolution,
                 width: spec.cols as u32,
                 height: spec.rows as u32,
-                origin: frame.corner_pose(),
+                origin: spec.corner_pose(&Pose::default()),
             },
             data,
         }
