@@ -6,27 +6,12 @@
 use crate::dataset::Sample;
 use crate::grid::GridSpec;
 use crate::mdp::{rasterize, GridMdp, MdpConfig, MdpError};
-use crate::model::{CostModel, ModelError};
-use crate::prior::PriorConfig;
+use crate::model::ModelError;
+use crate::pipeline::CostFunction;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-
-/// Where costs come from: the manual prior, or a trained model.
-pub enum CostSource<'a> {
-    Manual(&'a PriorConfig),
-    Model(&'a CostModel),
-}
-
-impl CostSource<'_> {
-    pub fn cost(&self, sample: &Sample) -> Result<Vec<f32>, ModelError> {
-        match self {
-            CostSource::Manual(prior) => Ok(prior.cost(&sample.features)),
-            CostSource::Model(model) => model.cost(&sample.features),
-        }
-    }
-}
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -179,7 +164,7 @@ fn collision_trajectory(sample: &Sample, length: f32, tries: usize, rng: &mut im
 }
 
 /// Evaluates `source` on `samples` (which carry their ground truth when recorded).
-pub fn evaluate(name: &str, source: &CostSource, mdp: &MdpConfig, samples: &[&Sample], config: &EvalConfig) -> Result<EvalReport, EvalError> {
+pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&Sample], config: &EvalConfig) -> Result<EvalReport, EvalError> {
     if samples.is_empty() {
         return Err(EvalError::Empty);
     }
@@ -196,7 +181,7 @@ pub fn evaluate(name: &str, source: &CostSource, mdp: &MdpConfig, samples: &[&Sa
         .enumerate()
         .map(|(i, s)| {
             let spec = s.features.spec;
-            let cost = source.cost(s)?;
+            let cost = source.cost(&s.features)?;
             let grid = GridMdp::new(&cost, spec.rows, spec.cols, *mdp)?;
             let goal = *s.demo.last().expect("demos have two cells or more");
             let policy = grid.policy(&grid.soft_values(goal));

@@ -17,7 +17,10 @@
 //! - [`demo`]: demonstrations: the driven path from odometry, in a grid's frame.
 //! - [`train`]: pretraining to the prior and MEDIRL refinement, early stopping, checkpoints.
 //! - [`viz`]: pictures of feature grids, cost maps and paths.
-//! - [`pipeline`]: costs -> OccupancyGrid / Nav2 Costmap with the input's stamp and frame.
+//! - [`pipeline`]: one frame in, its cost maps out: features, costs (model or prior),
+//!   OccupancyGrid / Nav2 Costmap with the input's stamp and frame.
+//! - [`node`]: the ROS 2 node (DDS, `--ros-args`, sim time, diagnostics) and bag replay, both
+//!   thin adapters around the pipeline.
 //! - [`params`]: ROS 2 parameter files into typed configs.
 //! - [`progress`]: progress bars for long work.
 
@@ -29,6 +32,7 @@ pub mod grid;
 pub mod mdp;
 pub mod model;
 pub mod msgs;
+pub mod node;
 pub mod params;
 pub mod pipeline;
 pub mod pose;

@@ -2,6 +2,7 @@
 //! node), loaded into the typed config structs that are each parameter's one home.
 
 use serde::de::DeserializeOwned;
+use serde_yaml_ng::{Mapping, Value};
 use std::path::{Path, PathBuf};
 
 #[derive(Debug, thiserror::Error)]
@@ -18,28 +19,78 @@ pub enum ParamsError {
 /// for the node are merged (the node's win); keys missing from both keep `T`'s defaults, and
 /// unknown keys are errors if `T` denies them.
 pub fn load<T: DeserializeOwned>(path: &Path, node: &str) -> Result<T, ParamsError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io { path: path.into(), source })?;
-    let yaml = |source| ParamsError::Yaml { path: path.into(), source };
-    let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).map_err(yaml)?;
-    let mut merged = serde_yaml_ng::Mapping::new();
-    let mut found = false;
-    for key in ["/**".to_string(), node.to_string(), format!("/{node}")] {
-        if let Some(serde_yaml_ng::Value::Mapping(params)) = doc.get(&key).and_then(|s| s.get("ros__parameters")) {
-            found = true;
-            merge(&mut merged, params);
-        }
-    }
-    if !found {
+    let mut params = Params::default();
+    if !params.add_file(path, node)? {
         return Err(ParamsError::NoSection { path: path.into(), node: node.into() });
     }
-    serde_yaml_ng::from_value(serde_yaml_ng::Value::Mapping(merged)).map_err(yaml)
+    params.parse().map_err(|source| ParamsError::Yaml { path: path.into(), source })
+}
+
+/// Parameters gathered from files and overrides, in the order ROS applies them: later layers
+/// win, nested mappings merge. `a.b: 1` and `a: {b: 1}` are the same parameter.
+#[derive(Debug, Clone, Default)]
+pub struct Params {
+    merged: Mapping,
+}
+
+impl Params {
+    /// Adds the `/**` and node sections of a params file (`node` plain or fully qualified).
+    /// Returns whether the file has a section for this node.
+    pub fn add_file(&mut self, path: &Path, node: &str) -> Result<bool, ParamsError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io { path: path.into(), source })?;
+        let doc: Value = serde_yaml_ng::from_str(&text).map_err(|source| ParamsError::Yaml { path: path.into(), source })?;
+        let base = node.rsplit('/').next().unwrap_or(node);
+        let mut found = false;
+        for key in ["/**".to_string(), base.to_string(), format!("/{base}"), node.to_string()] {
+            if let Some(Value::Mapping(params)) = doc.get(&key).and_then(|s| s.get("ros__parameters")) {
+                found = true;
+                merge(&mut self.merged, &expand_dotted(params));
+            }
+        }
+        Ok(found)
+    }
+
+    /// Sets one parameter by its dotted name (`input.kind`), as `-p input.kind:=value` does.
+    pub fn set(&mut self, name: &str, value: Value) {
+        let mut layer = Mapping::new();
+        layer.insert(Value::String(name.into()), value);
+        merge(&mut self.merged, &expand_dotted(&layer));
+    }
+
+    /// The parameters as `T` (missing keys keep `T`'s defaults).
+    pub fn parse<T: DeserializeOwned>(&self) -> Result<T, serde_yaml_ng::Error> {
+        serde_yaml_ng::from_value(Value::Mapping(self.merged.clone()))
+    }
+}
+
+/// `{a.b: 1}` -> `{a: {b: 1}}`, at every level.
+fn expand_dotted(params: &Mapping) -> Mapping {
+    let mut out = Mapping::new();
+    for (k, v) in params {
+        let v = match v {
+            Value::Mapping(m) => Value::Mapping(expand_dotted(m)),
+            other => other.clone(),
+        };
+        let nested = match k.as_str().and_then(|k| k.split_once('.')) {
+            Some((head, rest)) => {
+                let mut inner = Mapping::new();
+                inner.insert(Value::String(rest.into()), v);
+                (Value::String(head.into()), Value::Mapping(expand_dotted(&inner)))
+            }
+            None => (k.clone(), v),
+        };
+        let mut single = Mapping::new();
+        single.insert(nested.0, nested.1);
+        merge(&mut out, &single);
+    }
+    out
 }
 
 /// Deep-merges `from` into `into`: nested mappings merge, other values replace.
-fn merge(into: &mut serde_yaml_ng::Mapping, from: &serde_yaml_ng::Mapping) {
+fn merge(into: &mut Mapping, from: &Mapping) {
     for (k, v) in from {
         match (into.get_mut(k), v) {
-            (Some(serde_yaml_ng::Value::Mapping(a)), serde_yaml_ng::Value::Mapping(b)) => merge(a, b),
+            (Some(Value::Mapping(a)), Value::Mapping(b)) => merge(a, b),
             _ => {
                 into.insert(k.clone(), v.clone());
             }
@@ -85,5 +136,17 @@ mod tests {
         let (_d, path) = write("me:\n  ros__parameters:\n    nmae: typo\n");
         assert!(load::<Params>(&path, "me").unwrap_err().to_string().contains("unknown field `nmae`"));
         assert!(matches!(load::<Params>(&path, "other"), Err(ParamsError::NoSection { .. })));
+    }
+
+    #[test]
+    fn dotted_names_and_overrides_layer_in_order() {
+        let (_d, path) = write("/**:\n  ros__parameters:\n    inner.a: 1.5\n/ns/me:\n  ros__parameters:\n    inner: {b: 2}\n    name: file\n");
+        let mut layers = super::Params::default();
+        assert!(layers.add_file(&path, "/ns/me").unwrap());
+        layers.set("inner.b", Value::from(9));
+        assert_eq!(layers.parse::<Params>().unwrap(), Params { name: "file".into(), inner: Inner { a: 1.5, b: 9 } });
+        assert!(super::Params::default().add_file(&path, "/other").unwrap(), "`/**` is for every node");
+        let (_d2, only_me) = write("/ns/me:\n  ros__parameters:\n    name: x\n");
+        assert!(!super::Params::default().add_file(&only_me, "/other").unwrap());
     }
 }

@@ -2,10 +2,66 @@
 //! features -> costs (a model, or the manual prior) -> `nav_msgs/OccupancyGrid` (and Nav2's
 //! `nav2_msgs/Costmap`). The node and `replay` are thin adapters around it.
 
-use crate::grid::{channel, FeatureGrid};
+use crate::grid::{channel, grid_points, FeatureGrid, GridError, GridSpec};
+use crate::mdp::MdpConfig;
+use crate::model::{CostModel, ModelError};
+use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::{Costmap, CostmapMetaData};
 use crate::msgs::nav_msgs::{MapMetaData, OccupancyGrid};
+use crate::msgs::sensor_msgs::PointCloud2;
+use crate::prior::PriorConfig;
 use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Where costs come from: the manual prior, or a trained model.
+#[derive(Debug)]
+pub enum CostFunction {
+    Manual(PriorConfig),
+    Model(Box<CostModel>),
+}
+
+impl CostFunction {
+    /// `manual` for the prior, otherwise a model file.
+    pub fn load(model: &str, prior: PriorConfig, device: &burn::tensor::Device) -> Result<CostFunction, ModelError> {
+        if model == "manual" {
+            Ok(CostFunction::Manual(prior))
+        } else {
+            Ok(CostFunction::Model(Box::new(CostModel::load(Path::new(model), device)?)))
+        }
+    }
+
+    /// The cost of every cell of `grid`, row-major, in [0, 1].
+    pub fn cost(&self, grid: &FeatureGrid) -> Result<Vec<f32>, ModelError> {
+        match self {
+            CostFunction::Manual(prior) => Ok(prior.cost(grid)),
+            CostFunction::Model(model) => model.cost(grid),
+        }
+    }
+
+    /// The grid a model was trained on (the default grid for the prior).
+    pub fn grid(&self) -> GridSpec {
+        match self {
+            CostFunction::Manual(_) => GridSpec::default(),
+            CostFunction::Model(model) => model.header.grid,
+        }
+    }
+
+    /// The lethal threshold a model file records (the design's 0.5 for the prior).
+    pub fn threshold(&self) -> f32 {
+        match self {
+            CostFunction::Manual(_) => OutputConfig::default().threshold,
+            CostFunction::Model(model) => model.header.threshold,
+        }
+    }
+
+    /// The MDP a model was trained with (`manual`: the caller's).
+    pub fn mdp(&self, manual: MdpConfig) -> MdpConfig {
+        match self {
+            CostFunction::Manual(_) => manual,
+            CostFunction::Model(model) => model.header.mdp,
+        }
+    }
+}
 
 /// How costs become cell values.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -99,6 +155,82 @@ impl OutputConfig {
             },
             data,
         }
+    }
+}
+
+/// One input frame, as it arrives.
+#[derive(Debug, Clone)]
+pub enum Input {
+    GridMap(GridMap),
+    PointCloud(PointCloud2),
+}
+
+impl Input {
+    pub fn header(&self) -> &crate::msgs::std_msgs::Header {
+        match self {
+            Input::GridMap(m) => &m.header,
+            Input::PointCloud(m) => &m.header,
+        }
+    }
+}
+
+/// Why a frame was dropped.
+#[derive(Debug, thiserror::Error)]
+pub enum FrameError {
+    #[error(transparent)]
+    Grid(#[from] GridError),
+    #[error("the grid is {got}, this node is configured for {expected}")]
+    Geometry { got: String, expected: String },
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}
+
+/// What one input frame becomes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Output {
+    pub costmap: OccupancyGrid,
+    /// Nav2's raw costmap, when asked for.
+    pub raw: Option<Costmap>,
+}
+
+/// The whole per-frame pipeline: input message -> features -> cost -> output messages.
+#[derive(Debug)]
+pub struct CostMapper {
+    pub cost: CostFunction,
+    pub output: OutputConfig,
+    /// The grid every frame must have (and point clouds are gridded on).
+    pub grid: GridSpec,
+    /// Height of the ground plane in a point cloud's frame.
+    pub ground_z: f32,
+    pub publish_raw: bool,
+}
+
+fn describe(spec: GridSpec) -> String {
+    format!("{}x{} cells at {} m", spec.rows, spec.cols, spec.resolution)
+}
+
+impl CostMapper {
+    /// The lidar features of a frame, checked against the configured grid.
+    pub fn features(&self, input: &Input) -> Result<FeatureGrid, FrameError> {
+        let grid = match input {
+            Input::GridMap(msg) => FeatureGrid::from_grid_map(msg)?,
+            Input::PointCloud(msg) => grid_points(msg, self.grid, self.ground_z)?,
+        };
+        let same = grid.spec.rows == self.grid.rows && grid.spec.cols == self.grid.cols && (grid.spec.resolution - self.grid.resolution).abs() <= 1e-6;
+        if !same {
+            return Err(FrameError::Geometry { got: describe(grid.spec), expected: describe(self.grid) });
+        }
+        Ok(grid)
+    }
+
+    /// Runs one frame through the pipeline.
+    pub fn process(&self, input: &Input) -> Result<Output, FrameError> {
+        let grid = self.features(input)?;
+        let cost = self.cost.cost(&grid)?;
+        Ok(Output {
+            costmap: self.output.occupancy_grid(&grid, &cost),
+            raw: self.publish_raw.then(|| self.output.nav2_costmap(&grid, &cost)),
+        })
     }
 }
 

@@ -4,7 +4,8 @@
 //! corner-case cells.
 
 use crate::dataset::Sample;
-use crate::eval::{evaluate, CostSource, EvalConfig, EvalError, EvalReport};
+use crate::eval::{evaluate, EvalConfig, EvalError, EvalReport};
+use crate::pipeline::CostFunction;
 use crate::mdp::MdpConfig;
 use crate::sim::CornerCase;
 use crate::viz;
@@ -14,9 +15,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 /// One model to compare.
-pub struct Entry<'a> {
+pub struct Entry {
     pub name: String,
-    pub source: CostSource<'a>,
+    pub source: CostFunction,
     pub mdp: MdpConfig,
 }
 
@@ -60,7 +61,7 @@ pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &P
     let mut costs: Vec<Vec<Vec<f32>>> = Vec::new();
     for entry in entries {
         let metrics = evaluate(&entry.name, &entry.source, &entry.mdp, samples, eval)?;
-        let maps: Result<Vec<Vec<f32>>, _> = samples.iter().map(|s| entry.source.cost(s)).collect();
+        let maps: Result<Vec<Vec<f32>>, _> = samples.iter().map(|s| entry.source.cost(&s.features)).collect();
         let maps = maps?;
         let corner_cases = CornerCase::ALL.iter().map(|&case| corner_cost(case, samples, &maps)).collect();
         reports.push(ModelReport { metrics, corner_cases });

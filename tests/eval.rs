@@ -1,7 +1,8 @@
 //! Evaluation against independent computations from the DESIGN.md definitions.
 
 use irl_costmap::dataset::{DatasetConfig, Sample};
-use irl_costmap::eval::{evaluate, CostSource, EvalConfig};
+use irl_costmap::eval::{evaluate, EvalConfig};
+use irl_costmap::pipeline::CostFunction;
 use irl_costmap::mdp::MdpConfig;
 use irl_costmap::prior::PriorConfig;
 use irl_costmap::sim::{Scene, SimConfig};
@@ -62,7 +63,7 @@ fn eval_nll_of_the_manual_model_equals_the_definition() {
     let samples: Vec<&Sample> = samples.iter().take(2).collect();
     assert_eq!(samples.len(), 2);
     let (prior, mdp) = (PriorConfig::default(), MdpConfig::default());
-    let report = evaluate("manual", &CostSource::Manual(&prior), &mdp, &samples, &EvalConfig { mhd_samples: 10, ..Default::default() }).unwrap();
+    let report = evaluate("manual", &CostFunction::Manual(prior), &mdp, &samples, &EvalConfig { mhd_samples: 10, ..Default::default() }).unwrap();
     let spec = samples[0].features.spec;
     let reference: f64 = samples.iter().map(|s| reference_nll(&prior.cost(&s.features), spec.rows, spec.cols, &s.demo, &mdp)).sum::<f64>() / 2.0;
     let got = report.nll_per_trajectory as f64;

@@ -4,7 +4,8 @@
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
 use irl_costmap::dataset::DatasetConfig;
-use irl_costmap::eval::{CostSource, EvalConfig};
+use irl_costmap::eval::EvalConfig;
+use irl_costmap::pipeline::CostFunction;
 use irl_costmap::train::{EpochReport, Mode, Progress, TrainConfig};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -168,20 +169,14 @@ fn run_report(args: ReportArgs) -> anyhow::Result<()> {
     let (config, prior, drives) = args.data.load()?;
     let samples: Vec<&irl_costmap::dataset::Sample> = irl_costmap::dataset::Split::samples(&drives).collect();
     let device = irl_costmap::device();
-    let models: Vec<Option<irl_costmap::model::CostModel>> = args
-        .models
-        .iter()
-        .map(|m| if m == "manual" { Ok(None) } else { irl_costmap::model::CostModel::load(std::path::Path::new(m), &device).map(Some) })
-        .collect::<Result<_, _>>()?;
     let entries: Vec<irl_costmap::report::Entry> = args
         .models
         .iter()
-        .zip(&models)
-        .map(|(name, model)| match model {
-            Some(m) => irl_costmap::report::Entry { name: name.clone(), source: CostSource::Model(m), mdp: m.header.mdp },
-            None => irl_costmap::report::Entry { name: "manual".into(), source: CostSource::Manual(&prior), mdp: config.mdp },
+        .map(|name| {
+            let source = CostFunction::load(name, prior, &device)?;
+            Ok(irl_costmap::report::Entry { name: name.clone(), mdp: source.mdp(config.mdp), source })
         })
-        .collect();
+        .collect::<anyhow::Result<_>>()?;
     let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
     irl_costmap::report::report(&entries, &samples, &eval, &args.out)?;
     print!("{}", std::fs::read_to_string(args.out.join("report.md"))?);
@@ -211,18 +206,16 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     let (config, prior, drives) = args.data.load()?;
     let samples: Vec<&irl_costmap::dataset::Sample> = irl_costmap::dataset::Split::samples(&drives).collect();
     let device = irl_costmap::device();
-    let model = args.model.as_ref().map(|m| irl_costmap::model::CostModel::load(m, &device)).transpose()?;
-    let (name, source, mdp) = match &model {
-        Some(m) => (args.model.as_ref().unwrap().display().to_string(), CostSource::Model(m), m.header.mdp),
-        None => ("manual".to_string(), CostSource::Manual(&prior), config.mdp),
-    };
+    let name = args.model.as_ref().map_or("manual".to_string(), |m| m.display().to_string());
+    let source = CostFunction::load(&name, prior, &device)?;
+    let mdp = source.mdp(config.mdp);
     let report = irl_costmap::eval::evaluate(&name, &source, &mdp, &samples, &EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() })?;
     std::fs::write(&args.json, serde_json::to_string_pretty(&report)?)?;
     if let Some(dir) = &args.pictures {
         std::fs::create_dir_all(dir)?;
         for (i, s) in samples.iter().take(6).enumerate() {
             let png = dir.join(format!("frame_{i:02}.png"));
-            irl_costmap::viz::sample_picture(s, &source.cost(s)?).save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+            irl_costmap::viz::sample_picture(s, &source.cost(&s.features)?).save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
         }
     }
     let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));

@@ -29,8 +29,13 @@ pub trait RosMessage: serde::Serialize + serde::de::DeserializeOwned {
 
     /// The DDS type name ROS 2 uses on the wire: `pkg::msg::dds_::Type_`.
     fn dds_type_name() -> String {
-        let (pkg, name) = split_type_name(Self::TYPE_NAME);
+        let (pkg, name) = Self::type_parts();
         format!("{pkg}::msg::dds_::{name}_")
+    }
+
+    /// (`pkg`, `Type`).
+    fn type_parts() -> (&'static str, &'static str) {
+        split_type_name(Self::TYPE_NAME)
     }
 
     /// The rosbag2 `ros2msg` schema text: this type's `.msg` text plus its dependencies.

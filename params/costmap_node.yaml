@@ -1,0 +1,37 @@
+# Parameters of costmap_node (node name irl_costmap). Use with
+#   costmap_node --ros-args --params-file params/costmap_node.yaml [-p name:=value ...]
+# `-p` overrides win over this file; a `/**:` section applies to every node.
+irl_costmap:
+  ros__parameters:
+    # A model file (trained by costmap_train), or `manual` for the hand-made prior alone.
+    # Relative paths are relative to the working directory; launch files pass absolute ones.
+    model: models/city_pretrained.safetensors
+    input:
+      # grid_map: grid_map_msgs/GridMap on /lidar/grid, layers max_z, min_z, mean_z, range_z,
+      #   count, intensity, observed. point_cloud: sensor_msgs/PointCloud2 on /lidar/points
+      #   (x, y, z, intensity), gridded in the node. Remap the topic with -r.
+      kind: grid_map
+      # Height of the ground plane in the point cloud's frame (m), for point_cloud input.
+      ground_z: 0.0
+    # The grid every frame must have (frames of another size are dropped); point clouds are
+    # gridded on it. Absent: the model file's grid (200 x 200 at 0.25 m for `manual`).
+    # grid: {rows: 200, cols: 200, resolution: 0.25}
+    # Cost at and above which a cell is lethal (100). Absent: the model file's (0.5).
+    # threshold: 0.5
+    # Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap: true).
+    trinary: false
+    # Unobserved cells farther than this from the vehicle (m) are unknown (-1).
+    trust_radius: 10.0
+    # Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw.
+    publish_raw: false
+    # Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock). Cost maps always carry
+    # their input's stamp.
+    use_sim_time: false
+    # Seconds between diagnostic_msgs/DiagnosticArray messages on /diagnostics.
+    diagnostics_period: 1.0
+    # The manual prior (model: manual): range_z above height_threshold (m) is an obstacle,
+    # inflated by inflation_radius (m); unknown_cost for unobserved cells.
+    prior:
+      height_threshold: 0.3
+      inflation_radius: 0.6
+      unknown_cost: 0.5

@@ -1,0 +1,84 @@
+//! costmap_node: lidar grids in, navigation cost maps out, as a ROS 2 node beside a planner
+//! (`costmap_node --ros-args ...`) or over a recorded bag (`costmap_node replay ...`).
+
+use clap::Parser;
+use irl_costmap::node::{self, dds, replay, ros_args};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+/// Learned navigation cost maps for ROS 2: subscribes to lidar grids (grid_map_msgs/GridMap
+/// on /lidar/grid, or sensor_msgs/PointCloud2 on /lidar/points), runs the MS-FCN model and
+/// publishes nav_msgs/OccupancyGrid on ~/costmap (reliable, transient local).
+///
+/// ROS arguments follow `--ros-args`: `-p name:=value`, `--params-file FILE`, `-r from:=to`,
+/// `-r __node:=NAME`, `-r __ns:=NS`, `--log-level LEVEL`. See params/costmap_node.yaml.
+#[derive(Parser)]
+#[command(version, after_help = "Example: costmap_node --ros-args --params-file params/costmap_node.yaml -p use_sim_time:=true")]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(clap::Subcommand)]
+enum Command {
+    /// Runs the node's pipeline over a bag, without DDS: writes a bag with the input topic and
+    /// the cost maps the node would publish, with the input's stamps.
+    Replay {
+        /// The bag to read (a rosbag2 directory or an .mcap file).
+        #[arg(long)]
+        bag: PathBuf,
+        /// The bag to write (a new directory).
+        #[arg(long)]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("costmap_node: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run() -> anyhow::Result<()> {
+    let (own, ros) = ros_args::split(std::env::args_os())?;
+    let cli = Cli::parse_from(own);
+    let configured = node::configure(&ros, &irl_costmap::device())?;
+    match cli.command {
+        None => {
+            let shutdown = Arc::new(AtomicBool::new(false));
+            let flag = shutdown.clone();
+            ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
+            dds::run(configured, ros.log_level.unwrap_or(ros_args::LogLevel::Info), shutdown)?;
+        }
+        Some(Command::Replay { bag, out }) => {
+            for file in &configured.files_without_section {
+                eprintln!("costmap_node: warning: params file {} has no section for {} or /**", file.display(), configured.names.fully_qualified());
+            }
+            let bar = irl_costmap::progress::count_bar(0, "replaying");
+            let summary = replay::replay(&configured, &bag, &out, |done, total| {
+                bar.set_length(total);
+                bar.set_position(done);
+            })?;
+            bar.finish_and_clear();
+            for why in &summary.dropped {
+                eprintln!("costmap_node: dropped {why}");
+            }
+            println!(
+                "{}: {} frames of {} -> {} cost maps on {} ({} dropped)",
+                out.display(),
+                summary.frames,
+                summary.input_topic,
+                summary.published,
+                summary.costmap_topic,
+                summary.dropped.len()
+            );
+        }
+    }
+    Ok(())
+}

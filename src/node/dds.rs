@@ -1,0 +1,262 @@
+//! The node on DDS (ros2-client): the input subscription, `/clock` for sim time, the cost-map
+//! publishers, `/rosout` and `/diagnostics`. The DDS thread only takes messages and leaves
+//! them in a [`LatestSlot`]; the pipeline runs on its own thread, so a slow model never blocks
+//! DDS and nothing queues without bound.
+
+use super::log::{Logger, RosClock};
+use super::ros_args::LogLevel;
+use super::{Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC};
+use crate::msgs::diagnostic_msgs::DiagnosticArray;
+use crate::msgs::grid_map_msgs::GridMap;
+use crate::msgs::nav2_msgs::Costmap;
+use crate::msgs::nav_msgs::OccupancyGrid;
+use crate::msgs::rosgraph_msgs::Clock;
+use crate::msgs::sensor_msgs::PointCloud2;
+use crate::msgs::std_msgs::Header;
+use crate::msgs::RosMessage;
+use crate::pipeline::{CostFunction, CostMapper, Input};
+use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
+use ros2_client::qos::{Durability, History, Reliability, WhenFull};
+use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
+use serde::de::DeserializeOwned;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+#[derive(Debug, thiserror::Error)]
+pub enum NodeError {
+    #[error("ROS_DOMAIN_ID `{0}`: expected a number from 0 to 232")]
+    DomainId(String),
+    #[error("{what}: {why}")]
+    Dds { what: String, why: String },
+    #[error(transparent)]
+    Names(#[from] super::ros_args::RosArgsError),
+}
+
+fn dds(what: impl Into<String>) -> impl FnOnce(String) -> NodeError {
+    let what = what.into();
+    move |why| NodeError::Dds { what, why }
+}
+
+/// The DDS domain from `ROS_DOMAIN_ID` (unset or empty: 0).
+pub fn domain_id() -> Result<u16, NodeError> {
+    match std::env::var("ROS_DOMAIN_ID") {
+        Ok(v) if v.trim().is_empty() => Ok(0),
+        Ok(v) => v.trim().parse::<u16>().ok().filter(|&d| d <= 232).ok_or(NodeError::DomainId(v)),
+        Err(_) => Ok(0),
+    }
+}
+
+/// What the cost map topic needs for Nav2's StaticLayer and rviz2: reliable, transient local,
+/// the last map only.
+pub const LATCHED: QosProfile = QosProfile {
+    reliability: Reliability::Reliable { when_full: WhenFull::DEFAULT },
+    durability: Durability::TransientLocal,
+    history: History::KeepLast { depth: 1 },
+    ..QosProfile::subscription_default()
+};
+
+/// Inputs and `/clock`: best effort, the newest sample (matches reliable and best-effort
+/// publishers alike, as rclcpp's SensorDataQoS and ClockQoS do).
+const SENSOR: QosProfile = QosProfile::subscription_default();
+
+/// `/diagnostics` as rclcpp publishes it: reliable, volatile, depth 10.
+const DIAGNOSTICS: QosProfile = QosProfile { history: History::KeepLast { depth: 10 }, ..QosProfile::publisher_default() };
+
+const INPUT: Token = Token(0);
+const CLOCK: Token = Token(1);
+/// How often a warning of one kind may be logged.
+const WARN_EVERY: Duration = Duration::from_secs(5);
+
+/// A frame waiting for the pipeline.
+struct Frame {
+    input: Input,
+    received: Instant,
+}
+
+fn topic<M: RosMessage>(node: &Node, name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
+    let (pkg, ty) = M::type_parts();
+    let ros_name = Name::parse(name).map_err(|e| dds(format!("topic {name}"))(format!("{e:?}")))?;
+    node.create_topic(&ros_name, MessageTypeName::new(pkg, ty), qos).map_err(|e| dds(format!("topic {name}"))(e.to_string()))
+}
+
+fn publisher<M: RosMessage>(node: &mut Node, name: &str, qos: QosProfile) -> Result<Publisher<M>, NodeError> {
+    let t = topic::<M>(node, name, &qos)?;
+    node.create_publisher(&t, Some(qos)).map_err(|e| dds(format!("publisher on {name}"))(e.to_string()))
+}
+
+fn subscription<M: RosMessage + 'static>(node: &mut Node, name: &str, qos: QosProfile) -> Result<Subscription<M>, NodeError> {
+    let t = topic::<M>(node, name, &qos)?;
+    node.create_subscription(&t, Some(qos)).map_err(|e| dds(format!("subscription to {name}"))(e.to_string()))
+}
+
+/// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary).
+pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool>) -> Result<(), NodeError> {
+    let input_topic = configured.input_topic()?;
+    let Configured { names, params, mapper, files_without_section } = configured;
+    let fq_name = names.fully_qualified();
+    let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| dds("DDS participant")(e.to_string()))?;
+    // Parameter services are off: ros2-client serves them with the Enhanced service mapping,
+    // which rclpy on Cyclone DDS cannot call (DESIGN.md section 5); parameters come from the
+    // command line and params files.
+    let options = NodeOptions::new().enable_rosout(true).start_parameter_services(false);
+    let node_name = NodeName::new(&names.namespace, &names.name).map_err(|e| dds(format!("node name {fq_name}"))(format!("{e:?}")))?;
+    let mut node = context.new_node(node_name, options).map_err(|e| dds(format!("node {fq_name}"))(format!("{e:?}")))?;
+    let clock = Arc::new(RosClock::new(params.use_sim_time));
+    let log = Arc::new(Logger::new(&fq_name, log_level, Some(node.logging_handle()), clock.clone()));
+    for file in &files_without_section {
+        log.warn(&format!("params file {} has no section for {fq_name} or /**", file.display()));
+    }
+
+    let costmap_topic = names.resolve(COSTMAP_TOPIC)?;
+    let costmap_pub = publisher::<OccupancyGrid>(&mut node, &costmap_topic, LATCHED)?;
+    let raw_pub = match params.publish_raw {
+        true => Some(publisher::<Costmap>(&mut node, &names.resolve(COSTMAP_RAW_TOPIC)?, LATCHED)?),
+        false => None,
+    };
+    let diagnostics_pub = publisher::<DiagnosticArray>(&mut node, &names.resolve(DIAGNOSTICS_TOPIC)?, DIAGNOSTICS)?;
+    let mut input = match params.input.kind {
+        InputKind::GridMap => InputSubscription::GridMap(subscription(&mut node, &input_topic, SENSOR)?),
+        InputKind::PointCloud => InputSubscription::PointCloud(subscription(&mut node, &input_topic, SENSOR)?),
+    };
+    let mut clock_sub = match params.use_sim_time {
+        true => Some(subscription::<Clock>(&mut node, &names.resolve(CLOCK_TOPIC)?, SENSOR)?),
+        false => None,
+    };
+
+    let model = match &mapper.cost {
+        CostFunction::Manual(_) => "manual".to_string(),
+        CostFunction::Model(_) => params.model.clone(),
+    };
+    log.info(&format!(
+        "model {model}: {}x{} cells at {} m, lethal at {}; {:?} input on {input_topic}; publishing {costmap_topic}{}{}",
+        mapper.grid.rows,
+        mapper.grid.cols,
+        mapper.grid.resolution,
+        mapper.output.threshold,
+        params.input.kind,
+        if raw_pub.is_some() { " and its nav2_msgs/Costmap" } else { "" },
+        if params.use_sim_time { "; sim time from /clock" } else { "" },
+    ));
+
+    let spinner = node.spinner().map_err(|e| dds("spinner")(e.to_string()))?;
+    let spin_thread = std::thread::Builder::new()
+        .name("ros2-spinner".into())
+        .spawn(move || futures::executor::block_on(spinner.spin()))
+        .map_err(|e| dds("spinner thread")(e.to_string()))?;
+
+    let slot = Arc::new(LatestSlot::<Frame>::default());
+    let stats = Arc::new(PipelineStats::default());
+    let inference = {
+        let (slot, stats, log) = (slot.clone(), stats.clone(), log.clone());
+        std::thread::Builder::new()
+            .name("inference".into())
+            .spawn(move || infer(mapper, &slot, &stats, &log, costmap_pub, raw_pub))
+            .map_err(|e| dds("inference thread")(e.to_string()))?
+    };
+
+    let mut poll = Poll::new().map_err(|e| dds("poll")(e.to_string()))?;
+    let registry = poll.registry();
+    input.register(registry).map_err(|e| dds("poll")(e.to_string()))?;
+    if let Some(c) = clock_sub.as_mut() {
+        registry.register(c, CLOCK, Interest::READABLE).map_err(|e| dds("poll")(e.to_string()))?;
+    }
+    let period = Duration::from_secs_f64(params.diagnostics_period);
+    let mut next_report = Instant::now() + period;
+    let mut events = Events::with_capacity(8);
+    let status_name = format!("{}: cost map pipeline", fq_name.trim_start_matches('/'));
+    while !shutdown.load(Ordering::Relaxed) {
+        // Wake at least every 100 ms to notice a shutdown; a signal may also interrupt the poll.
+        let timeout = next_report.saturating_duration_since(Instant::now()).min(Duration::from_millis(100));
+        if let Err(e) = poll.poll(&mut events, Some(timeout)) {
+            if e.kind() != std::io::ErrorKind::Interrupted {
+                log.error(&format!("poll: {e}"));
+            }
+        }
+        // Readiness is edge-triggered: take everything there is after every wake-up.
+        if let Some(c) = &clock_sub {
+            while let Ok(Some((msg, _))) = c.take() {
+                clock.set(msg.clock);
+            }
+        }
+        input.drain(&input_topic, &slot, &stats, &log);
+        if Instant::now() >= next_report {
+            let status = stats.status(&status_name, &model, period);
+            let msg = DiagnosticArray { header: Header { stamp: clock.now(), frame_id: String::new() }, status: vec![status] };
+            if let Err(e) = diagnostics_pub.publish(msg) {
+                log.warn_throttled("diagnostics", WARN_EVERY, || format!("could not publish diagnostics: {e}"));
+            }
+            next_report += period;
+            if next_report < Instant::now() {
+                next_report = Instant::now() + period;
+            }
+        }
+    }
+    log.info("shutting down");
+    slot.close();
+    let _ = inference.join();
+    node.stop_spinner();
+    let _ = spin_thread.join();
+    Ok(())
+}
+
+/// The input subscription of either kind.
+enum InputSubscription {
+    GridMap(Subscription<GridMap>),
+    PointCloud(Subscription<PointCloud2>),
+}
+
+impl InputSubscription {
+    fn register(&mut self, registry: &ros2_client::dds::rustdds::mio1::Registry) -> std::io::Result<()> {
+        match self {
+            InputSubscription::GridMap(s) => registry.register(s, INPUT, Interest::READABLE),
+            InputSubscription::PointCloud(s) => registry.register(s, INPUT, Interest::READABLE),
+        }
+    }
+
+    fn drain(&self, topic: &str, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger) {
+        match self {
+            InputSubscription::GridMap(s) => drain(s, Input::GridMap, topic, slot, stats, log),
+            InputSubscription::PointCloud(s) => drain(s, Input::PointCloud, topic, slot, stats, log),
+        }
+    }
+}
+
+/// Takes every waiting message into the slot; one that does not decode is logged and counted.
+fn drain<M: DeserializeOwned + 'static>(sub: &Subscription<M>, wrap: fn(M) -> Input, topic: &str, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger) {
+    // Bounded, so a peer that floods us cannot keep this thread from its other duties.
+    for _ in 0..1000 {
+        match sub.take() {
+            Ok(Some((msg, _))) => stats.received(slot.put(Frame { input: wrap(msg), received: Instant::now() })),
+            Ok(None) => return,
+            Err(e) => {
+                stats.bad();
+                log.warn_throttled("malformed", WARN_EVERY, || format!("dropped a message on {topic} that does not decode: {e}"));
+            }
+        }
+    }
+}
+
+/// The inference thread: frames from the slot through the pipeline to the publishers.
+fn infer(mapper: CostMapper, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger, costmap: Publisher<OccupancyGrid>, raw: Option<Publisher<Costmap>>) {
+    while let Some(frame) = slot.take() {
+        match mapper.process(&frame.input) {
+            Ok(out) => {
+                if let Err(e) = costmap.publish(out.costmap) {
+                    log.warn_throttled("publish", WARN_EVERY, || format!("could not publish the cost map: {e}"));
+                }
+                if let (Some(p), Some(m)) = (&raw, out.raw) {
+                    if let Err(e) = p.publish(m) {
+                        log.warn_throttled("publish_raw", WARN_EVERY, || format!("could not publish the raw cost map: {e}"));
+                    }
+                }
+                stats.published(frame.received.elapsed());
+            }
+            Err(e) => {
+                stats.bad();
+                let stamp = frame.input.header().stamp;
+                log.warn_throttled("bad_frame", WARN_EVERY, || format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec));
+            }
+        }
+    }
+}

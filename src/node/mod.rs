@@ -1,0 +1,208 @@
+//! The cost-map node's adapters around [`crate::pipeline::CostMapper`]: its parameters and
+//! ROS command line, the DDS node ([`dds`]) and offline bag replay ([`replay`]).
+//!
+//! Both adapters are configured the same way ([`configure`]) and run the same pipeline, so a
+//! replayed bag shows exactly what the node would have published.
+
+pub mod dds;
+mod latest;
+mod log;
+pub mod replay;
+pub mod ros_args;
+mod stats;
+
+pub use latest::LatestSlot;
+pub use log::Logger;
+pub use stats::PipelineStats;
+
+use crate::grid::GridSpec;
+use crate::model::ModelError;
+use crate::params::ParamsError;
+use crate::pipeline::{CostFunction, CostMapper, OutputConfig};
+use crate::prior::PriorConfig;
+use ros_args::{NodeNames, RosArgs, RosArgsError};
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+/// The node's name unless `-r __node:=` says otherwise.
+pub const NODE_NAME: &str = "irl_costmap";
+/// Input topics per `input.kind` (remap them with `-r`).
+pub const GRID_TOPIC: &str = "/lidar/grid";
+pub const POINTS_TOPIC: &str = "/lidar/points";
+/// Output topics, under the node's name.
+pub const COSTMAP_TOPIC: &str = "~/costmap";
+pub const COSTMAP_RAW_TOPIC: &str = "~/costmap_raw";
+pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
+pub const CLOCK_TOPIC: &str = "/clock";
+
+/// Which message the node reads.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum InputKind {
+    /// `grid_map_msgs/GridMap` on `/lidar/grid`, layers named as the feature channels.
+    GridMap,
+    /// `sensor_msgs/PointCloud2` on `/lidar/points`, gridded in the node.
+    PointCloud,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct InputParams {
+    pub kind: InputKind,
+    /// Height of the ground plane in a point cloud's frame (m).
+    pub ground_z: f32,
+}
+
+impl Default for InputParams {
+    fn default() -> Self {
+        InputParams { kind: InputKind::GridMap, ground_z: 0.0 }
+    }
+}
+
+/// Every parameter of the node (`params/costmap_node.yaml` documents each).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NodeParams {
+    /// A model file, or `manual` for the prior alone.
+    pub model: String,
+    pub input: InputParams,
+    /// The grid every frame must have; absent: the model file's (200 x 200 at 0.25 m for the
+    /// prior).
+    pub grid: Option<GridSpec>,
+    /// Lethal at and above this cost; absent: the model file's.
+    pub threshold: Option<f32>,
+    pub trinary: bool,
+    pub trust_radius: f32,
+    /// Also publish `nav2_msgs/Costmap` on `~/costmap_raw`.
+    pub publish_raw: bool,
+    /// Stamp logs and diagnostics with `/clock` (rosgraph_msgs/Clock) instead of the wall clock.
+    pub use_sim_time: bool,
+    /// Seconds between two `/diagnostics` messages.
+    pub diagnostics_period: f64,
+    /// The manual prior's parameters (for `model: manual`).
+    pub prior: PriorConfig,
+}
+
+impl Default for NodeParams {
+    fn default() -> Self {
+        let output = OutputConfig::default();
+        NodeParams {
+            model: "manual".into(),
+            input: InputParams::default(),
+            grid: None,
+            threshold: None,
+            trinary: output.trinary,
+            trust_radius: output.trust_radius,
+            publish_raw: false,
+            use_sim_time: false,
+            diagnostics_period: 1.0,
+            prior: PriorConfig::default(),
+        }
+    }
+}
+
+/// Why the node cannot start.
+#[derive(Debug, thiserror::Error)]
+pub enum StartError {
+    #[error(transparent)]
+    RosArgs(#[from] RosArgsError),
+    #[error(transparent)]
+    ParamsFile(#[from] ParamsError),
+    #[error("parameters of {node}: {source}")]
+    Params { node: String, source: serde_yaml_ng::Error },
+    #[error("parameter `model`: {0}")]
+    Model(#[from] ModelError),
+    #[error("parameter `{name}`: {why}")]
+    Invalid { name: &'static str, why: String },
+}
+
+/// A configured node: its names, parameters and pipeline, before any DDS or bag is touched.
+#[derive(Debug)]
+pub struct Configured {
+    pub names: NodeNames,
+    pub params: NodeParams,
+    pub mapper: CostMapper,
+    /// Params files that have no section for this node (ROS ignores them; we say so).
+    pub files_without_section: Vec<PathBuf>,
+}
+
+impl Configured {
+    /// The input topic for the configured `input.kind`, resolved and remapped.
+    pub fn input_topic(&self) -> Result<String, RosArgsError> {
+        self.names.resolve(match self.params.input.kind {
+            InputKind::GridMap => GRID_TOPIC,
+            InputKind::PointCloud => POINTS_TOPIC,
+        })
+    }
+}
+
+/// Reads the ROS arguments into a node: names, parameters (params files, then `-p`), and the
+/// pipeline with its model loaded and checked. Every problem is an error here, at start.
+pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configured, StartError> {
+    let names = ros.node_name(NODE_NAME)?;
+    let (layers, files_without_section) = ros.params(&names.fully_qualified())?;
+    let params: NodeParams = layers.parse().map_err(|source| StartError::Params { node: names.fully_qualified(), source })?;
+    let invalid = |name, why: String| Err(StartError::Invalid { name, why });
+    if !(params.diagnostics_period > 0.0 && params.diagnostics_period.is_finite()) {
+        return invalid("diagnostics_period", format!("{} s: must be a positive number", params.diagnostics_period));
+    }
+    if !(params.trust_radius >= 0.0) {
+        return invalid("trust_radius", format!("{} m: must not be negative", params.trust_radius));
+    }
+    let cost = CostFunction::load(&params.model, params.prior, device)?;
+    let threshold = params.threshold.unwrap_or(cost.threshold());
+    if !(threshold > 0.0 && threshold <= 1.0) {
+        return invalid("threshold", format!("{threshold}: must be in (0, 1]"));
+    }
+    let grid = params.grid.unwrap_or(cost.grid());
+    if grid.rows == 0 || grid.cols == 0 || grid.cells() > crate::grid::MAX_GRID_CELLS || !(grid.resolution > 0.0) {
+        return invalid("grid", format!("{}x{} cells at {} m", grid.rows, grid.cols, grid.resolution));
+    }
+    if (grid.resolution - cost.grid().resolution).abs() > 1e-6 && matches!(cost, CostFunction::Model(_)) {
+        return invalid("grid.resolution", format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution));
+    }
+    let output = OutputConfig { threshold, trinary: params.trinary, trust_radius: params.trust_radius };
+    let mapper = CostMapper { cost, output, grid, ground_z: params.input.ground_z, publish_raw: params.publish_raw };
+    Ok(Configured { names, params, mapper, files_without_section })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn configure_line(line: &str) -> Result<Configured, StartError> {
+        let (_, ros) = ros_args::split(line.split_whitespace().map(Into::into)).unwrap();
+        configure(&ros, &crate::device())
+    }
+
+    #[test]
+    fn the_shipped_params_file_is_complete_and_valid() {
+        let file = concat!(env!("CARGO_MANIFEST_DIR"), "/params/costmap_node.yaml");
+        let node = configure_line(&format!("n --ros-args --params-file {file} -p model:=manual -p input.kind:=point_cloud -p grid.rows:=100")).unwrap();
+        assert!(node.files_without_section.is_empty());
+        assert_eq!(node.params.input.kind, InputKind::PointCloud);
+        assert_eq!((node.mapper.grid.rows, node.mapper.grid.cols), (100, 200));
+        assert_eq!(node.input_topic().unwrap(), "/lidar/points");
+        // The file's values, every one spelled out, are the defaults.
+        let text = std::fs::read_to_string(file).unwrap();
+        let doc: serde_yaml_ng::Value = serde_yaml_ng::from_str(&text).unwrap();
+        let mut from_file: NodeParams = serde_yaml_ng::from_value(doc["irl_costmap"]["ros__parameters"].clone()).unwrap();
+        from_file.model = "manual".into();
+        from_file.grid = None;
+        from_file.threshold = None;
+        assert_eq!(from_file, NodeParams::default());
+    }
+
+    #[test]
+    fn bad_parameters_stop_the_start() {
+        let err = |line: &str| configure_line(line).unwrap_err().to_string();
+        assert!(err("n --ros-args -p modle:=manual").contains("unknown field `modle`"));
+        assert!(err("n --ros-args -p model:=/nonexistent.safetensors").contains("/nonexistent.safetensors"));
+        assert!(err("n --ros-args -p threshold:=0").contains("threshold"));
+        assert!(err("n --ros-args -p input.kind:=laser").contains("unknown variant `laser`"));
+        assert!(err("n --ros-args -p diagnostics_period:=0").contains("diagnostics_period"));
+        assert!(err("n --ros-args -p grid.rows:=0").contains("grid"));
+        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+        assert!(err(&format!("n --ros-args -p model:={model} -p grid.resolution:=0.5")).contains("trained at 0.25 m"));
+    }
+}

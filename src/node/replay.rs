@@ -1,0 +1,97 @@
+//! `costmap_node replay`: the node's pipeline over a recorded bag, without DDS. The output bag
+//! holds the input topic and the cost maps the node would have published, each with its
+//! input's log time and stamp, for looking at in rviz2/Foxglove or comparing models.
+
+use super::{Configured, InputKind, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC};
+use crate::bag::{BagError, BagReader, BagWriter, Qos};
+use crate::msgs::grid_map_msgs::GridMap;
+use crate::msgs::nav2_msgs::Costmap;
+use crate::msgs::nav_msgs::OccupancyGrid;
+use crate::msgs::sensor_msgs::PointCloud2;
+use crate::pipeline::Input;
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    #[error(transparent)]
+    Bag(#[from] BagError),
+    #[error("{bag}: no topic {topic} to replay (the bag has: {found})")]
+    NoInput { bag: String, topic: String, found: String },
+    #[error(transparent)]
+    Names(#[from] super::ros_args::RosArgsError),
+}
+
+/// What a replay did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ReplaySummary {
+    pub input_topic: String,
+    pub costmap_topic: String,
+    pub frames: u64,
+    pub published: u64,
+    /// Frames the pipeline refused, as `message index: why` (the bag goes on).
+    pub dropped: Vec<String>,
+}
+
+/// Replays the configured input topic of `bag` through the pipeline into a new bag `out`.
+/// `progress(done, total)` is called after each frame.
+pub fn replay(node: &Configured, bag: &Path, out: &Path, mut progress: impl FnMut(u64, u64)) -> Result<ReplaySummary, ReplayError> {
+    let input_topic = node.input_topic()?;
+    let reader = BagReader::open(bag)?;
+    let counts: Vec<(String, u64)> = reader
+        .metadata()
+        .map(|m| m.topics_with_message_count.iter().map(|t| (t.topic_metadata.name.clone(), t.message_count)).collect())
+        .unwrap_or_default();
+    let total = counts.iter().find(|(t, _)| *t == input_topic).map(|(_, n)| *n);
+    if total.is_none() && !counts.is_empty() {
+        let found = counts.iter().map(|(t, _)| t.as_str()).collect::<Vec<_>>().join(", ");
+        return Err(ReplayError::NoInput { bag: bag.display().to_string(), topic: input_topic, found });
+    }
+    let mut writer = BagWriter::create(out)?;
+    let costmap_topic = node.names.resolve(COSTMAP_TOPIC)?;
+    let costmap = writer.add_topic::<OccupancyGrid>(&costmap_topic, &[Qos::latched()])?;
+    let raw = match node.params.publish_raw {
+        true => Some(writer.add_topic::<Costmap>(&node.names.resolve(COSTMAP_RAW_TOPIC)?, &[Qos::latched()])?),
+        false => None,
+    };
+    let mut summary = ReplaySummary { input_topic: input_topic.clone(), costmap_topic, ..Default::default() };
+    enum InputTopic {
+        Grid(crate::bag::Topic<GridMap>),
+        Points(crate::bag::Topic<PointCloud2>),
+    }
+    let copy = match node.params.input.kind {
+        InputKind::GridMap => InputTopic::Grid(writer.add_topic(&input_topic, &[Qos::sensor_data(5)])?),
+        InputKind::PointCloud => InputTopic::Points(writer.add_topic(&input_topic, &[Qos::sensor_data(5)])?),
+    };
+    for msg in reader.messages(&[&input_topic]) {
+        let msg = msg?;
+        let input = match &copy {
+            InputTopic::Grid(t) => {
+                let m = msg.decode::<GridMap>()?;
+                writer.write(*t, msg.log_time, &m)?;
+                Input::GridMap(m)
+            }
+            InputTopic::Points(t) => {
+                let m = msg.decode::<PointCloud2>()?;
+                writer.write(*t, msg.log_time, &m)?;
+                Input::PointCloud(m)
+            }
+        };
+        summary.frames += 1;
+        match node.mapper.process(&input) {
+            Ok(output) => {
+                writer.write(costmap, msg.log_time, &output.costmap)?;
+                if let (Some(t), Some(m)) = (raw, &output.raw) {
+                    writer.write(t, msg.log_time, m)?;
+                }
+                summary.published += 1;
+            }
+            Err(e) => summary.dropped.push(format!("{input_topic} message {}: {e}", msg.index)),
+        }
+        progress(summary.frames, total.unwrap_or(summary.frames));
+    }
+    if summary.frames == 0 {
+        return Err(ReplayError::NoInput { bag: bag.display().to_string(), topic: input_topic, found: "no messages on it".into() });
+    }
+    writer.finish()?;
+    Ok(summary)
+}

@@ -1,0 +1,133 @@
+//! What the node reports on `/diagnostics`: input rate, latency (a frame's arrival to its map's
+//! publication: waiting plus inference), dropped and bad frames, per period and in total.
+
+use crate::msgs::diagnostic_msgs::{DiagnosticStatus, KeyValue};
+use std::sync::{Mutex, PoisonError};
+use std::time::{Duration, Instant};
+
+/// Latencies kept per period at most (at 1 kHz input and a 1 s period, every one).
+const MAX_LATENCIES: usize = 1024;
+
+#[derive(Debug, Default)]
+struct Counts {
+    received: u64,
+    dropped: u64,
+    bad: u64,
+    published: u64,
+    period_received: u64,
+    period_dropped: u64,
+    period_bad: u64,
+    latencies_ms: Vec<f32>,
+    last_input: Option<Instant>,
+}
+
+/// Counters shared by the DDS and inference threads.
+#[derive(Debug, Default)]
+pub struct PipelineStats {
+    counts: Mutex<Counts>,
+}
+
+impl PipelineStats {
+    fn with<R>(&self, f: impl FnOnce(&mut Counts) -> R) -> R {
+        f(&mut self.counts.lock().unwrap_or_else(PoisonError::into_inner))
+    }
+
+    /// A frame arrived; `replaced_waiting` if it pushed out one that was never processed.
+    pub fn received(&self, replaced_waiting: bool) {
+        self.with(|c| {
+            c.received += 1;
+            c.period_received += 1;
+            c.last_input = Some(Instant::now());
+            if replaced_waiting {
+                c.dropped += 1;
+                c.period_dropped += 1;
+            }
+        })
+    }
+
+    /// A message or frame was bad and dropped.
+    pub fn bad(&self) {
+        self.with(|c| {
+            c.bad += 1;
+            c.period_bad += 1;
+        })
+    }
+
+    /// A cost map went out, `latency` after its frame arrived.
+    pub fn published(&self, latency: Duration) {
+        self.with(|c| {
+            c.published += 1;
+            if c.latencies_ms.len() < MAX_LATENCIES {
+                c.latencies_ms.push(latency.as_secs_f32() * 1e3);
+            }
+        })
+    }
+
+    /// The status for the period of length `period` that ends now; starts the next period.
+    pub fn status(&self, name: &str, model: &str, period: Duration) -> DiagnosticStatus {
+        self.with(|c| {
+            let mut lat = std::mem::take(&mut c.latencies_ms);
+            lat.sort_by(f32::total_cmp);
+            let pct = |p: f64| lat.get(((lat.len() as f64 - 1.0) * p).round() as usize).map_or("n/a".to_string(), |v| format!("{v:.1}"));
+            let rate = c.period_received as f64 / period.as_secs_f64();
+            let silent = c.last_input.is_none_or(|t| t.elapsed() > 2 * period);
+            let (level, message) = if silent {
+                (DiagnosticStatus::WARN, "no input".to_string())
+            } else if c.period_bad > 0 {
+                (DiagnosticStatus::WARN, format!("{} bad frames dropped", c.period_bad))
+            } else if c.period_dropped > 0 {
+                (DiagnosticStatus::WARN, format!("{} frames dropped: input faster than inference", c.period_dropped))
+            } else {
+                (DiagnosticStatus::OK, "ok".to_string())
+            };
+            let kv = |key: &str, value: String| KeyValue { key: key.into(), value };
+            let values = vec![
+                kv("input_rate_hz", format!("{rate:.2}")),
+                kv("latency_ms_p50", pct(0.5)),
+                kv("latency_ms_max", pct(1.0)),
+                kv("dropped_frames", c.period_dropped.to_string()),
+                kv("bad_frames", c.period_bad.to_string()),
+                kv("frames_received_total", c.received.to_string()),
+                kv("maps_published_total", c.published.to_string()),
+                kv("dropped_frames_total", c.dropped.to_string()),
+                kv("bad_frames_total", c.bad.to_string()),
+                kv("model", model.to_string()),
+            ];
+            (c.period_received, c.period_dropped, c.period_bad) = (0, 0, 0);
+            DiagnosticStatus { level, name: name.into(), message, hardware_id: String::new(), values }
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn value<'a>(s: &'a DiagnosticStatus, key: &str) -> &'a str {
+        &s.values.iter().find(|kv| kv.key == key).unwrap().value
+    }
+
+    #[test]
+    fn a_period_reports_its_own_counts_and_the_totals() {
+        let stats = PipelineStats::default();
+        let s = stats.status("n", "manual", Duration::from_secs(1));
+        assert_eq!((s.level, s.message.as_str()), (DiagnosticStatus::WARN, "no input"));
+        for replaced in [false, true, false, false] {
+            stats.received(replaced);
+        }
+        stats.published(Duration::from_millis(30));
+        stats.published(Duration::from_millis(10));
+        stats.published(Duration::from_millis(20));
+        let s = stats.status("n", "manual", Duration::from_secs(2));
+        assert_eq!(s.level, DiagnosticStatus::WARN);
+        assert_eq!((value(&s, "input_rate_hz"), value(&s, "dropped_frames")), ("2.00", "1"));
+        assert_eq!((value(&s, "latency_ms_p50"), value(&s, "latency_ms_max")), ("20.0", "30.0"));
+        stats.received(false);
+        stats.bad();
+        let s = stats.status("n", "manual", Duration::from_secs(1));
+        assert_eq!((value(&s, "dropped_frames"), value(&s, "dropped_frames_total"), value(&s, "bad_frames_total")), ("0", "1", "1"));
+        assert_eq!(s.message, "1 bad frames dropped");
+        stats.received(false);
+        assert_eq!(stats.status("n", "manual", Duration::from_secs(1)).level, DiagnosticStatus::OK);
+    }
+}

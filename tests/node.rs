@@ -1,0 +1,172 @@
+//! costmap_node end to end: over real DDS with an Eclipse Cyclone DDS peer (in a private network
+//! namespace, DESIGN.md section 5), and `replay` over the sample bags.
+
+mod common;
+
+use common::{rosbags_json, NetNs, Running};
+use irl_costmap::bag::BagReader;
+use irl_costmap::msgs::nav_msgs::OccupancyGrid;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const NODE: &str = env!("CARGO_BIN_EXE_costmap_node");
+const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+
+fn sample_bag() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("bags/city_s7_d00")
+}
+
+fn costmap_node(args: &[&str]) -> std::process::Output {
+    Command::new(NODE).args(args).output().unwrap()
+}
+
+/// The cost maps of a replayed bag, by their stamp.
+fn replayed_maps(out: &Path) -> BTreeMap<(i32, u32), OccupancyGrid> {
+    BagReader::open(out)
+        .unwrap()
+        .messages(&["/irl_costmap/costmap"])
+        .map(|m| m.unwrap().decode::<OccupancyGrid>().unwrap())
+        .map(|m| ((m.header.stamp.sec, m.header.stamp.nanosec), m))
+        .collect()
+}
+
+#[test]
+fn replay_writes_the_input_and_its_cost_maps_with_the_input_stamps() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("replayed");
+    let run = costmap_node(&["replay", "--bag", sample_bag().to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}"), "-p", "publish_raw:=true"]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(String::from_utf8_lossy(&run.stdout).contains("30 frames of /lidar/grid -> 30 cost maps on /irl_costmap/costmap (0 dropped)"));
+    // rosbags reads what replay wrote: the input, the map and the raw map, stamp for stamp.
+    let summary = rosbags_json("summary", &out);
+    assert_eq!(summary["topics"]["/irl_costmap/costmap"]["type"], "nav_msgs/msg/OccupancyGrid");
+    assert_eq!(summary["topics"]["/irl_costmap/costmap_raw"]["type"], "nav2_msgs/msg/Costmap");
+    let input = &summary["stamps"]["/lidar/grid"];
+    assert_eq!(input.as_array().unwrap().len(), 30);
+    assert_eq!(&summary["stamps"]["/irl_costmap/costmap"], input, "log time, stamp and frame of every map are its input's");
+    assert_eq!(&summary["stamps"]["/irl_costmap/costmap_raw"], input);
+    let maps = replayed_maps(&out);
+    let first = maps.values().next().unwrap();
+    assert_eq!((first.info.width, first.info.height, first.info.resolution), (200, 200, 0.25));
+    assert!(first.data.iter().all(|&v| v == -1 || (0..=100).contains(&v)));
+    assert!(first.data.contains(&-1) && first.data.iter().any(|&v| v > 0), "unknown cells far out, graded costs near");
+}
+
+#[test]
+fn replay_refuses_a_bag_without_the_input_topic() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("replayed");
+    let run = costmap_node(&["replay", "--bag", sample_bag().to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", "input.kind:=point_cloud"]);
+    assert!(!run.status.success());
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("no topic /lidar/points to replay") && err.contains("/lidar/grid"), "{err}");
+    assert!(!out.exists(), "nothing written for a refused bag");
+}
+
+#[test]
+fn a_missing_or_mismatched_model_stops_the_node_at_start() {
+    let dir = tempfile::tempdir().unwrap();
+    let start = |model: &Path| {
+        let run = costmap_node(&["--ros-args", "-p", &format!("model:={}", model.display())]);
+        assert!(!run.status.success(), "the node must not run without its model");
+        String::from_utf8_lossy(&run.stderr).into_owned()
+    };
+    let err = start(&dir.path().join("missing.safetensors"));
+    assert!(err.contains("parameter `model`") && err.contains("missing.safetensors"), "{err}");
+    let cut = dir.path().join("cut.safetensors");
+    let bytes = std::fs::read(MODEL).unwrap();
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(start(&cut).contains("not an irl_costmap model file"));
+    let run = costmap_node(&["--ros-args", "-p", &format!("model:={MODEL}"), "-p", "grid.resolution:=0.1"]);
+    assert!(String::from_utf8_lossy(&run.stderr).contains("trained at 0.25 m"));
+    let run = costmap_node(&["--ros-args", "--enclave", "/x"]);
+    assert!(String::from_utf8_lossy(&run.stderr).contains("unsupported ROS argument `--enclave`"));
+}
+
+/// The whole node over DDS: frames from a sample bag published by Cyclone DDS come back as the
+/// same cost maps `replay` writes; bad frames are dropped with a (throttled) warning while good
+/// ones keep flowing; diagnostics follow the peer's `/clock`; a late joiner gets the last map.
+#[test]
+fn the_node_serves_a_cyclone_dds_peer() {
+    let dir = tempfile::tempdir().unwrap();
+    let replayed = dir.path().join("replayed");
+    let run = costmap_node(&["replay", "--bag", sample_bag().to_str().unwrap(), "--out", replayed.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}")]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let expected = replayed_maps(&replayed);
+
+    let ns = NetNs::new("node");
+    let grid_log = dir.path().join("grid_node.log");
+    let points_log = dir.path().join("points_node.log");
+    let params = concat!(env!("CARGO_MANIFEST_DIR"), "/params/costmap_node.yaml");
+    let grid_node = Running::spawn(ns.command(NODE).args(["--ros-args", "--params-file", params, "-p", &format!("model:={MODEL}"), "-p", "use_sim_time:=true"]), &grid_log);
+    let points_node = Running::spawn(
+        ns.command(NODE).args(["--ros-args", "-p", "model:=manual", "-p", "input.kind:=point_cloud", "-r", "__node:=irl_costmap_points"]),
+        &points_log,
+    );
+    let result = dir.path().join("peer.json");
+    let peer = ns
+        .command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/cyclone_peer.py"))
+        .args(["check", "--frames", "5", "--points-node", "irl_costmap_points", "--bag"])
+        .arg(sample_bag())
+        .arg("--out")
+        .arg(&result)
+        .output()
+        .expect("python3 with cyclonedds (CI: pip install cyclonedds)");
+    let grid_status = grid_node.stop();
+    let points_status = points_node.stop();
+    let grid_stderr = std::fs::read_to_string(&grid_log).unwrap();
+    let points_stderr = std::fs::read_to_string(&points_log).unwrap();
+    assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{grid_stderr}\npoints node:\n{points_stderr}", String::from_utf8_lossy(&peer.stderr));
+    assert!(grid_status.success() && points_status.success(), "both nodes exit cleanly on SIGINT:\n{grid_stderr}\n{points_stderr}");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+
+    // Every frame's map: the input's stamp and frame, the configured grid, replay's values.
+    let maps = r["costmaps"].as_array().unwrap();
+    assert_eq!(maps.len(), 5);
+    for m in maps {
+        let stamp = (m["stamp"][0].as_i64().unwrap() as i32, m["stamp"][1].as_u64().unwrap() as u32);
+        let want = &expected[&stamp];
+        assert_eq!(m["frame_id"], want.header.frame_id.as_str());
+        assert_eq!((m["width"].as_u64(), m["height"].as_u64(), m["resolution"].as_f64()), (Some(200), Some(200), Some(0.25)));
+        assert_eq!((m["origin"][0].as_f64(), m["origin"][1].as_f64()), (Some(want.info.origin.position.x), Some(want.info.origin.position.y)));
+        let data: Vec<i8> = (0..want.data.len()).map(|k| u8::from_str_radix(&m["data_hex"].as_str().unwrap()[2 * k..2 * k + 2], 16).unwrap() as i8).collect();
+        assert_eq!(data, want.data, "DDS map of {stamp:?} equals replay's");
+    }
+    // The bad frames between them produced no maps, one throttled warning, and counts.
+    let good: Vec<&serde_json::Value> = maps.iter().map(|m| &m["stamp"]).collect();
+    assert!(r["all_costmap_stamps"].as_array().unwrap().iter().all(|s| good.contains(&s)), "no map for a bad frame");
+    let warnings: Vec<&str> = r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap" && l["level"] == 30).map(|l| l["msg"].as_str().unwrap()).collect();
+    assert_eq!(warnings.len(), 1, "four bad frames within 5 s: one warning, the rest held back: {warnings:?}");
+    assert!(warnings[0].contains("lacks layer(s) [\"intensity\"]"), "{}", warnings[0]);
+    assert!(grid_stderr.contains("[WARN]") && grid_stderr.contains("dropped the frame stamped"));
+    let ours: Vec<&serde_json::Value> =
+        r["diagnostics"].as_array().unwrap().iter().filter(|d| d["status"][0]["name"] == "irl_costmap: cost map pipeline").collect();
+    let last = &ours.last().expect("diagnostics arrive")["status"][0]["values"];
+    assert_eq!(last["bad_frames_total"], "4", "missing layer, short data, NaN, 10^9 cells: {last}");
+    assert_eq!(last["maps_published_total"], "5");
+    assert_eq!(last["model"], MODEL);
+    // Sim time: with use_sim_time the diagnostics are stamped from the peer's /clock.
+    let clock_last = r["clock_range"][1][0].as_i64().unwrap();
+    for d in &ours {
+        let sec = d["stamp"][0].as_i64().unwrap();
+        assert!(sec == 0 || (1000..=clock_last).contains(&sec), "diagnostics stamp {sec} is not from /clock (1000..={clock_last})");
+    }
+    assert!(ours.iter().filter(|d| d["stamp"][0].as_i64().unwrap() >= 1000).count() >= 2);
+    // Transient local: a subscriber that joins after the last frame ends on that map. (RustDDS
+    // prunes acknowledged samples from a writer's history every 6 s, so a joiner within 6 s
+    // may first get the maps before it, in order.)
+    let late = r["late_joiner_stamps"].as_array().unwrap();
+    assert_eq!(late.last(), Some(&maps[4]["stamp"]));
+    assert!(late.iter().all(|s| good.contains(&s)) && late.windows(2).all(|w| w[0] != w[1]), "{late:?}");
+
+    // The point-cloud node grids clouds itself, drops one with a bad point step, goes on.
+    let points = &r["points"];
+    assert_eq!(points["stamps"], serde_json::json!([[2000, 0], [2002, 0]]));
+    assert_eq!(points["first"]["frame_id"], "velodyne");
+    let wall = points["first"]["data_hex"].as_str().unwrap();
+    // The wall 5 m ahead (x = 5..5.2 m, y = -3..3 m): row 100 (y = 0.125 m), column 120.
+    assert_eq!(&wall[2 * (100 * 200 + 120)..2 * (100 * 200 + 120) + 2], "64", "the wall is lethal (100)");
+    assert!(points_stderr.contains("does not fit in point_step 8"), "{points_stderr}");
+}

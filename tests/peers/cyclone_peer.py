@@ -1,0 +1,464 @@
+"""A ROS 2 peer on Eclipse Cyclone DDS (the DDS under rclpy), for testing and benchmarking
+costmap_node over real DDS. Run it only inside a private network namespace.
+
+  cyclone_peer.py check --bag BAG --frames N --out JSON [--points-node NAME]
+      publishes GridMap frames from BAG (and bad ones between them), /clock, and point clouds
+      to a second node; records every cost map, diagnostics, /rosout and a late joiner's map.
+  cyclone_peer.py bench --bag BAG --rate HZ --seconds S --out JSON
+      publishes frames at HZ and records the latency from publish to cost map received.
+
+Message types are the ROS 2 Humble/Jazzy definitions as final (plain CDR) IDL structs.
+"""
+
+import argparse
+import copy
+import json
+import math
+import os
+import random
+import sys
+import threading
+import time
+from dataclasses import dataclass
+
+from cyclonedds.core import Qos, Policy
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.idl import IdlStruct
+import cyclonedds.idl.annotations as annotate
+import cyclonedds.idl.types as types
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+from rosbags.rosbag2 import Reader
+
+
+def ros_type(pkg, name):
+    return f"{pkg}::msg::dds_::{name}_"
+
+
+@dataclass
+@annotate.final
+class Time(IdlStruct, typename=ros_type("builtin_interfaces", "Time")):
+    sec: types.int32
+    nanosec: types.uint32
+
+
+@dataclass
+@annotate.final
+class Header(IdlStruct, typename=ros_type("std_msgs", "Header")):
+    stamp: Time
+    frame_id: str
+
+
+@dataclass
+@annotate.final
+class Point(IdlStruct, typename=ros_type("geometry_msgs", "Point")):
+    x: types.float64
+    y: types.float64
+    z: types.float64
+
+
+@dataclass
+@annotate.final
+class Quaternion(IdlStruct, typename=ros_type("geometry_msgs", "Quaternion")):
+    x: types.float64
+    y: types.float64
+    z: types.float64
+    w: types.float64
+
+
+@dataclass
+@annotate.final
+class Pose(IdlStruct, typename=ros_type("geometry_msgs", "Pose")):
+    position: Point
+    orientation: Quaternion
+
+
+@dataclass
+@annotate.final
+class MultiArrayDimension(IdlStruct, typename=ros_type("std_msgs", "MultiArrayDimension")):
+    label: str
+    size: types.uint32
+    stride: types.uint32
+
+
+@dataclass
+@annotate.final
+class MultiArrayLayout(IdlStruct, typename=ros_type("std_msgs", "MultiArrayLayout")):
+    dim: types.sequence[MultiArrayDimension]
+    data_offset: types.uint32
+
+
+@dataclass
+@annotate.final
+class Float32MultiArray(IdlStruct, typename=ros_type("std_msgs", "Float32MultiArray")):
+    layout: MultiArrayLayout
+    data: types.sequence[types.float32]
+
+
+@dataclass
+@annotate.final
+class GridMapInfo(IdlStruct, typename=ros_type("grid_map_msgs", "GridMapInfo")):
+    resolution: types.float64
+    length_x: types.float64
+    length_y: types.float64
+    pose: Pose
+
+
+@dataclass
+@annotate.final
+class GridMap(IdlStruct, typename=ros_type("grid_map_msgs", "GridMap")):
+    header: Header
+    info: GridMapInfo
+    layers: types.sequence[str]
+    basic_layers: types.sequence[str]
+    data: types.sequence[Float32MultiArray]
+    outer_start_index: types.uint16
+    inner_start_index: types.uint16
+
+
+@dataclass
+@annotate.final
+class MapMetaData(IdlStruct, typename=ros_type("nav_msgs", "MapMetaData")):
+    map_load_time: Time
+    resolution: types.float32
+    width: types.uint32
+    height: types.uint32
+    origin: Pose
+
+
+@dataclass
+@annotate.final
+class OccupancyGrid(IdlStruct, typename=ros_type("nav_msgs", "OccupancyGrid")):
+    header: Header
+    info: MapMetaData
+    data: types.sequence[types.int8]
+
+
+@dataclass
+@annotate.final
+class Clock(IdlStruct, typename=ros_type("rosgraph_msgs", "Clock")):
+    clock: Time
+
+
+@dataclass
+@annotate.final
+class KeyValue(IdlStruct, typename=ros_type("diagnostic_msgs", "KeyValue")):
+    key: str
+    value: str
+
+
+@dataclass
+@annotate.final
+class DiagnosticStatus(IdlStruct, typename=ros_type("diagnostic_msgs", "DiagnosticStatus")):
+    level: types.uint8
+    name: str
+    message: str
+    hardware_id: str
+    values: types.sequence[KeyValue]
+
+
+@dataclass
+@annotate.final
+class DiagnosticArray(IdlStruct, typename=ros_type("diagnostic_msgs", "DiagnosticArray")):
+    header: Header
+    status: types.sequence[DiagnosticStatus]
+
+
+@dataclass
+@annotate.final
+class Log(IdlStruct, typename=ros_type("rcl_interfaces", "Log")):
+    stamp: Time
+    level: types.uint8
+    name: str
+    msg: str
+    file: str
+    function: str
+    line: types.uint32
+
+
+@dataclass
+@annotate.final
+class PointField(IdlStruct, typename=ros_type("sensor_msgs", "PointField")):
+    name: str
+    offset: types.uint32
+    datatype: types.uint8
+    count: types.uint32
+
+
+@dataclass
+@annotate.final
+class PointCloud2(IdlStruct, typename=ros_type("sensor_msgs", "PointCloud2")):
+    header: Header
+    height: types.uint32
+    width: types.uint32
+    fields: types.sequence[PointField]
+    is_bigendian: bool
+    point_step: types.uint32
+    row_step: types.uint32
+    data: types.sequence[types.uint8]
+    is_dense: bool
+
+
+RELIABLE = Policy.Reliability.Reliable(max_blocking_time=duration(seconds=1))
+LATCHED_READER = Qos(RELIABLE, Policy.Durability.TransientLocal, Policy.History.KeepLast(500))
+VOLATILE_READER = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(500))
+BEST_EFFORT_READER = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1000))
+WRITER = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(1))
+
+
+def stamp_of(t):
+    return [t.sec, t.nanosec]
+
+
+def read_frames(bag, count):
+    """The first `count` /lidar/grid messages of a bag, decoded from their CDR bytes."""
+    frames = []
+    with Reader(bag) as reader:
+        conns = [c for c in reader.connections if c.topic == "/lidar/grid"]
+        for _, _, raw in reader.messages(connections=conns):
+            frames.append(GridMap.deserialize(bytes(raw)))
+            if len(frames) == count:
+                break
+    if not frames:
+        sys.exit(f"{bag}: no /lidar/grid messages")
+    return frames
+
+
+def bad_frames(good):
+    """Grids the node must drop, each with its own stamp: (what, message)."""
+    def variant(k):
+        m = copy.deepcopy(good)
+        m.header.stamp = Time(sec=good.header.stamp.sec + 500, nanosec=k)
+        return m
+
+    missing = variant(1)
+    keep = [i for i, name in enumerate(missing.layers) if name != "intensity"]
+    missing.layers = [missing.layers[i] for i in keep]
+    missing.data = [missing.data[i] for i in keep]
+    short = variant(2)
+    short.data[0].data = short.data[0].data[:-10]
+    nan = variant(3)
+    nan.data[2].data[123] = math.nan
+    huge = variant(4)
+    huge.info.length_x = huge.info.length_y = 31623 * huge.info.resolution
+    return [("missing layer", missing), ("short data", short), ("NaN", nan), ("10^9 cells", huge)]
+
+
+def wait_matched(writer, what, timeout=30.0):
+    end = time.time() + timeout
+    while not writer.get_matched_subscriptions():
+        if time.time() > end:
+            sys.exit(f"no subscriber matched {what} within {timeout} s: is the node running?")
+        time.sleep(0.05)
+
+
+class Collector:
+    """Takes samples from a reader on a thread; `wait(pred)` returns the first new match."""
+
+    def __init__(self, reader, keep=lambda s: True):
+        self.reader, self.keep, self.samples, self.times = reader, keep, [], []
+        self.cond = threading.Condition()
+        self.stop = False
+        self.thread = threading.Thread(target=self.run, daemon=True)
+        self.thread.start()
+
+    def run(self):
+        while not self.stop:
+            got = self.reader.take(N=100)
+            now = time.perf_counter()
+            with self.cond:
+                for s in got:
+                    if self.keep(s):
+                        self.samples.append(s)
+                        self.times.append(now)
+                if got:
+                    self.cond.notify_all()
+            if not got:
+                time.sleep(0.001)
+
+    def wait(self, pred, timeout):
+        end = time.time() + timeout
+        with self.cond:
+            while True:
+                for s, t in zip(self.samples, self.times):
+                    if pred(s):
+                        return s, t
+                left = end - time.time()
+                if left <= 0:
+                    return None, None
+                self.cond.wait(left)
+
+
+def is_sample(s):
+    return not hasattr(s, "sample_info") or s.sample_info.valid_data
+
+
+def costmap_record(m):
+    return {
+        "stamp": stamp_of(m.header.stamp),
+        "frame_id": m.header.frame_id,
+        "width": m.info.width,
+        "height": m.info.height,
+        "resolution": m.info.resolution,
+        "origin": [m.info.origin.position.x, m.info.origin.position.y],
+        "data_hex": bytes(v & 0xFF for v in m.data).hex(),
+    }
+
+
+def publish_until(writer, msg, collector, stamp, timeout=10.0):
+    """Publishes `msg` and waits for the cost map with its stamp (republishing every 2 s)."""
+    end = time.time() + timeout
+    while time.time() < end:
+        sent = time.perf_counter()
+        writer.write(msg)
+        got, at = collector.wait(lambda s: stamp_of(s.header.stamp) == stamp, 2.0)
+        if got is not None:
+            return got, (at - sent) * 1e3
+    sys.exit(f"no cost map for the frame stamped {stamp} within {timeout} s")
+
+
+def cloud(stamp_sec, point_step=16):
+    """A wall 5 m ahead and ground points, as x, y, z, intensity float32."""
+    import struct
+    rng = random.Random(stamp_sec)
+    pts = [(rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-0.05, 0.05), 10.0) for _ in range(3000)]
+    pts += [(5.0 + rng.uniform(0, 0.2), rng.uniform(-3, 3), rng.uniform(0.0, 1.5), 50.0) for _ in range(1000)]
+    data = b"".join(struct.pack("<4f", *p) for p in pts)
+    fields = [PointField(name=n, offset=4 * i, datatype=7, count=1) for i, n in enumerate(["x", "y", "z", "intensity"])]
+    return PointCloud2(header=Header(stamp=Time(sec=stamp_sec, nanosec=0), frame_id="velodyne"), height=1, width=len(pts),
+                       fields=fields, is_bigendian=False, point_step=point_step, row_step=point_step * len(pts),
+                       data=list(data), is_dense=True)
+
+
+def check(args):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    costmaps = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
+    diagnostics = Collector(DataReader(dp, Topic(dp, "rt/diagnostics", DiagnosticArray), qos=VOLATILE_READER), is_sample)
+    rosout = Collector(DataReader(dp, Topic(dp, "rt/rosout", Log), qos=BEST_EFFORT_READER), is_sample)
+    grid_writer = DataWriter(dp, Topic(dp, "rt/lidar/grid", GridMap), qos=WRITER)
+    clock_writer = DataWriter(dp, Topic(dp, "rt/clock", Clock), qos=WRITER)
+    frames = read_frames(args.bag, args.frames)
+    wait_matched(grid_writer, "rt/lidar/grid")
+    wait_matched(clock_writer, "rt/clock")
+
+    # Sim time: /clock runs from 1000 s in steps of 50 ms, published every 50 ms.
+    clock_range, clock_stop = [None, None], threading.Event()
+
+    def tick():
+        k = 0
+        while not clock_stop.is_set():
+            t = Time(sec=1000 + k // 20, nanosec=(k % 20) * 50_000_000)
+            clock_writer.write(Clock(clock=t))
+            clock_range[0] = clock_range[0] or stamp_of(t)
+            clock_range[1] = stamp_of(t)
+            k += 1
+            time.sleep(0.05)
+
+    threading.Thread(target=tick, daemon=True).start()
+
+    received, latencies = [], []
+    for i, frame in enumerate(frames):
+        got, ms = publish_until(grid_writer, frame, costmaps, stamp_of(frame.header.stamp))
+        received.append(costmap_record(got))
+        latencies.append(ms)
+        if i == 0:
+            # Bad frames between good ones; each gets time to reach the pipeline alone.
+            for _, bad in bad_frames(frame):
+                grid_writer.write(bad)
+                time.sleep(0.4)
+
+    points = None
+    if args.points_node:
+        points_maps = Collector(DataReader(dp, Topic(dp, f"rt/{args.points_node}/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
+        points_writer = DataWriter(dp, Topic(dp, "rt/lidar/points", PointCloud2), qos=WRITER)
+        wait_matched(points_writer, "rt/lidar/points")
+        first, _ = publish_until(points_writer, cloud(2000), points_maps, [2000, 0])
+        points_writer.write(cloud(2001, point_step=8))  # fields reach past the point step
+        time.sleep(0.4)
+        after, _ = publish_until(points_writer, cloud(2002), points_maps, [2002, 0])
+        points = {"first": costmap_record(first), "after_bad": costmap_record(after),
+                  "stamps": [stamp_of(s.header.stamp) for s in points_maps.samples]}
+
+    # A subscriber that joins now still gets the last map (transient local, depth 1).
+    late = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
+    late_map, _ = late.wait(lambda s: True, 10.0)
+    time.sleep(2.5)  # two more diagnostics periods under sim time
+    clock_stop.set()
+    result = {
+        "costmaps": received,
+        "latencies_ms": latencies,
+        "all_costmap_stamps": [stamp_of(s.header.stamp) for s in costmaps.samples],
+        "bad_frames": [what for what, _ in bad_frames(frames[0])],
+        "late_joiner_stamps": [stamp_of(s.header.stamp) for s in late.samples],
+        "late_joiner_first": None if late_map is None else stamp_of(late_map.header.stamp),
+        "clock_range": clock_range,
+        "diagnostics": [{"stamp": stamp_of(d.header.stamp),
+                         "status": [{"level": s.level, "name": s.name, "message": s.message,
+                                     "values": {kv.key: kv.value for kv in s.values}} for s in d.status]}
+                        for d in diagnostics.samples],
+        "rosout": [{"stamp": stamp_of(r.stamp), "level": r.level, "name": r.name, "msg": r.msg} for r in rosout.samples],
+        "points": points,
+    }
+    with open(args.out, "w") as f:
+        json.dump(result, f)
+
+
+def bench(args):
+    """Frames at a fixed rate, each with a fresh stamp; latency = publish -> cost map taken."""
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    costmaps = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
+    writer = DataWriter(dp, Topic(dp, "rt/lidar/grid", GridMap), qos=WRITER)
+    frames = read_frames(args.bag, 30)
+    wait_matched(writer, "rt/lidar/grid")
+    sent = {}
+    period = 1.0 / args.rate
+    start = time.perf_counter()
+    k = 0
+    while time.perf_counter() - start < args.seconds:
+        msg = frames[k % len(frames)]
+        msg.header.stamp = Time(sec=3000 + k // 1000, nanosec=(k % 1000) * 1000)
+        sent[(msg.header.stamp.sec, msg.header.stamp.nanosec)] = time.perf_counter()
+        writer.write(msg)
+        k += 1
+        # Keep the collector's list short during long floods.
+        with costmaps.cond:
+            done = [(stamp_of(s.header.stamp), t) for s, t in zip(costmaps.samples, costmaps.times)]
+            costmaps.samples.clear()
+            costmaps.times.clear()
+        for st, t in done:
+            if tuple(st) in sent:
+                sent[tuple(st)] = (sent[tuple(st)], t)
+        next_at = start + k * period
+        time.sleep(max(0.0, next_at - time.perf_counter()))
+    time.sleep(1.0)
+    with costmaps.cond:
+        for s, t in zip(costmaps.samples, costmaps.times):
+            st = tuple(stamp_of(s.header.stamp))
+            if st in sent and not isinstance(sent[st], tuple):
+                sent[st] = (sent[st], t)
+    lat = sorted((v[1] - v[0]) * 1e3 for v in sent.values() if isinstance(v, tuple))
+    with open(args.out, "w") as f:
+        json.dump({"sent": k, "received": len(lat), "latencies_ms": lat}, f)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("check")
+    c.add_argument("--bag", required=True)
+    c.add_argument("--frames", type=int, default=5)
+    c.add_argument("--out", required=True)
+    c.add_argument("--points-node")
+    b = sub.add_parser("bench")
+    b.add_argument("--bag", required=True)
+    b.add_argument("--rate", type=float, default=10.0)
+    b.add_argument("--seconds", type=float, default=10.0)
+    b.add_argument("--out", required=True)
+    args = p.parse_args()
+    {"check": check, "bench": bench}[args.command](args)
+
+
+if __name__ == "__main__":
+    main()
