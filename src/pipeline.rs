@@ -266,4 +266,28 @@ mod tests {
         assert_eq!(trinary.occupancy_grid(&g, &cost).data, [0, 0, 100, 100, -1, -1]);
         assert_eq!(far.nav2_costmap(&g, &cost).data, [0, 126, 254, 254, 255, 255]);
     }
+
+    fn mapper(publish_raw: bool) -> CostMapper {
+        let grid = GridSpec { rows: 4, cols: 6, resolution: 1.0 };
+        CostMapper { cost: CostFunction::Manual(PriorConfig::default()), output: OutputConfig::default(), grid, ground_z: 0.0, publish_raw }
+    }
+
+    #[test]
+    fn a_frame_of_the_configured_grid_becomes_its_maps() {
+        let mut g = FeatureGrid::empty(grid().header, GridSpec { rows: 4, cols: 6, resolution: 1.0 });
+        g.channel_mut(channel::OBSERVED).fill(1.0);
+        g.channel_mut(channel::RANGE_Z)[9] = 1.0;
+        let out = mapper(true).process(&Input::GridMap(g.to_grid_map())).unwrap();
+        assert_eq!(out.costmap.header, g.header);
+        assert_eq!(out.costmap.data[9], 100, "a tall cell is lethal");
+        assert_eq!(out.raw.unwrap().data[9], 254);
+        assert!(mapper(false).process(&Input::GridMap(g.to_grid_map())).unwrap().raw.is_none());
+    }
+
+    #[test]
+    fn a_frame_of_another_size_is_refused_by_name() {
+        let g = FeatureGrid::empty(grid().header, GridSpec { rows: 4, cols: 5, resolution: 1.0 });
+        let err = mapper(false).process(&Input::GridMap(g.to_grid_map())).unwrap_err();
+        assert_eq!(err.to_string(), "the grid is 4x5 cells at 1 m, this node is configured for 4x6 cells at 1 m");
+    }
 }

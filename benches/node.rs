@@ -1,0 +1,105 @@
+//! costmap_node over DDS with the shipped model, measured from a Cyclone DDS peer (in a private
+//! network namespace): latency from the peer's publish to the peer's receive at 10 Hz on
+//! 200x200, the node's memory through a 60 s flood at 100 Hz (10x), and replay throughput.
+//!
+//!     cargo bench --bench node          (as root: it creates a network namespace)
+//!     FLOOD_SECONDS=10 cargo bench --bench node
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{NetNs, Running};
+use std::path::Path;
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+const NODE: &str = env!("CARGO_BIN_EXE_costmap_node");
+const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+const PEER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/cyclone_peer.py");
+
+fn bag() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("bags/city_s7_d00")
+}
+
+/// Resident memory of a process, MiB.
+fn rss_mib(pid: u32) -> f64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+    status.lines().find_map(|l| l.strip_prefix("VmRSS:")).and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok()).map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    sorted.get(((sorted.len() as f64 - 1.0) * p).round() as usize).copied().unwrap_or(f64::NAN)
+}
+
+/// Runs the peer's `bench` for `seconds` at `rate` Hz; calls `tick` about once a second.
+fn peer_bench(ns: &NetNs, rate: f64, seconds: f64, mut tick: impl FnMut(f64)) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("bench.json");
+    let mut child = ns
+        .command("python3")
+        .args([PEER, "bench", "--rate", &rate.to_string(), "--seconds", &seconds.to_string(), "--bag"])
+        .arg(bag())
+        .arg("--out")
+        .arg(&out)
+        .spawn()
+        .expect("python3 with cyclonedds");
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            assert!(status.success(), "the peer failed");
+            break;
+        }
+        tick(start.elapsed().as_secs_f64());
+        std::thread::sleep(Duration::from_secs(1));
+    }
+    serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap()
+}
+
+fn main() {
+    let flood_seconds: f64 = std::env::var("FLOOD_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(60.0);
+    let dir = tempfile::tempdir().unwrap();
+
+    // Replay throughput: the same pipeline without DDS, as fast as the model runs.
+    let out = dir.path().join("replayed");
+    let start = Instant::now();
+    let run = Command::new(NODE).args(["replay", "--bag", bag().to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}")]).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let replay_s = start.elapsed().as_secs_f64();
+    let frames = 30.0;
+
+    let ns = NetNs::new("bench");
+    let log = dir.path().join("node.log");
+    let node = Running::spawn(ns.command(NODE).args(["--ros-args", "-p", &format!("model:={MODEL}")]), &log);
+    let pid = node.pid();
+
+    let at10 = peer_bench(&ns, 10.0, 20.0, |_| {});
+    let mut lat: Vec<f64> = at10["latencies_ms"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    lat.sort_by(f64::total_cmp);
+
+    let rss_before = rss_mib(pid);
+    let mut rss = Vec::new();
+    let flood = peer_bench(&ns, 100.0, flood_seconds, |t| rss.push((t, rss_mib(pid))));
+    let rss_after = rss_mib(pid);
+    let status = node.stop();
+    assert!(status.success(), "{}", std::fs::read_to_string(&log).unwrap());
+
+    println!("costmap_node, shipped model (MS-FCN width 16), 200x200 at 0.25 m, burn flex CPU");
+    println!("| measure | value |");
+    println!("|---|---|");
+    println!("| replay: {frames} frames | {:.2} s = {:.1} frames/s |", replay_s, frames / replay_s);
+    println!(
+        "| DDS latency at 10 Hz, publish -> receive ({} of {} frames) | p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms |",
+        at10["received"], at10["sent"], percentile(&lat, 0.5), percentile(&lat, 0.99), percentile(&lat, 1.0)
+    );
+    let sent = flood["sent"].as_f64().unwrap();
+    println!(
+        "| flood for {flood_seconds} s: offered {:.0} Hz, maps back {} ({:.1} Hz); newest frame wins, the rest dropped | |",
+        sent / flood_seconds,
+        flood["received"],
+        flood["received"].as_f64().unwrap() / flood_seconds
+    );
+    let peak = rss.iter().map(|r| r.1).fold(rss_before, f64::max);
+    println!("| node RSS: before flood / peak / after | {rss_before:.1} / {peak:.1} / {rss_after:.1} MiB |");
+    let series: Vec<String> = rss.iter().step_by(10).map(|(t, m)| format!("{t:.0}s {m:.1}")).collect();
+    println!("RSS during the flood (MiB): {}", series.join(", "));
+}
