@@ -45,7 +45,7 @@ fn main() {
     let (ours_fwd, ours_step) = (median(fwd), median(step));
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/torch_msfcn.py");
     let peer = Command::new("python3")
-        .args([script, &rows.to_string(), &cols.to_string(), &config.width.to_string(), &runs.to_string()])
+        .args([script, "step", &rows.to_string(), &cols.to_string(), &config.width.to_string(), &runs.to_string()])
         .output()
         .ok()
         .filter(|o| o.status.success())

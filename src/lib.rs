@@ -28,6 +28,7 @@ pub mod bag;
 pub mod dataset;
 pub mod demo;
 pub mod eval;
+mod fastmath;
 pub mod grid;
 pub mod mdp;
 pub mod model;

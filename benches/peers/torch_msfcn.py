@@ -1,12 +1,21 @@
 #!/usr/bin/env python3
-"""Peer of benches/train_step.rs: the same MS-FCN in PyTorch on the CPU.
+"""Peer of benches/train_step.rs and benches/forward.rs: the same MS-FCN in PyTorch on the CPU.
 
-    torch_msfcn.py ROWS COLS WIDTH RUNS   prints "<forward s> <train step s>" (medians)
-The train step is batch 1: forward, loss = sum(c * g) with a fixed g (the MEDIRL gradient
-injection), backward, Adam with weight decay.
+    torch_msfcn.py step ROWS COLS WIDTH RUNS
+        prints "<forward s> <train step s>" (medians) for random weights; the train step is
+        batch 1: forward, loss = sum(c * g) with a fixed g (the MEDIRL gradient injection),
+        backward, Adam with weight decay.
+    torch_msfcn.py forward MODEL.safetensors INPUT.f32 ROWS COLS RUNS OUTPUT.f32
+        loads our model file's weights (its keys are PyTorch's), runs the forward pass on the
+        normalised input (float32, [7, ROWS, COLS]), prints the median seconds and writes the
+        costs for comparison.
 """
+import json
+import struct
 import sys
 import time
+
+import numpy as np
 
 import torch
 import torch.nn as nn
@@ -37,8 +46,43 @@ def median(xs):
     return sorted(xs)[len(xs) // 2]
 
 
+def load_safetensors(path):
+    """The tensors of a SafeTensors file (8-byte header length, JSON header, raw data)."""
+    raw = open(path, "rb").read()
+    n = struct.unpack("<Q", raw[:8])[0]
+    header = json.loads(raw[8:8 + n])
+    out = {}
+    for key, t in header.items():
+        if key == "__metadata__":
+            continue
+        assert t["dtype"] == "F32", t
+        start, end = t["data_offsets"]
+        out[key] = torch.from_numpy(np.frombuffer(raw[8 + n + start:8 + n + end], dtype=np.float32).reshape(t["shape"]).copy())
+    return out
+
+
+def forward(model, input_file, rows, cols, runs, output_file):
+    net = MsFcn()
+    net.load_state_dict(load_safetensors(model))
+    net.eval()
+    x = torch.from_numpy(np.fromfile(input_file, dtype=np.float32).reshape(1, 7, rows, cols))
+    times = []
+    with torch.no_grad():
+        for _ in range(runs):
+            t = time.perf_counter()
+            y = net(x)
+            times.append(time.perf_counter() - t)
+    y.numpy().astype(np.float32).tofile(output_file)
+    print(f"{median(times):.6f}")
+
+
 def main():
-    rows, cols, width, runs = (int(a) for a in sys.argv[1:5])
+    if sys.argv[1] == "forward":
+        model, input_file, rows, cols, runs, output_file = sys.argv[2:8]
+        forward(model, input_file, int(rows), int(cols), int(runs), output_file)
+        return
+    assert sys.argv[1] == "step", __doc__
+    rows, cols, width, runs = (int(a) for a in sys.argv[2:6])
     torch.manual_seed(0)
     net = MsFcn(width=width)
     opt = torch.optim.Adam(net.parameters(), lr=1e-3, weight_decay=1e-5)

@@ -5,9 +5,17 @@
 //! convolutions; sigmoid activations as in the paper (ReLU as an option) and one output
 //! channel through a sigmoid: the cost c(s) in (0, 1) of every cell.
 //!
+//! Inference runs on [`CpuNet`] (`cpu.rs`): the same network in plain Rust with a direct
+//! AVX-512 convolution kernel, equal to burn's forward pass to 1e-5 and several times faster
+//! than burn-flex on a CPU; training stays on burn.
+//!
 //! The model file is a SafeTensors file (PyTorch-compatible keys) whose metadata holds a
 //! [`ModelHeader`]: the network config, the input normalisation learned on the training set,
 //! the grid it was trained for, the channel names, the threshold and the MDP parameters.
+
+mod cpu;
+
+pub use cpu::CpuNet;
 
 use crate::grid::{FeatureGrid, GridSpec, CHANNELS};
 use crate::mdp::MdpConfig;
@@ -194,6 +202,14 @@ impl CostModel {
     /// checking their resolution and values.
     pub fn input(&self, grids: &[&FeatureGrid]) -> Result<Tensor<4>, ModelError> {
         let spec = grids[0].spec;
+        let data = self.normalized(grids)?;
+        let shape = [grids.len(), CHANNELS.len(), spec.rows, spec.cols];
+        Ok(Tensor::from_data(TensorData::new(data, shape), &self.device))
+    }
+
+    /// The grids' channels, normalised, one after the other.
+    fn normalized(&self, grids: &[&FeatureGrid]) -> Result<Vec<f32>, ModelError> {
+        let spec = grids[0].spec;
         let mut data = Vec::with_capacity(grids.len() * CHANNELS.len() * spec.cells());
         for g in grids {
             if (g.spec.resolution - self.header.grid.resolution).abs() > 1e-6 {
@@ -209,14 +225,14 @@ impl CostModel {
                 }
             }
         }
-        let shape = [grids.len(), CHANNELS.len(), spec.rows, spec.cols];
-        Ok(Tensor::from_data(TensorData::new(data, shape), &self.device))
+        Ok(data)
     }
 
-    /// The cost of every cell of `grid`, row-major, in (0, 1).
+    /// The cost of every cell of `grid`, row-major, in (0, 1), by the plain-Rust forward pass
+    /// (the same function as [`MsFcn::forward`], faster on CPUs).
     pub fn cost(&self, grid: &FeatureGrid) -> Result<Vec<f32>, ModelError> {
-        let out = self.net.forward(self.input(&[grid])?);
-        Ok(out.into_data().try_to_vec::<f32>().expect("f32 output"))
+        let input = self.normalized(&[grid])?;
+        Ok(CpuNet::new(&self.net).forward(&input, grid.spec.rows, grid.spec.cols))
     }
 
     /// Writes the model file.

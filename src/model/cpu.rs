@@ -1,0 +1,383 @@
+//! The MS-FCN's forward pass in plain Rust, for inference (the node, replay, evaluation): the
+//! same weights and results as the burn network (to 1e-4), several times faster on a CPU than
+//! burn-flex's general kernels (`cargo bench --bench forward`). Training stays on burn.
+//!
+//! Feature maps are stored row by row — for each row, every channel's row — with a zero margin
+//! around each row for the next convolution's padding, so one output row is one contiguous,
+//! independent piece of work (rows run in parallel). A convolution is direct: per block of 16
+//! output channels and 16 pixels, accumulators stay in registers while every (input channel,
+//! tap) adds one broadcast weight times one vector of pixels; bias and activation are fused
+//! into the store.
+
+use super::{Activation, MsFcn};
+use crate::fastmath::sigmoid;
+use burn::nn::conv::Conv2d;
+use rayon::prelude::*;
+
+/// Output channels per register block (one vector) and pixels per block (the accumulators).
+const BLOCK: usize = 16;
+const LANES: usize = 16;
+
+/// Feature maps, row-interleaved: row y of channel c starts at `((y + margin) * channels + c)
+/// * stride + margin`; everything outside the `rows x cols` interior is zero.
+#[derive(Debug)]
+struct Maps {
+    channels: usize,
+    rows: usize,
+    cols: usize,
+    margin: usize,
+    stride: usize,
+    data: Vec<f32>,
+}
+
+/// Buffers of maps that were dropped on this thread, for the next forward pass: fresh
+/// multi-megabyte allocations cost page faults that took a quarter of the pass.
+const SCRATCH_BYTES: usize = 64 << 20;
+thread_local! {
+    static SCRATCH: std::cell::RefCell<Vec<Vec<f32>>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+impl Drop for Maps {
+    fn drop(&mut self) {
+        let data = std::mem::take(&mut self.data);
+        SCRATCH.with_borrow_mut(|pool| {
+            let held: usize = pool.iter().map(|b| b.capacity() * 4).sum();
+            if held + data.capacity() * 4 <= SCRATCH_BYTES {
+                pool.push(data);
+            }
+        });
+    }
+}
+
+impl Maps {
+    fn zeros(channels: usize, rows: usize, cols: usize, margin: usize) -> Maps {
+        // Room for a whole vector past the last column, plus the margins.
+        let stride = cols.div_ceil(LANES) * LANES + 2 * margin + LANES;
+        let len = (rows + 2 * margin) * channels * stride;
+        let mut data = SCRATCH.with_borrow_mut(|pool| {
+            let fit = pool.iter().position(|b| b.capacity() >= len);
+            fit.map(|i| pool.swap_remove(i)).unwrap_or_default()
+        });
+        data.clear();
+        data.resize(len, 0.0);
+        Maps { channels, rows, cols, margin, stride, data }
+    }
+
+    fn row_len(&self) -> usize {
+        self.channels * self.stride
+    }
+
+    /// Row `y` of channel `c`, margins included (`y` may reach into the margin rows).
+    fn row(&self, y: isize, c: usize) -> &[f32] {
+        let start = ((y + self.margin as isize) as usize * self.channels + c) * self.stride;
+        &self.data[start..start + self.stride]
+    }
+
+    /// The interior rows as mutable pieces, one per row.
+    fn interior_rows_mut(&mut self) -> impl IndexedParallelIterator<Item = (usize, &mut [f32])> {
+        let (len, m) = (self.row_len(), self.margin);
+        self.data[m * len..(m + self.rows) * len].par_chunks_mut(len).enumerate()
+    }
+
+    fn get(&self, y: usize, c: usize, x: usize) -> f32 {
+        self.row(y as isize, c)[self.margin + x]
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Act {
+    Sigmoid,
+    Relu,
+}
+
+/// A 'same'-padded convolution with its weights laid out for the kernel:
+/// `weights[((block * cin + ci) * k + ky) * k + kx][co % 16]`, zero for missing channels.
+#[derive(Debug, Clone)]
+struct Conv {
+    cin: usize,
+    cout: usize,
+    k: usize,
+    weights: Vec<[f32; BLOCK]>,
+    bias: Vec<[f32; BLOCK]>,
+}
+
+impl Conv {
+    fn from_burn(conv: &Conv2d) -> Conv {
+        let [cout, cin, k, k2] = conv.weight.val().dims();
+        assert!(k == k2 && k % 2 == 1, "square, odd kernels");
+        let w = conv.weight.val().into_data().try_to_vec::<f32>().expect("f32 weights");
+        let b = conv.bias.as_ref().map_or(vec![0.0; cout], |b| b.val().into_data().try_to_vec::<f32>().expect("f32 bias"));
+        let blocks = cout.div_ceil(BLOCK);
+        let mut weights = vec![[0.0; BLOCK]; blocks * cin * k * k];
+        let mut bias = vec![[0.0; BLOCK]; blocks];
+        for co in 0..cout {
+            bias[co / BLOCK][co % BLOCK] = b[co];
+            for ci in 0..cin {
+                for t in 0..k * k {
+                    weights[((co / BLOCK) * cin + ci) * k * k + t][co % BLOCK] = w[(co * cin + ci) * k * k + t];
+                }
+            }
+        }
+        Conv { cin, cout, k, weights, bias }
+    }
+
+    /// `act(conv(inputs) + bias)` into new maps with `margin`; `inputs` are concatenated along
+    /// channels, each with a margin of at least k/2.
+    fn forward(&self, inputs: &[&Maps], act: Act, margin: usize) -> Maps {
+        let (rows, cols) = (inputs[0].rows, inputs[0].cols);
+        debug_assert_eq!(inputs.iter().map(|m| m.channels).sum::<usize>(), self.cin);
+        let pad = self.k / 2;
+        let mut out = Maps::zeros(self.cout, rows, cols, margin);
+        let (out_stride, out_margin) = (out.stride, out.margin);
+        out.interior_rows_mut().for_each(|(y, out_row)| {
+            // The input rows this output row reads, one per (input channel, kernel row), each
+            // starting where the kernel's leftmost tap reads at column 0.
+            let taps: Vec<&[f32]> = inputs
+                .iter()
+                .flat_map(|m| (0..m.channels).map(move |c| (m, c)))
+                .flat_map(|(m, c)| (0..self.k).map(move |ky| &m.row(y as isize + ky as isize - pad as isize, c)[m.margin - pad..]))
+                .collect();
+            for block in 0..self.cout.div_ceil(BLOCK) {
+                let weights = &self.weights[block * self.cin * self.k * self.k..(block + 1) * self.cin * self.k * self.k];
+                let channels = (self.cout - block * BLOCK).min(BLOCK);
+                let outs: Vec<usize> = (0..channels).map(|j| (block * BLOCK + j) * out_stride + out_margin).collect();
+                conv_row(&taps, weights, &self.bias[block], self.k, cols, act, out_row, &outs);
+            }
+        });
+        out
+    }
+}
+
+/// One output row of one block of output channels, on the fastest kernel this CPU has.
+#[allow(clippy::too_many_arguments)]
+fn conv_row(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: usize, cols: usize, act: Act, out: &mut [f32], outs: &[usize]) {
+    // Every tap row must hold a whole vector past the last column the kernel reads.
+    let needed = cols.div_ceil(LANES) * LANES + k - 1;
+    assert!(taps.iter().all(|r| r.len() >= needed) && weights.len() == taps.len() * k && outs.iter().all(|&o| o + cols <= out.len()));
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: AVX-512F is present, and the lengths the kernel reads were checked above.
+        return unsafe { conv_row_avx512(taps, weights, bias, k, cols, act, out, outs) };
+    }
+    conv_row_portable(taps, weights, bias, k, cols, act, out, outs)
+}
+
+/// The AVX-512 kernel: per 16 pixels, 16 accumulators (one per pixel, each a vector over the
+/// block's 16 channels) take broadcast pixel x weight vector for every tap, then bias and
+/// activation; 16 registers of accumulators, one weight load per tap.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn conv_row_avx512(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: usize, cols: usize, act: Act, out: &mut [f32], outs: &[usize]) {
+    use std::arch::x86_64::*;
+    for x0 in (0..cols).step_by(LANES) {
+        let b = _mm512_loadu_ps(bias.as_ptr());
+        let mut acc = [b; LANES];
+        for (t, row) in taps.iter().enumerate() {
+            let row = row.as_ptr().add(x0);
+            for kx in 0..k {
+                let w = _mm512_loadu_ps(weights.get_unchecked(t * k + kx).as_ptr());
+                let p = row.add(kx);
+                for (l, a) in acc.iter_mut().enumerate() {
+                    *a = _mm512_fmadd_ps(_mm512_set1_ps(*p.add(l)), w, *a);
+                }
+            }
+        }
+        let mut tile = [[0.0f32; BLOCK]; LANES];
+        for (t, a) in tile.iter_mut().zip(&acc) {
+            _mm512_storeu_ps(t.as_mut_ptr(), *a);
+        }
+        store(&mut tile, act, x0, cols, out, outs);
+    }
+}
+
+/// The same computation in portable Rust, for CPUs without AVX-512.
+#[allow(clippy::too_many_arguments)]
+fn conv_row_portable(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: usize, cols: usize, act: Act, out: &mut [f32], outs: &[usize]) {
+    for x0 in (0..cols).step_by(LANES) {
+        let mut acc = [*bias; LANES];
+        for (t, row) in taps.iter().enumerate() {
+            for kx in 0..k {
+                let w = &weights[t * k + kx];
+                for (a, &p) in acc.iter_mut().zip(&row[x0 + kx..x0 + kx + LANES]) {
+                    for (a, &w) in a.iter_mut().zip(w) {
+                        *a = p.mul_add(w, *a);
+                    }
+                }
+            }
+        }
+        store(&mut acc, act, x0, cols, out, outs);
+    }
+}
+
+/// Activation (over the whole tile: one vectorised loop), then the valid pixels of a tile
+/// `[pixel][channel]` into each channel's row.
+#[inline(always)]
+fn store(tile: &mut [[f32; BLOCK]; LANES], act: Act, x0: usize, cols: usize, out: &mut [f32], outs: &[usize]) {
+    let values = tile.as_flattened_mut();
+    match act {
+        Act::Sigmoid => values.iter_mut().for_each(|v| *v = sigmoid(*v)),
+        Act::Relu => values.iter_mut().for_each(|v| *v = v.max(0.0)),
+    }
+    for (l, px) in tile[..(cols - x0).min(LANES)].iter().enumerate() {
+        for (&v, &o) in px.iter().zip(outs) {
+            out[o + x0 + l] = v;
+        }
+    }
+}
+
+/// 2x2 max pooling with stride 2 (odd edges dropped, as burn's and PyTorch's).
+fn max_pool(input: &Maps, margin: usize) -> Maps {
+    let mut out = Maps::zeros(input.channels, input.rows / 2, input.cols / 2, margin);
+    let (stride, m, cols) = (out.stride, out.margin, out.cols);
+    out.interior_rows_mut().for_each(|(y, row)| {
+        for c in 0..input.channels {
+            let (a, b) = (input.row(2 * y as isize, c), input.row(2 * y as isize + 1, c));
+            let im = input.margin;
+            for x in 0..cols {
+                row[c * stride + m + x] = a[im + 2 * x].max(a[im + 2 * x + 1]).max(b[im + 2 * x]).max(b[im + 2 * x + 1]);
+            }
+        }
+    });
+    out
+}
+
+/// Bilinear resizing with align_corners = false, exactly as burn-flex and PyTorch sample:
+/// source = (out + 0.5) * in / out - 0.5, clamped at 0.
+fn upsample(input: &Maps, rows: usize, cols: usize) -> Maps {
+    let taps = |n_in: usize, n_out: usize| -> Vec<(usize, usize, f32)> {
+        let ratio = n_in as f64 / n_out as f64;
+        (0..n_out)
+            .map(|o| {
+                let src = (o as f64 + 0.5) * ratio - 0.5;
+                let low = src.floor().max(0.0) as usize;
+                (low, (low + 1).min(n_in - 1), (src - low as f64).max(0.0) as f32)
+            })
+            .collect()
+    };
+    let (ys, xs) = (taps(input.rows, rows), taps(input.cols, cols));
+    let mut out = Maps::zeros(input.channels, rows, cols, 0);
+    let stride = out.stride;
+    out.interior_rows_mut().for_each(|(y, row)| {
+        let (y0, y1, wy) = ys[y];
+        for c in 0..input.channels {
+            let (a, b) = (&input.row(y0 as isize, c)[input.margin..], &input.row(y1 as isize, c)[input.margin..]);
+            for (x, &(x0, x1, wx)) in xs.iter().enumerate() {
+                row[c * stride + x] =
+                    a[x0] * (1.0 - wx) * (1.0 - wy) + a[x1] * wx * (1.0 - wy) + b[x0] * (1.0 - wx) * wy + b[x1] * wx * wy;
+            }
+        }
+    });
+    out
+}
+
+/// The network's weights, laid out for the plain-Rust forward pass.
+#[derive(Debug, Clone)]
+pub struct CpuNet {
+    full_5x5: Conv,
+    full_3x3: Conv,
+    coarse_3x3_a: Conv,
+    coarse_3x3_b: Conv,
+    mix_1x1: Conv,
+    out_1x1: Conv,
+    act: Act,
+}
+
+impl CpuNet {
+    pub fn new(net: &MsFcn) -> CpuNet {
+        CpuNet {
+            full_5x5: Conv::from_burn(&net.full_5x5),
+            full_3x3: Conv::from_burn(&net.full_3x3),
+            coarse_3x3_a: Conv::from_burn(&net.coarse_3x3_a),
+            coarse_3x3_b: Conv::from_burn(&net.coarse_3x3_b),
+            mix_1x1: Conv::from_burn(&net.mix_1x1),
+            out_1x1: Conv::from_burn(&net.out_1x1),
+            act: match net.activation {
+                Activation::Sigmoid => Act::Sigmoid,
+                Activation::Relu => Act::Relu,
+            },
+        }
+    }
+
+    /// Normalised features, channel-major `[channels][rows * cols]` -> costs `[rows * cols]`,
+    /// as [`MsFcn::forward`] computes them.
+    pub fn forward(&self, input: &[f32], rows: usize, cols: usize) -> Vec<f32> {
+        let channels = self.full_5x5.cin;
+        assert_eq!(input.len(), channels * rows * cols, "input of {channels} channels of {rows}x{cols}");
+        let mut x = Maps::zeros(channels, rows, cols, self.full_5x5.k / 2);
+        let (stride, m) = (x.stride, x.margin);
+        x.interior_rows_mut().for_each(|(y, row)| {
+            for c in 0..channels {
+                row[c * stride + m..c * stride + m + cols].copy_from_slice(&input[(c * rows + y) * cols..(c * rows + y + 1) * cols]);
+            }
+        });
+        let full = self.full_5x5.forward(&[&x], self.act, self.full_3x3.k / 2);
+        let full = self.full_3x3.forward(&[&full], self.act, 0);
+        let coarse = max_pool(&full, self.coarse_3x3_a.k / 2);
+        let coarse = self.coarse_3x3_a.forward(&[&coarse], self.act, self.coarse_3x3_b.k / 2);
+        let coarse = self.coarse_3x3_b.forward(&[&coarse], self.act, 0);
+        let up = upsample(&coarse, rows, cols);
+        let mixed = self.mix_1x1.forward(&[&full, &up], self.act, 0);
+        let cost = self.out_1x1.forward(&[&mixed], Act::Sigmoid, 0);
+        (0..rows * cols).map(|k| cost.get(k / cols, 0, k % cols)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::MsFcnConfig;
+    use burn::tensor::{Distribution, Tensor};
+
+    /// The plain-Rust pass against burn's on random weights and inputs, at sizes that are not
+    /// multiples of the vector width, the pooling or each other.
+    #[test]
+    fn the_forward_pass_equals_burns() {
+        let device = crate::device();
+        for (activation, rows, cols) in [(Activation::Sigmoid, 37, 53), (Activation::Relu, 64, 17), (Activation::Sigmoid, 200, 200)] {
+            let net = MsFcnConfig { activation, ..Default::default() }.init(&device);
+            let x = Tensor::<4>::random([1, 7, rows, cols], Distribution::Normal(0.0, 1.5), &device);
+            let input = x.clone().into_data().try_to_vec::<f32>().unwrap();
+            let expected = net.forward(x).into_data().try_to_vec::<f32>().unwrap();
+            let ours = CpuNet::new(&net).forward(&input, rows, cols);
+            let worst = ours.iter().zip(&expected).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+            assert!(worst < 1e-5, "{activation:?} {rows}x{cols}: differs by {worst}");
+        }
+    }
+
+    /// The portable kernel (CPUs without AVX-512) against the dispatched one (AVX-512 here).
+    #[test]
+    fn both_kernels_compute_the_same_row() {
+        let (k, cols, cin) = (3usize, 37usize, 5usize);
+        let len = cols.div_ceil(LANES) * LANES + k - 1;
+        let rows: Vec<Vec<f32>> = (0..cin * k).map(|t| (0..len).map(|x| ((t * 31 + x * 7) % 13) as f32 / 6.5 - 1.0).collect()).collect();
+        let taps: Vec<&[f32]> = rows.iter().map(|r| r.as_slice()).collect();
+        let weights: Vec<[f32; BLOCK]> = (0..cin * k * k).map(|i| std::array::from_fn(|co| ((i * 17 + co * 5) % 11) as f32 / 11.0 - 0.5)).collect();
+        let bias: [f32; BLOCK] = std::array::from_fn(|co| co as f32 * 0.01);
+        let outs: Vec<usize> = (0..BLOCK).map(|co| co * cols).collect();
+        for act in [Act::Sigmoid, Act::Relu] {
+            let (mut a, mut b) = (vec![0.0; BLOCK * cols], vec![0.0; BLOCK * cols]);
+            conv_row(&taps, &weights, &bias, k, cols, act, &mut a, &outs);
+            conv_row_portable(&taps, &weights, &bias, k, cols, act, &mut b, &outs);
+            let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
+            assert!(worst < 1e-6, "{act:?}: {worst}");
+        }
+    }
+
+    #[test]
+    fn pooling_and_upsampling_follow_pytorch() {
+        let mut m = Maps::zeros(1, 3, 5, 1);
+        for y in 0..3 {
+            for x in 0..5 {
+                let i = ((y + 1) * m.channels) * m.stride + 1 + x;
+                m.data[i] = (y * 5 + x) as f32;
+            }
+        }
+        let p = max_pool(&m, 0);
+        assert_eq!((p.rows, p.cols, p.get(0, 0, 0), p.get(0, 0, 1)), (1, 2, 6.0, 8.0), "the odd row and column are dropped");
+        // 1x2 -> 2x4, align_corners false: x sources -0.25 (clamped), 0.25, 0.75, 1.25 (clamped).
+        let up = upsample(&p, 2, 4);
+        let row: Vec<f32> = (0..4).map(|x| up.get(1, 0, x)).collect();
+        assert_eq!(row, [6.0, 6.5, 7.5, 8.0]);
+    }
+}
