@@ -6,6 +6,9 @@
 //! Needs `python3 -m pip install rosbags numpy` for the peers; without them only our figures
 //! are printed.
 
+#[path = "common/table.rs"]
+mod table;
+
 use irl_costmap::bag::{BagReader, BagWriter, Qos};
 use irl_costmap::grid::{grid_points, point_cloud, FeatureGrid, GridSpec};
 use irl_costmap::msgs::grid_map_msgs::GridMap;
@@ -87,6 +90,8 @@ fn read_bag(bag: &Path, features: bool) -> f64 {
 }
 
 fn row(what: &str, ours: f64, peer: Option<f64>, peer_name: &str, unit: &str) {
+    let scale = if unit == "s" { 1.0 } else { 1e-3 };
+    table::timed(what.trim_start_matches("  ... ").trim(), table::secs(ours * scale), peer.map(|p| (peer_name, table::secs(p * scale))));
     match peer {
         Some(p) => println!("{what:<44} {ours:>10.3} {unit:<3} {peer_name:>9} {p:>10.3} {unit:<3} {:>7.1}x", p / ours),
         None => println!("{what:<44} {ours:>10.3} {unit:<3} {peer_name:>9} {:>14} {:>8}", "n/a", ""),

@@ -4,6 +4,9 @@
 //!
 //!     cargo bench --bench forward      (the peer runs when `import torch` works)
 
+#[path = "common/table.rs"]
+mod table;
+
 use burn::tensor::{Tensor, TensorData};
 use irl_costmap::model::{CostModel, CpuNet};
 use rand::{Rng, SeedableRng};
@@ -34,8 +37,6 @@ fn main() {
     let dir = tempfile::tempdir().unwrap();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/torch_msfcn.py");
     println!("MS-FCN forward, the shipped model ({:?}, width {}), batch 1, medians of {RUNS}:", model.header.net.activation, model.header.net.width);
-    println!("| cells | plain Rust (ours) | burn flex | PyTorch CPU | ours / PyTorch | max abs difference to PyTorch |");
-    println!("|---|---|---|---|---|---|");
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     for n in [128, 200, 400] {
         let input: Vec<f32> = (0..7 * n * n).map(|_| rng.random_range(-2.0..2.0)).collect();
@@ -45,6 +46,7 @@ fn main() {
         let burn = time_ms(|| {
             std::hint::black_box(model.net.forward(x.clone()).into_data());
         });
+        table::timed(&format!("model forward {n}x{n}, vs burn flex"), table::secs(plain / 1e3), Some(("burn flex", table::secs(burn / 1e3))));
         let (input_file, output_file) = (dir.path().join("x.f32"), dir.path().join("y.f32"));
         std::fs::write(&input_file, bytemuck::cast_slice::<f32, u8>(&input)).unwrap();
         let peer = Command::new("python3")
@@ -62,9 +64,13 @@ fn main() {
                 let torch_ms = String::from_utf8_lossy(&out.stdout).trim().parse::<f64>().unwrap() * 1e3;
                 let theirs: Vec<f32> = bytemuck::pod_collect_to_vec(&std::fs::read(&output_file).unwrap());
                 let diff = ours.iter().zip(&theirs).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
-                println!("| {n}x{n} | {plain:.1} ms | {burn:.1} ms | {torch_ms:.1} ms | {:.2} | {diff:.1e} |", plain / torch_ms);
+                println!("  {n}x{n}: plain Rust {plain:.1} ms, burn flex {burn:.1} ms, PyTorch {torch_ms:.1} ms: ours/PyTorch {:.2}, max |difference| {diff:.1e}", plain / torch_ms);
+                table::timed(&format!("model forward {n}x{n} (max diff {diff:.0e})"), table::secs(plain / 1e3), Some(("PyTorch", table::secs(torch_ms / 1e3))));
             }
-            None => println!("| {n}x{n} | {plain:.1} ms | {burn:.1} ms | (PyTorch not installed) | | |"),
+            None => {
+                println!("  {n}x{n}: plain Rust {plain:.1} ms, burn flex {burn:.1} ms (PyTorch not installed)");
+                table::timed(&format!("model forward {n}x{n}"), table::secs(plain / 1e3), None);
+            }
         }
     }
 }

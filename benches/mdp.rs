@@ -4,6 +4,9 @@
 //!
 //!     cargo bench --bench mdp
 
+#[path = "common/table.rs"]
+mod table;
+
 use irl_costmap::mdp::{GridMdp, MdpConfig};
 use rayon::prelude::*;
 use std::process::Command;
@@ -69,7 +72,11 @@ fn main() {
             let f: Vec<&str> = line.split_whitespace().collect();
             let secs: f64 = f[0].parse().unwrap();
             println!("  numpy        {:>8.1} ms  ({} sweeps, NLL {})  -> {:.1}x", secs * 1e3, f[2], f[1], secs / ours);
+            table::timed("soft VI + policy + SVF, one 200x200 demo", table::secs(ours), Some(("numpy", table::secs(secs))));
         }
-        None => println!("  numpy        n/a (python3 with numpy not available)"),
+        None => {
+            println!("  numpy        n/a (python3 with numpy not available)");
+            table::timed("soft VI + policy + SVF, one 200x200 demo", table::secs(ours), None);
+        }
     }
 }

@@ -8,6 +8,9 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
+#[path = "common/table.rs"]
+mod table;
+
 use common::{NetNs, Running};
 use std::path::Path;
 use std::process::Command;
@@ -83,23 +86,18 @@ fn main() {
     let status = node.stop();
     assert!(status.success(), "{}", std::fs::read_to_string(&log).unwrap());
 
-    println!("costmap_node, shipped model (MS-FCN width 16), 200x200 at 0.25 m, burn flex CPU");
-    println!("| measure | value |");
-    println!("|---|---|");
-    println!("| replay: {frames} frames | {:.2} s = {:.1} frames/s |", replay_s, frames / replay_s);
-    println!(
-        "| DDS latency at 10 Hz, publish -> receive ({} of {} frames) | p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms |",
-        at10["received"], at10["sent"], percentile(&lat, 0.5), percentile(&lat, 0.99), percentile(&lat, 1.0)
+    println!("costmap_node, shipped model (MS-FCN width {}), 200x200 at 0.25 m", 16);
+    table::figure(&format!("`replay`, {frames} frames, shipped model"), &format!("{:.1} frames/s", frames / replay_s));
+    table::figure(
+        &format!("node over DDS at 10 Hz, Cyclone publish -> receive ({} of {} frames)", at10["received"], at10["sent"]),
+        &format!("p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms", percentile(&lat, 0.5), percentile(&lat, 0.99), percentile(&lat, 1.0)),
     );
     let sent = flood["sent"].as_f64().unwrap();
-    println!(
-        "| flood for {flood_seconds} s: offered {:.0} Hz, maps back {} ({:.1} Hz); newest frame wins, the rest dropped | |",
-        sent / flood_seconds,
-        flood["received"],
-        flood["received"].as_f64().unwrap() / flood_seconds
-    );
     let peak = rss.iter().map(|r| r.1).fold(rss_before, f64::max);
-    println!("| node RSS: before flood / peak / after | {rss_before:.1} / {peak:.1} / {rss_after:.1} MiB |");
+    table::figure(
+        &format!("node memory, {flood_seconds} s flood at {:.0} Hz ({} maps out)", sent / flood_seconds, flood["received"]),
+        &format!("RSS {rss_before:.1} MiB before, peak {peak:.1}, {rss_after:.1} after"),
+    );
     let series: Vec<String> = rss.iter().step_by(10).map(|(t, m)| format!("{t:.0}s {m:.1}")).collect();
     println!("RSS during the flood (MiB): {}", series.join(", "));
 }

@@ -3,6 +3,9 @@
 //!
 //!     cargo bench --bench sim
 
+#[path = "common/table.rs"]
+mod table;
+
 use irl_costmap::msgs::std_msgs::Header;
 use irl_costmap::pose::Pose2;
 use irl_costmap::sim::{Scene, SimConfig, SimWorld};
@@ -45,4 +48,5 @@ fn main() {
     let rate = frames as f64 / secs;
     println!("city world built in {world_s:.2} s; per frame (one core busy): lidar scan {scan_ms:.1} ms, scan + gridding {frame_ms:.1} ms, ground truth {truth_ms:.1} ms");
     println!("simulated {frames} frames ({} drivers x {} s) in {secs:.1} s: {rate:.0} frames/s, 25,000 frames in {:.1} min", bags.len(), config.duration, 25_000.0 / rate / 60.0);
+    table::figure(&format!("simulation, city, {} drivers x {} s", bags.len(), config.duration), &format!("{rate:.0} frames/s (25,000 in {:.1} min)", 25_000.0 / rate / 60.0));
 }

@@ -4,6 +4,9 @@
 //!
 //!     cargo bench --bench train_step      (the peer runs when `import torch` works)
 
+#[path = "common/table.rs"]
+mod table;
+
 use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::tensor::{Distribution, Tensor};
@@ -55,10 +58,12 @@ fn main() {
         Some(p) => {
             println!("  forward      burn flex {:>7.1} ms   PyTorch CPU {:>7.1} ms   burn/PyTorch {:.2}", ours_fwd * 1e3, p[0] * 1e3, ours_fwd / p[0]);
             println!("  train step   burn flex {:>7.1} ms   PyTorch CPU {:>7.1} ms   burn/PyTorch {:.2}", ours_step * 1e3, p[1] * 1e3, ours_step / p[1]);
+            table::timed("training step (burn flex), 200x200, batch 1", table::secs(ours_step), Some(("PyTorch", table::secs(p[1]))));
         }
         None => {
             println!("  forward      burn flex {:>7.1} ms   (PyTorch not installed)", ours_fwd * 1e3);
             println!("  train step   burn flex {:>7.1} ms", ours_step * 1e3);
+            table::timed("training step (burn flex), 200x200, batch 1", table::secs(ours_step), None);
         }
     }
 }

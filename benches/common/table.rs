@@ -1,0 +1,29 @@
+//! One row format for every benchmark, so `scripts/benchmarks.sh` gathers them into one table:
+//! `| benchmark | irl_costmap | peer | speed-up |`, the speed-up being peer time / our time.
+
+#![allow(dead_code)] // each benchmark uses what it needs
+
+/// A time measured side by side with a peer (`None`: the peer is not installed).
+pub fn timed(what: &str, ours: std::time::Duration, peer: Option<(&str, std::time::Duration)>) {
+    let fmt = |d: std::time::Duration| {
+        let ms = d.as_secs_f64() * 1e3;
+        if ms >= 1000.0 {
+            format!("{:.2} s", ms / 1e3)
+        } else {
+            format!("{ms:.1} ms")
+        }
+    };
+    match peer {
+        Some((name, p)) => println!("| {what} | {} | {name} {} | {:.2}x |", fmt(ours), fmt(p), p.as_secs_f64() / ours.as_secs_f64()),
+        None => println!("| {what} | {} | (peer not installed) | |", fmt(ours)),
+    }
+}
+
+/// A figure without a peer (a rate, a latency distribution, memory).
+pub fn figure(what: &str, value: &str) {
+    println!("| {what} | {value} | | |");
+}
+
+pub fn secs(s: f64) -> std::time::Duration {
+    std::time::Duration::from_secs_f64(s)
+}
