@@ -91,7 +91,7 @@ fn read_bag(bag: &Path, features: bool) -> f64 {
 
 fn row(what: &str, ours: f64, peer: Option<f64>, peer_name: &str, unit: &str) {
     let scale = if unit == "s" { 1.0 } else { 1e-3 };
-    table::timed(what.trim_start_matches("  ... ").trim(), table::secs(ours * scale), peer.map(|p| (peer_name, table::secs(p * scale))));
+    table::timed(what, table::secs(ours * scale), peer.map(|p| (peer_name, table::secs(p * scale))));
     match peer {
         Some(p) => println!("{what:<44} {ours:>10.3} {unit:<3} {peer_name:>9} {p:>10.3} {unit:<3} {:>7.1}x", p / ours),
         None => println!("{what:<44} {ours:>10.3} {unit:<3} {peer_name:>9} {:>14} {:>8}", "n/a", ""),
@@ -132,6 +132,6 @@ fn main() {
     println!("bag: {FRAMES} GridMaps of 200x200x7, {:.0} MiB on disk, written in {write_s:.2} s", bytes as f64 / 1048576.0);
     println!("{:<44} {:>14} {:>9} {:>14} {:>8}", "benchmark (median)", "irl_costmap", "peer", "", "speedup");
     row("bag read + decode, 1,000 grids", ours, rosbags, "rosbags", "s");
-    row("  ... + GridMap -> FeatureGrid", ours_features, rosbags, "rosbags", "s");
+    row("bag read + decode + FeatureGrid (peer: decode only)", ours_features, rosbags, "rosbags", "s");
     row("gridding, 100k-point cloud -> 200x200", grid_ms, numpy_ms, "numpy", "ms");
 }

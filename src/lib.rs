@@ -44,8 +44,13 @@ pub mod sim;
 pub mod train;
 pub mod viz;
 
-/// The compute device for the network: burn's pure-Rust CPU backend (`flex`), the one that is
-/// usable on CPUs (its convolutions use every core).
+/// The compute device for the network: with the `wgpu` feature the GPU wgpu picks (burn's
+/// wgpu runtime; `CUBECL_WGPU_DEFAULT_DEVICE` overrides), otherwise burn's pure-Rust CPU
+/// backend (`flex`), the one that is usable on CPUs (its convolutions use every core).
 pub fn device() -> burn::tensor::Device {
-    burn::tensor::Device::flex()
+    #[cfg(feature = "wgpu")]
+    let device = burn::tensor::Device::wgpu(burn::tensor::DeviceKind::DefaultDevice);
+    #[cfg(not(feature = "wgpu"))]
+    let device = burn::tensor::Device::flex();
+    device
 }

@@ -228,9 +228,14 @@ impl CostModel {
         Ok(data)
     }
 
-    /// The cost of every cell of `grid`, row-major, in (0, 1), by the plain-Rust forward pass
-    /// (the same function as [`MsFcn::forward`], faster on CPUs).
+    /// The cost of every cell of `grid`, row-major, in (0, 1): on a CPU by the plain-Rust
+    /// forward pass (the same function as [`MsFcn::forward`], several times faster), on a GPU
+    /// (the `wgpu` feature) by burn.
     pub fn cost(&self, grid: &FeatureGrid) -> Result<Vec<f32>, ModelError> {
+        if cfg!(feature = "wgpu") {
+            let out = self.net.forward(self.input(&[grid])?);
+            return Ok(out.into_data().try_to_vec::<f32>().expect("f32 output"));
+        }
         let input = self.normalized(&[grid])?;
         Ok(CpuNet::new(&self.net).forward(&input, grid.spec.rows, grid.spec.cols))
     }

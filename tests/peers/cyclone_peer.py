@@ -409,6 +409,7 @@ def bench(args):
     """Frames at a fixed rate, each with a fresh stamp; latency = publish -> cost map taken."""
     dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
     costmaps = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
+    diagnostics = Collector(DataReader(dp, Topic(dp, "rt/diagnostics", DiagnosticArray), qos=VOLATILE_READER), is_sample)
     writer = DataWriter(dp, Topic(dp, "rt/lidar/grid", GridMap), qos=WRITER)
     frames = read_frames(args.bag, 30)
     wait_matched(writer, "rt/lidar/grid")
@@ -439,8 +440,11 @@ def bench(args):
             if st in sent and not isinstance(sent[st], tuple):
                 sent[st] = (sent[st], t)
     lat = sorted((v[1] - v[0]) * 1e3 for v in sent.values() if isinstance(v, tuple))
+    # The node's own view: arrival of a frame -> its map published, p50 per diagnostics period.
+    node_p50 = [float(kv.value) for d in diagnostics.samples for st in d.status for kv in st.values
+                if st.name == "irl_costmap: cost map pipeline" and kv.key == "latency_ms_p50" and kv.value != "n/a"]
     with open(args.out, "w") as f:
-        json.dump({"sent": k, "received": len(lat), "latencies_ms": lat}, f)
+        json.dump({"sent": k, "received": len(lat), "latencies_ms": lat, "node_latency_ms_p50": node_p50}, f)
 
 
 def main():
