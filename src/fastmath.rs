@@ -69,6 +69,8 @@ mod tests {
             let exact = 1.0 / (1.0 + (-(x as f64)).exp());
             assert!((sigmoid(x) as f64 - exact).abs() < 1e-7, "sigmoid({x})");
         }
-        assert_eq!((sigmoid(-200.0), sigmoid(200.0)), (0.0, 1.0));
+        // Far out it saturates, without overflow: exp's argument is clamped at -87.
+        assert!((0.0..1e-37).contains(&sigmoid(-200.0)), "{}", sigmoid(-200.0));
+        assert_eq!(sigmoid(200.0), 1.0);
     }
 }
