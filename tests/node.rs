@@ -85,8 +85,8 @@ fn a_missing_or_mismatched_model_stops_the_node_at_start() {
 }
 
 /// The whole node over DDS: frames from a sample bag published by Cyclone DDS come back as the
-/// same cost maps `replay` writes; bad frames are dropped with a (throttled) warning while good
-/// ones keep flowing; diagnostics follow the peer's `/clock`; a late joiner gets the last map.
+/// same cost maps `replay` writes; bad frames (and bytes that do not decode) are dropped with a
+/// (throttled) warning while good ones keep flowing; diagnostics follow the peer's `/clock`; a late joiner gets the last map.
 #[test]
 fn the_node_serves_a_cyclone_dds_peer() {
     let dir = tempfile::tempdir().unwrap();
@@ -138,13 +138,14 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let good: Vec<&serde_json::Value> = maps.iter().map(|m| &m["stamp"]).collect();
     assert!(r["all_costmap_stamps"].as_array().unwrap().iter().all(|s| good.contains(&s)), "no map for a bad frame");
     let warnings: Vec<&str> = r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap" && l["level"] == 30).map(|l| l["msg"].as_str().unwrap()).collect();
-    assert_eq!(warnings.len(), 1, "four bad frames within 5 s: one warning, the rest held back: {warnings:?}");
+    assert_eq!(warnings.len(), 2, "four bad frames within 5 s: one warning, the rest held back; one for the message that does not decode: {warnings:?}");
     assert!(warnings[0].contains("lacks layer(s) [\"intensity\"]"), "{}", warnings[0]);
+    assert!(warnings[1].contains("does not decode"), "{}", warnings[1]);
     assert!(grid_stderr.contains("[WARN]") && grid_stderr.contains("dropped the frame stamped"));
     let ours: Vec<&serde_json::Value> =
         r["diagnostics"].as_array().unwrap().iter().filter(|d| d["status"][0]["name"] == "irl_costmap: cost map pipeline").collect();
     let last = &ours.last().expect("diagnostics arrive")["status"][0]["values"];
-    assert_eq!(last["bad_frames_total"], "4", "missing layer, short data, NaN, 10^9 cells: {last}");
+    assert_eq!(last["bad_frames_total"], "5", "missing layer, short data, NaN, 10^9 cells, truncated bytes: {last}");
     assert_eq!(last["maps_published_total"], "5");
     assert_eq!(last["model"], MODEL);
     // Sim time: with use_sim_time the diagnostics are stamped from the peer's /clock.

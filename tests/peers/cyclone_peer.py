@@ -201,6 +201,13 @@ class PointCloud2(IdlStruct, typename=ros_type("sensor_msgs", "PointCloud2")):
     is_dense: bool
 
 
+@dataclass
+@annotate.final
+class TruncatedGridMap(IdlStruct, typename=ros_type("grid_map_msgs", "GridMap")):
+    """A GridMap that stops after its header: bytes that do not decode as a GridMap."""
+    header: Header
+
+
 RELIABLE = Policy.Reliability.Reliable(max_blocking_time=duration(seconds=1))
 LATCHED_READER = Qos(RELIABLE, Policy.Durability.TransientLocal, Policy.History.KeepLast(500))
 VOLATILE_READER = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(500))
@@ -368,6 +375,13 @@ def check(args):
             for _, bad in bad_frames(frame):
                 grid_writer.write(bad)
                 time.sleep(0.4)
+            # A message that does not decode: another participant's writer of the same type
+            # name with only a header (DDS matches by name; the node's decoder refuses it).
+            dp2 = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+            truncated = DataWriter(dp2, Topic(dp2, "rt/lidar/grid", TruncatedGridMap), qos=WRITER)
+            wait_matched(truncated, "rt/lidar/grid (truncated)")
+            truncated.write(TruncatedGridMap(header=Header(stamp=Time(sec=1700000600, nanosec=0), frame_id="base_link")))
+            time.sleep(0.4)
 
     points = None
     if args.points_node:
