@@ -46,10 +46,12 @@ impl CostFunction {
         }
     }
 
-    /// The lethal threshold a model file records (the design's 0.5 for the prior).
+    /// The lethal threshold: the one a model file records; for the prior 1, its obstacles
+    /// (at 0.5 its unobserved cells, cost `unknown_cost` 0.5, would all be lethal too, and a
+    /// sparse scan would box the vehicle in).
     pub fn threshold(&self) -> f32 {
         match self {
-            CostFunction::Manual(_) => OutputConfig::default().threshold,
+            CostFunction::Manual(_) => 1.0,
             CostFunction::Model(model) => model.header.threshold,
         }
     }

@@ -69,7 +69,7 @@ pub struct NodeParams {
     /// The grid every frame must have; absent: the model file's (200 x 200 at 0.25 m for the
     /// prior).
     pub grid: Option<GridSpec>,
-    /// Lethal at and above this cost; absent: the model file's.
+    /// Lethal at and above this cost; absent: the model file's (1 for the prior: its obstacles).
     pub threshold: Option<f32>,
     pub trinary: bool,
     pub trust_radius: f32,
@@ -191,6 +191,19 @@ mod tests {
         from_file.grid = None;
         from_file.threshold = None;
         assert_eq!(from_file, NodeParams::default());
+    }
+
+    #[test]
+    fn the_prior_marks_its_obstacles_lethal_and_grades_the_unknown() {
+        use crate::grid::{channel, FeatureGrid};
+        let node = configure_line("n --ros-args -p model:=manual").unwrap();
+        assert_eq!(node.mapper.output.threshold, 1.0);
+        let mut g = FeatureGrid::empty(Default::default(), node.mapper.grid);
+        let wall = 100 * 200 + 120; // 5 m ahead
+        g.channel_mut(channel::OBSERVED)[wall] = 1.0;
+        g.channel_mut(channel::RANGE_Z)[wall] = 1.0;
+        let map = node.mapper.process(&crate::pipeline::Input::GridMap(g.to_grid_map())).unwrap().costmap;
+        assert_eq!((map.data[wall], map.data[wall - 4], map.data[0]), (100, 49, -1), "obstacle, unobserved within the trust radius, far corner");
     }
 
     #[test]
