@@ -16,7 +16,8 @@ irl_costmap:
     # The grid every frame must have (frames of another size are dropped); point clouds are
     # gridded on it. Absent: the model file's grid (200 x 200 at 0.25 m for `manual`).
     # grid: {rows: 200, cols: 200, resolution: 0.25}
-    # Cost at and above which a cell is lethal (100). Absent: the model file's (0.5), or 1 for
+    # Cost at and above which a cell is lethal (100). Absent: the model file's (costmap_train
+    # calibrates it on the training demonstrations: 0.133 for the shipped model), or 1 for
     # `manual` (its obstacles; its unobserved cells, 0.5, are then graded 49).
     # threshold: 0.5
     # Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap: true).

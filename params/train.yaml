@@ -10,7 +10,10 @@ costmap_train:
     batch_size: 4           # demonstrations per step
     patience: 4             # MEDIRL epochs without a better validation NLL before stopping
     seed: 0                 # initialisation and shuffling
-    threshold: 0.5          # cost at and above which the node publishes a cell as lethal (100)
+    threshold_recall: 0.95  # the model file's lethal threshold is set just above the costliest cell of
+                            # this share of the training demonstrations (the node's lethal = costlier
+                            # than nearly all the drivers drove over)
+    # threshold: 0.5        # a fixed lethal threshold instead
     net:                    # the MS-FCN
       in_channels: 7        # the lidar feature channels
       width: 16             # channels of every hidden layer

@@ -51,8 +51,13 @@ pub struct TrainConfig {
     /// MEDIRL epochs without a better validation NLL before stopping.
     pub patience: usize,
     pub seed: u64,
-    /// Cost at and above which the node publishes a cell as lethal.
-    pub threshold: f32,
+    /// Cost at and above which the node publishes a cell as lethal; absent: calibrated on the
+    /// training demonstrations (see `threshold_recall`).
+    pub threshold: Option<f32>,
+    /// The share of training demonstrations that must stay below the calibrated threshold:
+    /// it is set just above the costliest cell of that share of them, so what the node calls
+    /// lethal is costlier than nearly everything the drivers drove over.
+    pub threshold_recall: f32,
     pub net: MsFcnConfig,
     pub mdp: MdpConfig,
     pub prior: PriorConfig,
@@ -71,7 +76,8 @@ impl Default for TrainConfig {
             batch_size: 4,
             patience: 4,
             seed: 0,
-            threshold: 0.5,
+            threshold: None,
+            threshold_recall: 0.95,
             net: MsFcnConfig::default(),
             mdp: MdpConfig::default(),
             prior: PriorConfig::default(),
@@ -145,8 +151,11 @@ impl TrainConfig {
         if self.batch_size == 0 || !(self.lr > 0.0) || !(self.pretrain_lr > 0.0) {
             return Err(TrainError::Config(format!("batch_size ({}) and learning rates ({}, {}) must be positive", self.batch_size, self.lr, self.pretrain_lr)));
         }
-        if !(self.threshold > 0.0 && self.threshold <= 1.0) {
-            return Err(TrainError::Config(format!("threshold {} must be in (0, 1]", self.threshold)));
+        if let Some(t) = self.threshold.filter(|t| !(*t > 0.0 && *t <= 1.0)) {
+            return Err(TrainError::Config(format!("threshold {t} must be in (0, 1]")));
+        }
+        if !(self.threshold_recall > 0.0 && self.threshold_recall <= 1.0) {
+            return Err(TrainError::Config(format!("threshold_recall {} must be in (0, 1]", self.threshold_recall)));
         }
         Ok(())
     }
@@ -208,7 +217,7 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
             channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
             grid: train[0].features.spec,
             normalization: Normalization::fit(train.iter().map(|s| &s.features)),
-            threshold: config.threshold,
+            threshold: config.threshold.unwrap_or(0.5),
             mdp: config.mdp,
             training: TrainingRecord { mode: config.mode.name().into(), seed: config.seed, ..Default::default() },
         };
@@ -266,6 +275,9 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
         model.header.training.epochs = state.medirl_done;
         model.header.training.best_val_nll = state.best_val_nll;
         if best {
+            if config.threshold.is_none() {
+                model.header.threshold = demo_threshold(&model, &train, config.threshold_recall)?;
+            }
             model.save(out)?;
         }
         let report = EpochReport { phase: phase.into(), epoch, train_loss: loss_sum / train.len() as f32, val_nll, seconds: start.elapsed().as_secs_f32(), best };
@@ -278,6 +290,25 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
     let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
     let medirl_start_val_nll = state.medirl_start_val_nll.expect("set before the first MEDIRL epoch");
     Ok(TrainOutcome { prior_val_nll, medirl_start_val_nll, best_val_nll, history: state.history })
+}
+
+/// The lethal threshold from demonstrations: just above the costliest cell of the `recall`
+/// share of them whose costliest cells are cheapest (the score of eval's trajectory
+/// classification), so at least that share of the demonstrations is all below it.
+pub fn demo_threshold(model: &CostModel, samples: &[&Sample], recall: f32) -> Result<f32, TrainError> {
+    let mut scores = samples
+        .iter()
+        .map(|s| {
+            let cost = model.cost(&s.features)?;
+            Ok(s.demo.iter().map(|&k| cost[k]).fold(0.0f32, f32::max))
+        })
+        .collect::<Result<Vec<f32>, ModelError>>()?;
+    if scores.is_empty() {
+        return Err(TrainError::Empty("training"));
+    }
+    scores.sort_by(f32::total_cmp);
+    let keep = ((scores.len() as f32 * recall).ceil() as usize).clamp(1, scores.len());
+    Ok(scores[keep - 1].next_up().min(1.0))
 }
 
 /// Mean NLL per validation demonstration under the model's costs.

@@ -98,6 +98,19 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     let model = CostModel::load(&dir.path().join("pretrained.safetensors"), &irl_costmap::device()).unwrap();
     assert_eq!(model.header.training.mode, "pretrained");
     assert_eq!(model.header.training.best_val_nll, Some(pretrained.best_val_nll));
+    // The lethal threshold is calibrated: at least 95 % of the training demonstrations lie
+    // wholly below it, and it sits just above the costliest cell of the last of them.
+    let (_, split, _) = split();
+    let worst: Vec<f32> = Split::samples(&split.train)
+        .map(|s| {
+            let cost = model.cost(&s.features).unwrap();
+            s.demo.iter().map(|&k| cost[k]).fold(0.0, f32::max)
+        })
+        .collect();
+    let t = model.header.threshold;
+    let below = worst.iter().filter(|&&w| w < t).count();
+    assert!(below as f32 >= 0.95 * worst.len() as f32, "{below} of {} demonstrations below {t}", worst.len());
+    assert!(worst.iter().any(|&w| w < t && w.next_up() >= t), "threshold {t} is just above a demonstration's costliest cell");
 }
 
 #[test]
