@@ -145,7 +145,10 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let ours: Vec<&serde_json::Value> =
         r["diagnostics"].as_array().unwrap().iter().filter(|d| d["status"][0]["name"] == "irl_costmap: cost map pipeline").collect();
     let last = &ours.last().expect("diagnostics arrive")["status"][0]["values"];
-    assert_eq!(last["bad_frames_total"], "5", "missing layer, short data, NaN, 10^9 cells, truncated bytes: {last}");
+    // Missing layer, short data, NaN, 10^9 cells, then the truncated bytes until the node
+    // logged them (a best-effort reader may miss the first from a writer it does not know yet).
+    let bad: u64 = last["bad_frames_total"].as_str().unwrap().parse().unwrap();
+    assert!((5..=4 + r["truncated_sent"].as_u64().unwrap()).contains(&bad), "{last}");
     assert_eq!(last["maps_published_total"], "5");
     assert_eq!(last["model"], MODEL);
     // Sim time: with use_sim_time the diagnostics are stamped from the peer's /clock.

@@ -211,7 +211,6 @@ class TruncatedGridMap(IdlStruct, typename=ros_type("grid_map_msgs", "GridMap"))
 RELIABLE = Policy.Reliability.Reliable(max_blocking_time=duration(seconds=1))
 LATCHED_READER = Qos(RELIABLE, Policy.Durability.TransientLocal, Policy.History.KeepLast(500))
 VOLATILE_READER = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(500))
-BEST_EFFORT_READER = Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1000))
 WRITER = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(1))
 
 
@@ -343,7 +342,7 @@ def check(args):
     dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
     costmaps = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
     diagnostics = Collector(DataReader(dp, Topic(dp, "rt/diagnostics", DiagnosticArray), qos=VOLATILE_READER), is_sample)
-    rosout = Collector(DataReader(dp, Topic(dp, "rt/rosout", Log), qos=BEST_EFFORT_READER), is_sample)
+    rosout = Collector(DataReader(dp, Topic(dp, "rt/rosout", Log), qos=VOLATILE_READER), is_sample)
     grid_writer = DataWriter(dp, Topic(dp, "rt/lidar/grid", GridMap), qos=WRITER)
     clock_writer = DataWriter(dp, Topic(dp, "rt/clock", Clock), qos=WRITER)
     frames = read_frames(args.bag, args.frames)
@@ -365,7 +364,7 @@ def check(args):
 
     threading.Thread(target=tick, daemon=True).start()
 
-    received, latencies = [], []
+    received, latencies, truncated_sent = [], [], 0
     for i, frame in enumerate(frames):
         got, ms = publish_until(grid_writer, frame, costmaps, stamp_of(frame.header.stamp))
         received.append(costmap_record(got))
@@ -380,8 +379,14 @@ def check(args):
             dp2 = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
             truncated = DataWriter(dp2, Topic(dp2, "rt/lidar/grid", TruncatedGridMap), qos=WRITER)
             wait_matched(truncated, "rt/lidar/grid (truncated)")
-            truncated.write(TruncatedGridMap(header=Header(stamp=Time(sec=1700000600, nanosec=0), frame_id="base_link")))
-            time.sleep(0.4)
+            # Until the node says so on /rosout: its (best-effort) reader may not know the new
+            # writer yet when the first one goes out.
+            undecodable = lambda l: l.name == "irl_costmap" and "does not decode" in l.msg
+            for _ in range(20):
+                truncated.write(TruncatedGridMap(header=Header(stamp=Time(sec=1700000600, nanosec=0), frame_id="base_link")))
+                truncated_sent += 1
+                if rosout.wait(undecodable, 0.5)[0] is not None:
+                    break
 
     points = None
     if args.points_node:
@@ -405,6 +410,7 @@ def check(args):
         "latencies_ms": latencies,
         "all_costmap_stamps": [stamp_of(s.header.stamp) for s in costmaps.samples],
         "bad_frames": [what for what, _ in bad_frames(frames[0])],
+        "truncated_sent": truncated_sent,
         "late_joiner_stamps": [stamp_of(s.header.stamp) for s in late.samples],
         "late_joiner_first": None if late_map is None else stamp_of(late_map.header.stamp),
         "clock_range": clock_range,
