@@ -2,19 +2,31 @@
 //! network's activations): polynomials that LLVM turns into SIMD, where libm's calls would
 //! keep each loop scalar.
 
-/// e^x for x <= 0: Cody-Waite reduction to r in [-ln2/2, ln2/2], then a degree-7 Taylor
-/// polynomial (relative error ~1e-7); tiny for the sentinel.
+/// `a * b + c`: one fused instruction where the caller's code is compiled with FMA (`fma` is
+/// a constant there, so the branch folds away), a multiply and an add elsewhere (a fused
+/// multiply-add without the instruction would be a slow library call).
 #[inline(always)]
-pub(crate) fn exp_neg(x: f32) -> f32 {
+pub(crate) fn madd(a: f32, b: f32, c: f32, fma: bool) -> f32 {
+    if fma {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
+}
+
+/// e^x for x <= 0: Cody-Waite reduction to r in [-ln2/2, ln2/2], then a degree-7 Taylor
+/// polynomial in Horner form (relative error ~1e-7); tiny for the sentinel.
+#[inline(always)]
+pub(crate) fn exp_neg(x: f32, fma: bool) -> f32 {
     // Adding 1.5 * 2^23 rounds to an integer held in the low mantissa bits: n as a float and
     // as an integer without a (scalarising) float-to-int conversion.
     const MAGIC: f32 = 12_582_912.0;
     let x = x.max(-87.0);
-    let shifted = x * std::f32::consts::LOG2_E + MAGIC;
+    let shifted = madd(x, std::f32::consts::LOG2_E, MAGIC, fma);
     let n = shifted - MAGIC;
     let k = shifted.to_bits() as i32 - MAGIC.to_bits() as i32;
-    let r = x - n * 0.693_145_751_953_125 - n * 1.428_606_765_330_187e-6;
-    let p = 1.0 + r * (1.0 + r * (0.5 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r / 5040.0))))));
+    let r = madd(-n, 1.428_606_765_330_187e-6, madd(-n, 0.693_145_751_953_125, x, fma), fma);
+    let p = [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0].iter().fold(1.0 / 5040.0, |p, &c| madd(p, r, c, fma));
     f32::from_bits((p.to_bits() as i32 + (k << 23)) as u32)
 }
 
@@ -35,8 +47,8 @@ pub(crate) fn ln_small(y: f32) -> f32 {
 
 /// The logistic function 1 / (1 + e^-x), from e^-|x| so it never overflows.
 #[inline(always)]
-pub(crate) fn sigmoid(x: f32) -> f32 {
-    let e = exp_neg(-x.abs());
+pub(crate) fn sigmoid(x: f32, fma: bool) -> f32 {
+    let e = exp_neg(-x.abs(), fma);
     let s = 1.0 / (1.0 + e);
     if x >= 0.0 {
         s
@@ -53,8 +65,10 @@ mod tests {
     fn fast_exp_and_ln_are_accurate() {
         for k in 0..2000 {
             let x = -(k as f32) * 0.02;
-            let (fast, exact) = (exp_neg(x), x.exp());
-            assert!((fast - exact).abs() <= 2.5e-7 * exact + 1e-38, "exp({x}): {fast} vs {exact}");
+            for fma in [false, true] {
+                let (fast, exact) = (exp_neg(x, fma), x.exp());
+                assert!((fast - exact).abs() <= 2.5e-7 * exact + 1e-38, "exp({x}): {fast} vs {exact}");
+            }
         }
         for k in 0..700 {
             let y = 1.0 + k as f32 * 0.01;
@@ -67,10 +81,11 @@ mod tests {
         for k in -4000..4000 {
             let x = k as f32 * 0.01;
             let exact = 1.0 / (1.0 + (-(x as f64)).exp());
-            assert!((sigmoid(x) as f64 - exact).abs() < 1e-7, "sigmoid({x})");
+            assert!((sigmoid(x, false) as f64 - exact).abs() < 1e-7, "sigmoid({x})");
+            assert!((sigmoid(x, true) as f64 - exact).abs() < 1e-7, "sigmoid({x})");
         }
         // Far out it saturates, without overflow: exp's argument is clamped at -87.
-        assert!((0.0..1e-37).contains(&sigmoid(-200.0)), "{}", sigmoid(-200.0));
-        assert_eq!(sigmoid(200.0), 1.0);
+        assert!((0.0..1e-37).contains(&sigmoid(-200.0, false)), "{}", sigmoid(-200.0, false));
+        assert_eq!(sigmoid(200.0, false), 1.0);
     }
 }

@@ -102,10 +102,11 @@ fn value_row(out: &mut [f32], sum: &mut [f32], up_s: &[f32], up_d: &[f32], mid_s
             *m = m.max(x);
         }
     }
+    let fma = multiversion::target::target_cfg_f!(target_feature = "fma");
     sum.fill(0.0);
     for input in inputs {
         for ((acc, &m), &x) in sum.iter_mut().zip(out.iter()).zip(input) {
-            *acc += exp_neg(x - m);
+            *acc += exp_neg(x - m, fma);
         }
     }
     for (o, &acc) in out.iter_mut().zip(sum.iter()) {
@@ -347,10 +348,12 @@ impl Policy {
             let (left_c, right_c) = ((c0..=c1).find(|&c| holds_col(c)).unwrap_or(c0), (c0..=c1).rev().find(|&c| holds_col(c)).unwrap_or(c1));
             // Mass outside the new box is dropped from the state (it is < 1e-12 a cell).
             for r in r0..=r1 {
-                for c in c0..=c1 {
-                    if r < top || r > bottom || c < left_c || c > right_c {
-                        d[r * cols + c] = 0.0;
-                    }
+                let row = &mut d[r * cols..(r + 1) * cols];
+                if r < top || r > bottom {
+                    row[c0..=c1].fill(0.0);
+                } else {
+                    row[c0..left_c].fill(0.0);
+                    row[right_c + 1..=c1].fill(0.0);
                 }
             }
             (r0, r1, c0, c1) = (top, bottom, left_c, right_c);

@@ -10,7 +10,8 @@
 //! into the store.
 
 use super::{Activation, MsFcn};
-use crate::fastmath::sigmoid;
+use crate::fastmath::{madd, sigmoid};
+use multiversion::multiversion;
 use burn::nn::conv::Conv2d;
 use rayon::prelude::*;
 
@@ -155,8 +156,8 @@ fn conv_row(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: u
     let needed = cols.div_ceil(LANES) * LANES + k - 1;
     assert!(taps.iter().all(|r| r.len() >= needed) && weights.len() == taps.len() * k && outs.iter().all(|&o| o + cols <= out.len()));
     #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") {
-        // SAFETY: AVX-512F is present, and the lengths the kernel reads were checked above.
+    if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: AVX-512F and FMA are present, and the lengths the kernel reads were checked.
         return unsafe { conv_row_avx512(taps, weights, bias, k, cols, act, out, outs) };
     }
     conv_row_portable(taps, weights, bias, k, cols, act, out, outs)
@@ -166,7 +167,7 @@ fn conv_row(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: u
 /// block's 16 channels) take broadcast pixel x weight vector for every tap, then bias and
 /// activation; 16 registers of accumulators, one weight load per tap.
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
+#[target_feature(enable = "avx512f,fma")]
 #[allow(clippy::too_many_arguments)]
 unsafe fn conv_row_avx512(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: usize, cols: usize, act: Act, out: &mut [f32], outs: &[usize]) {
     use std::arch::x86_64::*;
@@ -187,13 +188,16 @@ unsafe fn conv_row_avx512(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32
         for (t, a) in tile.iter_mut().zip(&acc) {
             _mm512_storeu_ps(t.as_mut_ptr(), *a);
         }
-        store(&mut tile, act, x0, cols, out, outs);
+        store(&mut tile, act, x0, cols, out, outs, true);
     }
 }
 
-/// The same computation in portable Rust, for CPUs without AVX-512.
+/// The same computation in portable Rust, for CPUs without AVX-512 (autovectorised; with
+/// AVX2 and FMA where the CPU has them).
+#[multiversion(targets("x86_64+avx2+fma"))]
 #[allow(clippy::too_many_arguments)]
 fn conv_row_portable(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: usize, cols: usize, act: Act, out: &mut [f32], outs: &[usize]) {
+    let fma = multiversion::target::target_cfg_f!(target_feature = "fma");
     for x0 in (0..cols).step_by(LANES) {
         let mut acc = [*bias; LANES];
         for (t, row) in taps.iter().enumerate() {
@@ -201,22 +205,22 @@ fn conv_row_portable(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLO
                 let w = &weights[t * k + kx];
                 for (a, &p) in acc.iter_mut().zip(&row[x0 + kx..x0 + kx + LANES]) {
                     for (a, &w) in a.iter_mut().zip(w) {
-                        *a = p.mul_add(w, *a);
+                        *a = madd(p, w, *a, fma);
                     }
                 }
             }
         }
-        store(&mut acc, act, x0, cols, out, outs);
+        store(&mut acc, act, x0, cols, out, outs, fma);
     }
 }
 
 /// Activation (over the whole tile: one vectorised loop), then the valid pixels of a tile
 /// `[pixel][channel]` into each channel's row.
 #[inline(always)]
-fn store(tile: &mut [[f32; BLOCK]; LANES], act: Act, x0: usize, cols: usize, out: &mut [f32], outs: &[usize]) {
+fn store(tile: &mut [[f32; BLOCK]; LANES], act: Act, x0: usize, cols: usize, out: &mut [f32], outs: &[usize], fma: bool) {
     let values = tile.as_flattened_mut();
     match act {
-        Act::Sigmoid => values.iter_mut().for_each(|v| *v = sigmoid(*v)),
+        Act::Sigmoid => values.iter_mut().for_each(|v| *v = sigmoid(*v, fma)),
         Act::Relu => values.iter_mut().for_each(|v| *v = v.max(0.0)),
     }
     for (l, px) in tile[..(cols - x0).min(LANES)].iter().enumerate() {
