@@ -86,7 +86,7 @@ fn main() {
     let status = node.stop();
     assert!(status.success(), "{}", std::fs::read_to_string(&log).unwrap());
 
-    println!("costmap_node, shipped model (MS-FCN width {}), 200x200 at 0.25 m", 16);
+    println!("costmap_node, shipped model, 200x200 at 0.25 m");
     table::figure(&format!("`replay`, {frames} frames, shipped model"), &format!("{:.1} frames/s", frames / replay_s));
     table::figure(
         &format!("node over DDS at 10 Hz, Cyclone publish -> receive ({} of {} frames)", at10["received"], at10["sent"]),

@@ -14,7 +14,7 @@ use crate::msgs::rosgraph_msgs::Clock;
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
 use crate::msgs::RosMessage;
-use crate::pipeline::{CostFunction, CostMapper, Input};
+use crate::pipeline::{CostMapper, Input};
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
@@ -124,10 +124,7 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         false => None,
     };
 
-    let model = match &mapper.cost {
-        CostFunction::Manual(_) => "manual".to_string(),
-        CostFunction::Model(_) => params.model.clone(),
-    };
+    let model = params.model.clone();
     log.info(&format!(
         "model {model}: {}x{} cells at {} m, lethal at {}; {:?} input on {input_topic}; publishing {costmap_topic}{}{}",
         mapper.grid.rows,
