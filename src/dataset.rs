@@ -191,8 +191,8 @@ impl DatasetConfig {
                         bag: bag.into(),
                         topic: topic.clone(),
                         index: msg.index,
-                        got: format!("{}x{} at {} m", features.spec.rows, features.spec.cols, features.spec.resolution),
-                        expected: format!("{}x{} at {} m", spec.rows, spec.cols, spec.resolution),
+                        got: features.spec.to_string(),
+                        expected: spec.to_string(),
                     })
                 }
                 Some(_) => {}

@@ -207,10 +207,6 @@ pub struct CostMapper {
     pub publish_raw: bool,
 }
 
-fn describe(spec: GridSpec) -> String {
-    format!("{}x{} cells at {} m", spec.rows, spec.cols, spec.resolution)
-}
-
 impl CostMapper {
     /// The lidar features of a frame, checked against the configured grid.
     pub fn features(&self, input: &Input) -> Result<FeatureGrid, FrameError> {
@@ -220,7 +216,7 @@ impl CostMapper {
         };
         let same = grid.spec.rows == self.grid.rows && grid.spec.cols == self.grid.cols && (grid.spec.resolution - self.grid.resolution).abs() <= 1e-6;
         if !same {
-            return Err(FrameError::Geometry { got: describe(grid.spec), expected: describe(self.grid) });
+            return Err(FrameError::Geometry { got: grid.spec.to_string(), expected: self.grid.to_string() });
         }
         Ok(grid)
     }

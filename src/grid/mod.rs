@@ -46,6 +46,13 @@ pub struct GridSpec {
     pub resolution: f32,
 }
 
+impl std::fmt::Display for GridSpec {
+    /// `200x200 cells at 0.25 m`, as errors and logs name a grid.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}x{} cells at {} m", self.rows, self.cols, self.resolution)
+    }
+}
+
 impl Default for GridSpec {
     /// 200 x 200 cells at 0.25 m: the 50 m x 50 m of the MS-FCN work.
     fn default() -> Self {

@@ -126,10 +126,8 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
 
     let model = params.model.clone();
     log.info(&format!(
-        "model {model}: {}x{} cells at {} m, lethal at {}; {:?} input on {input_topic}; publishing {costmap_topic}{}{}",
-        mapper.grid.rows,
-        mapper.grid.cols,
-        mapper.grid.resolution,
+        "model {model}: {}, lethal at {}; {:?} input on {input_topic}; publishing {costmap_topic}{}{}",
+        mapper.grid,
         mapper.output.threshold,
         params.input.kind,
         if raw_pub.is_some() { " and its nav2_msgs/Costmap" } else { "" },

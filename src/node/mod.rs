@@ -156,7 +156,7 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     }
     let grid = params.grid.unwrap_or(cost.grid());
     if grid.rows == 0 || grid.cols == 0 || grid.cells() > crate::grid::MAX_GRID_CELLS || !(grid.resolution > 0.0) {
-        return invalid("grid", format!("{}x{} cells at {} m", grid.rows, grid.cols, grid.resolution));
+        return invalid("grid", grid.to_string());
     }
     if (grid.resolution - cost.grid().resolution).abs() > 1e-6 && matches!(cost, CostFunction::Model(_)) {
         return invalid("grid.resolution", format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution));
