@@ -21,8 +21,13 @@ impl Trajectory {
             let odom: Odometry = msg?.decode()?;
             samples.push((odom.header.stamp.as_nanos(), Pose2::from_pose(&odom.pose.pose)));
         }
+        Ok(Trajectory::from_stamped(samples))
+    }
+
+    /// Poses with their stamps (ns), in any order.
+    pub fn from_stamped(mut samples: Vec<(u64, Pose2)>) -> Trajectory {
         samples.sort_by_key(|s| s.0);
-        Ok(Trajectory { times: samples.iter().map(|s| s.0).collect(), poses: samples.into_iter().map(|s| s.1).collect() })
+        Trajectory { times: samples.iter().map(|s| s.0).collect(), poses: samples.into_iter().map(|s| s.1).collect() }
     }
 
     pub fn is_empty(&self) -> bool {

@@ -5,7 +5,7 @@
 
 use crate::dataset::Sample;
 use crate::grid::GridSpec;
-use crate::mdp::{rasterize, GridMdp, MdpConfig, MdpError};
+use crate::mdp::{rasterize, DemoMdp, MdpConfig, MdpError};
 use crate::model::ModelError;
 use crate::pipeline::CostFunction;
 use rand::{Rng, SeedableRng};
@@ -182,16 +182,16 @@ pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&
         .map(|(i, s)| {
             let spec = s.features.spec;
             let cost = source.cost(&s.features)?;
-            let grid = GridMdp::new(&cost, spec.rows, spec.cols, *mdp)?;
-            let goal = *s.demo.last().expect("demos have two cells or more");
-            let policy = grid.policy(&grid.soft_values(goal));
-            let nll = policy.nll(&s.demo)?;
+            let window = DemoMdp::new(&cost, spec.rows, spec.cols, &s.demo, *mdp)?;
+            let goal = *window.demo.last().expect("demos have two cells or more");
+            let policy = window.mdp.policy(&window.mdp.soft_values(goal));
+            let nll = policy.nll(&window.demo)?;
             let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ (i as u64).wrapping_mul(0x9e37_79b9));
             let demo_m: Vec<(f32, f32)> = s.demo.iter().map(|&k| cell_center(&spec, k)).collect();
             let max_steps = (mdp.svf_steps_per_demo_cell * s.demo.len() as f32).ceil() as usize;
             let mhd = (0..config.mhd_samples)
                 .map(|_| {
-                    let path: Vec<(f32, f32)> = policy.sample(s.demo[0], max_steps, &mut rng).iter().map(|&k| cell_center(&spec, k)).collect();
+                    let path: Vec<(f32, f32)> = policy.sample(window.demo[0], max_steps, &mut rng).iter().map(|&k| cell_center(&spec, window.window.global(k))).collect();
                     modified_hausdorff(&path, &demo_m)
                 })
                 .sum::<f32>()

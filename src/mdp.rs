@@ -15,6 +15,7 @@
 //! inner loop has no branches.
 
 use crate::fastmath::{exp_neg, ln_small};
+use crate::grid::Window;
 use multiversion::multiversion;
 use rand::Rng;
 use serde::{Deserialize, Serialize};
@@ -45,11 +46,18 @@ pub struct MdpConfig {
     pub svf_steps_per_demo_cell: f32,
     /// The forward pass stops when less mass than this is left outside the goal.
     pub svf_tolerance: f32,
+    /// Each demonstration's MDP is solved on the cells within this many of its bounding box
+    /// (clamped to the grid), not the whole grid; absent: the whole grid. The window must hold
+    /// the soft-optimal routes from start to goal, which leave the demonstration's box where
+    /// it crosses costly cells; on simulated city, stairs and bollard samples under the prior
+    /// and the shipped model, the NLL moved by up to 9e-3 with 16 cells, 2e-5 with 20 and
+    /// 5e-10 with 24 (6 m at 0.25 m: `tests/mdp.rs`). DESIGN.md section 3.
+    pub window_margin_cells: Option<usize>,
 }
 
 impl Default for MdpConfig {
     fn default() -> Self {
-        MdpConfig { alpha: 10.0, beta: 2.0, vi_max_iters: 1000, vi_tolerance: 1e-4, svf_steps_per_demo_cell: 4.0, svf_tolerance: 1e-4 }
+        MdpConfig { alpha: 10.0, beta: 2.0, vi_max_iters: 1000, vi_tolerance: 1e-4, svf_steps_per_demo_cell: 4.0, svf_tolerance: 1e-4, window_margin_cells: Some(24) }
     }
 }
 
@@ -431,6 +439,44 @@ pub fn rasterize(points: &[(f32, f32)], spec: &crate::grid::GridSpec) -> Vec<usi
     }
     cells.dedup();
     cells.into_iter().map(|(r, c)| r as usize * spec.cols + c as usize).collect()
+}
+
+/// One demonstration's MDP on its window of a cost map (the demonstration's bounding box grown
+/// by `config.window_margin_cells`), with the demonstration in window cells.
+#[derive(Debug, Clone)]
+pub struct DemoMdp {
+    pub window: Window,
+    pub mdp: GridMdp,
+    pub demo: Vec<usize>,
+}
+
+impl DemoMdp {
+    /// `demo` is a cell path in the `rows x cols` grid of `cost`.
+    pub fn new(cost: &[f32], rows: usize, cols: usize, demo: &[usize], config: MdpConfig) -> Result<DemoMdp, MdpError> {
+        if cost.len() != rows * cols {
+            return Err(MdpError::Size { len: cost.len(), rows, cols });
+        }
+        let window = match config.window_margin_cells {
+            Some(margin) => Window::around(demo, rows, cols, margin),
+            None => Window::whole(rows, cols),
+        };
+        let mdp = GridMdp::new(&window.crop(cost), window.rows, window.cols, config)?;
+        Ok(DemoMdp { window, mdp, demo: demo.iter().map(|&k| window.local(k)).collect() })
+    }
+
+    /// The demonstration's NLL ([`GridMdp::demo_nll`]).
+    pub fn nll(&self) -> Result<f32, MdpError> {
+        self.mdp.demo_nll(&self.demo)
+    }
+
+    /// NLL and gradient ([`GridMdp::demo_loss`]), the gradient over the whole grid: zero
+    /// outside the window.
+    pub fn loss(&self) -> Result<DemoLoss, MdpError> {
+        let local = self.mdp.demo_loss(&self.demo)?;
+        let mut grad = vec![0.0; self.window.grid_rows * self.window.grid_cols];
+        self.window.paste(&local.grad, &mut grad);
+        Ok(DemoLoss { grad, ..local })
+    }
 }
 
 /// NLL and its gradient w.r.t. the cost map for one demonstration.

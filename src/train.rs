@@ -3,10 +3,10 @@
 //! Adam, weight decay, early stopping on the validation NLL, a checkpoint each epoch and
 //! resuming from it. The training loop lives here, apart from the model.
 
-use crate::dataset::{DatasetConfig, Sample, Split};
-use crate::grid::{FeatureGrid, CHANNELS};
-use crate::mdp::{GridMdp, MdpConfig, MdpError};
-use crate::model::{CostModel, ModelError, ModelHeader, MsFcnConfig, Normalization, TrainingRecord, FORMAT};
+use crate::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
+use crate::grid::{Window, CHANNELS};
+use crate::mdp::{DemoMdp, MdpConfig, MdpError};
+use crate::model::{CostModel, CpuNet, RECEPTIVE_RADIUS, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord, FORMAT};
 use crate::prior::PriorConfig;
 use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -96,6 +96,8 @@ pub enum TrainError {
     Config(String),
     #[error("{path}: {why}")]
     Checkpoint { path: PathBuf, why: String },
+    #[error(transparent)]
+    Dataset(#[from] DatasetError),
     #[error("the {0} split has no samples (every frame lacked enough future path?)")]
     Empty(&'static str),
 }
@@ -112,6 +114,8 @@ pub struct EpochReport {
     /// Mean NLL per validation demonstration.
     pub val_nll: f32,
     pub seconds: f32,
+    /// Training samples per second in this epoch's steps (validation not counted).
+    pub samples_per_second: f32,
     /// Whether this epoch's model became the best (and was written).
     pub best: bool,
 }
@@ -140,8 +144,12 @@ pub struct TrainOutcome {
 
 /// Callbacks for progress: batches within an epoch, and finished epochs.
 pub trait Progress {
-    fn start_epoch(&mut self, phase: &str, epoch: usize, batches: usize);
-    fn batch(&mut self, loss: f32);
+    /// An epoch over `samples` training samples begins.
+    fn start_epoch(&mut self, phase: &str, epoch: usize, samples: usize);
+    /// A batch of `samples` samples is done, with its mean loss.
+    fn batch(&mut self, loss: f32, samples: usize);
+    /// The validation pass over `samples` samples begins.
+    fn validate(&mut self, samples: usize);
     fn end_epoch(&mut self, report: &EpochReport);
 }
 
@@ -161,14 +169,17 @@ impl TrainConfig {
     }
 }
 
-/// Mean NLL per demonstration of `costs` (one map per sample) under the MDP.
-pub fn mean_nll(costs: &[Vec<f32>], samples: &[&Sample], mdp: &MdpConfig) -> Result<f32, MdpError> {
-    let nlls: Result<Vec<f32>, MdpError> = samples
-        .par_iter()
-        .zip(costs)
-        .map(|(s, c)| GridMdp::new(c, s.features.spec.rows, s.features.spec.cols, *mdp)?.demo_nll(&s.demo))
-        .collect();
-    let nlls = nlls?;
+/// Mean NLL per demonstration of `set` under the MDP of the costs `cost` gives each sample,
+/// in parallel, one sample in memory per thread.
+pub fn mean_nll(set: &dyn SampleSet, cost: impl Fn(&Sample) -> Result<Vec<f32>, TrainError> + Sync, mdp: &MdpConfig) -> Result<f32, TrainError> {
+    let nlls = (0..set.len())
+        .into_par_iter()
+        .map(|i| {
+            let s = set.get(i)?;
+            let spec = s.features.spec;
+            Ok(DemoMdp::new(&cost(&s)?, spec.rows, spec.cols, &s.demo, *mdp)?.nll()?)
+        })
+        .collect::<Result<Vec<f32>, TrainError>>()?;
     Ok(nlls.iter().sum::<f32>() / nlls.len().max(1) as f32)
 }
 
@@ -181,20 +192,25 @@ fn checkpoint_paths(out: &Path) -> (PathBuf, PathBuf, PathBuf) {
     (with(".checkpoint.safetensors"), with(".checkpoint.optim"), with(".checkpoint.json"))
 }
 
-/// Trains on `split.train`, early-stops on `split.val`, writes the best model to `out` (and a
-/// checkpoint beside it each epoch). With `resume`, continues from that checkpoint.
-pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, device: &Device, progress: &mut dyn Progress) -> Result<TrainOutcome, TrainError> {
+/// Trains on `train`, early-stops on `val`, writes the best model to `out` (and a checkpoint
+/// beside it each epoch). With `resume`, continues from that checkpoint.
+pub fn train(
+    config: &TrainConfig,
+    train: &dyn SampleSet,
+    val: &dyn SampleSet,
+    out: &Path,
+    resume: bool,
+    device: &Device,
+    progress: &mut dyn Progress,
+) -> Result<TrainOutcome, TrainError> {
     config.validate()?;
-    let train: Vec<&Sample> = Split::samples(&split.train).collect();
-    let val: Vec<&Sample> = Split::samples(&split.val).collect();
     if train.is_empty() {
         return Err(TrainError::Empty("training"));
     }
     if val.is_empty() {
         return Err(TrainError::Empty("validation"));
     }
-    let prior_costs: Vec<Vec<f32>> = val.iter().map(|s| config.prior.cost(&s.features)).collect();
-    let prior_val_nll = mean_nll(&prior_costs, &val, &config.mdp)?;
+    let prior_val_nll = mean_nll(val, |s| Ok(config.prior.cost(&s.features)), &config.mdp)?;
 
     let (ckpt_model, ckpt_optim, ckpt_state) = checkpoint_paths(out);
     let ckpt_err = |path: &Path| {
@@ -211,12 +227,16 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
         let state: RunState = serde_json::from_str(&text).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
         (model, optim, state)
     } else {
+        let mut fit = NormalizationFit::default();
+        for i in 0..train.len() {
+            fit.add(&train.get(i)?.features);
+        }
         let header = ModelHeader {
             format: FORMAT.into(),
             net: config.net,
             channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
-            grid: train[0].features.spec,
-            normalization: Normalization::fit(train.iter().map(|s| &s.features)),
+            grid: train.get(0)?.features.spec,
+            normalization: fit.finish(),
             threshold: config.threshold.unwrap_or(0.5),
             mdp: config.mdp,
             training: TrainingRecord { mode: config.mode.name().into(), seed: config.seed, ..Default::default() },
@@ -236,17 +256,18 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
             break;
         }
         if !pretraining && state.medirl_start_val_nll.is_none() {
-            state.medirl_start_val_nll = Some(validation_nll(&model, &val, &config.mdp)?);
+            state.medirl_start_val_nll = Some(validation_nll(&model, val, &config.mdp)?);
         }
         let phase = if pretraining { "pretrain" } else { "medirl" };
         let epoch = if pretraining { state.pretrain_done + 1 } else { state.medirl_done + 1 };
         let start = std::time::Instant::now();
         order.shuffle(&mut rng);
         let batches: Vec<&[usize]> = order.chunks(config.batch_size).collect();
-        progress.start_epoch(phase, epoch, batches.len());
+        progress.start_epoch(phase, epoch, train.len());
         let mut loss_sum = 0.0f32;
         for batch in &batches {
-            let samples: Vec<&Sample> = batch.iter().map(|&i| train[i]).collect();
+            let samples = batch.iter().map(|&i| train.get(i)).collect::<Result<Vec<_>, _>>()?;
+            let samples: Vec<&Sample> = samples.iter().map(|s| s.as_ref()).collect();
             let (net, loss) = if pretraining {
                 pretrain_step(&model, &mut optim, &samples, config)?
             } else {
@@ -254,9 +275,11 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
             };
             model.net = net;
             loss_sum += loss * samples.len() as f32;
-            progress.batch(loss);
+            progress.batch(loss, samples.len());
         }
-        let val_nll = validation_nll(&model, &val, &config.mdp)?;
+        let samples_per_second = train.len() as f32 / start.elapsed().as_secs_f32();
+        progress.validate(val.len());
+        let val_nll = validation_nll(&model, val, &config.mdp)?;
         // The best model is judged by validation NLL, during MEDIRL only (pretraining targets
         // the prior, not the demonstrations).
         let best = !pretraining && state.best_val_nll.is_none_or(|b| val_nll < b);
@@ -276,11 +299,11 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
         model.header.training.best_val_nll = state.best_val_nll;
         if best {
             if config.threshold.is_none() {
-                model.header.threshold = demo_threshold(&model, &train, config.threshold_recall)?;
+                model.header.threshold = demo_threshold(&model, train, config.threshold_recall)?;
             }
             model.save(out)?;
         }
-        let report = EpochReport { phase: phase.into(), epoch, train_loss: loss_sum / train.len() as f32, val_nll, seconds: start.elapsed().as_secs_f32(), best };
+        let report = EpochReport { phase: phase.into(), epoch, train_loss: loss_sum / train.len() as f32, val_nll, seconds: start.elapsed().as_secs_f32(), samples_per_second, best };
         progress.end_epoch(&report);
         state.history.push(report);
         model.save(&ckpt_model)?;
@@ -292,17 +315,23 @@ pub fn train(config: &TrainConfig, split: &Split, out: &Path, resume: bool, devi
     Ok(TrainOutcome { prior_val_nll, medirl_start_val_nll, best_val_nll, history: state.history })
 }
 
+/// Training demonstrations the lethal threshold is calibrated on, at most: every n-th of a
+/// larger set (a forward pass each, at every new best epoch).
+const THRESHOLD_SAMPLES: usize = 2000;
+
 /// The lethal threshold from demonstrations: just above the costliest cell of the `recall`
 /// share of them whose costliest cells are cheapest (the score of eval's trajectory
 /// classification), so at least that share of the demonstrations is all below it.
-pub fn demo_threshold(model: &CostModel, samples: &[&Sample], recall: f32) -> Result<f32, TrainError> {
-    let mut scores = samples
-        .iter()
-        .map(|s| {
+pub fn demo_threshold(model: &CostModel, samples: &dyn SampleSet, recall: f32) -> Result<f32, TrainError> {
+    let every = samples.len().div_ceil(THRESHOLD_SAMPLES).max(1);
+    let mut scores = (0..samples.len())
+        .step_by(every)
+        .map(|i| {
+            let s = samples.get(i)?;
             let cost = model.cost(&s.features)?;
             Ok(s.demo.iter().map(|&k| cost[k]).fold(0.0f32, f32::max))
         })
-        .collect::<Result<Vec<f32>, ModelError>>()?;
+        .collect::<Result<Vec<f32>, TrainError>>()?;
     if scores.is_empty() {
         return Err(TrainError::Empty("training"));
     }
@@ -312,45 +341,81 @@ pub fn demo_threshold(model: &CostModel, samples: &[&Sample], recall: f32) -> Re
 }
 
 /// Mean NLL per validation demonstration under the model's costs.
-fn validation_nll(model: &CostModel, val: &[&Sample], mdp: &MdpConfig) -> Result<f32, TrainError> {
-    let costs: Result<Vec<Vec<f32>>, ModelError> = val.iter().map(|s| model.cost(&s.features)).collect();
-    Ok(mean_nll(&costs?, val, mdp)?)
+fn validation_nll(model: &CostModel, val: &dyn SampleSet, mdp: &MdpConfig) -> Result<f32, TrainError> {
+    mean_nll(val, |s| Ok(model.cost(&s.features)?), mdp)
 }
 
-fn grids<'a>(samples: &[&'a Sample]) -> Vec<&'a FeatureGrid> {
-    samples.iter().map(|s| &s.features).collect()
-}
+/// A sample's loss and its gradient with respect to each cell's cost (of the cells it was
+/// given).
+type SampleLoss = (f32, Vec<f32>);
 
-/// One step of dense MSE regression to the manual prior.
-fn pretrain_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(crate::model::MsFcn, f32), TrainError> {
+/// One optimiser step on `samples` for the mean of a per-sample loss. `loss(b, cost, window)`
+/// gives sample b's loss and gradient from its costs over `window` of its grid (row-major);
+/// on a CPU that is `region(sample)` when the loss reads no other cells, and the network runs
+/// only there (grown by its receptive field), forward and back in plain Rust
+/// (`model/backward.rs`, decision 7). On a GPU (the `wgpu` feature) burn autodiff runs the
+/// whole batch on whole grids, the gradient injected as sum(c * g.detach()).
+fn step(
+    model: &CostModel,
+    optim: &mut ModuleOptimizer,
+    lr: f64,
+    samples: &[&Sample],
+    region: impl Fn(&Sample) -> Option<Window>,
+    loss: impl Fn(usize, &[f32], &Window) -> Result<SampleLoss, TrainError> + Sync,
+) -> Result<(MsFcn, f32), TrainError> {
     let spec = samples[0].features.spec;
-    let target: Vec<f32> = samples.iter().flat_map(|s| config.prior.cost(&s.features)).collect();
-    let target = Tensor::<4>::from_data(TensorData::new(target, [samples.len(), 1, spec.rows, spec.cols]), &model.device);
-    let cost = model.net.forward(model.input(&grids(samples))?);
-    let loss = (cost - target).powi_scalar(2).mean();
-    let value = loss.clone().into_scalar::<f32>();
-    let grads = GradientsParams::from_grads(loss.backward(), &model.net);
-    Ok((optim.step(config.pretrain_lr, model.net.clone(), grads), value))
-}
-
-/// One MEDIRL step: the network's costs, the MDP's gradient per demonstration (in parallel),
-/// injected as loss = sum(c * g.detach()).
-fn medirl_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(crate::model::MsFcn, f32), TrainError> {
-    let spec = samples[0].features.spec;
-    let n = spec.cells();
-    let cost = model.net.forward(model.input(&grids(samples))?);
-    let values: Vec<f32> = cost.clone().detach().into_data().try_to_vec::<f32>().expect("f32 costs");
-    let losses: Result<Vec<_>, MdpError> = samples
-        .par_iter()
-        .enumerate()
-        .map(|(b, s)| GridMdp::new(&values[b * n..(b + 1) * n], spec.rows, spec.cols, config.mdp)?.demo_loss(&s.demo))
-        .collect();
-    let losses = losses?;
+    let whole = Window::whole(spec.rows, spec.cols);
     let scale = 1.0 / samples.len() as f32;
-    let g: Vec<f32> = losses.iter().flat_map(|l| l.grad.iter().map(|v| v * scale)).collect();
-    let g = Tensor::<4>::from_data(TensorData::new(g, [samples.len(), 1, spec.rows, spec.cols]), &model.device);
-    let loss = (cost * g).sum();
-    let grads = GradientsParams::from_grads(loss.backward(), &model.net);
-    let nll = losses.iter().map(|l| l.nll).sum::<f32>() * scale;
-    Ok((optim.step(config.lr, model.net.clone(), grads), nll))
+    let (losses, grads) = if cfg!(feature = "wgpu") {
+        let n = spec.cells();
+        let cost = model.net.forward(model.input(&samples.iter().map(|s| &s.features).collect::<Vec<_>>())?);
+        let values: Vec<f32> = cost.clone().detach().into_data().try_to_vec::<f32>().expect("f32 costs");
+        let losses = (0..samples.len()).into_par_iter().map(|b| loss(b, &values[b * n..(b + 1) * n], &whole)).collect::<Result<Vec<_>, _>>()?;
+        let g: Vec<f32> = losses.iter().flat_map(|(_, g)| g.iter().map(|v| v * scale)).collect();
+        let g = Tensor::<4>::from_data(TensorData::new(g, [samples.len(), 1, spec.rows, spec.cols]), &model.device);
+        (losses, GradientsParams::from_grads((cost * g).sum().backward(), &model.net))
+    } else {
+        let cpu = CpuNet::new(&model.net);
+        let mut passes = Vec::with_capacity(samples.len());
+        for s in samples {
+            // The costs inside the region equal the whole grid's when the network sees the
+            // region grown by its receptive field, aligned for its pooling.
+            let window = region(s).map_or(whole, |w| w.grown_even(RECEPTIVE_RADIUS));
+            let input = model.normalized(&[&s.features])?;
+            let input: Vec<f32> = input.chunks(spec.cells()).flat_map(|channel| window.crop(channel)).collect();
+            passes.push((cpu.forward_pass(&input, window.rows, window.cols), window));
+        }
+        let losses = passes.par_iter().enumerate().map(|(b, (pass, window))| loss(b, &pass.cost, window)).collect::<Result<Vec<_>, _>>()?;
+        let mut grads = NetGradients::zeros(&cpu);
+        for ((pass, _), (_, g)) in passes.iter().zip(&losses) {
+            cpu.backward(pass, g, &mut grads);
+        }
+        (losses, model.net.gradients_params(&grads, scale))
+    };
+    let mean = losses.iter().map(|(l, _)| l).sum::<f32>() * scale;
+    Ok((optim.step(lr, model.net.clone(), grads), mean))
+}
+
+/// One step of dense MSE regression to the manual prior, over every cell.
+fn pretrain_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
+    step(model, optim, config.pretrain_lr, samples, |_| None, |b, cost, _| {
+        let target = config.prior.cost(&samples[b].features);
+        let n = cost.len() as f32;
+        let mse = cost.iter().zip(&target).map(|(c, t)| (c - t).powi(2)).sum::<f32>() / n;
+        Ok((mse, cost.iter().zip(&target).map(|(c, t)| 2.0 * (c - t) / n).collect()))
+    })
+}
+
+/// One MEDIRL step on a batch: the MDP's NLL and gradient per demonstration, on its window;
+/// returns the updated network and the batch's mean NLL.
+pub fn medirl_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
+    let spec = samples[0].features.spec;
+    // Where the MDP reads costs: its window (pooling needs even grids to be cut exactly).
+    let even = spec.rows % 2 == 0 && spec.cols % 2 == 0;
+    let mdp_window = |s: &Sample| config.mdp.window_margin_cells.filter(|_| even).map(|m| Window::around(&s.demo, spec.rows, spec.cols, m));
+    step(model, optim, config.lr, samples, mdp_window, |b, cost, window| {
+        let demo: Vec<usize> = samples[b].demo.iter().map(|&k| window.local(k)).collect();
+        let loss = DemoMdp::new(cost, window.rows, window.cols, &demo, config.mdp)?.loss()?;
+        Ok((loss.nll, loss.grad))
+    })
 }

@@ -15,7 +15,8 @@ use std::sync::OnceLock;
 struct Quiet;
 impl Progress for Quiet {
     fn start_epoch(&mut self, _: &str, _: usize, _: usize) {}
-    fn batch(&mut self, _: f32) {}
+    fn batch(&mut self, _: f32, _: usize) {}
+    fn validate(&mut self, _: usize) {}
     fn end_epoch(&mut self, r: &EpochReport) {
         eprintln!("{} {} train {:.4} val {:.3}", r.phase, r.epoch, r.train_loss, r.val_nll);
     }
@@ -43,7 +44,7 @@ fn run(mode: Mode, out: &Path) -> irl_costmap::train::TrainOutcome {
     let (_, split, dataset) = split();
     let config = TrainConfig { mode, epochs: 3, pretrain_epochs: 2, patience: 3, dataset: dataset.clone(), ..Default::default() };
     let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
-    train(&config, split, out, false, &irl_costmap::device().autodiff(), &mut Quiet).unwrap()
+    train(&config, &split.train, &split.val, out, false, &irl_costmap::device().autodiff(), &mut Quiet).unwrap()
 }
 
 /// Mean validation NLL of freshly initialised networks over `seeds`: where MEDIRL from scratch
@@ -51,12 +52,11 @@ fn run(mode: Mode, out: &Path) -> irl_costmap::train::TrainOutcome {
 fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
     let (_, split, _) = split();
     let train_samples: Vec<_> = Split::samples(&split.train).collect();
-    let val: Vec<_> = Split::samples(&split.val).collect();
     let header = irl_costmap::model::ModelHeader {
         format: irl_costmap::model::FORMAT.into(),
         net: Default::default(),
         channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
-        grid: val[0].features.spec,
+        grid: train_samples[0].features.spec,
         normalization: irl_costmap::model::Normalization::fit(train_samples.iter().map(|s| &s.features)),
         threshold: 0.5,
         mdp: Default::default(),
@@ -71,8 +71,7 @@ fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
                 device.seed(seed);
                 CostModel::new(header.clone(), &device)
             };
-            let costs: Vec<Vec<f32>> = val.iter().map(|s| model.cost(&s.features).unwrap()).collect();
-            irl_costmap::train::mean_nll(&costs, &val, &Default::default()).unwrap()
+            irl_costmap::train::mean_nll(&split.val, |s| Ok(model.cost(&s.features)?), &Default::default()).unwrap()
         })
         .sum();
     total / n as f32
@@ -198,10 +197,10 @@ fn training_resumes_from_its_checkpoint() {
     let config = TrainConfig { mode: Mode::Scratch, epochs: 1, dataset: dataset.clone(), seed: 3, ..Default::default() };
     let device = irl_costmap::device().autodiff();
     let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
-    let first = train(&config, split, &out, false, &device, &mut Quiet).unwrap();
+    let first = train(&config, &split.train, &split.val, &out, false, &device, &mut Quiet).unwrap();
     assert_eq!(first.history.len(), 1);
     let more = TrainConfig { epochs: 2, ..config };
-    let resumed = train(&more, split, &out, true, &device, &mut Quiet).unwrap();
+    let resumed = train(&more, &split.train, &split.val, &out, true, &device, &mut Quiet).unwrap();
     assert_eq!(resumed.history.len(), 2, "one epoch more, not two from scratch");
     assert_eq!(resumed.history[0].val_nll, first.history[0].val_nll, "the first epoch is kept, not redone");
     assert_eq!(CostModel::load(&out, &irl_costmap::device()).unwrap().header.training.epochs, if resumed.history[1].best { 2 } else { 1 });

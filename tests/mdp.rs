@@ -207,3 +207,43 @@ fn sampled_paths_reach_the_goal_and_demos_rasterise_8_connected() {
     let length: f32 = cells.windows(2).map(|w| ACTIONS[policy.action(w[0], w[1]).unwrap()].2).sum();
     assert!((mu.iter().sum::<f32>() - length).abs() < 1e-5, "mu_D adds up the step lengths");
 }
+
+/// The MDP solved on each demonstration's window (the default margin) against the whole grid,
+/// on real samples (simulated city, stairs and bollard drives, read back from their bags) under
+/// the manual prior's costs and the shipped model's: the NLL and the gradient inside the
+/// window agree to 1e-3, and the whole grid's gradient outside the window is below 1e-3 too.
+#[test]
+fn the_demonstration_window_solves_real_samples_as_the_whole_grid() {
+    use irl_costmap::dataset::DatasetConfig;
+    use irl_costmap::mdp::DemoMdp;
+    use irl_costmap::sim::{Scene, SimConfig};
+    let dir = tempfile::tempdir().unwrap();
+    let config = DatasetConfig { frame_stride: 25, ..Default::default() };
+    let samples: Vec<_> = [Scene::City, Scene::Stairs, Scene::Bollards]
+        .into_iter()
+        .flat_map(|scene| SimConfig { scene, seed: 21, duration: 30.0, drivers: 1, ..Default::default() }.run(dir.path(), &|| {}).unwrap())
+        .flat_map(|bag| config.load_drive(&bag).unwrap().samples)
+        .collect();
+    assert!(samples.len() >= 6, "{} samples", samples.len());
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let model = irl_costmap::model::CostModel::load(&root.join("models/city_pretrained.safetensors"), &irl_costmap::device()).unwrap();
+    let prior = irl_costmap::prior::PriorConfig::default();
+    let windowed = MdpConfig::default();
+    let whole = MdpConfig { window_margin_cells: None, ..windowed };
+    let worst = samples
+        .par_iter()
+        .flat_map(|s| [prior.cost(&s.features), model.cost(&s.features).unwrap()].map(|cost| (s, cost)))
+        .map(|(s, cost)| {
+            let spec = s.features.spec;
+            let part = DemoMdp::new(&cost, spec.rows, spec.cols, &s.demo, windowed).unwrap();
+            assert!(part.window.rows * part.window.cols < spec.cells(), "the window is smaller than the grid");
+            let (a, b) = (part.loss().unwrap(), DemoMdp::new(&cost, spec.rows, spec.cols, &s.demo, whole).unwrap().loss().unwrap());
+            let inside = |k: usize| part.window.contains(k);
+            let grad_in = (0..spec.cells()).filter(|&k| inside(k)).map(|k| (a.grad[k] - b.grad[k]).abs()).fold(0.0f32, f32::max);
+            let grad_out = (0..spec.cells()).filter(|&k| !inside(k)).map(|k| b.grad[k].abs()).fold(0.0f32, f32::max);
+            ((a.nll - b.nll).abs(), grad_in, grad_out)
+        })
+        .reduce(|| (0.0, 0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1), x.2.max(y.2)));
+    eprintln!("{} samples: NLL differs by at most {:e}, gradient inside by {:e}, outside the whole grid's is at most {:e}", samples.len(), worst.0, worst.1, worst.2);
+    assert!(worst.0 < 1e-3 && worst.1 < 1e-3 && worst.2 < 1e-3, "{worst:?}");
+}

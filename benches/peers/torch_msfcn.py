@@ -1,10 +1,10 @@
 #!/usr/bin/env python3
 """Peer of benches/train_step.rs and benches/forward.rs: the same MS-FCN in PyTorch on the CPU.
 
-    torch_msfcn.py step ROWS COLS WIDTH RUNS
+    torch_msfcn.py step ROWS COLS WIDTH RUNS [BATCH]
         prints "<forward s> <train step s>" (medians) for random weights; the train step is
-        batch 1: forward, loss = sum(c * g) with a fixed g (the MEDIRL gradient injection),
-        backward, Adam with weight decay.
+        forward, loss = sum(c * g) with a fixed g (the MEDIRL gradient injection), backward,
+        Adam with weight decay, on a batch of BATCH (default 1); the forward is batch 1.
     torch_msfcn.py forward MODEL.safetensors INPUT.f32 ROWS COLS RUNS OUTPUT.f32
         loads our model file's weights (its keys are PyTorch's), runs the forward pass on the
         normalised input (float32, [7, ROWS, COLS]), prints the median seconds and writes the
@@ -83,16 +83,18 @@ def main():
         return
     assert sys.argv[1] == "step", __doc__
     rows, cols, width, runs = (int(a) for a in sys.argv[2:6])
+    batch = int(sys.argv[6]) if len(sys.argv) > 6 else 1
     torch.manual_seed(0)
     net = MsFcn(width=width)
     opt = torch.optim.Adam(net.parameters(), lr=1e-3, weight_decay=1e-5)
-    x = torch.randn(1, 7, rows, cols)
-    g = torch.randn(1, 1, rows, cols)
+    x1 = torch.randn(1, 7, rows, cols)
+    x = torch.randn(batch, 7, rows, cols)
+    g = torch.randn(batch, 1, rows, cols)
     fwd, step = [], []
     for _ in range(runs):
         with torch.no_grad():
             t = time.perf_counter()
-            net(x)
+            net(x1)
             fwd.append(time.perf_counter() - t)
         t = time.perf_counter()
         opt.zero_grad()

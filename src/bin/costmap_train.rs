@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
-use irl_costmap::dataset::DatasetConfig;
+use irl_costmap::dataset::{CacheState, DatasetConfig, SampleCache};
 use irl_costmap::eval::EvalConfig;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::train::{EpochReport, Mode, Progress, TrainConfig};
@@ -79,6 +79,10 @@ struct TrainArgs {
     /// The model file to write (SafeTensors); its checkpoint goes beside it.
     #[arg(long)]
     out: PathBuf,
+    /// Directory of the sample caches (one file per bag, built in one pass over it, rebuilt
+    /// when the bag or the dataset parameters change); default: OUT.samples beside the model.
+    #[arg(long)]
+    cache: Option<PathBuf>,
     /// MEDIRL epochs (at most).
     #[arg(long)]
     epochs: Option<usize>,
@@ -190,6 +194,31 @@ enum SplitChoice {
 }
 
 /// Reads every bag into drives, with a progress bar.
+/// The sample caches of `bags` in `dir`, building what is missing or stale (with a bar over
+/// the bytes of the bags read).
+fn open_caches(config: &DatasetConfig, dir: &std::path::Path, bags: &[PathBuf]) -> anyhow::Result<Vec<SampleCache>> {
+    let size = |bag: &PathBuf| -> u64 {
+        let files = std::fs::read_dir(bag).map(|d| d.filter_map(|e| e.ok()?.metadata().ok()).map(|m| m.len()).sum());
+        files.unwrap_or_else(|_| std::fs::metadata(bag).map_or(0, |m| m.len()))
+    };
+    let bar = irl_costmap::progress::bytes_bar("sample cache");
+    bar.set_length(bags.iter().map(size).sum());
+    let mut caches = Vec::new();
+    for bag in bags {
+        let done = bar.position();
+        let (cache, state) = SampleCache::open(dir, bag, config, |bytes| bar.set_position(done + bytes))?;
+        bar.set_position(done + size(bag));
+        match state {
+            CacheState::Fresh => {}
+            CacheState::Built => bar.println(format!("{}: {} samples cached in {}", bag.display(), cache.len(), cache.path.display())),
+            CacheState::Rebuilt(why) => bar.println(format!("{}: cache was stale ({why}), rebuilt: {} samples", bag.display(), cache.len())),
+        }
+        caches.push(cache);
+    }
+    bar.finish_and_clear();
+    Ok(caches)
+}
+
 fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<irl_costmap::dataset::Drive>> {
     let bags = DatasetConfig::find_bags(paths)?;
     let bar = irl_costmap::progress::count_bar(bags.len() as u64, "reading bags");
@@ -242,16 +271,20 @@ struct Bars {
 }
 
 impl Progress for Bars {
-    fn start_epoch(&mut self, phase: &str, epoch: usize, batches: usize) {
-        let bar = irl_costmap::progress::count_bar(batches as u64, &format!("{phase} epoch {epoch}"));
-        self.bar = Some(bar);
+    fn start_epoch(&mut self, phase: &str, epoch: usize, samples: usize) {
+        self.bar = Some(irl_costmap::progress::samples_bar(samples as u64, &format!("{phase} epoch {epoch}")));
         self.losses = (0.0, 0);
     }
-    fn batch(&mut self, loss: f32) {
+    fn batch(&mut self, loss: f32, samples: usize) {
         self.losses = (self.losses.0 + loss, self.losses.1 + 1);
         if let Some(bar) = &self.bar {
             bar.set_message(format!("loss {:.4}", self.losses.0 / self.losses.1 as f32));
-            bar.inc(1);
+            bar.inc(samples as u64);
+        }
+    }
+    fn validate(&mut self, samples: usize) {
+        if let Some(bar) = &self.bar {
+            bar.set_message(format!("validating on {samples} samples"));
         }
     }
     fn end_epoch(&mut self, r: &EpochReport) {
@@ -259,7 +292,16 @@ impl Progress for Bars {
             bar.finish_and_clear();
         }
         let loss = if r.phase == "pretrain" { "mse to prior" } else { "train NLL" };
-        eprintln!("{:>8} epoch {:>3}: {loss} {:.4}, val NLL {:.3}{} ({:.1} s)", r.phase, r.epoch, r.train_loss, r.val_nll, if r.best { "  * best" } else { "" }, r.seconds);
+        eprintln!(
+            "{:>8} epoch {:>3}: {loss} {:.4}, val NLL {:.3}{} ({:.1} s, {:.1} samples/s)",
+            r.phase,
+            r.epoch,
+            r.train_loss,
+            r.val_nll,
+            if r.best { "  * best" } else { "" },
+            r.seconds,
+            r.samples_per_second
+        );
     }
 }
 
@@ -274,19 +316,27 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     config.dataset.frame_stride = args.frame_stride.unwrap_or(config.dataset.frame_stride);
     config.validate()?;
 
-    let drives = load_drives(&config.dataset, &args.bags)?;
-    let n_bags = drives.len();
-    let skipped: usize = drives.iter().map(|d| d.skipped_short).sum();
-    let split = config.dataset.split(drives)?;
-    let count = |d: &[irl_costmap::dataset::Drive]| (d.len(), d.iter().map(|x| x.samples.len()).sum::<usize>());
-    let ((tr, trs), (va, vas), (te, tes)) = (count(&split.train), count(&split.val), count(&split.test));
-    eprintln!("{} bags: train {tr} drives / {trs} samples, validation {va} / {vas}, test {te} / {tes}; {skipped} frames skipped (less than {} m of future path)", n_bags, config.dataset.demo_length);
-    let names: Vec<String> = split.test.iter().map(|d| d.bag.display().to_string()).collect();
+    let bags = DatasetConfig::find_bags(&args.bags)?;
+    let n_bags = bags.len();
+    let (train_bags, val_bags, test_bags) = config.dataset.split_by_drive(bags, |b| b.as_path())?;
+    let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
+    let train = open_caches(&config.dataset, &cache_dir, &train_bags)?;
+    let val = open_caches(&config.dataset, &cache_dir, &val_bags)?;
+    let skipped: usize = train.iter().chain(&val).map(|c| c.skipped_short).sum();
+    let count = |c: &[SampleCache]| (c.len(), c.iter().map(SampleCache::len).sum::<usize>());
+    let ((tr, trs), (va, vas)) = (count(&train), count(&val));
+    eprintln!(
+        "{n_bags} bags: train {tr} drives / {trs} samples, validation {va} / {vas}, test {} drives; {skipped} frames skipped (less than {} m of future path); sample caches in {}",
+        test_bags.len(),
+        config.dataset.demo_length,
+        cache_dir.display()
+    );
+    let names: Vec<String> = test_bags.iter().map(|b| b.display().to_string()).collect();
     eprintln!("test drives (held out): {}", names.join(", "));
 
     let device = irl_costmap::device().autodiff();
     let mut bars = Bars { bar: None, losses: (0.0, 0) };
-    let outcome = irl_costmap::train::train(&config, &split, &args.out, args.resume, &device, &mut bars)?;
+    let outcome = irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?;
     println!(
         "best validation NLL {:.3} per demonstration (MEDIRL started at {:.3}; manual prior {:.3}), {} mode -> {}",
         outcome.best_val_nll,

@@ -10,11 +10,13 @@ mod distance;
 mod features;
 mod grid_map;
 mod point_cloud;
+mod window;
 
 pub use distance::distance_transform;
 pub use features::{grid_points, Accumulator};
 pub use grid_map::MAX_GRID_CELLS;
 pub use point_cloud::{point_cloud, CloudPoints};
+pub use window::Window;
 
 use crate::msgs::geometry_msgs::{Point, Pose, Quaternion};
 use crate::msgs::std_msgs::Header;

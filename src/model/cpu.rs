@@ -1,6 +1,7 @@
-//! The MS-FCN's forward pass in plain Rust, for inference (the node, replay, evaluation): the
-//! same weights and results as the burn network (to 1e-4), several times faster on a CPU than
-//! burn-flex's general kernels (`cargo bench --bench forward`). Training stays on burn.
+//! The MS-FCN's forward pass in plain Rust, for inference (the node, replay, evaluation) and
+//! for training on the CPU (`backward.rs` runs the pass back through what it keeps): the same
+//! weights and results as the burn network (to 1e-4), several times faster on a CPU than
+//! burn-flex's general kernels (`cargo bench --bench forward`).
 //!
 //! Feature maps are stored row by row — for each row, every channel's row — with a zero margin
 //! around each row for the next convolution's padding, so one output row is one contiguous,
@@ -16,19 +17,19 @@ use burn::nn::conv::Conv2d;
 use rayon::prelude::*;
 
 /// Output channels per register block (one vector) and pixels per block (the accumulators).
-const BLOCK: usize = 16;
+pub(super) const BLOCK: usize = 16;
 const LANES: usize = 16;
 
 /// Feature maps, row-interleaved: row y of channel c starts at `((y + margin) * channels + c)
 /// * stride + margin`; everything outside the `rows x cols` interior is zero.
 #[derive(Debug)]
-struct Maps {
-    channels: usize,
-    rows: usize,
-    cols: usize,
-    margin: usize,
-    stride: usize,
-    data: Vec<f32>,
+pub(super) struct Maps {
+    pub(super) channels: usize,
+    pub(super) rows: usize,
+    pub(super) cols: usize,
+    pub(super) margin: usize,
+    pub(super) stride: usize,
+    pub(super) data: Vec<f32>,
 }
 
 /// Buffers of maps that were dropped on this thread, for the next forward pass: fresh
@@ -51,7 +52,7 @@ impl Drop for Maps {
 }
 
 impl Maps {
-    fn zeros(channels: usize, rows: usize, cols: usize, margin: usize) -> Maps {
+    pub(super) fn zeros(channels: usize, rows: usize, cols: usize, margin: usize) -> Maps {
         // Room for a whole vector past the last column, plus the margins.
         let stride = cols.div_ceil(LANES) * LANES + 2 * margin + LANES;
         let len = (rows + 2 * margin) * channels * stride;
@@ -64,40 +65,45 @@ impl Maps {
         Maps { channels, rows, cols, margin, stride, data }
     }
 
-    fn row_len(&self) -> usize {
+    pub(super) fn row_len(&self) -> usize {
         self.channels * self.stride
     }
 
     /// Row `y` of channel `c`, margins included (`y` may reach into the margin rows).
-    fn row(&self, y: isize, c: usize) -> &[f32] {
+    pub(super) fn row(&self, y: isize, c: usize) -> &[f32] {
         let start = ((y + self.margin as isize) as usize * self.channels + c) * self.stride;
         &self.data[start..start + self.stride]
     }
 
     /// The interior rows as mutable pieces, one per row.
-    fn interior_rows_mut(&mut self) -> impl IndexedParallelIterator<Item = (usize, &mut [f32])> {
+    pub(super) fn interior_rows_mut(&mut self) -> impl IndexedParallelIterator<Item = (usize, &mut [f32])> {
         let (len, m) = (self.row_len(), self.margin);
         self.data[m * len..(m + self.rows) * len].par_chunks_mut(len).enumerate()
     }
 
-    fn get(&self, y: usize, c: usize, x: usize) -> f32 {
+    pub(super) fn get(&self, y: usize, c: usize, x: usize) -> f32 {
         self.row(y as isize, c)[self.margin + x]
     }
 }
 
+/// What a convolution applies to its sums: the network's activations, or nothing (the
+/// backward pass's convolutions of gradients).
 #[derive(Debug, Clone, Copy, PartialEq)]
-enum Act {
+pub(super) enum Act {
     Sigmoid,
     Relu,
+    Identity,
 }
 
 /// A 'same'-padded convolution with its weights laid out for the kernel:
 /// `weights[((block * cin + ci) * k + ky) * k + kx][co % 16]`, zero for missing channels.
 #[derive(Debug, Clone)]
-struct Conv {
-    cin: usize,
-    cout: usize,
-    k: usize,
+pub(super) struct Conv {
+    pub(super) cin: usize,
+    pub(super) cout: usize,
+    pub(super) k: usize,
+    /// The weights as burn holds them, `[cout][cin][ky][kx]`.
+    dense: Vec<f32>,
     weights: Vec<[f32; BLOCK]>,
     bias: Vec<[f32; BLOCK]>,
 }
@@ -108,6 +114,26 @@ impl Conv {
         assert!(k == k2 && k % 2 == 1, "square, odd kernels");
         let w = conv.weight.val().into_data().try_to_vec::<f32>().expect("f32 weights");
         let b = conv.bias.as_ref().map_or(vec![0.0; cout], |b| b.val().into_data().try_to_vec::<f32>().expect("f32 bias"));
+        Conv::from_dense(cout, cin, k, w, &b)
+    }
+
+    /// The convolution that carries gradients back from this one's output to its input: for
+    /// a 'same' convolution with an odd kernel, the one with input and output channels swapped
+    /// and the kernel turned by 180 degrees, without bias.
+    pub(super) fn transposed(&self) -> Conv {
+        let (k, kk) = (self.k, self.k * self.k);
+        let mut w = vec![0.0; self.dense.len()];
+        for co in 0..self.cout {
+            for ci in 0..self.cin {
+                for t in 0..kk {
+                    w[(ci * self.cout + co) * kk + (kk - 1 - t)] = self.dense[(co * self.cin + ci) * kk + t];
+                }
+            }
+        }
+        Conv::from_dense(self.cin, self.cout, k, w, &vec![0.0; self.cin])
+    }
+
+    fn from_dense(cout: usize, cin: usize, k: usize, w: Vec<f32>, b: &[f32]) -> Conv {
         let blocks = cout.div_ceil(BLOCK);
         let mut weights = vec![[0.0; BLOCK]; blocks * cin * k * k];
         let mut bias = vec![[0.0; BLOCK]; blocks];
@@ -119,12 +145,12 @@ impl Conv {
                 }
             }
         }
-        Conv { cin, cout, k, weights, bias }
+        Conv { cin, cout, k, dense: w, weights, bias }
     }
 
     /// `act(conv(inputs) + bias)` into new maps with `margin`; `inputs` are concatenated along
     /// channels, each with a margin of at least k/2.
-    fn forward(&self, inputs: &[&Maps], act: Act, margin: usize) -> Maps {
+    pub(super) fn forward(&self, inputs: &[&Maps], act: Act, margin: usize) -> Maps {
         let (rows, cols) = (inputs[0].rows, inputs[0].cols);
         debug_assert_eq!(inputs.iter().map(|m| m.channels).sum::<usize>(), self.cin);
         let pad = self.k / 2;
@@ -222,6 +248,7 @@ fn store(tile: &mut [[f32; BLOCK]; LANES], act: Act, x0: usize, cols: usize, out
     match act {
         Act::Sigmoid => values.iter_mut().for_each(|v| *v = sigmoid(*v, fma)),
         Act::Relu => values.iter_mut().for_each(|v| *v = v.max(0.0)),
+        Act::Identity => {}
     }
     for (l, px) in tile[..(cols - x0).min(LANES)].iter().enumerate() {
         for (&v, &o) in px.iter().zip(outs) {
@@ -231,7 +258,7 @@ fn store(tile: &mut [[f32; BLOCK]; LANES], act: Act, x0: usize, cols: usize, out
 }
 
 /// 2x2 max pooling with stride 2 (odd edges dropped, as burn's and PyTorch's).
-fn max_pool(input: &Maps, margin: usize) -> Maps {
+pub(super) fn max_pool(input: &Maps, margin: usize) -> Maps {
     let mut out = Maps::zeros(input.channels, input.rows / 2, input.cols / 2, margin);
     let (stride, m, cols) = (out.stride, out.margin, out.cols);
     out.interior_rows_mut().for_each(|(y, row)| {
@@ -246,20 +273,23 @@ fn max_pool(input: &Maps, margin: usize) -> Maps {
     out
 }
 
-/// Bilinear resizing with align_corners = false, exactly as burn-flex and PyTorch sample:
-/// source = (out + 0.5) * in / out - 0.5, clamped at 0.
+/// For each of `n_out` positions resized from `n_in`, the two source positions and the weight
+/// of the second (bilinear, align_corners = false, as burn-flex and PyTorch sample: source =
+/// (out + 0.5) * in / out - 0.5, clamped at 0).
+pub(super) fn bilinear_taps(n_in: usize, n_out: usize) -> Vec<(usize, usize, f32)> {
+    let ratio = n_in as f64 / n_out as f64;
+    (0..n_out)
+        .map(|o| {
+            let src = (o as f64 + 0.5) * ratio - 0.5;
+            let low = src.floor().max(0.0) as usize;
+            (low, (low + 1).min(n_in - 1), (src - low as f64).max(0.0) as f32)
+        })
+        .collect()
+}
+
+/// Bilinear resizing of `input` to `rows x cols` (see [`bilinear_taps`]).
 fn upsample(input: &Maps, rows: usize, cols: usize) -> Maps {
-    let taps = |n_in: usize, n_out: usize| -> Vec<(usize, usize, f32)> {
-        let ratio = n_in as f64 / n_out as f64;
-        (0..n_out)
-            .map(|o| {
-                let src = (o as f64 + 0.5) * ratio - 0.5;
-                let low = src.floor().max(0.0) as usize;
-                (low, (low + 1).min(n_in - 1), (src - low as f64).max(0.0) as f32)
-            })
-            .collect()
-    };
-    let (ys, xs) = (taps(input.rows, rows), taps(input.cols, cols));
+    let (ys, xs) = (bilinear_taps(input.rows, rows), bilinear_taps(input.cols, cols));
     let mut out = Maps::zeros(input.channels, rows, cols, 0);
     let stride = out.stride;
     out.interior_rows_mut().for_each(|(y, row)| {
@@ -275,16 +305,31 @@ fn upsample(input: &Maps, rows: usize, cols: usize) -> Maps {
     out
 }
 
-/// The network's weights, laid out for the plain-Rust forward pass.
+/// The network's weights, laid out for the plain-Rust passes.
 #[derive(Debug, Clone)]
 pub struct CpuNet {
-    full_5x5: Conv,
-    full_3x3: Conv,
-    coarse_3x3_a: Conv,
-    coarse_3x3_b: Conv,
-    mix_1x1: Conv,
-    out_1x1: Conv,
-    act: Act,
+    pub(super) full_5x5: Conv,
+    pub(super) full_3x3: Conv,
+    pub(super) coarse_3x3_a: Conv,
+    pub(super) coarse_3x3_b: Conv,
+    pub(super) mix_1x1: Conv,
+    pub(super) out_1x1: Conv,
+    pub(super) act: Act,
+}
+
+/// Every layer's output of one forward pass, kept for the backward pass (`backward.rs`).
+#[derive(Debug)]
+pub struct ForwardPass {
+    pub(super) x: Maps,
+    pub(super) full_5x5: Maps,
+    pub(super) full: Maps,
+    pub(super) pooled: Maps,
+    pub(super) coarse_a: Maps,
+    pub(super) coarse: Maps,
+    pub(super) up: Maps,
+    pub(super) mixed: Maps,
+    /// The costs, row-major.
+    pub cost: Vec<f32>,
 }
 
 impl CpuNet {
@@ -306,6 +351,11 @@ impl CpuNet {
     /// Normalised features, channel-major `[channels][rows * cols]` -> costs `[rows * cols]`,
     /// as [`MsFcn::forward`] computes them.
     pub fn forward(&self, input: &[f32], rows: usize, cols: usize) -> Vec<f32> {
+        self.forward_pass(input, rows, cols).cost
+    }
+
+    /// The forward pass, keeping every layer's output for [`CpuNet::backward`].
+    pub fn forward_pass(&self, input: &[f32], rows: usize, cols: usize) -> ForwardPass {
         let channels = self.full_5x5.cin;
         assert_eq!(input.len(), channels * rows * cols, "input of {channels} channels of {rows}x{cols}");
         let mut x = Maps::zeros(channels, rows, cols, self.full_5x5.k / 2);
@@ -315,15 +365,16 @@ impl CpuNet {
                 row[c * stride + m..c * stride + m + cols].copy_from_slice(&input[(c * rows + y) * cols..(c * rows + y + 1) * cols]);
             }
         });
-        let full = self.full_5x5.forward(&[&x], self.act, self.full_3x3.k / 2);
-        let full = self.full_3x3.forward(&[&full], self.act, 0);
-        let coarse = max_pool(&full, self.coarse_3x3_a.k / 2);
-        let coarse = self.coarse_3x3_a.forward(&[&coarse], self.act, self.coarse_3x3_b.k / 2);
-        let coarse = self.coarse_3x3_b.forward(&[&coarse], self.act, 0);
+        let full_5x5 = self.full_5x5.forward(&[&x], self.act, self.full_3x3.k / 2);
+        let full = self.full_3x3.forward(&[&full_5x5], self.act, 0);
+        let pooled = max_pool(&full, self.coarse_3x3_a.k / 2);
+        let coarse_a = self.coarse_3x3_a.forward(&[&pooled], self.act, self.coarse_3x3_b.k / 2);
+        let coarse = self.coarse_3x3_b.forward(&[&coarse_a], self.act, 0);
         let up = upsample(&coarse, rows, cols);
         let mixed = self.mix_1x1.forward(&[&full, &up], self.act, 0);
         let cost = self.out_1x1.forward(&[&mixed], Act::Sigmoid, 0);
-        (0..rows * cols).map(|k| cost.get(k / cols, 0, k % cols)).collect()
+        let cost = (0..rows * cols).map(|k| cost.get(k / cols, 0, k % cols)).collect();
+        ForwardPass { x, full_5x5, full, pooled, coarse_a, coarse, up, mixed, cost }
     }
 }
 

@@ -13,9 +13,11 @@
 //! [`ModelHeader`]: the network config, the input normalisation learned on the training set,
 //! the grid it was trained for, the channel names, the threshold and the MDP parameters.
 
+mod backward;
 mod cpu;
 
-pub use cpu::CpuNet;
+pub use backward::{ConvGradient, NetGradients};
+pub use cpu::{CpuNet, ForwardPass};
 
 use crate::grid::{FeatureGrid, GridSpec, CHANNELS};
 use crate::mdp::MdpConfig;
@@ -24,11 +26,19 @@ use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::interpolate::{Interpolate2d, Interpolate2dConfig, InterpolateMode};
 use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
 use burn::nn::PaddingConfig2d;
+use burn::optim::GradientsParams;
 use burn::store::{ModuleSnapshot, SafetensorsStore};
 use burn::tensor::activation::{relu, sigmoid};
 use burn::tensor::{Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
+
+/// Cells around a cell beyond which no input changes its cost, plus one: the receptive field
+/// of [`MsFcn`] reaches 3 cells through the full-resolution branch (5x5, 3x3) and 9 through
+/// the pooled one (those 3, the 2x2 pool, two 3x3 at half resolution, the upsampling's two
+/// coarse taps). The network run on a window grown by this gives the window's costs and, for
+/// a loss of those costs only, its weight gradients exactly (`backward.rs` tests it; 8 fails).
+pub const RECEPTIVE_RADIUS: usize = 10;
 
 /// Hidden activation of the network.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -110,6 +120,36 @@ impl MsFcn {
     }
 }
 
+impl MsFcn {
+    /// Each convolution with its name and its part of `grads`.
+    fn convolutions_with<'a>(&'a self, grads: &'a NetGradients) -> [(&'static str, &'a Conv2d, &'a ConvGradient); 6] {
+        [
+            ("full_5x5", &self.full_5x5, &grads.full_5x5),
+            ("full_3x3", &self.full_3x3, &grads.full_3x3),
+            ("coarse_3x3_a", &self.coarse_3x3_a, &grads.coarse_3x3_a),
+            ("coarse_3x3_b", &self.coarse_3x3_b, &grads.coarse_3x3_b),
+            ("mix_1x1", &self.mix_1x1, &grads.mix_1x1),
+            ("out_1x1", &self.out_1x1, &grads.out_1x1),
+        ]
+    }
+
+    /// Gradients computed by [`CpuNet::backward`] as burn's optimisers take them, times
+    /// `scale`, on the network's device (their inner device when it records autodiff).
+    pub fn gradients_params(&self, grads: &NetGradients, scale: f32) -> GradientsParams {
+        let mut params = GradientsParams::new();
+        for (_, conv, grad) in self.convolutions_with(grads) {
+            let dims = conv.weight.dims();
+            let device = conv.weight.val().device().inner();
+            let scaled = |v: &[f32]| v.iter().map(|g| g * scale).collect::<Vec<f32>>();
+            params.register(conv.weight.id, Tensor::<4>::from_data(TensorData::new(scaled(&grad.weight), dims), &device));
+            if let Some(bias) = &conv.bias {
+                params.register(bias.id, Tensor::<1>::from_data(TensorData::new(scaled(&grad.bias), [dims[0]]), &device));
+            }
+        }
+        params
+    }
+}
+
 /// Per-channel input normalisation, learned on the training set.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Normalization {
@@ -120,25 +160,42 @@ pub struct Normalization {
 impl Normalization {
     /// Mean and standard deviation of each channel over every cell of `grids`.
     pub fn fit<'a>(grids: impl Iterator<Item = &'a FeatureGrid>) -> Normalization {
-        let c = CHANNELS.len();
-        let (mut sum, mut sq, mut n) = (vec![0.0f64; c], vec![0.0f64; c], 0u64);
-        for g in grids {
-            for (k, (s, q)) in sum.iter_mut().zip(sq.iter_mut()).enumerate() {
-                for &v in g.channel(k) {
-                    *s += v as f64;
-                    *q += (v as f64) * (v as f64);
-                }
+        let mut fit = NormalizationFit::default();
+        grids.for_each(|g| fit.add(g));
+        fit.finish()
+    }
+}
+
+/// Sums for [`Normalization::fit`], one grid at a time (a data set need not be in memory).
+#[derive(Debug, Clone)]
+pub struct NormalizationFit {
+    sum: Vec<f64>,
+    squares: Vec<f64>,
+    cells: u64,
+}
+
+impl Default for NormalizationFit {
+    fn default() -> Self {
+        NormalizationFit { sum: vec![0.0; CHANNELS.len()], squares: vec![0.0; CHANNELS.len()], cells: 0 }
+    }
+}
+
+impl NormalizationFit {
+    pub fn add(&mut self, grid: &FeatureGrid) {
+        for (k, (s, q)) in self.sum.iter_mut().zip(self.squares.iter_mut()).enumerate() {
+            for &v in grid.channel(k) {
+                *s += v as f64;
+                *q += (v as f64) * (v as f64);
             }
-            n += g.spec.cells() as u64;
         }
-        let n = n.max(1) as f64;
-        let mean: Vec<f32> = sum.iter().map(|s| (s / n) as f32).collect();
-        let std = sq.iter().zip(&mean).map(|(q, &m)| ((q / n - (m as f64).powi(2)).max(0.0).sqrt() as f32).max(1e-3)).collect();
-        Normalization { mean, std }
+        self.cells += grid.spec.cells() as u64;
     }
 
-    pub fn identity() -> Normalization {
-        Normalization { mean: vec![0.0; CHANNELS.len()], std: vec![1.0; CHANNELS.len()] }
+    pub fn finish(&self) -> Normalization {
+        let n = self.cells.max(1) as f64;
+        let mean: Vec<f32> = self.sum.iter().map(|s| (s / n) as f32).collect();
+        let std = self.squares.iter().zip(&mean).map(|(q, &m)| ((q / n - (m as f64).powi(2)).max(0.0).sqrt() as f32).max(1e-3)).collect();
+        Normalization { mean, std }
     }
 }
 
@@ -208,7 +265,7 @@ impl CostModel {
     }
 
     /// The grids' channels, normalised, one after the other.
-    fn normalized(&self, grids: &[&FeatureGrid]) -> Result<Vec<f32>, ModelError> {
+    pub(crate) fn normalized(&self, grids: &[&FeatureGrid]) -> Result<Vec<f32>, ModelError> {
         let spec = grids[0].spec;
         let mut data = Vec::with_capacity(grids.len() * CHANNELS.len() * spec.cells());
         for g in grids {

@@ -1,0 +1,314 @@
+//! The training samples of a bag, written once into a compact file so that no epoch decodes a
+//! bag again, and read back one sample at a time so that a data set far larger than memory
+//! trains in little of it.
+//!
+//! A cache file (`<dir>/<bag name>.samples`) holds:
+//! - a line `irl_costmap-samples/1`, then the [`CacheKey`] as one JSON line: the bag's files
+//!   with their sizes and modification times, and the dataset parameters that shape samples.
+//!   A cache whose key differs from the bag's and parameters' of now is stale and rebuilt;
+//! - each kept frame's features: a `u32` count n of stored cells, a bitmask of the cells
+//!   (those with any non-zero channel; the rest are all zero, as unobserved cells are), then
+//!   per channel the n stored values as little-endian f16 (0.5 mm at 1 m, 4 mm at 5 m);
+//! - the sample table (JSON: each sample's offset and length, stamp, frame, demonstration), then its
+//!   offset and length as two `u64` and the line again as an end mark. A file cut short has
+//!   no end mark and is rebuilt.
+//!
+//! Files are written under a temporary name and renamed, so a cache is whole or absent.
+
+use super::{DatasetConfig, DatasetError, Sample};
+use crate::bag::BagError;
+use crate::grid::{FeatureGrid, GridSpec, CHANNELS};
+use crate::msgs::geometry_msgs::Pose;
+use crate::msgs::std_msgs::Header;
+use half::f16;
+use serde::{Deserialize, Serialize};
+use std::io::{BufWriter, Seek, Write};
+use std::os::unix::fs::FileExt;
+use std::path::{Path, PathBuf};
+
+const MAGIC: &[u8] = b"irl_costmap-samples/1\n";
+
+/// What a cache was made from; any difference makes it stale.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct CacheKey {
+    bag_files: Vec<BagFile>,
+    grid_topic: String,
+    points_topic: String,
+    odom_topic: String,
+    demo_length: f32,
+    frame_stride: usize,
+    grid: GridSpec,
+    ground_z: f32,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+struct BagFile {
+    name: String,
+    bytes: u64,
+    modified_ns: u128,
+}
+
+/// One sample's place in the file and what is not features.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Entry {
+    offset: u64,
+    len: u64,
+    header: Header,
+    center: Pose,
+    spec: GridSpec,
+    demo: Vec<usize>,
+    demo_path: Vec<(f32, f32)>,
+}
+
+/// How [`SampleCache::open`] found the cache.
+#[derive(Debug, Clone, PartialEq)]
+pub enum CacheState {
+    /// Up to date: used as it is.
+    Fresh,
+    /// There was none: built.
+    Built,
+    /// There was one, but not for this bag and these parameters (the reason): rebuilt.
+    Rebuilt(String),
+}
+
+/// The samples of one bag, on disk; each [`SampleCache::get`] reads and decodes one.
+#[derive(Debug)]
+pub struct SampleCache {
+    pub path: PathBuf,
+    pub bag: PathBuf,
+    file: std::fs::File,
+    entries: Vec<Entry>,
+    /// Grid frames of the bag without `demo_length` metres of future path.
+    pub skipped_short: usize,
+}
+
+fn io(path: &Path) -> impl Fn(std::io::Error) -> DatasetError + '_ {
+    move |source| BagError::Io { path: path.into(), source }.into()
+}
+
+impl CacheKey {
+    fn of(bag: &Path, config: &DatasetConfig) -> Result<CacheKey, DatasetError> {
+        let files: Vec<PathBuf> = if bag.is_dir() {
+            let mut files: Vec<PathBuf> = std::fs::read_dir(bag).map_err(io(bag))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
+            files.sort();
+            files
+        } else {
+            vec![bag.to_path_buf()]
+        };
+        let bag_files = files
+            .iter()
+            .map(|f| {
+                let meta = std::fs::metadata(f).map_err(io(f))?;
+                let modified_ns = meta.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).map_or(0, |d| d.as_nanos());
+                Ok(BagFile { name: f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), bytes: meta.len(), modified_ns })
+            })
+            .collect::<Result<_, DatasetError>>()?;
+        Ok(CacheKey {
+            bag_files,
+            grid_topic: config.grid_topic.clone(),
+            points_topic: config.points_topic.clone(),
+            odom_topic: config.odom_topic.clone(),
+            demo_length: config.demo_length,
+            frame_stride: config.frame_stride,
+            grid: config.grid,
+            ground_z: config.ground_z,
+        })
+    }
+
+    /// What differs between a cache's key and this one, for the user.
+    fn difference(&self, cached: &CacheKey) -> String {
+        if self.bag_files != cached.bag_files {
+            "the bag's files changed".into()
+        } else {
+            "the dataset parameters changed".into()
+        }
+    }
+}
+
+impl SampleCache {
+    /// The cache of `bag` in `dir`: used if it is up to date, otherwise built by one pass over
+    /// the bag (`progress` gets the bytes read). Returns how it was found.
+    pub fn open(dir: &Path, bag: &Path, config: &DatasetConfig, progress: impl FnMut(u64)) -> Result<(SampleCache, CacheState), DatasetError> {
+        let name = bag.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "bag".into());
+        let path = dir.join(format!("{name}.samples"));
+        let key = CacheKey::of(bag, config)?;
+        let state = match SampleCache::read(&path, bag) {
+            Ok((cache, cached_key)) if cached_key == key => return Ok((cache, CacheState::Fresh)),
+            Ok((_, cached_key)) => CacheState::Rebuilt(key.difference(&cached_key)),
+            Err(_) if !path.exists() => CacheState::Built,
+            Err(e) => CacheState::Rebuilt(format!("unreadable ({e})")),
+        };
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+        SampleCache::write(&path, bag, &key, config, progress)?;
+        let (cache, _) = SampleCache::read(&path, bag)?;
+        Ok((cache, state))
+    }
+
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// Sample `i`, read from the file (without ground truth: training does not use it).
+    pub fn get(&self, i: usize) -> Result<Sample, DatasetError> {
+        let entry = &self.entries[i];
+        let mut bytes = vec![0u8; entry.len as usize];
+        self.file.read_exact_at(&mut bytes, entry.offset).map_err(io(&self.path))?;
+        let mut features = FeatureGrid::empty(entry.header.clone(), entry.spec);
+        features.center = entry.center;
+        decode_features(&bytes, &mut features).map_err(|why| self.corrupt(format!("sample {i}: {why}")))?;
+        Ok(Sample { features, demo: entry.demo.clone(), demo_path: entry.demo_path.clone(), truth: None, corner_cases: None })
+    }
+
+    fn corrupt(&self, why: String) -> DatasetError {
+        DatasetError::Cache { path: self.path.clone(), why }
+    }
+
+    /// One pass over the bag: features written as they are decoded, the table at the end.
+    fn write(path: &Path, bag: &Path, key: &CacheKey, config: &DatasetConfig, progress: impl FnMut(u64)) -> Result<(), DatasetError> {
+        let partial = path.with_extension("samples.partial");
+        let file = std::fs::File::create(&partial).map_err(io(&partial))?;
+        let mut out = BufWriter::with_capacity(1 << 20, file);
+        out.write_all(MAGIC).map_err(io(&partial))?;
+        writeln!(out, "{}", serde_json::to_string(key).expect("keys serialise")).map_err(io(&partial))?;
+        let mut buffer = Vec::new();
+        let scan = config.scan(
+            bag,
+            false,
+            |features, topic, index| {
+                if let Some(&value) = features.data.iter().find(|v| !(v.abs() < 65504.0)) {
+                    return Err(DatasetError::OutOfRange { bag: bag.into(), topic: topic.into(), index, value });
+                }
+                let offset = out.stream_position().map_err(io(&partial))?;
+                encode_features(&features, &mut buffer);
+                out.write_all(&buffer).map_err(io(&partial))?;
+                Ok((offset, buffer.len() as u64, features.header, features.center, features.spec))
+            },
+            progress,
+        )?;
+        let mut entries = Vec::new();
+        let mut skipped_short = 0;
+        for (stamp, (offset, len, header, center, spec)) in scan.frames {
+            match config.demonstration(&scan.trajectory, stamp, &spec) {
+                Some((demo, demo_path)) => entries.push(Entry { offset, len, header, center, spec, demo, demo_path }),
+                None => skipped_short += 1,
+            }
+        }
+        let table = serde_json::to_vec(&Table { entries, skipped_short }).expect("tables serialise");
+        let table_offset = out.stream_position().map_err(io(&partial))?;
+        out.write_all(&table).map_err(io(&partial))?;
+        out.write_all(&table_offset.to_le_bytes()).map_err(io(&partial))?;
+        out.write_all(&(table.len() as u64).to_le_bytes()).map_err(io(&partial))?;
+        out.write_all(MAGIC).map_err(io(&partial))?;
+        out.into_inner().map_err(|e| io(&partial)(e.into_error()))?.sync_all().map_err(io(&partial))?;
+        std::fs::rename(&partial, path).map_err(io(path))
+    }
+
+    fn read(path: &Path, bag: &Path) -> Result<(SampleCache, CacheKey), DatasetError> {
+        let file = std::fs::File::open(path).map_err(io(path))?;
+        let corrupt = |why: &str| DatasetError::Cache { path: path.into(), why: why.into() };
+        let len = file.metadata().map_err(io(path))?.len();
+        let mut head = vec![0u8; MAGIC.len()];
+        file.read_exact_at(&mut head, 0).map_err(|_| corrupt("too short for a sample cache"))?;
+        let trailer_len = 16 + MAGIC.len() as u64;
+        if head != MAGIC || len < MAGIC.len() as u64 + trailer_len {
+            return Err(corrupt("not an irl_costmap sample cache of this version"));
+        }
+        let mut trailer = vec![0u8; trailer_len as usize];
+        file.read_exact_at(&mut trailer, len - trailer_len).map_err(io(path))?;
+        if &trailer[16..] != MAGIC {
+            return Err(corrupt("cut short (no end mark)"));
+        }
+        let table_offset = u64::from_le_bytes(trailer[..8].try_into().expect("8 bytes"));
+        let table_len = u64::from_le_bytes(trailer[8..16].try_into().expect("8 bytes"));
+        if table_offset.checked_add(table_len) != Some(len - trailer_len) {
+            return Err(corrupt("its sample table is not where its end says"));
+        }
+        // The key line, read in pieces until its newline.
+        let mut key_line = Vec::new();
+        let mut at = MAGIC.len() as u64;
+        while !key_line.contains(&b'\n') && at < table_offset {
+            let mut piece = vec![0u8; 4096.min((table_offset - at) as usize)];
+            file.read_exact_at(&mut piece, at).map_err(io(path))?;
+            at += piece.len() as u64;
+            key_line.extend(piece);
+        }
+        let end = key_line.iter().position(|&b| b == b'\n').ok_or_else(|| corrupt("no key line"))?;
+        let key: CacheKey = serde_json::from_slice(&key_line[..end]).map_err(|e| corrupt(&format!("bad key: {e}")))?;
+        let mut table = vec![0u8; table_len as usize];
+        file.read_exact_at(&mut table, table_offset).map_err(io(path))?;
+        let table: Table = serde_json::from_slice(&table).map_err(|e| corrupt(&format!("bad sample table: {e}")))?;
+        if table.entries.iter().any(|e| e.offset.checked_add(e.len).is_none_or(|end| end > table_offset)) {
+            return Err(corrupt("a sample lies outside the file's records"));
+        }
+        let cache = SampleCache { path: path.into(), bag: bag.into(), file, entries: table.entries, skipped_short: table.skipped_short };
+        Ok((cache, key))
+    }
+}
+
+#[derive(Serialize, Deserialize)]
+struct Table {
+    entries: Vec<Entry>,
+    skipped_short: usize,
+}
+
+/// The compact record of a grid's features (see the module's documentation).
+fn encode_features(grid: &FeatureGrid, out: &mut Vec<u8>) {
+    let n = grid.spec.cells();
+    let stored: Vec<usize> = (0..n).filter(|&k| (0..CHANNELS.len()).any(|c| grid.channel(c)[k] != 0.0)).collect();
+    out.clear();
+    out.extend((stored.len() as u32).to_le_bytes());
+    let mut mask = vec![0u8; n.div_ceil(8)];
+    stored.iter().for_each(|&k| mask[k / 8] |= 1 << (k % 8));
+    out.extend(mask);
+    for c in 0..CHANNELS.len() {
+        let plane = grid.channel(c);
+        out.extend(stored.iter().flat_map(|&k| f16::from_f32(plane[k]).to_le_bytes()));
+    }
+}
+
+fn decode_features(bytes: &[u8], grid: &mut FeatureGrid) -> Result<(), String> {
+    let n = grid.spec.cells();
+    let count = bytes.get(..4).map(|b| u32::from_le_bytes(b.try_into().expect("4 bytes")) as usize).ok_or("no cell count")?;
+    let mask = bytes.get(4..4 + n.div_ceil(8)).ok_or("cell mask cut short")?;
+    let stored: Vec<usize> = (0..n).filter(|&k| mask[k / 8] & (1 << (k % 8)) != 0).collect();
+    let values = &bytes[4 + mask.len()..];
+    if stored.len() != count || values.len() != 2 * count * CHANNELS.len() {
+        return Err(format!("{} stored cells and {} value bytes for a count of {count}", stored.len(), values.len()));
+    }
+    for (c, plane) in values.chunks_exact(2 * count).enumerate() {
+        let dst = grid.channel_mut(c);
+        for (&k, v) in stored.iter().zip(plane.chunks_exact(2)) {
+            dst[k] = f16::from_le_bytes([v[0], v[1]]).to_f32();
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn features_survive_the_compact_record_to_f16_precision() {
+        let spec = GridSpec { rows: 13, cols: 11, resolution: 0.25 };
+        let mut grid = FeatureGrid::empty(Header::default(), spec);
+        for c in 0..CHANNELS.len() {
+            for k in (c..spec.cells()).step_by(5) {
+                grid.channel_mut(c)[k] = (k as f32 * 0.37).sin() * 4.0;
+            }
+        }
+        let mut bytes = Vec::new();
+        encode_features(&grid, &mut bytes);
+        let mut back = FeatureGrid::empty(Header::default(), spec);
+        decode_features(&bytes, &mut back).unwrap();
+        for (a, b) in grid.data.iter().zip(&back.data) {
+            assert!((a - b).abs() <= a.abs() / 1024.0, "{a} -> {b}");
+            assert_eq!(*a == 0.0, *b == 0.0, "zeros stay zeros, others stay non-zero");
+        }
+        assert!(decode_features(&bytes[..bytes.len() - 1], &mut back).is_err(), "a short record is an error");
+    }
+}

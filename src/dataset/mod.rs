@@ -1,0 +1,338 @@
+//! Training samples from bags: each grid frame with the demonstration that follows it
+//! (DESIGN.md section 2), split into train / validation / test by drive, never by frame.
+
+mod cache;
+
+pub use cache::{CacheState, SampleCache};
+
+use crate::bag::{BagError, BagReader};
+use crate::demo::Trajectory;
+use crate::grid::{grid_points, FeatureGrid, GridError, GridSpec};
+use crate::mdp::rasterize;
+use crate::msgs::grid_map_msgs::GridMap;
+use crate::msgs::nav_msgs::{Odometry, OccupancyGrid};
+use crate::pose::Pose2;
+use crate::msgs::sensor_msgs::PointCloud2;
+use rand::seq::SliceRandom;
+use rand::SeedableRng;
+use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DatasetConfig {
+    /// GridMap input; used when the bag has it.
+    pub grid_topic: String,
+    /// PointCloud2 input, gridded with the node's code when the bag has no `grid_topic`.
+    pub points_topic: String,
+    pub odom_topic: String,
+    /// Ground truth for evaluation (never used by training).
+    pub truth_topic: String,
+    pub corner_cases_topic: String,
+    /// Metres of future path that make a demonstration.
+    pub demo_length: f32,
+    /// Take every n-th grid frame (neighbouring frames are nearly the same sample).
+    pub frame_stride: usize,
+    /// Grid geometry for gridding point clouds.
+    pub grid: GridSpec,
+    /// Height of the ground plane in the cloud's frame, for gridding point clouds.
+    pub ground_z: f32,
+    /// Shares of the drives held out for validation and test.
+    pub val_fraction: f32,
+    pub test_fraction: f32,
+    /// Seed of the split.
+    pub split_seed: u64,
+}
+
+impl Default for DatasetConfig {
+    fn default() -> Self {
+        DatasetConfig {
+            grid_topic: "/lidar/grid".into(),
+            points_topic: "/lidar/points".into(),
+            odom_topic: "/odom".into(),
+            truth_topic: "/ground_truth/cost".into(),
+            corner_cases_topic: "/ground_truth/corner_cases".into(),
+            demo_length: 15.0,
+            frame_stride: 10,
+            grid: GridSpec::default(),
+            ground_z: 0.0,
+            val_fraction: 0.2,
+            test_fraction: 0.2,
+            split_seed: 0,
+        }
+    }
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum DatasetError {
+    #[error(transparent)]
+    Bag(#[from] BagError),
+    #[error("{bag}: no odometry on {topic}: the demonstrations come from it (topics: {topics})")]
+    NoOdometry { bag: PathBuf, topic: String, topics: String },
+    #[error("{bag}: no grids on {grid} and no point clouds on {points} (topics: {topics})")]
+    NoInput { bag: PathBuf, grid: String, points: String, topics: String },
+    #[error("{bag}: {topic} message #{index}: {source}")]
+    Grid { bag: PathBuf, topic: String, index: u64, source: GridError },
+    #[error("{bag}: {topic} message #{index} is {got}, but the other frames are {expected}")]
+    Geometry { bag: PathBuf, topic: String, index: u64, got: String, expected: String },
+    #[error("need at least 3 drives (bags) to split by drive into train, validation and test; got {0}")]
+    TooFewDrives(usize),
+    #[error("no bags given")]
+    NoBags,
+    #[error("{bag}: {topic} message #{index}: a feature value of {value} is out of the sample cache's f16 range (|v| < 65504)")]
+    OutOfRange { bag: PathBuf, topic: String, index: u64, value: f32 },
+    #[error("{path}: {why}")]
+    Cache { path: PathBuf, why: String },
+}
+
+/// One grid frame and the demonstration that starts there.
+#[derive(Debug, Clone)]
+pub struct Sample {
+    pub features: FeatureGrid,
+    /// The demonstration as an 8-connected cell path from the vehicle's cell.
+    pub demo: Vec<usize>,
+    /// The same path in metres, in the grid frame.
+    pub demo_path: Vec<(f32, f32)>,
+    pub truth: Option<OccupancyGrid>,
+    pub corner_cases: Option<OccupancyGrid>,
+}
+
+/// The samples of one bag.
+#[derive(Debug, Clone)]
+pub struct Drive {
+    pub bag: PathBuf,
+    pub samples: Vec<Sample>,
+    /// Grid frames skipped for lack of `demo_length` metres of future path.
+    pub skipped_short: usize,
+    pub frames: usize,
+}
+
+/// What one pass over a bag found: frames kept as the caller chose (`H`), with their stamps.
+struct Scan<H> {
+    trajectory: Trajectory,
+    truths: HashMap<u64, OccupancyGrid>,
+    corners: HashMap<u64, OccupancyGrid>,
+    frames: Vec<(u64, H)>,
+    /// Input frames in the bag, those skipped by `frame_stride` included.
+    frames_seen: usize,
+}
+
+/// Train, validation and test drives.
+#[derive(Debug, Clone, Default)]
+pub struct Split {
+    pub train: Vec<Drive>,
+    pub val: Vec<Drive>,
+    pub test: Vec<Drive>,
+}
+
+impl Split {
+    pub fn samples(drives: &[Drive]) -> impl Iterator<Item = &Sample> {
+        drives.iter().flat_map(|d| d.samples.iter())
+    }
+}
+
+/// Samples by index: in memory (drives from [`DatasetConfig::load_drive`]) or read one at a
+/// time from sample caches (a data set larger than memory).
+pub trait SampleSet: Sync {
+    fn len(&self) -> usize;
+    fn get(&self, i: usize) -> Result<Cow<'_, Sample>, DatasetError>;
+
+    fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// The drive holding sample `i` of the concatenation of `parts`, and its index there.
+fn locate<T>(parts: &[T], len: impl Fn(&T) -> usize, mut i: usize) -> (&T, usize) {
+    for part in parts {
+        if i < len(part) {
+            return (part, i);
+        }
+        i -= len(part);
+    }
+    panic!("sample index out of range")
+}
+
+impl SampleSet for Vec<Drive> {
+    fn len(&self) -> usize {
+        self.iter().map(|d| d.samples.len()).sum()
+    }
+
+    fn get(&self, i: usize) -> Result<Cow<'_, Sample>, DatasetError> {
+        let (drive, i) = locate(self, |d| d.samples.len(), i);
+        Ok(Cow::Borrowed(&drive.samples[i]))
+    }
+}
+
+impl SampleSet for Vec<SampleCache> {
+    fn len(&self) -> usize {
+        self.iter().map(SampleCache::len).sum()
+    }
+
+    fn get(&self, i: usize) -> Result<Cow<'_, Sample>, DatasetError> {
+        let (cache, i) = locate(self, SampleCache::len, i);
+        Ok(Cow::Owned(cache.get(i)?))
+    }
+}
+
+fn topic_list(reader: &BagReader) -> String {
+    reader
+        .metadata()
+        .map(|m| m.topics_with_message_count.iter().map(|t| t.topic_metadata.name.clone()).collect::<Vec<_>>().join(", "))
+        .unwrap_or_default()
+}
+
+fn has_topic(reader: &BagReader, topic: &str) -> bool {
+    reader.metadata().is_some_and(|m| m.topics_with_message_count.iter().any(|t| t.topic_metadata.name == topic && t.message_count > 0))
+}
+
+impl DatasetConfig {
+    /// Every bag directory under `paths` (a bag itself, or a folder of bags), sorted.
+    pub fn find_bags(paths: &[PathBuf]) -> Result<Vec<PathBuf>, DatasetError> {
+        let mut bags = Vec::new();
+        for path in paths {
+            if path.join("metadata.yaml").is_file() || path.is_file() {
+                bags.push(path.clone());
+            } else {
+                let entries = std::fs::read_dir(path).map_err(|source| BagError::Io { path: path.clone(), source })?;
+                let mut found: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join("metadata.yaml").is_file()).collect();
+                if found.is_empty() {
+                    return Err(BagError::Io { path: path.clone(), source: std::io::Error::new(std::io::ErrorKind::NotFound, "no rosbag2 bags (directories with metadata.yaml) here") }.into());
+                }
+                bags.append(&mut found);
+            }
+        }
+        bags.sort();
+        bags.dedup();
+        if bags.is_empty() {
+            return Err(DatasetError::NoBags);
+        }
+        Ok(bags)
+    }
+
+    /// The samples of one bag, in memory, with ground truth where the bag has it.
+    pub fn load_drive(&self, bag: &Path) -> Result<Drive, DatasetError> {
+        let mut scan = self.scan(bag, true, |features, _, _| Ok(features), |_| {})?;
+        let mut drive = Drive { bag: bag.into(), samples: Vec::new(), skipped_short: 0, frames: scan.frames_seen };
+        for (stamp, features) in scan.frames {
+            match self.demonstration(&scan.trajectory, stamp, &features.spec) {
+                None => drive.skipped_short += 1,
+                Some((demo, demo_path)) => {
+                    let (truth, corner_cases) = (scan.truths.remove(&stamp), scan.corners.remove(&stamp));
+                    drive.samples.push(Sample { features, demo, demo_path, truth, corner_cases });
+                }
+            }
+        }
+        Ok(drive)
+    }
+
+    /// The demonstration that starts at a grid frame of time `stamp`: the future path of
+    /// `demo_length` metres as grid cells (cut at the goal's first visit) and in metres;
+    /// `None` when the drive ends first or the path does not leave its first cell.
+    fn demonstration(&self, trajectory: &Trajectory, stamp: u64, spec: &GridSpec) -> Option<(Vec<usize>, Vec<(f32, f32)>)> {
+        let path = trajectory.future_path(stamp, self.demo_length)?;
+        let mut demo = rasterize(&path, spec);
+        // The goal is absorbing: a path that passed its last cell before ends there.
+        if let Some(first) = demo.iter().position(|c| Some(c) == demo.last()) {
+            demo.truncate(first + 1);
+        }
+        (demo.len() >= 2 && demo[0] != demo[demo.len() - 1]).then_some((demo, path))
+    }
+
+    /// One pass over a bag: its odometry, its ground truth by stamp (with `truth`), and every
+    /// `frame_stride`-th input frame, handed to `keep` as soon as it is decoded (with its
+    /// topic and message index) so that a caller can store it compactly. `progress` gets the bytes read.
+    fn scan<H>(
+        &self,
+        bag: &Path,
+        truth: bool,
+        mut keep: impl FnMut(FeatureGrid, &str, u64) -> Result<H, DatasetError>,
+        mut progress: impl FnMut(u64),
+    ) -> Result<Scan<H>, DatasetError> {
+        let reader = BagReader::open(bag)?;
+        if reader.metadata().is_some() && !has_topic(&reader, &self.odom_topic) {
+            return Err(DatasetError::NoOdometry { bag: bag.into(), topic: self.odom_topic.clone(), topics: topic_list(&reader) });
+        }
+        let use_points = !has_topic(&reader, &self.grid_topic) && has_topic(&reader, &self.points_topic);
+        let input = if use_points { &self.points_topic } else { &self.grid_topic };
+        let mut topics = vec![self.odom_topic.as_str(), input.as_str()];
+        if truth {
+            topics.extend([self.truth_topic.as_str(), self.corner_cases_topic.as_str()]);
+        }
+        let mut scan = Scan { trajectory: Trajectory::default(), truths: HashMap::new(), corners: HashMap::new(), frames: Vec::new(), frames_seen: 0 };
+        let (mut odometry, mut geometry) = (Vec::new(), None::<GridSpec>);
+        let mut messages = reader.messages(&topics);
+        while let Some(msg) = messages.next() {
+            let msg = msg?;
+            progress(messages.bytes_read());
+            let topic = msg.topic();
+            if topic == self.odom_topic {
+                let odom: Odometry = msg.decode()?;
+                odometry.push((odom.header.stamp.as_nanos(), Pose2::from_pose(&odom.pose.pose)));
+            } else if topic == self.truth_topic || topic == self.corner_cases_topic {
+                let grid: OccupancyGrid = msg.decode()?;
+                let by_stamp = if topic == self.truth_topic { &mut scan.truths } else { &mut scan.corners };
+                by_stamp.insert(grid.header.stamp.as_nanos(), grid);
+            } else {
+                scan.frames_seen += 1;
+                if (scan.frames_seen - 1) % self.frame_stride.max(1) != 0 {
+                    continue;
+                }
+                let grid_error = |source| DatasetError::Grid { bag: bag.into(), topic: input.clone(), index: msg.index, source };
+                let features = if use_points {
+                    grid_points(&msg.decode::<PointCloud2>()?, self.grid, self.ground_z).map_err(grid_error)?
+                } else {
+                    FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?).map_err(grid_error)?
+                };
+                match geometry {
+                    None => geometry = Some(features.spec),
+                    Some(spec) if spec != features.spec => {
+                        return Err(DatasetError::Geometry {
+                            bag: bag.into(),
+                            topic: input.clone(),
+                            index: msg.index,
+                            got: features.spec.to_string(),
+                            expected: spec.to_string(),
+                        })
+                    }
+                    Some(_) => {}
+                }
+                let stamp = features.header.stamp.as_nanos();
+                scan.frames.push((stamp, keep(features, input, msg.index)?));
+            }
+        }
+        if scan.frames_seen == 0 {
+            return Err(DatasetError::NoInput { bag: bag.into(), grid: self.grid_topic.clone(), points: self.points_topic.clone(), topics: topic_list(&reader) });
+        }
+        scan.trajectory = Trajectory::from_stamped(odometry);
+        if scan.trajectory.is_empty() {
+            return Err(DatasetError::NoOdometry { bag: bag.into(), topic: self.odom_topic.clone(), topics: topic_list(&reader) });
+        }
+        Ok(scan)
+    }
+
+    /// Splits drives (sorted by path, then shuffled with `split_seed`) into train, validation
+    /// and test; each part gets at least one drive.
+    pub fn split(&self, drives: Vec<Drive>) -> Result<Split, DatasetError> {
+        let (train, val, test) = self.split_by_drive(drives, |d| &d.bag)?;
+        Ok(Split { train, val, test })
+    }
+
+    /// The split of [`DatasetConfig::split`] over anything that names its bag (bag paths
+    /// themselves, before any is read).
+    pub fn split_by_drive<T>(&self, mut drives: Vec<T>, bag: impl Fn(&T) -> &Path) -> Result<(Vec<T>, Vec<T>, Vec<T>), DatasetError> {
+        let n = drives.len();
+        if n < 3 {
+            return Err(DatasetError::TooFewDrives(n));
+        }
+        drives.sort_by(|a, b| bag(a).cmp(bag(b)));
+        drives.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(self.split_seed));
+        let n_test = ((n as f32 * self.test_fraction).round() as usize).clamp(1, n - 2);
+        let n_val = ((n as f32 * self.val_fraction).round() as usize).clamp(1, n - 1 - n_test);
+        let test = drives.split_off(n - n_test);
+        let val = drives.split_off(n - n_test - n_val);
+        Ok((drives, val, test))
+    }
+}
