@@ -26,7 +26,8 @@ costmap_train:
       svf_steps_per_demo_cell: 4.0  # forward-pass steps per cell of demonstration
       svf_tolerance: 0.0001 # forward pass stops when less mass is left outside the goal
       window_margin_cells: 24  # each demonstration's MDP is solved on its bounding box grown by this
-                            # many cells (6 m at 0.25 m), not the whole grid; ~ (null: whole grid)
+                            # many cells (6 m at 0.25 m), not the whole grid (~ for the whole grid);
+                            # 24 moves the NLL by 5e-10 on simulated samples, 16 by 9e-3 (tests/mdp.rs)
     prior:                  # the manual cost function used for pretraining (see params/prior.yaml)
       height_threshold: 0.3
       inflation_radius: 0.6

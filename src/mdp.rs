@@ -80,6 +80,12 @@ pub enum MdpError {
 }
 
 impl MdpConfig {
+    /// The cells of a `rows x cols` grid a demonstration's MDP is solved on: its bounding box
+    /// grown by `window_margin_cells`, or the whole grid.
+    pub fn window(&self, demo: &[usize], rows: usize, cols: usize) -> Window {
+        self.window_margin_cells.map_or(Window::whole(rows, cols), |margin| Window::around(demo, rows, cols, margin))
+    }
+
     /// Checks the convergence bound and alpha.
     pub fn validate(&self) -> Result<(), MdpError> {
         let sum = 4.0 * (-self.beta).exp() + 4.0 * (-SQRT2 * self.beta).exp();
@@ -456,10 +462,7 @@ impl DemoMdp {
         if cost.len() != rows * cols {
             return Err(MdpError::Size { len: cost.len(), rows, cols });
         }
-        let window = match config.window_margin_cells {
-            Some(margin) => Window::around(demo, rows, cols, margin),
-            None => Window::whole(rows, cols),
-        };
+        let window = config.window(demo, rows, cols);
         let mdp = GridMdp::new(&window.crop(cost), window.rows, window.cols, config)?;
         Ok(DemoMdp { window, mdp, demo: demo.iter().map(|&k| window.local(k)).collect() })
     }

@@ -169,18 +169,23 @@ impl TrainConfig {
     }
 }
 
-/// Mean NLL per demonstration of `set` under the MDP of the costs `cost` gives each sample,
-/// in parallel, one sample in memory per thread.
-pub fn mean_nll(set: &dyn SampleSet, cost: impl Fn(&Sample) -> Result<Vec<f32>, TrainError> + Sync, mdp: &MdpConfig) -> Result<f32, TrainError> {
+/// Mean NLL per demonstration of `set` under the MDP of the costs `cost(sample, window)` gives
+/// over each demonstration's MDP window, in parallel, one sample in memory per thread.
+pub fn mean_nll(set: &dyn SampleSet, cost: impl Fn(&Sample, &Window) -> Result<Vec<f32>, TrainError> + Sync, mdp: &MdpConfig) -> Result<f32, TrainError> {
     let nlls = (0..set.len())
         .into_par_iter()
         .map(|i| {
             let s = set.get(i)?;
-            let spec = s.features.spec;
-            Ok(DemoMdp::new(&cost(&s)?, spec.rows, spec.cols, &s.demo, *mdp)?.nll()?)
+            let window = mdp.window(&s.demo, s.features.spec.rows, s.features.spec.cols);
+            let demo: Vec<usize> = s.demo.iter().map(|&k| window.local(k)).collect();
+            Ok(DemoMdp::new(&cost(&s, &window)?, window.rows, window.cols, &demo, *mdp)?.nll()?)
         })
         .collect::<Result<Vec<f32>, TrainError>>()?;
     Ok(nlls.iter().sum::<f32>() / nlls.len().max(1) as f32)
+}
+
+fn checkpoint_error(path: &Path, why: impl std::fmt::Display) -> TrainError {
+    TrainError::Checkpoint { path: path.into(), why: why.to_string() }
 }
 
 fn checkpoint_paths(out: &Path) -> (PathBuf, PathBuf, PathBuf) {
@@ -210,21 +215,17 @@ pub fn train(
     if val.is_empty() {
         return Err(TrainError::Empty("validation"));
     }
-    let prior_val_nll = mean_nll(val, |s| Ok(config.prior.cost(&s.features)), &config.mdp)?;
+    let prior_val_nll = mean_nll(val, |s, window| Ok(window.crop(&config.prior.cost(&s.features))), &config.mdp)?;
 
     let (ckpt_model, ckpt_optim, ckpt_state) = checkpoint_paths(out);
-    let ckpt_err = |path: &Path| {
-        let path = path.to_path_buf();
-        move |why: String| TrainError::Checkpoint { path, why }
-    };
     // Burn seeds its initialisers from its own RNG.
     device.seed(config.seed);
     let adam = || AdamConfig::new().with_weight_decay(Some(WeightDecayConfig::new(config.weight_decay))).init();
     let (mut model, mut optim, mut state) = if resume {
         let model = CostModel::load(&ckpt_model, device)?;
-        let optim = adam().load(&ckpt_optim).map_err(|e| ckpt_err(&ckpt_optim)(e.to_string()))?;
-        let text = std::fs::read_to_string(&ckpt_state).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
-        let state: RunState = serde_json::from_str(&text).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
+        let optim = adam().load(&ckpt_optim).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
+        let text = std::fs::read_to_string(&ckpt_state).map_err(|e| checkpoint_error(&ckpt_state, e))?;
+        let state: RunState = serde_json::from_str(&text).map_err(|e| checkpoint_error(&ckpt_state, e))?;
         (model, optim, state)
     } else {
         let mut fit = NormalizationFit::default();
@@ -256,7 +257,12 @@ pub fn train(
             break;
         }
         if !pretraining && state.medirl_start_val_nll.is_none() {
-            state.medirl_start_val_nll = Some(validation_nll(&model, val, &config.mdp)?);
+            // After pretraining, its last epoch already measured these weights.
+            let pretrained = state.history.last().filter(|r| r.phase == "pretrain").map(|r| r.val_nll);
+            state.medirl_start_val_nll = Some(match pretrained {
+                Some(nll) => nll,
+                None => validation_nll(&model, val, &config.mdp)?,
+            });
         }
         let phase = if pretraining { "pretrain" } else { "medirl" };
         let epoch = if pretraining { state.pretrain_done + 1 } else { state.medirl_done + 1 };
@@ -307,8 +313,8 @@ pub fn train(
         progress.end_epoch(&report);
         state.history.push(report);
         model.save(&ckpt_model)?;
-        optim.save(&ckpt_optim).map_err(|e| ckpt_err(&ckpt_optim)(e.to_string()))?;
-        std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises")).map_err(|e| ckpt_err(&ckpt_state)(e.to_string()))?;
+        optim.save(&ckpt_optim).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
+        std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises")).map_err(|e| checkpoint_error(&ckpt_state, e))?;
     }
     let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
     let medirl_start_val_nll = state.medirl_start_val_nll.expect("set before the first MEDIRL epoch");
@@ -342,7 +348,7 @@ pub fn demo_threshold(model: &CostModel, samples: &dyn SampleSet, recall: f32) -
 
 /// Mean NLL per validation demonstration under the model's costs.
 fn validation_nll(model: &CostModel, val: &dyn SampleSet, mdp: &MdpConfig) -> Result<f32, TrainError> {
-    mean_nll(val, |s| Ok(model.cost(&s.features)?), mdp)
+    mean_nll(val, |s, window| Ok(model.cost_in(&s.features, window)?), mdp)
 }
 
 /// A sample's loss and its gradient with respect to each cell's cost (of the cells it was
@@ -381,9 +387,7 @@ fn step(
             // The costs inside the region equal the whole grid's when the network sees the
             // region grown by its receptive field, aligned for its pooling.
             let window = region(s).map_or(whole, |w| w.grown_even(RECEPTIVE_RADIUS));
-            let input = model.normalized(&[&s.features])?;
-            let input: Vec<f32> = input.chunks(spec.cells()).flat_map(|channel| window.crop(channel)).collect();
-            passes.push((cpu.forward_pass(&input, window.rows, window.cols), window));
+            passes.push((cpu.forward_pass(&model.normalized_window(&s.features, &window)?, window.rows, window.cols), window));
         }
         let losses = passes.par_iter().enumerate().map(|(b, (pass, window))| loss(b, &pass.cost, window)).collect::<Result<Vec<_>, _>>()?;
         let mut grads = NetGradients::zeros(&cpu);
@@ -412,7 +416,7 @@ pub fn medirl_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&S
     let spec = samples[0].features.spec;
     // Where the MDP reads costs: its window (pooling needs even grids to be cut exactly).
     let even = spec.rows % 2 == 0 && spec.cols % 2 == 0;
-    let mdp_window = |s: &Sample| config.mdp.window_margin_cells.filter(|_| even).map(|m| Window::around(&s.demo, spec.rows, spec.cols, m));
+    let mdp_window = |s: &Sample| even.then(|| config.mdp.window(&s.demo, spec.rows, spec.cols));
     step(model, optim, config.lr, samples, mdp_window, |b, cost, window| {
         let demo: Vec<usize> = samples[b].demo.iter().map(|&k| window.local(k)).collect();
         let loss = DemoMdp::new(cost, window.rows, window.cols, &demo, config.mdp)?.loss()?;

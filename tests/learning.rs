@@ -71,7 +71,7 @@ fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
                 device.seed(seed);
                 CostModel::new(header.clone(), &device)
             };
-            irl_costmap::train::mean_nll(&split.val, |s| Ok(model.cost(&s.features)?), &Default::default()).unwrap()
+            irl_costmap::train::mean_nll(&split.val, |s, window| Ok(model.cost_in(&s.features, window)?), &Default::default()).unwrap()
         })
         .sum();
     total / n as f32
@@ -141,6 +141,12 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     assert_eq!(before.len(), grid.spec.cells());
     assert!(before.iter().zip(&after).all(|(a, b)| a.to_bits() == b.to_bits()), "bit for bit");
     assert!(before.iter().all(|c| *c > 0.0 && *c < 1.0));
+    // The costs of a demonstration's MDP window, with the network run only around it.
+    let sample = &split.test[0].samples[0];
+    let window = irl_costmap::mdp::MdpConfig::default().window(&sample.demo, grid.spec.rows, grid.spec.cols);
+    let part = loaded.cost_in(grid, &window).unwrap();
+    let worst = part.iter().zip(window.crop(&after)).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(window.rows * window.cols < grid.spec.cells() && worst < 1e-6, "{window:?}: {worst}");
 
     // Truncated, foreign, and made for other channels: clear errors.
     let bytes = std::fs::read(&path).unwrap();

@@ -210,8 +210,9 @@ fn open_caches(config: &DatasetConfig, dir: &std::path::Path, bags: &[PathBuf]) 
         bar.set_position(done + size(bag));
         match state {
             CacheState::Fresh => {}
-            CacheState::Built => bar.println(format!("{}: {} samples cached in {}", bag.display(), cache.len(), cache.path.display())),
-            CacheState::Rebuilt(why) => bar.println(format!("{}: cache was stale ({why}), rebuilt: {} samples", bag.display(), cache.len())),
+            // suspend, not println: the message must show when the bar is hidden (no terminal).
+            CacheState::Built => bar.suspend(|| eprintln!("{}: {} samples cached in {}", bag.display(), cache.len(), cache.path.display())),
+            CacheState::Rebuilt(why) => bar.suspend(|| eprintln!("{}: the cache was stale ({why}); rebuilt: {} samples", bag.display(), cache.len())),
         }
         caches.push(cache);
     }

@@ -19,7 +19,7 @@ mod cpu;
 pub use backward::{ConvGradient, NetGradients};
 pub use cpu::{CpuNet, ForwardPass};
 
-use crate::grid::{FeatureGrid, GridSpec, CHANNELS};
+use crate::grid::{FeatureGrid, GridSpec, Window, CHANNELS};
 use crate::mdp::MdpConfig;
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
@@ -265,7 +265,7 @@ impl CostModel {
     }
 
     /// The grids' channels, normalised, one after the other.
-    pub(crate) fn normalized(&self, grids: &[&FeatureGrid]) -> Result<Vec<f32>, ModelError> {
+    fn normalized(&self, grids: &[&FeatureGrid]) -> Result<Vec<f32>, ModelError> {
         let spec = grids[0].spec;
         let mut data = Vec::with_capacity(grids.len() * CHANNELS.len() * spec.cells());
         for g in grids {
@@ -295,6 +295,24 @@ impl CostModel {
         }
         let input = self.normalized(&[grid])?;
         Ok(CpuNet::new(&self.net).forward(&input, grid.spec.rows, grid.spec.cols))
+    }
+
+    /// The costs of `window` of `grid`, row-major over the window. On a CPU the network runs
+    /// only on the window grown by [`RECEPTIVE_RADIUS`] (the same costs as on the whole grid;
+    /// grids of odd size run whole, as pooling cannot be cut exactly there).
+    pub fn cost_in(&self, grid: &FeatureGrid, window: &Window) -> Result<Vec<f32>, ModelError> {
+        if cfg!(feature = "wgpu") || grid.spec.rows % 2 == 1 || grid.spec.cols % 2 == 1 {
+            return Ok(window.crop(&self.cost(grid)?));
+        }
+        let around = window.grown_even(RECEPTIVE_RADIUS);
+        let pass = CpuNet::new(&self.net).forward_pass(&self.normalized_window(grid, &around)?, around.rows, around.cols);
+        Ok((0..window.rows * window.cols).map(|k| pass.cost[around.local(window.global(k))]).collect())
+    }
+
+    /// The normalised input (as [`CpuNet::forward`] takes it) of `window` of `grid`.
+    pub(crate) fn normalized_window(&self, grid: &FeatureGrid, window: &Window) -> Result<Vec<f32>, ModelError> {
+        let input = self.normalized(&[grid])?;
+        Ok(input.chunks(grid.spec.cells()).flat_map(|channel| window.crop(channel)).collect())
     }
 
     /// Writes the model file.
