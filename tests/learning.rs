@@ -166,6 +166,19 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     let err = CostModel::load(&other, &device).unwrap_err();
     assert!(matches!(err, ModelError::Channels { .. }), "{err}");
     assert!(matches!(CostModel::load(&dir.path().join("missing"), &device), Err(ModelError::Io { .. })));
+    // A header that does not fit its network (a normalisation short of a channel, a zero
+    // deviation): refused at load, naming what is wrong, not a panic at the first frame.
+    let short_mean: fn(&mut irl_costmap::model::ModelHeader) = |h| {
+        h.normalization.mean.pop();
+    };
+    let zero_std: fn(&mut irl_costmap::model::ModelHeader) = |h| h.normalization.std[2] = 0.0;
+    for (broken, expected) in [(short_mean, "6 means and 7 deviations for 7 channels"), (zero_std, "channel mean_z has mean")] {
+        let mut bad = CostModel { header: model.header.clone(), net: loaded.net.clone(), device: device.clone() };
+        broken(&mut bad.header);
+        bad.save(&other).unwrap();
+        let err = CostModel::load(&other, &device).unwrap_err();
+        assert!(matches!(err, ModelError::Header { .. }) && err.to_string().contains(expected), "{err}");
+    }
 
     // NaN in the grid, and another resolution.
     let mut bad = grid.clone();

@@ -105,10 +105,17 @@ impl FeatureGrid {
                 size_y,
             });
         }
+        // Every layer's length is checked before the grid is allocated: a message that only
+        // declares a large grid costs nothing.
+        let layers = CHANNELS
+            .iter()
+            .map(|name| {
+                let array = &msg.data[layer_of(name).expect("checked above")];
+                Ok((*name, array, layer_values(name, array, size_x, size_y)?))
+            })
+            .collect::<Result<Vec<_>, GridError>>()?;
         let mut grid = FeatureGrid { center: info.pose, ..FeatureGrid::empty(msg.header.clone(), spec) };
-        for (c, name) in CHANNELS.iter().enumerate() {
-            let array = &msg.data[layer_of(name).expect("checked above")];
-            let values = layer_values(name, array, size_x, size_y)?;
+        for (c, (name, array, values)) in layers.into_iter().enumerate() {
             let row_major = array.layout.dim.first().is_some_and(|d| d.label == "row_index");
             let plane = grid.channel_mut(c);
             let mut bad = 0;

@@ -214,6 +214,32 @@ pub struct ModelHeader {
     pub training: TrainingRecord,
 }
 
+impl ModelHeader {
+    /// Everything inference reads from the header, checked whole, so that a bad file fails at
+    /// load and never at the first frame.
+    pub fn check(&self) -> Result<(), String> {
+        let channels = self.channels.len();
+        if self.net.in_channels != channels || self.net.width == 0 {
+            return Err(format!("a network of {} input channels and width {} for {channels} channels", self.net.in_channels, self.net.width));
+        }
+        let norm = &self.normalization;
+        if norm.mean.len() != channels || norm.std.len() != channels {
+            return Err(format!("a normalisation of {} means and {} deviations for {channels} channels", norm.mean.len(), norm.std.len()));
+        }
+        if let Some(c) = (0..channels).find(|&c| !norm.mean[c].is_finite() || !(norm.std[c].is_finite() && norm.std[c] > 0.0)) {
+            return Err(format!("channel {} has mean {} and deviation {}", self.channels[c], norm.mean[c], norm.std[c]));
+        }
+        let grid = &self.grid;
+        if grid.rows == 0 || grid.cols == 0 || !(grid.resolution.is_finite() && grid.resolution > 0.0) {
+            return Err(format!("a grid of {grid}"));
+        }
+        if !(self.threshold > 0.0 && self.threshold <= 1.0) {
+            return Err(format!("a lethal threshold of {}, not in (0, 1]", self.threshold));
+        }
+        self.mdp.validate().map_err(|e| e.to_string())
+    }
+}
+
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct TrainingRecord {
     pub mode: String,
@@ -234,6 +260,8 @@ pub enum ModelError {
     NotAModel { path: PathBuf, why: String },
     #[error("{path}: the model was made for channels {found:?}, this build reads {expected:?}")]
     Channels { path: PathBuf, found: Vec<String>, expected: Vec<String> },
+    #[error("{path}: its header does not describe a usable model: {why}")]
+    Header { path: PathBuf, why: String },
     #[error("{path}: weights do not load: {why}")]
     Weights { path: PathBuf, why: String },
     #[error("the model was trained at {model} m per cell, the input grid is {input} m per cell")]
@@ -329,6 +357,7 @@ impl CostModel {
         if header.channels != expected {
             return Err(ModelError::Channels { path: path.into(), found: header.channels, expected });
         }
+        header.check().map_err(|why| ModelError::Header { path: path.into(), why })?;
         let mut model = CostModel::new(header, device);
         let mut store = SafetensorsStore::from_file(path);
         let applied = model.net.load_from(&mut store).map_err(|e| ModelError::Weights { path: path.into(), why: e.to_string() })?;
