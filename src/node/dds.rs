@@ -31,6 +31,20 @@ pub enum NodeError {
     Dds { what: String, why: String },
     #[error(transparent)]
     Names(#[from] super::ros_args::RosArgsError),
+    #[error("the inference thread ended ({0}): no cost maps can be published any more")]
+    InferenceEnded(String),
+}
+
+/// Why a thread that should run until shutdown has ended: its panic message, if it panicked.
+fn why_it_ended(thread: std::thread::JoinHandle<()>) -> String {
+    match thread.join() {
+        Ok(()) => "it returned".into(),
+        Err(panic) => match (panic.downcast_ref::<&str>(), panic.downcast_ref::<String>()) {
+            (Some(s), _) => format!("panicked: {s}"),
+            (_, Some(s)) => format!("panicked: {s}"),
+            _ => "panicked".into(),
+        },
+    }
 }
 
 fn dds(what: impl Into<String>) -> impl FnOnce(String) -> NodeError {
@@ -161,6 +175,15 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let mut events = Events::with_capacity(8);
     let status_name = format!("{}: cost map pipeline", fq_name.trim_start_matches('/'));
     while !shutdown.load(Ordering::Relaxed) {
+        // A node without its inference thread would look alive and publish nothing: exit with
+        // an error instead, so that `ros2 launch` (respawn) can restart it.
+        if inference.is_finished() {
+            let err = NodeError::InferenceEnded(why_it_ended(inference));
+            log.error(&err.to_string());
+            node.stop_spinner();
+            let _ = spin_thread.join();
+            return Err(err);
+        }
         // Wake at least every 100 ms to notice a shutdown; a signal may also interrupt the poll.
         let timeout = next_report.saturating_duration_since(Instant::now()).min(Duration::from_millis(100));
         if let Err(e) = poll.poll(&mut events, Some(timeout)) {
@@ -253,5 +276,19 @@ fn infer(mapper: CostMapper, slot: &LatestSlot<Frame>, stats: &PipelineStats, lo
                 log.warn_throttled("bad_frame", WARN_EVERY, || format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_thread_that_ended_says_why() {
+        let panicked = std::thread::spawn(|| panic!("normalisation has 6 entries"));
+        assert_eq!(why_it_ended(panicked), "panicked: normalisation has 6 entries");
+        let formatted = std::thread::spawn(|| panic!("index {} out of range", 6));
+        assert_eq!(why_it_ended(formatted), "panicked: index 6 out of range");
+        assert_eq!(why_it_ended(std::thread::spawn(|| {})), "it returned");
     }
 }
