@@ -44,11 +44,10 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
     assert_eq!(state, CacheState::Rebuilt("the dataset parameters changed".into()));
     assert!(rebuilt.len() >= cache.len(), "shorter demonstrations leave fewer frames without one");
 
-    // The bag changed (a file rewritten): rebuilt.
+    // The bag changed (a file rewritten, so its modification time moved): rebuilt.
     let mcap = std::fs::read_dir(bag).unwrap().map(|e| e.unwrap().path()).find(|p| p.extension().is_some_and(|e| e == "mcap")).unwrap();
-    let bytes = std::fs::read(&mcap).unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(20));
-    std::fs::write(&mcap, &bytes).unwrap();
+    let later = std::fs::metadata(&mcap).unwrap().modified().unwrap() + std::time::Duration::from_secs(10);
+    std::fs::File::options().write(true).open(&mcap).unwrap().set_modified(later).unwrap();
     let (_, state) = SampleCache::open(&caches, bag, &other, |_| {}).unwrap();
     assert_eq!(state, CacheState::Rebuilt("the bag's files changed".into()));
 
