@@ -54,6 +54,30 @@ fn replay_writes_the_input_and_its_cost_maps_with_the_input_stamps() {
 }
 
 #[test]
+fn replay_drops_and_counts_a_message_that_does_not_decode_as_the_node_does() {
+    use irl_costmap::bag::{BagWriter, Qos};
+    use irl_costmap::msgs::grid_map_msgs::GridMap;
+    let dir = tempfile::tempdir().unwrap();
+    let (bag, out) = (dir.path().join("damaged"), dir.path().join("replayed"));
+    let mut writer = BagWriter::create(&bag).unwrap();
+    let topic = writer.add_topic::<GridMap>("/lidar/grid", &[Qos::sensor_data(5)]).unwrap();
+    for (k, msg) in BagReader::open(sample_bag()).unwrap().messages(&["/lidar/grid"]).take(3).enumerate() {
+        let msg = msg.unwrap();
+        let payload = if k == 1 { &msg.data[..40] } else { &msg.data[..] };
+        writer.write_serialized(topic, msg.log_time, payload).unwrap();
+    }
+    writer.finish().unwrap();
+    let run = costmap_node(&["replay", "--bag", bag.to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}")]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
+    assert!(run.status.success(), "{stderr}");
+    assert!(stdout.contains("3 frames of /lidar/grid -> 2 cost maps on /irl_costmap/costmap (1 dropped)"), "{stdout}");
+    assert!(stderr.contains("dropped /lidar/grid message 1:"), "{stderr}");
+    assert_eq!(replayed_maps(&out).len(), 2);
+    let copied: Vec<Vec<u8>> = BagReader::open(&out).unwrap().messages(&["/lidar/grid"]).map(|m| m.unwrap().data).collect();
+    assert_eq!(copied.len(), 3, "the input is copied as recorded, the bad message too");
+}
+
+#[test]
 fn replay_refuses_a_bag_without_the_input_topic() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("replayed");

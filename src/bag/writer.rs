@@ -140,6 +140,12 @@ impl BagWriter {
         result
     }
 
+    /// Writes a message already serialised (CDR with its encapsulation header, as a bag or
+    /// DDS carries it) on `topic` at `log_time`, byte for byte, without decoding it.
+    pub fn write_serialized<T: RosMessage>(&mut self, topic: Topic<T>, log_time: u64, payload: &[u8]) -> Result<(), BagError> {
+        self.write_raw(topic.index, log_time, payload)
+    }
+
     fn write_raw(&mut self, topic: usize, log_time: u64, payload: &[u8]) -> Result<(), BagError> {
         let state = &mut self.topics[topic];
         let header = mcap::records::MessageHeader {

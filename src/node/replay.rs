@@ -28,7 +28,8 @@ pub struct ReplaySummary {
     pub costmap_topic: String,
     pub frames: u64,
     pub published: u64,
-    /// Frames the pipeline refused, as `message index: why` (the bag goes on).
+    /// Messages that did not decode and frames the pipeline refused, as `message index: why`
+    /// (the bag goes on, as the node does).
     pub dropped: Vec<String>,
 }
 
@@ -64,20 +65,20 @@ pub fn replay(node: &Configured, bag: &Path, out: &Path, mut progress: impl FnMu
     };
     for msg in reader.messages(&[&input_topic]) {
         let msg = msg?;
+        summary.frames += 1;
+        // The input is copied as recorded, and what the node would drop (a message that does
+        // not decode, a frame the pipeline refuses) is dropped and counted here too.
         let input = match &copy {
             InputTopic::Grid(t) => {
-                let m = msg.decode::<GridMap>()?;
-                writer.write(*t, msg.log_time, &m)?;
-                Input::GridMap(m)
+                writer.write_serialized(*t, msg.log_time, &msg.data)?;
+                msg.decode::<GridMap>().map(Input::GridMap)
             }
             InputTopic::Points(t) => {
-                let m = msg.decode::<PointCloud2>()?;
-                writer.write(*t, msg.log_time, &m)?;
-                Input::PointCloud(m)
+                writer.write_serialized(*t, msg.log_time, &msg.data)?;
+                msg.decode::<PointCloud2>().map(Input::PointCloud)
             }
         };
-        summary.frames += 1;
-        match node.mapper.process(&input) {
+        match input.map_err(|e| e.to_string()).and_then(|input| node.mapper.process(&input).map_err(|e| e.to_string())) {
             Ok(output) => {
                 writer.write(costmap, msg.log_time, &output.costmap)?;
                 if let (Some(t), Some(m)) = (raw, &output.raw) {
