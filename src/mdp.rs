@@ -459,10 +459,18 @@ pub struct DemoMdp {
 impl DemoMdp {
     /// `demo` is a cell path in the `rows x cols` grid of `cost`.
     pub fn new(cost: &[f32], rows: usize, cols: usize, demo: &[usize], config: MdpConfig) -> Result<DemoMdp, MdpError> {
-        if cost.len() != rows * cols {
-            return Err(MdpError::Size { len: cost.len(), rows, cols });
+        DemoMdp::within(cost, &Window::whole(rows, cols), demo, config)
+    }
+
+    /// `cost` holds the costs of `part` of a grid only (row-major over `part`, which holds the
+    /// demonstration's window), `demo` is a cell path of the grid; the MDP's window, its
+    /// demonstration and the gradient of [`DemoMdp::loss`] are then in `part`'s cells.
+    pub fn within(cost: &[f32], part: &Window, demo: &[usize], config: MdpConfig) -> Result<DemoMdp, MdpError> {
+        if cost.len() != part.rows * part.cols {
+            return Err(MdpError::Size { len: cost.len(), rows: part.rows, cols: part.cols });
         }
-        let window = config.window(demo, rows, cols);
+        let demo: Vec<usize> = demo.iter().map(|&k| part.local(k)).collect();
+        let window = config.window(&demo, part.rows, part.cols);
         let mdp = GridMdp::new(&window.crop(cost), window.rows, window.cols, config)?;
         Ok(DemoMdp { window, mdp, demo: demo.iter().map(|&k| window.local(k)).collect() })
     }

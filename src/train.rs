@@ -6,7 +6,7 @@
 use crate::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
 use crate::grid::{Window, CHANNELS};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
-use crate::model::{CostModel, CpuNet, RECEPTIVE_RADIUS, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord, FORMAT};
+use crate::model::{input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord, FORMAT};
 use crate::prior::PriorConfig;
 use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -177,8 +177,7 @@ pub fn mean_nll(set: &dyn SampleSet, cost: impl Fn(&Sample, &Window) -> Result<V
         .map(|i| {
             let s = set.get(i)?;
             let window = mdp.window(&s.demo, s.features.spec.rows, s.features.spec.cols);
-            let demo: Vec<usize> = s.demo.iter().map(|&k| window.local(k)).collect();
-            Ok(DemoMdp::new(&cost(&s, &window)?, window.rows, window.cols, &demo, *mdp)?.nll()?)
+            Ok(DemoMdp::within(&cost(&s, &window)?, &window, &s.demo, *mdp)?.nll()?)
         })
         .collect::<Result<Vec<f32>, TrainError>>()?;
     Ok(nlls.iter().sum::<f32>() / nlls.len().max(1) as f32)
@@ -384,9 +383,9 @@ fn step(
         let cpu = CpuNet::new(&model.net);
         let mut passes = Vec::with_capacity(samples.len());
         for s in samples {
-            // The costs inside the region equal the whole grid's when the network sees the
-            // region grown by its receptive field, aligned for its pooling.
-            let window = region(s).map_or(whole, |w| w.grown_even(RECEPTIVE_RADIUS));
+            // The costs inside the region equal the whole grid's when the network sees its
+            // input window.
+            let window = region(s).map_or(whole, |w| input_window(&w));
             passes.push((cpu.forward_pass(&model.normalized_window(&s.features, &window)?, window.rows, window.cols), window));
         }
         let losses = passes.par_iter().enumerate().map(|(b, (pass, window))| loss(b, &pass.cost, window)).collect::<Result<Vec<_>, _>>()?;
@@ -414,12 +413,10 @@ fn pretrain_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sam
 /// returns the updated network and the batch's mean NLL.
 pub fn medirl_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
     let spec = samples[0].features.spec;
-    // Where the MDP reads costs: its window (pooling needs even grids to be cut exactly).
-    let even = spec.rows % 2 == 0 && spec.cols % 2 == 0;
-    let mdp_window = |s: &Sample| even.then(|| config.mdp.window(&s.demo, spec.rows, spec.cols));
+    // Where the MDP reads costs: its window.
+    let mdp_window = |s: &Sample| Some(config.mdp.window(&s.demo, spec.rows, spec.cols));
     step(model, optim, config.lr, samples, mdp_window, |b, cost, window| {
-        let demo: Vec<usize> = samples[b].demo.iter().map(|&k| window.local(k)).collect();
-        let loss = DemoMdp::new(cost, window.rows, window.cols, &demo, config.mdp)?.loss()?;
+        let loss = DemoMdp::within(cost, window, &samples[b].demo, config.mdp)?.loss()?;
         Ok((loss.nll, loss.grad))
     })
 }

@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
-use irl_costmap::dataset::{CacheState, DatasetConfig, SampleCache};
+use irl_costmap::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache};
 use irl_costmap::eval::EvalConfig;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::train::{EpochReport, Mode, Progress, TrainConfig};
@@ -197,17 +197,14 @@ enum SplitChoice {
 /// The sample caches of `bags` in `dir`, building what is missing or stale (with a bar over
 /// the bytes of the bags read).
 fn open_caches(config: &DatasetConfig, dir: &std::path::Path, bags: &[PathBuf]) -> anyhow::Result<Vec<SampleCache>> {
-    let size = |bag: &PathBuf| -> u64 {
-        let files = std::fs::read_dir(bag).map(|d| d.filter_map(|e| e.ok()?.metadata().ok()).map(|m| m.len()).sum());
-        files.unwrap_or_else(|_| std::fs::metadata(bag).map_or(0, |m| m.len()))
-    };
+    let sizes = bags.iter().map(|bag| bag_bytes(bag)).collect::<Result<Vec<u64>, _>>()?;
     let bar = irl_costmap::progress::bytes_bar("sample cache");
-    bar.set_length(bags.iter().map(size).sum());
+    bar.set_length(sizes.iter().sum());
     let mut caches = Vec::new();
-    for bag in bags {
+    for (bag, size) in bags.iter().zip(sizes) {
         let done = bar.position();
         let (cache, state) = SampleCache::open(dir, bag, config, |bytes| bar.set_position(done + bytes))?;
-        bar.set_position(done + size(bag));
+        bar.set_position(done + size);
         match state {
             CacheState::Fresh => {}
             // suspend, not println: the message must show when the bar is hidden (no terminal).

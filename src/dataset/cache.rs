@@ -86,23 +86,39 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> DatasetError + '_ {
     move |source| BagError::Io { path: path.into(), source }.into()
 }
 
+/// The files of a bag (a rosbag2 directory's, sorted, or the one .mcap file) with their
+/// metadata.
+fn bag_files(bag: &Path) -> Result<Vec<(PathBuf, std::fs::Metadata)>, DatasetError> {
+    let files: Vec<PathBuf> = if bag.is_dir() {
+        let mut files: Vec<PathBuf> = std::fs::read_dir(bag).map_err(io(bag))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
+        files.sort();
+        files
+    } else {
+        vec![bag.to_path_buf()]
+    };
+    files
+        .into_iter()
+        .map(|f| {
+            let meta = std::fs::metadata(&f).map_err(io(&f))?;
+            Ok((f, meta))
+        })
+        .collect()
+}
+
+/// The bytes of a bag's files: what building its cache reads.
+pub fn bag_bytes(bag: &Path) -> Result<u64, DatasetError> {
+    Ok(bag_files(bag)?.iter().map(|(_, meta)| meta.len()).sum())
+}
+
 impl CacheKey {
     fn of(bag: &Path, config: &DatasetConfig) -> Result<CacheKey, DatasetError> {
-        let files: Vec<PathBuf> = if bag.is_dir() {
-            let mut files: Vec<PathBuf> = std::fs::read_dir(bag).map_err(io(bag))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
-            files.sort();
-            files
-        } else {
-            vec![bag.to_path_buf()]
-        };
-        let bag_files = files
+        let bag_files = bag_files(bag)?
             .iter()
-            .map(|f| {
-                let meta = std::fs::metadata(f).map_err(io(f))?;
+            .map(|(f, meta)| {
                 let modified_ns = meta.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).map_or(0, |d| d.as_nanos());
-                Ok(BagFile { name: f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), bytes: meta.len(), modified_ns })
+                BagFile { name: f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), bytes: meta.len(), modified_ns }
             })
-            .collect::<Result<_, DatasetError>>()?;
+            .collect();
         Ok(CacheKey {
             bag_files,
             grid_topic: config.grid_topic.clone(),

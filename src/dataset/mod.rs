@@ -3,7 +3,7 @@
 
 mod cache;
 
-pub use cache::{CacheState, SampleCache};
+pub use cache::{bag_bytes, CacheState, SampleCache};
 
 use crate::bag::{BagError, BagReader};
 use crate::demo::Trajectory;

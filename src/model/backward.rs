@@ -312,13 +312,12 @@ mod tests {
         }
     }
 
-    /// Training runs the network on a window grown by RECEPTIVE_RADIUS: its costs inside the
+    /// Training runs the network on the input window (grown by RECEPTIVE_RADIUS): its costs inside the
     /// window and its weight gradients for a loss that reads only the window's costs equal
     /// the whole grid's (both activations; windows at the grid's corner and inside it).
     #[test]
     fn a_window_grown_by_the_receptive_radius_trains_as_the_whole_grid() {
         use crate::grid::Window;
-        use crate::model::RECEPTIVE_RADIUS;
         let (rows, cols) = (120, 96);
         let device = crate::device();
         for (seed, activation, path) in [(5, Activation::Sigmoid, [50 * cols + 40, 70 * cols + 61]), (6, Activation::Relu, [3 * cols + 2, 20 * cols + 9])] {
@@ -331,7 +330,7 @@ mod tests {
             let mut expected = NetGradients::zeros(&cpu);
             cpu.backward(&full, &dcost, &mut expected);
 
-            let window = inner.grown_even(RECEPTIVE_RADIUS);
+            let window = crate::model::input_window(&inner);
             assert!(window.rows * window.cols < rows * cols / 2, "{window:?}");
             let cropped: Vec<f32> = input.chunks(rows * cols).flat_map(|c| window.crop(c)).collect();
             let pass = cpu.forward_pass(&cropped, window.rows, window.cols);

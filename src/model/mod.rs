@@ -40,6 +40,16 @@ use std::path::{Path, PathBuf};
 /// a loss of those costs only, its weight gradients exactly (`backward.rs` tests it; 8 fails).
 pub const RECEPTIVE_RADIUS: usize = 10;
 
+/// The cells the network must see to give `window`'s costs exactly: the window grown by
+/// [`RECEPTIVE_RADIUS`] (corners and sizes even, for the pooling), or the whole grid where its
+/// size is odd (the pooling cannot be cut exactly there).
+pub fn input_window(window: &Window) -> Window {
+    if window.grid_rows % 2 == 1 || window.grid_cols % 2 == 1 {
+        return Window::whole(window.grid_rows, window.grid_cols);
+    }
+    window.grown_even(RECEPTIVE_RADIUS)
+}
+
 /// Hidden activation of the network.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "lowercase")]
@@ -326,13 +336,12 @@ impl CostModel {
     }
 
     /// The costs of `window` of `grid`, row-major over the window. On a CPU the network runs
-    /// only on the window grown by [`RECEPTIVE_RADIUS`] (the same costs as on the whole grid;
-    /// grids of odd size run whole, as pooling cannot be cut exactly there).
+    /// only on its [`input_window`] (the same costs as on the whole grid).
     pub fn cost_in(&self, grid: &FeatureGrid, window: &Window) -> Result<Vec<f32>, ModelError> {
-        if cfg!(feature = "wgpu") || grid.spec.rows % 2 == 1 || grid.spec.cols % 2 == 1 {
+        if cfg!(feature = "wgpu") {
             return Ok(window.crop(&self.cost(grid)?));
         }
-        let around = window.grown_even(RECEPTIVE_RADIUS);
+        let around = input_window(window);
         let pass = CpuNet::new(&self.net).forward_pass(&self.normalized_window(grid, &around)?, around.rows, around.cols);
         Ok((0..window.rows * window.cols).map(|k| pass.cost[around.local(window.global(k))]).collect())
     }
