@@ -8,11 +8,18 @@ irl_costmap:
     model: models/city_pretrained.safetensors
     input:
       # grid_map: grid_map_msgs/GridMap on /lidar/grid, layers max_z, min_z, mean_z, range_z,
-      #   count, intensity, observed. point_cloud: sensor_msgs/PointCloud2 on /lidar/points
-      #   (x, y, z, intensity), gridded in the node. Remap the topic with -r.
+      #   count, intensity, observed, recency (an accumulated grid, as costmap_sim records it).
+      #   point_cloud: sensor_msgs/PointCloud2 on /lidar/points (x, y, z, intensity), accumulated
+      #   with nav_msgs/Odometry on /odom and gridded in the node. Remap the topics with -r.
       kind: grid_map
       # Height of the ground plane in the point cloud's frame (m), for point_cloud input.
       ground_z: 0.0
+      # The past revolutions a grid holds: point clouds are accumulated over this window; a
+      # GridMap is declared to hold it. Absent: the model file's (2 s for the shipped model); a
+      # window other than the model's is refused at start.
+      # accumulation: {window: 2.0, max_scans: 32}
+      # A point cloud without odometry within this many seconds of its stamp is dropped (s).
+      odom_tolerance: 0.1
     # The grid every frame must have (frames of another size are dropped); point clouds are
     # gridded on it. Absent: the model file's grid (200 x 200 at 0.25 m for `manual`).
     # grid: {rows: 200, cols: 200, resolution: 0.25}
@@ -20,6 +27,10 @@ irl_costmap:
     # calibrates it on the training demonstrations: 0.133 for the shipped model), or 1 for
     # `manual` (its obstacles; its unobserved cells, 0.5, are then graded 49).
     # threshold: 0.5
+    # Cost at and below which a cell is free (0); graded values 0..98 spread from here to the
+    # threshold. Absent: the model file's (the median cost of the training demonstrations'
+    # cells), or 0 for `manual`.
+    # free_level: 0.1
     # Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap: true).
     trinary: false
     # Unobserved cells farther than this from the vehicle (m) are unknown (-1).

@@ -9,6 +9,9 @@ costmap_sim:
     frame_rate: 10         # lidar grids per second (Hz)
     odom_rate: 50          # odometry and simulation steps per second (Hz)
     lethal_inflation: 0.45 # true lethal reach beyond an obstacle: half width + clearance (m)
+    accumulation:          # each /lidar/grid fuses the revolutions of this window with the odometry
+      window: 2.0          # seconds before the newest revolution (0: one revolution alone)
+      max_scans: 32        # revolutions kept at most
     grid:                  # the egocentric feature grid (DESIGN.md section 2)
       rows: 200            # cells along y
       cols: 200            # cells along x

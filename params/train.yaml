@@ -15,7 +15,7 @@ costmap_train:
                             # than nearly all the drivers drove over)
     # threshold: 0.5        # a fixed lethal threshold instead
     net:                    # the MS-FCN
-      in_channels: 7        # the lidar feature channels
+      in_channels: 8        # the lidar feature channels
       width: 16             # channels of every hidden layer
       activation: sigmoid   # sigmoid (as in the paper) | relu
     mdp:                    # the MaxEnt MDP on the grid
@@ -41,6 +41,11 @@ costmap_train:
       demo_length: 15.0     # metres of future path that make a demonstration
       frame_stride: 10      # every n-th grid frame becomes a sample (1 s at 10 Hz)
       ground_z: 0.0         # ground plane height in the point clouds' frame (m)
+      accumulation:         # past revolutions fused into each grid with the odometry (DESIGN.md section 2):
+        window: 2.0         # seconds; what the bags' grids hold (costmap_sim's default), and how point
+                            # clouds are accumulated; recorded in the model file
+        max_scans: 32       # revolutions kept at most
+      odom_tolerance: 0.1   # a point cloud without odometry within this many seconds is an error (s)
       val_fraction: 0.2     # share of the drives held out for validation
       test_fraction: 0.2    # share of the drives held out for test
       split_seed: 0

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# The paper's comparison on simulator data: ten 40 s city drives (seed 11) to train on and
-# test, two 30 s drives of each corner-case scene (seed 11) for the corner-case table; the
-# manual prior, a scratch model and a pretrained model, evaluated side by side.
-# About 25 minutes on 2 cores. Results in out/eval/report_city and out/eval/report_corners.
+# The paper's comparison on simulator data, on three simulator seeds: per seed, thirteen 50 s
+# city drives (13 drivers) to train, validate and test on, and two 20 s drives of each
+# corner-case scene (the next seed, never trained on) for the corner-case table; the manual
+# prior, a scratch model, a pretrained model and the supervised oracle (regression to the
+# ground truth: what the features allow, never shipped), evaluated side by side; then the
+# seeds pooled (paired bootstrap intervals over all their held-out demonstrations).
+# About 45 minutes on 2 cores. Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bin costmap_sim --bin costmap_train
@@ -10,13 +13,20 @@ bin=target/release
 out=out/eval
 rm -rf "$out"
 start=$(date +%s)
-$bin/costmap_sim --scene city --seed 11 --duration 40 --drivers 10 --out $out/city
-for scene in stairs bollards grass underpass slope; do
-  $bin/costmap_sim --scene $scene --seed 11 --duration 30 --drivers 2 --out $out/corners
+for seed in 11 21 31; do
+  s=$out/s$seed
+  $bin/costmap_sim --scene city --seed $seed --duration 50 --drivers 13 --out $s/city
+  for scene in stairs bollards grass underpass slope; do
+    $bin/costmap_sim --scene $scene --seed $((seed + 1)) --duration 20 --drivers 2 --out $s/corners
+  done
+  for mode in scratch pretrained supervised; do
+    $bin/costmap_train train --mode $mode --bags $s/city --out $s/$mode.safetensors --epochs 12 --pretrain-epochs 3 --seed $seed
+  done
+  models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors
+  $bin/costmap_train report --models $models --bags $s/city --out $s/report_city
+  $bin/costmap_train report --split all --models $models --bags $s/corners --out $s/report_corners
+  echo "seed $seed done at $(( $(date +%s) - start )) s"
 done
-$bin/costmap_train train --mode scratch --bags $out/city --out $out/scratch.safetensors --epochs 6
-$bin/costmap_train train --mode pretrained --bags $out/city --out $out/pretrained.safetensors --epochs 6 --pretrain-epochs 3
-models=manual,$out/scratch.safetensors,$out/pretrained.safetensors
-$bin/costmap_train report --models $models --bags $out/city --out $out/report_city
-$bin/costmap_train report --split all --models $models --bags $out/corners --out $out/report_corners
+$bin/costmap_train pool --reports $out/s11/report_city $out/s21/report_city $out/s31/report_city --out $out/pooled_city
+$bin/costmap_train pool --reports $out/s11/report_corners $out/s21/report_corners $out/s31/report_corners --out $out/pooled_corners
 echo "done in $(( $(date +%s) - start )) s"

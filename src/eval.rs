@@ -7,7 +7,8 @@ use crate::dataset::Sample;
 use crate::grid::GridSpec;
 use crate::mdp::{rasterize, DemoMdp, MdpConfig, MdpError};
 use crate::model::ModelError;
-use crate::pipeline::CostFunction;
+use crate::pipeline::{CostFunction, OutputConfig};
+use crate::sim::CornerCase;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -40,6 +41,63 @@ pub struct PrPoint {
     pub recall: f32,
 }
 
+/// The kinds of synthetic collision trajectory (the negatives of the trajectory
+/// classification): each a smooth arc from the vehicle of the demonstration's length.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum NegativeKind {
+    /// Crosses any truly lethal cell.
+    Collision,
+    /// Touches the truly lethal region with one or two cells only: an arc that grazes an
+    /// obstacle, as a careless driver would.
+    Graze,
+    /// Crosses a cell of a lethal corner case (stairs, grass, bollard core).
+    CornerCase,
+}
+
+impl NegativeKind {
+    pub const ALL: [NegativeKind; 3] = [NegativeKind::Collision, NegativeKind::Graze, NegativeKind::CornerCase];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            NegativeKind::Collision => "collision",
+            NegativeKind::Graze => "graze",
+            NegativeKind::CornerCase => "corner case",
+        }
+    }
+}
+
+/// The trajectory classification against one kind of negative.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Classification {
+    pub kind: NegativeKind,
+    pub negatives: usize,
+    pub pr_auc: f32,
+    pub precision_at_90_recall: f32,
+    pub pr_curve: Vec<PrPoint>,
+}
+
+/// The 5th and 95th percentiles of a model's costs on observed cells: how far its map spreads.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Spread {
+    pub p5: f32,
+    pub p95: f32,
+}
+
+/// What the node publishes with the model's threshold and free level on the observed cells
+/// within `demo_radius` of the vehicle, against the ground truth.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Published {
+    pub truly_lethal_cells: usize,
+    pub truly_free_cells: usize,
+    /// Share of the truly lethal cells published lethal (100).
+    pub lethal_of_truly_lethal: f32,
+    /// Share of the truly free cells published lethal.
+    pub lethal_of_truly_free: f32,
+    /// Median published value (0..100) of the truly free cells.
+    pub median_of_truly_free: f32,
+}
+
 /// Every number of an evaluation, with its sample counts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvalReport {
@@ -47,16 +105,55 @@ pub struct EvalReport {
     pub nll_per_trajectory: f32,
     pub nll_per_step: f32,
     pub mhd_m: f32,
+    /// Against collision trajectories ([`NegativeKind::Collision`]).
     pub pr_auc: f32,
     pub precision_at_90_recall: f32,
     pub gt_roc_auc_inside: Option<f32>,
     pub gt_roc_auc_outside: Option<f32>,
+    pub cost_spread: Option<Spread>,
+    pub published: Option<Published>,
     pub n_demos: usize,
     pub n_collision_trajectories: usize,
     pub n_sampled_paths: usize,
     pub n_gt_cells_inside: usize,
     pub n_gt_cells_outside: usize,
     pub pr_curve: Vec<PrPoint>,
+    /// The classification per kind of negative.
+    pub classification: Vec<Classification>,
+    /// Per demonstration, in sample order: the NLL and the MHD (paired comparisons).
+    pub demo_nll: Vec<f32>,
+    pub demo_mhd: Vec<f32>,
+}
+
+/// A mean and its 95 % interval.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Interval {
+    pub mean: f32,
+    pub lo: f32,
+    pub hi: f32,
+}
+
+impl Interval {
+    pub fn excludes_zero(&self) -> bool {
+        self.lo > 0.0 || self.hi < 0.0
+    }
+}
+
+/// The mean of the paired differences `a[i] - b[i]` with its 95 % percentile-bootstrap
+/// interval: `resamples` resamplings of the pairs with replacement.
+pub fn paired_bootstrap(a: &[f32], b: &[f32], resamples: usize, seed: u64) -> Interval {
+    assert_eq!(a.len(), b.len(), "paired samples");
+    let d: Vec<f64> = a.iter().zip(b).map(|(x, y)| (*x - *y) as f64).collect();
+    let n = d.len();
+    let mean = d.iter().sum::<f64>() / n.max(1) as f64;
+    if n == 0 {
+        return Interval { mean: f32::NAN, lo: f32::NAN, hi: f32::NAN };
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut means: Vec<f64> = (0..resamples.max(1)).map(|_| (0..n).map(|_| d[rng.random_range(0..n)]).sum::<f64>() / n as f64).collect();
+    means.sort_by(f64::total_cmp);
+    let at = |q: f64| means[((q * (means.len() - 1) as f64).round() as usize).min(means.len() - 1)] as f32;
+    Interval { mean: mean as f32, lo: at(0.025), hi: at(0.975) }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -137,15 +234,20 @@ fn cell_center(spec: &GridSpec, k: usize) -> (f32, f32) {
     spec.cell_center(k / spec.cols, k % spec.cols)
 }
 
-/// A smooth trajectory of `length` metres from the vehicle that crosses a truly lethal cell:
-/// arcs of random heading and curvature, the first that hits one. `None` if none does.
-fn collision_trajectory(sample: &Sample, length: f32, tries: usize, rng: &mut impl Rng) -> Option<Vec<usize>> {
+/// A smooth trajectory of `length` metres from the vehicle of the given kind: arcs of random
+/// heading and curvature, the first that qualifies. `None` if none does (or the sample lacks
+/// the ground truth the kind needs).
+fn negative_trajectory(sample: &Sample, kind: NegativeKind, length: f32, tries: usize, rng: &mut impl Rng) -> Option<Vec<usize>> {
     let truth = sample.truth.as_ref()?;
+    let corner_cases = sample.corner_cases.as_ref();
+    if kind == NegativeKind::CornerCase && corner_cases.is_none() {
+        return None;
+    }
     let spec = sample.features.spec;
+    let step = spec.resolution * 0.5;
     for _ in 0..tries {
         let (mut heading, curvature) = (rng.random_range(-1.6f32..1.6), rng.random_range(-0.15f32..0.15));
         let (mut x, mut y) = (0.0f32, 0.0f32);
-        let step = spec.resolution * 0.5;
         let mut points = vec![(x, y)];
         let mut walked = 0.0;
         while walked < length {
@@ -156,11 +258,61 @@ fn collision_trajectory(sample: &Sample, length: f32, tries: usize, rng: &mut im
             points.push((x, y));
         }
         let cells = rasterize(&points, &spec);
-        if cells.len() > 1 && cells.iter().any(|&k| truth.data[k] == 100) {
+        let lethal = cells.iter().filter(|&&k| truth.data[k] == 100).count();
+        let qualifies = match kind {
+            NegativeKind::Collision => lethal > 0,
+            NegativeKind::Graze => (1..=2).contains(&lethal),
+            NegativeKind::CornerCase => {
+                let labels = &corner_cases.expect("checked above").data;
+                cells.iter().any(|&k| CornerCase::from_code(labels[k]).lethal())
+            }
+        };
+        if cells.len() > 1 && qualifies {
             return Some(cells);
         }
     }
     None
+}
+
+/// A cell with ground truth: its cost, whether it is truly lethal, whether it lies within the
+/// demonstration radius, whether it was observed.
+#[derive(Debug, Clone, Copy)]
+struct TruthCell {
+    cost: f32,
+    lethal: bool,
+    inside: bool,
+    observed: bool,
+}
+
+/// The median of `values` (NaN if empty).
+fn median(mut values: Vec<f32>) -> f32 {
+    if values.is_empty() {
+        return f32::NAN;
+    }
+    let mid = values.len() / 2;
+    *values.select_nth_unstable_by(mid, f32::total_cmp).1
+}
+
+/// The `q` quantile of sorted `values`.
+fn quantile(sorted: &[f32], q: f32) -> f32 {
+    sorted[((q * (sorted.len() - 1) as f32).round() as usize).min(sorted.len() - 1)]
+}
+
+/// What the node would publish on the observed truth cells within the demonstration radius.
+fn published(cells: &[TruthCell], output: &OutputConfig) -> Option<Published> {
+    let near: Vec<&TruthCell> = cells.iter().filter(|c| c.inside && c.observed).collect();
+    let (lethal, free): (Vec<&TruthCell>, Vec<&TruthCell>) = near.into_iter().partition(|c| c.lethal);
+    if lethal.is_empty() || free.is_empty() {
+        return None;
+    }
+    let share = |cells: &[&TruthCell]| cells.iter().filter(|c| output.observed_value(c.cost) == 100).count() as f32 / cells.len() as f32;
+    Some(Published {
+        truly_lethal_cells: lethal.len(),
+        truly_free_cells: free.len(),
+        lethal_of_truly_lethal: share(&lethal),
+        lethal_of_truly_free: share(&free),
+        median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost) as f32).collect()),
+    })
 }
 
 /// Evaluates `source` on `samples` (which carry their ground truth when recorded).
@@ -173,8 +325,9 @@ pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&
         steps: usize,
         mhd: f32,
         positive: f32,
-        negative: Option<f32>,
-        gt: Vec<(f32, bool, bool)>,
+        negatives: Vec<(NegativeKind, f32)>,
+        truth: Vec<TruthCell>,
+        observed_costs: Vec<f32>,
     }
     let per: Result<Vec<PerDemo>, EvalError> = samples
         .par_iter()
@@ -198,45 +351,66 @@ pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&
                 / config.mhd_samples.max(1) as f32;
             let max_cost = |cells: &[usize]| cells.iter().map(|&k| cost[k]).fold(0.0f32, f32::max);
             let length = demo_m.windows(2).map(|w| ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt()).sum::<f32>();
-            let negative = collision_trajectory(s, length, config.collision_tries, &mut rng).map(|t| 1.0 - max_cost(&t));
-            let gt = match &s.truth {
+            let negatives = NegativeKind::ALL
+                .iter()
+                .filter_map(|&kind| negative_trajectory(s, kind, length, config.collision_tries, &mut rng).map(|t| (kind, 1.0 - max_cost(&t))))
+                .collect();
+            let observed = s.features.channel(crate::grid::channel::OBSERVED);
+            let truth = match &s.truth {
                 Some(truth) => (0..spec.cells())
                     .filter(|&k| truth.data[k] >= 0)
                     .map(|k| {
                         let (x, y) = cell_center(&spec, k);
-                        (cost[k], truth.data[k] == 100, (x * x + y * y).sqrt() <= config.demo_radius)
+                        TruthCell { cost: cost[k], lethal: truth.data[k] == 100, inside: (x * x + y * y).sqrt() <= config.demo_radius, observed: observed[k] > 0.0 }
                     })
                     .collect(),
                 None => Vec::new(),
             };
-            Ok(PerDemo { nll, steps: s.demo.len() - 1, mhd, positive: 1.0 - max_cost(&s.demo), negative, gt })
+            let observed_costs = (0..spec.cells()).filter(|&k| observed[k] > 0.0).map(|k| cost[k]).collect();
+            Ok(PerDemo { nll, steps: s.demo.len() - 1, mhd, positive: 1.0 - max_cost(&s.demo), negatives, truth, observed_costs })
         })
         .collect();
     let per = per?;
     let n = per.len() as f32;
     let positives: Vec<f32> = per.iter().map(|p| p.positive).collect();
-    let negatives: Vec<f32> = per.iter().filter_map(|p| p.negative).collect();
-    let curve = pr_curve(&positives, &negatives);
+    let classification: Vec<Classification> = NegativeKind::ALL
+        .iter()
+        .map(|&kind| {
+            let negatives: Vec<f32> = per.iter().flat_map(|p| p.negatives.iter()).filter(|(k, _)| *k == kind).map(|(_, score)| *score).collect();
+            let curve = pr_curve(&positives, &negatives);
+            Classification { kind, negatives: negatives.len(), pr_auc: pr_auc(&curve), precision_at_90_recall: precision_at_recall(&curve, 0.9), pr_curve: curve }
+        })
+        .collect();
+    let truth: Vec<TruthCell> = per.iter().flat_map(|p| p.truth.iter().copied()).collect();
     let auc_where = |inside: bool| {
-        let (scores, labels): (Vec<f32>, Vec<bool>) = per.iter().flat_map(|p| p.gt.iter()).filter(|g| g.2 == inside).map(|g| (g.0, g.1)).unzip();
+        let (scores, labels): (Vec<f32>, Vec<bool>) = truth.iter().filter(|c| c.inside == inside).map(|c| (c.cost, c.lethal)).unzip();
         (roc_auc(&scores, &labels), scores.len())
     };
     let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(true), auc_where(false));
+    let mut observed_costs: Vec<f32> = per.iter().flat_map(|p| p.observed_costs.iter().copied()).collect();
+    observed_costs.sort_by(f32::total_cmp);
+    let cost_spread = (!observed_costs.is_empty()).then(|| Spread { p5: quantile(&observed_costs, 0.05), p95: quantile(&observed_costs, 0.95) });
+    let collision = &classification[0];
     Ok(EvalReport {
         model: name.to_string(),
         nll_per_trajectory: per.iter().map(|p| p.nll).sum::<f32>() / n,
         nll_per_step: per.iter().map(|p| p.nll).sum::<f32>() / per.iter().map(|p| p.steps).sum::<usize>() as f32,
         mhd_m: per.iter().map(|p| p.mhd).sum::<f32>() / n,
-        pr_auc: pr_auc(&curve),
-        precision_at_90_recall: precision_at_recall(&curve, 0.9),
+        pr_auc: collision.pr_auc,
+        precision_at_90_recall: collision.precision_at_90_recall,
         gt_roc_auc_inside: auc_in,
         gt_roc_auc_outside: auc_out,
+        cost_spread,
+        published: published(&truth, &source.output()),
         n_demos: per.len(),
-        n_collision_trajectories: negatives.len(),
+        n_collision_trajectories: collision.negatives,
         n_sampled_paths: per.len() * config.mhd_samples,
         n_gt_cells_inside: n_in,
         n_gt_cells_outside: n_out,
-        pr_curve: curve,
+        pr_curve: collision.pr_curve.clone(),
+        demo_nll: per.iter().map(|p| p.nll).collect(),
+        demo_mhd: per.iter().map(|p| p.mhd).collect(),
+        classification,
     })
 }
 
@@ -245,12 +419,47 @@ mod tests {
     use super::*;
 
     #[test]
-    fn mhd_of_a_path_with_itself_is_zero_and_symmetric() {
+    fn mhd_matches_a_hand_computed_case() {
         let a = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.5)];
         let b = [(0.0, 1.0), (1.0, 1.0), (3.0, 1.0), (4.0, 2.0)];
         assert_eq!(modified_hausdorff(&a, &a), 0.0);
-        assert_eq!(modified_hausdorff(&a, &b), modified_hausdorff(&b, &a));
-        assert!(modified_hausdorff(&a, &b) > 0.5);
+        // a -> b: 1, 1, |(2, 0.5) - (1, 1)| = sqrt(1.25): mean 1.0393. b -> a: 1, 1,
+        // |(3, 1) - (2, 0.5)| = sqrt(1.25), |(4, 2) - (2, 0.5)| = 2.5: mean 1.4045, the larger.
+        let want = (1.0 + 1.0 + 1.25f32.sqrt() + 2.5) / 4.0;
+        assert!((modified_hausdorff(&a, &b) - want).abs() < 1e-6, "{} != {want}", modified_hausdorff(&a, &b));
+    }
+
+    #[test]
+    fn the_bootstrap_interval_matches_the_normal_approximation() {
+        // Differences of mean 0.3 and unit spread: the 95 % interval of their mean is about
+        // 0.3 +- 1.96 s / sqrt(n).
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let n = 400;
+        let b: Vec<f32> = (0..n).map(|_| rng.random_range(0.0..10.0)).collect();
+        let d: Vec<f32> = (0..n).map(|_| 0.3 + rng.sample::<f32, _>(rand_distr::StandardNormal)).collect();
+        let a: Vec<f32> = b.iter().zip(&d).map(|(b, d)| b + d).collect();
+        let diffs: Vec<f32> = a.iter().zip(&b).map(|(a, b)| a - b).collect();
+        let mean = diffs.iter().sum::<f32>() / n as f32;
+        let sd = (diffs.iter().map(|x| (x - mean).powi(2)).sum::<f32>() / (n - 1) as f32).sqrt();
+        let half = 1.96 * sd / (n as f32).sqrt();
+        let interval = paired_bootstrap(&a, &b, 4000, 1);
+        assert!((interval.mean - mean).abs() < 1e-4);
+        assert!(((interval.hi - interval.lo) / 2.0 - half).abs() < 0.15 * half, "{interval:?} vs +-{half}");
+        assert!(interval.excludes_zero());
+        let same = paired_bootstrap(&b, &b, 100, 1);
+        assert_eq!((same.mean, same.lo, same.hi), (0.0, 0.0, 0.0));
+    }
+
+    #[test]
+    fn published_shares_count_what_the_node_publishes() {
+        let cell = |cost, lethal, inside| TruthCell { cost, lethal, inside, observed: true };
+        let cells = [cell(0.9, true, true), cell(0.2, true, true), cell(0.05, false, true), cell(0.3, false, true), cell(0.6, false, true), cell(0.9, false, false)];
+        let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
+        let p = published(&cells, &output).unwrap();
+        assert_eq!((p.truly_lethal_cells, p.truly_free_cells), (2, 3), "the cell beyond the radius is left out");
+        assert_eq!((p.lethal_of_truly_lethal, p.lethal_of_truly_free), (0.5, 1.0 / 3.0));
+        // Free cells publish 0, round(98 * 0.2 / 0.4) = 49 and 100: the median is 49.
+        assert_eq!(p.median_of_truly_free, 49.0);
     }
 
     #[test]

@@ -1,13 +1,15 @@
-//! The cost-map pipeline, plain code with no DDS and no files (DESIGN.md section 2): lidar
-//! features -> costs (a model, or the manual prior) -> `nav_msgs/OccupancyGrid` (and Nav2's
-//! `nav2_msgs/Costmap`). The node and `replay` are thin adapters around it.
+//! The cost-map pipeline, plain code with no DDS and no files (DESIGN.md section 2): input
+//! messages -> lidar features ([`FeatureSource`]: GridMaps as they are, point clouds
+//! accumulated with the odometry) -> costs (a model, or the manual prior) ->
+//! `nav_msgs/OccupancyGrid` (and Nav2's `nav2_msgs/Costmap`) ([`CostMapper`]). The node and
+//! `replay` are thin adapters around it.
 
-use crate::grid::{channel, grid_points, FeatureGrid, GridError, GridSpec};
+use crate::grid::{channel, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
 use crate::mdp::MdpConfig;
 use crate::model::{CostModel, ModelError};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::{Costmap, CostmapMetaData};
-use crate::msgs::nav_msgs::{MapMetaData, OccupancyGrid};
+use crate::msgs::nav_msgs::{MapMetaData, OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::prior::PriorConfig;
 use serde::{Deserialize, Serialize};
@@ -56,6 +58,29 @@ impl CostFunction {
         }
     }
 
+    /// The accumulation of the grids a model was trained on (`manual`: the caller's; the
+    /// prior does not depend on it).
+    pub fn accumulation(&self, manual: AccumulationConfig) -> AccumulationConfig {
+        match self {
+            CostFunction::Manual(_) => manual,
+            CostFunction::Model(model) => model.header.accumulation,
+        }
+    }
+
+    /// The cost published as 0: the one a model file records; 0 for the prior.
+    pub fn free_level(&self) -> f32 {
+        match self {
+            CostFunction::Manual(_) => 0.0,
+            CostFunction::Model(model) => model.header.free_level,
+        }
+    }
+
+    /// How the node publishes this cost function's costs by default (graded, trust radius
+    /// aside): its threshold and free level.
+    pub fn output(&self) -> OutputConfig {
+        OutputConfig { threshold: self.threshold(), free_level: self.free_level(), ..OutputConfig::default() }
+    }
+
     /// The MDP a model was trained with (`manual`: the caller's).
     pub fn mdp(&self, manual: MdpConfig) -> MdpConfig {
         match self {
@@ -71,6 +96,9 @@ impl CostFunction {
 pub struct OutputConfig {
     /// Cost at and above which a cell is lethal (100).
     pub threshold: f32,
+    /// Cost at and below which a cell is free (0); graded values spread from here to the
+    /// threshold.
+    pub free_level: f32,
     /// Publish free cells as 0 instead of graded 0..98.
     pub trinary: bool,
     /// Unobserved cells farther than this from the vehicle (m) are unknown (-1).
@@ -79,7 +107,7 @@ pub struct OutputConfig {
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        OutputConfig { threshold: 0.5, trinary: false, trust_radius: 10.0 }
+        OutputConfig { threshold: 0.5, free_level: 0.0, trinary: false, trust_radius: 10.0 }
     }
 }
 
@@ -88,11 +116,39 @@ impl Default for OutputConfig {
 enum Cell {
     Unknown,
     Lethal,
-    /// Graded cost in [0, 1): cost / threshold.
+    /// Graded cost in [0, 1]: where the cost lies from the free level to the threshold.
     Free(f32),
 }
 
+impl Cell {
+    /// Its `nav_msgs/OccupancyGrid` value.
+    fn occupancy(self) -> i8 {
+        match self {
+            Cell::Unknown => -1,
+            Cell::Lethal => 100,
+            Cell::Free(f) => (98.0 * f).round() as i8,
+        }
+    }
+}
+
 impl OutputConfig {
+    /// What a cell of cost `c` is when it is known (observed, or within the trust radius).
+    fn known(&self, c: f32) -> Cell {
+        if c >= self.threshold {
+            Cell::Lethal
+        } else if self.trinary {
+            Cell::Free(0.0)
+        } else {
+            Cell::Free(((c - self.free_level) / (self.threshold - self.free_level)).clamp(0.0, 1.0))
+        }
+    }
+
+    /// The OccupancyGrid value the node publishes for an observed cell of cost `c` (what
+    /// evaluation measures).
+    pub fn observed_value(&self, c: f32) -> i8 {
+        self.known(c).occupancy()
+    }
+
     fn cells<'a>(&'a self, grid: &'a FeatureGrid, cost: &'a [f32]) -> impl Iterator<Item = Cell> + 'a {
         let spec = grid.spec;
         let observed = grid.channel(channel::OBSERVED);
@@ -100,27 +156,17 @@ impl OutputConfig {
             let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
             if observed[k] == 0.0 && x * x + y * y > self.trust_radius * self.trust_radius {
                 Cell::Unknown
-            } else if cost[k] >= self.threshold {
-                Cell::Lethal
-            } else if self.trinary {
-                Cell::Free(0.0)
             } else {
-                Cell::Free(cost[k] / self.threshold)
+                self.known(cost[k])
             }
         })
     }
 
-    /// The OccupancyGrid of `cost` over `grid`: 100 lethal, `round(98 c / threshold)` graded
-    /// (0 if trinary), -1 unknown; stamp and frame are the input's, never "now".
+    /// The OccupancyGrid of `cost` over `grid`: 100 lethal, graded
+    /// `round(98 clamp((c - free_level) / (threshold - free_level), 0, 1))` (0 if trinary), -1
+    /// unknown; stamp and frame are the input's, never "now".
     pub fn occupancy_grid(&self, grid: &FeatureGrid, cost: &[f32]) -> OccupancyGrid {
-        let data = self
-            .cells(grid, cost)
-            .map(|c| match c {
-                Cell::Unknown => -1,
-                Cell::Lethal => 100,
-                Cell::Free(f) => (98.0 * f).round() as i8,
-            })
-            .collect();
+        let data = self.cells(grid, cost).map(Cell::occupancy).collect();
         OccupancyGrid {
             header: grid.header.clone(),
             info: MapMetaData {
@@ -181,6 +227,8 @@ impl Input {
 pub enum FrameError {
     #[error(transparent)]
     Grid(#[from] GridError),
+    #[error(transparent)]
+    Accumulation(#[from] AccumulationError),
     #[error("the grid is {got}, this node is configured for {expected}")]
     Geometry { got: String, expected: String },
     #[error(transparent)]
@@ -195,24 +243,40 @@ pub struct Output {
     pub raw: Option<Costmap>,
 }
 
-/// The whole per-frame pipeline: input message -> features -> cost -> output messages.
+/// Input messages -> the lidar features of each frame: a GridMap is decoded as it is (its
+/// accumulation was done upstream); point clouds are accumulated with the odometry.
 #[derive(Debug)]
-pub struct CostMapper {
-    pub cost: CostFunction,
-    pub output: OutputConfig,
+pub struct FeatureSource {
     /// The grid every frame must have (and point clouds are gridded on).
     pub grid: GridSpec,
-    /// Height of the ground plane in a point cloud's frame.
-    pub ground_z: f32,
-    pub publish_raw: bool,
+    clouds: CloudAccumulator,
 }
 
-impl CostMapper {
+impl FeatureSource {
+    /// `ground_z`: the height of the ground plane in a point cloud's frame; `odom_tolerance`:
+    /// the most a cloud's stamp may be from the odometry that places it (s).
+    pub fn new(grid: GridSpec, accumulation: AccumulationConfig, ground_z: f32, odom_tolerance: f32) -> FeatureSource {
+        FeatureSource { grid, clouds: CloudAccumulator::new(accumulation, grid, ground_z, odom_tolerance) }
+    }
+
+    pub fn accumulation(&self) -> AccumulationConfig {
+        self.clouds.config()
+    }
+
+    /// Where the vehicle was: point clouds are placed with it.
+    pub fn odometry(&mut self, odom: &Odometry) {
+        let pose = &odom.pose.pose;
+        self.clouds.odometry(odom.header.stamp.as_nanos(), GroundPose { pose: crate::pose::Pose2::from_pose(pose), ground_z: pose.position.z as f32 });
+    }
+
     /// The lidar features of a frame, checked against the configured grid.
-    pub fn features(&self, input: &Input) -> Result<FeatureGrid, FrameError> {
+    pub fn features(&mut self, input: &Input) -> Result<FeatureGrid, FrameError> {
         let grid = match input {
             Input::GridMap(msg) => FeatureGrid::from_grid_map(msg)?,
-            Input::PointCloud(msg) => grid_points(msg, self.grid, self.ground_z)?,
+            Input::PointCloud(msg) => {
+                self.clouds.push(msg)?;
+                self.clouds.grid()
+            }
         };
         let same = grid.spec.rows == self.grid.rows && grid.spec.cols == self.grid.cols && (grid.spec.resolution - self.grid.resolution).abs() <= 1e-6;
         if !same {
@@ -220,14 +284,23 @@ impl CostMapper {
         }
         Ok(grid)
     }
+}
 
-    /// Runs one frame through the pipeline.
-    pub fn process(&self, input: &Input) -> Result<Output, FrameError> {
-        let grid = self.features(input)?;
-        let cost = self.cost.cost(&grid)?;
+/// Features -> cost -> output messages.
+#[derive(Debug)]
+pub struct CostMapper {
+    pub cost: CostFunction,
+    pub output: OutputConfig,
+    pub publish_raw: bool,
+}
+
+impl CostMapper {
+    /// The cost maps of one frame's features.
+    pub fn process(&self, grid: &FeatureGrid) -> Result<Output, FrameError> {
+        let cost = self.cost.cost(grid)?;
         Ok(Output {
-            costmap: self.output.occupancy_grid(&grid, &cost),
-            raw: self.publish_raw.then(|| self.output.nav2_costmap(&grid, &cost)),
+            costmap: self.output.occupancy_grid(grid, &cost),
+            raw: self.publish_raw.then(|| self.output.nav2_costmap(grid, &cost)),
         })
     }
 }
@@ -263,29 +336,50 @@ mod tests {
         let trinary = OutputConfig { trinary: true, ..far };
         assert_eq!(trinary.occupancy_grid(&g, &cost).data, [0, 0, 100, 100, -1, -1]);
         assert_eq!(far.nav2_costmap(&g, &cost).data, [0, 126, 254, 254, 255, 255]);
+        // With a free level, cheaper cells are 0 and the band above it spreads over 0..98.
+        let calibrated = OutputConfig { free_level: 0.1, ..near };
+        assert_eq!(calibrated.occupancy_grid(&g, &cost).data, [0, 37, 100, 100, 0, 0]);
     }
 
+    const SPEC: GridSpec = GridSpec { rows: 4, cols: 6, resolution: 1.0 };
+
     fn mapper(publish_raw: bool) -> CostMapper {
-        let grid = GridSpec { rows: 4, cols: 6, resolution: 1.0 };
-        CostMapper { cost: CostFunction::Manual(PriorConfig::default()), output: OutputConfig::default(), grid, ground_z: 0.0, publish_raw }
+        CostMapper { cost: CostFunction::Manual(PriorConfig::default()), output: OutputConfig::default(), publish_raw }
+    }
+
+    fn source() -> FeatureSource {
+        FeatureSource::new(SPEC, AccumulationConfig::default(), 0.0, 0.1)
     }
 
     #[test]
     fn a_frame_of_the_configured_grid_becomes_its_maps() {
-        let mut g = FeatureGrid::empty(grid().header, GridSpec { rows: 4, cols: 6, resolution: 1.0 });
+        let mut g = FeatureGrid::empty(grid().header, SPEC);
         g.channel_mut(channel::OBSERVED).fill(1.0);
         g.channel_mut(channel::RANGE_Z)[9] = 1.0;
-        let out = mapper(true).process(&Input::GridMap(g.to_grid_map())).unwrap();
+        let features = source().features(&Input::GridMap(g.to_grid_map())).unwrap();
+        assert_eq!(features, g);
+        let out = mapper(true).process(&features).unwrap();
         assert_eq!(out.costmap.header, g.header);
         assert_eq!(out.costmap.data[9], 100, "a tall cell is lethal");
         assert_eq!(out.raw.unwrap().data[9], 254);
-        assert!(mapper(false).process(&Input::GridMap(g.to_grid_map())).unwrap().raw.is_none());
+        assert!(mapper(false).process(&features).unwrap().raw.is_none());
     }
 
     #[test]
     fn a_frame_of_another_size_is_refused_by_name() {
         let g = FeatureGrid::empty(grid().header, GridSpec { rows: 4, cols: 5, resolution: 1.0 });
-        let err = mapper(false).process(&Input::GridMap(g.to_grid_map())).unwrap_err();
+        let err = source().features(&Input::GridMap(g.to_grid_map())).unwrap_err();
         assert_eq!(err.to_string(), "the grid is 4x5 cells at 1 m, this node is configured for 4x6 cells at 1 m");
+    }
+
+    #[test]
+    fn a_point_cloud_without_odometry_is_refused_and_one_with_it_is_gridded() {
+        let mut source = source();
+        let cloud = crate::grid::point_cloud(grid().header, &[[1.5, 0.5, 0.4, 0.0]]);
+        let err = source.features(&Input::PointCloud(cloud.clone())).unwrap_err();
+        assert!(matches!(err, FrameError::Accumulation(AccumulationError::NoOdometry { .. })), "{err}");
+        source.odometry(&Odometry { header: grid().header, ..Default::default() });
+        let features = source.features(&Input::PointCloud(cloud)).unwrap();
+        assert_eq!((features.header.stamp, features.channel(channel::MAX_Z)[2 * 6 + 4]), (grid().header.stamp, 0.4));
     }
 }

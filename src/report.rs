@@ -1,16 +1,17 @@
 //! The paper's comparison: every model (the manual prior among them) evaluated on the same
-//! held-out samples, as a Markdown table and JSON, the PR curves on one plot, and the corner
-//! cases: a picture per case and model beside the ground truth, and the mean cost on the
-//! corner-case cells.
+//! held-out samples, as a Markdown table and JSON with paired bootstrap intervals on the
+//! differences, the PR curves on one plot, and the corner cases: a picture per case and model
+//! (what the node publishes) beside the ground truth, and per case the mean cost, the share
+//! published lethal and the mean published value.
 
 use crate::dataset::Sample;
-use crate::eval::{evaluate, EvalConfig, EvalError, EvalReport};
-use crate::pipeline::CostFunction;
+use crate::eval::{evaluate, paired_bootstrap, EvalConfig, EvalError, EvalReport, Interval, Published, Spread};
+use crate::pipeline::{CostFunction, OutputConfig};
 use crate::mdp::MdpConfig;
 use crate::sim::CornerCase;
 use crate::viz;
 use plotters::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -21,20 +22,62 @@ pub struct Entry {
     pub mdp: MdpConfig,
 }
 
-/// Mean cost of one model on one kind of corner-case cell.
-#[derive(Debug, Clone, Serialize)]
+/// One model on one kind of corner-case cell (the observed ones): its mean cost, and what the
+/// node publishes there with the model's threshold and free level.
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CornerCost {
-    pub case: &'static str,
+    pub case: String,
     /// Whether the truth calls these cells lethal (a good model's cost is high).
     pub lethal: bool,
     pub mean_cost: Option<f32>,
+    /// Share of the cells published lethal (100).
+    pub lethal_share: Option<f32>,
+    /// Mean published value (0..100).
+    pub mean_published: Option<f32>,
     pub cells: usize,
 }
 
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct ModelReport {
     pub metrics: EvalReport,
     pub corner_cases: Vec<CornerCost>,
+}
+
+/// Bootstrap resamplings of the paired differences.
+const RESAMPLES: usize = 2000;
+
+/// Model `a` minus model `b` on the same demonstrations: paired bootstrap 95 % intervals of
+/// the mean differences (negative: `a` is better).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Difference {
+    pub a: String,
+    pub b: String,
+    pub nll: Interval,
+    pub mhd_m: Interval,
+}
+
+impl Difference {
+    pub fn between(a: &EvalReport, b: &EvalReport, seed: u64) -> Difference {
+        Difference {
+            a: a.model.clone(),
+            b: b.model.clone(),
+            nll: paired_bootstrap(&a.demo_nll, &b.demo_nll, RESAMPLES, seed),
+            mhd_m: paired_bootstrap(&a.demo_mhd, &b.demo_mhd, RESAMPLES, seed),
+        }
+    }
+}
+
+/// Every pair of `models`, later minus earlier.
+fn differences(models: &[EvalReport], seed: u64) -> Vec<Difference> {
+    (0..models.len()).flat_map(|j| (0..j).map(move |i| (i, j))).map(|(i, j)| Difference::between(&models[j], &models[i], seed)).collect()
+}
+
+/// Everything `report` writes to `report.json`.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Report {
+    pub models: Vec<ModelReport>,
+    /// Every pair of models, later minus earlier in the order given.
+    pub differences: Vec<Difference>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -55,24 +98,28 @@ fn write_err(path: &Path) -> impl Fn(String) -> ReportError + '_ {
 
 /// Evaluates every entry on `samples` and writes `report.md`, `report.json`, `pr_curves.png`
 /// and `corner_<case>.png` into `out`.
-pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &Path) -> Result<Vec<ModelReport>, ReportError> {
+pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &Path) -> Result<Report, ReportError> {
     std::fs::create_dir_all(out).map_err(|e| write_err(out)(e.to_string()))?;
     let mut reports = Vec::new();
-    let mut costs: Vec<Vec<Vec<f32>>> = Vec::new();
+    let mut costs: Vec<(Vec<Vec<f32>>, OutputConfig)> = Vec::new();
     for entry in entries {
         let metrics = evaluate(&entry.name, &entry.source, &entry.mdp, samples, eval)?;
         let maps: Result<Vec<Vec<f32>>, _> = samples.iter().map(|s| entry.source.cost(&s.features)).collect();
         let maps = maps?;
-        let corner_cases = CornerCase::ALL.iter().map(|&case| corner_cost(case, samples, &maps)).collect();
+        let output = entry.source.output();
+        let corner_cases = CornerCase::ALL.iter().map(|&case| corner_cost(case, samples, &maps, &output)).collect();
         reports.push(ModelReport { metrics, corner_cases });
-        costs.push(maps);
+        costs.push((maps, output));
     }
+    let metrics: Vec<EvalReport> = reports.iter().map(|r| r.metrics.clone()).collect();
+    let report = Report { models: reports, differences: differences(&metrics, eval.seed) };
+    let reports = &report.models;
     let json = out.join("report.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&reports).expect("reports serialise")).map_err(|e| write_err(&json)(e.to_string()))?;
+    std::fs::write(&json, serde_json::to_string_pretty(&report).expect("reports serialise")).map_err(|e| write_err(&json)(e.to_string()))?;
     let md = out.join("report.md");
-    std::fs::write(&md, markdown(&reports, samples.len())).map_err(|e| write_err(&md)(e.to_string()))?;
+    std::fs::write(&md, markdown(&report, samples.len())).map_err(|e| write_err(&md)(e.to_string()))?;
     let plot = out.join("pr_curves.png");
-    pr_plot(&reports, &plot).map_err(write_err(&plot))?;
+    pr_plot(reports, &plot).map_err(write_err(&plot))?;
     for case in CornerCase::ALL {
         let Some(best) = (0..samples.len()).max_by_key(|&i| case_cells(samples[i], case).count()) else { continue };
         if case_cells(samples[best], case).count() == 0 {
@@ -83,7 +130,7 @@ pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &P
         if let Some(truth) = &s.truth {
             panels.push(viz::occupancy_image(truth));
         }
-        panels.extend(costs.iter().map(|maps| viz::cost_image(s.features.spec, &maps[best])));
+        panels.extend(costs.iter().map(|(maps, output)| viz::published_image(&s.features, &maps[best], output)));
         for p in &mut panels {
             viz::draw_path(p, s.features.spec, &s.demo_path, image::Rgb([230, 30, 30]));
             viz::draw_vehicle(p, s.features.spec);
@@ -91,7 +138,7 @@ pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &P
         let png = out.join(format!("corner_{}.png", case.name().replace(' ', "_")));
         viz::side_by_side(&panels).save(&png).map_err(|e| write_err(&png)(e.to_string()))?;
     }
-    Ok(reports)
+    Ok(report)
 }
 
 /// The observed cells of a sample labelled `case`.
@@ -101,36 +148,61 @@ fn case_cells(sample: &Sample, case: CornerCase) -> impl Iterator<Item = usize> 
     labels.iter().enumerate().filter(move |&(k, &l)| CornerCase::from_code(l) == case && observed[k] > 0.0).map(|(k, _)| k)
 }
 
-fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>]) -> CornerCost {
-    let (mut sum, mut cells) = (0.0f64, 0usize);
+fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output: &OutputConfig) -> CornerCost {
+    let (mut cost, mut published, mut lethal, mut cells) = (0.0f64, 0.0f64, 0usize, 0usize);
     for (s, map) in samples.iter().zip(maps) {
         for k in case_cells(s, case) {
-            sum += map[k] as f64;
+            let value = output.observed_value(map[k]);
+            cost += map[k] as f64;
+            published += value as f64;
+            lethal += (value == 100) as usize;
             cells += 1;
         }
     }
-    CornerCost { case: case.name(), lethal: case.lethal(), mean_cost: (cells > 0).then(|| (sum / cells as f64) as f32), cells }
+    let mean = |sum: f64| (cells > 0).then(|| (sum / cells as f64) as f32);
+    CornerCost { case: case.name().into(), lethal: case.lethal(), mean_cost: mean(cost), lethal_share: mean(lethal as f64), mean_published: mean(published), cells }
 }
 
-fn markdown(reports: &[ModelReport], samples: usize) -> String {
+fn markdown(report: &Report, samples: usize) -> String {
+    let reports = &report.models;
     let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
     let mut md = String::new();
-    let _ = writeln!(md, "| model | NLL / trajectory | NLL / step | MHD (m) | PR AUC | precision @ 90 % recall | GT ROC AUC inside | GT ROC AUC outside |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| model | NLL / trajectory | NLL / step | MHD (m) | PR AUC (collision / graze / corner case) | precision @ 90 % recall | GT ROC AUC inside | GT ROC AUC outside | cost p5-p95 |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     for r in reports {
         let m = &r.metrics;
+        let aucs: Vec<String> = m.classification.iter().map(|c| if c.negatives > 0 { format!("{:.3}", c.pr_auc) } else { "n/a".into() }).collect();
+        let spread = m.cost_spread.map_or("n/a".into(), |s| format!("{:.2}-{:.2}", s.p5, s.p95));
         let _ = writeln!(
             md,
-            "| {} | {:.2} | {:.3} | {:.2} | {:.3} | {:.3} | {} | {} |",
-            m.model, m.nll_per_trajectory, m.nll_per_step, m.mhd_m, m.pr_auc, m.precision_at_90_recall, opt(m.gt_roc_auc_inside), opt(m.gt_roc_auc_outside)
+            "| {} | {:.2} | {:.3} | {:.2} | {} | {:.3} | {} | {} | {spread} |",
+            m.model, m.nll_per_trajectory, m.nll_per_step, m.mhd_m, aucs.join(" / "), m.precision_at_90_recall, opt(m.gt_roc_auc_inside), opt(m.gt_roc_auc_outside)
         );
     }
     if let Some(m) = reports.first().map(|r| &r.metrics) {
-        let _ = writeln!(md, "\n{samples} held-out demonstrations, {} collision trajectories, {} sampled paths per model.\n", m.n_collision_trajectories, m.n_sampled_paths);
+        let negatives: Vec<String> = m.classification.iter().map(|c| format!("{} {}", c.negatives, c.kind.name())).collect();
+        let _ = writeln!(md, "\n{samples} held-out demonstrations; negatives: {}; {} sampled paths per model.\n", negatives.join(", "), m.n_sampled_paths);
+    }
+    if !report.differences.is_empty() {
+        let _ = writeln!(md, "| difference (paired, 95 % bootstrap interval) | NLL / trajectory | MHD (m) |\n|---|---|---|");
+        let show = |i: &Interval| format!("{:+.2} [{:+.2}, {:+.2}]{}", i.mean, i.lo, i.hi, if i.excludes_zero() { "" } else { " (includes 0)" });
+        for d in &report.differences {
+            let _ = writeln!(md, "| {} - {} | {} | {} |", d.a, d.b, show(&d.nll), show(&d.mhd_m));
+        }
+        md.push('\n');
+    }
+    let published: Vec<&ModelReport> = reports.iter().filter(|r| r.metrics.published.is_some()).collect();
+    if !published.is_empty() {
+        let _ = writeln!(md, "| what the node publishes, observed cells within the demonstration radius | truly lethal published lethal | truly free published lethal | truly free: median value |\n|---|---|---|---|");
+        for r in published {
+            let p = r.metrics.published.expect("filtered");
+            let _ = writeln!(md, "| {} ({} lethal, {} free cells) | {:.0} % | {:.0} % | {:.0} |", r.metrics.model, p.truly_lethal_cells, p.truly_free_cells, 100.0 * p.lethal_of_truly_lethal, 100.0 * p.lethal_of_truly_free, p.median_of_truly_free);
+        }
+        md.push('\n');
     }
     let _ = write!(md, "| corner case (observed cells) | truth |");
     for r in reports {
-        let _ = write!(md, " {} |", r.metrics.model);
+        let _ = write!(md, " {}: mean cost, lethal, mean value |", r.metrics.model);
     }
     let _ = write!(md, "\n|---|---|");
     for _ in reports {
@@ -141,11 +213,122 @@ fn markdown(reports: &[ModelReport], samples: usize) -> String {
         let cells = reports.first().map_or(0, |r| r.corner_cases[i].cells);
         let _ = write!(md, "| {} ({cells}) | {} |", case.name(), if case.lethal() { "lethal (high)" } else { "free (low)" });
         for r in reports {
-            let _ = write!(md, " {} |", opt(r.corner_cases[i].mean_cost));
+            let c = &r.corner_cases[i];
+            let share = c.lethal_share.map_or("n/a".into(), |s| format!("{:.0} %", 100.0 * s));
+            let value = c.mean_published.map_or("n/a".into(), |v| format!("{v:.0}"));
+            let _ = write!(md, " {}, {share}, {value} |", opt(c.mean_cost));
         }
         md.push('\n');
     }
     md
+}
+
+/// Why reports cannot be pooled.
+#[derive(Debug, thiserror::Error)]
+pub enum PoolError {
+    #[error("{path}: {why}")]
+    Read { path: std::path::PathBuf, why: String },
+    #[error("{path} compares {found:?}, the first report {expected:?}: pool reports of the same models")]
+    Models { path: std::path::PathBuf, found: Vec<String>, expected: Vec<String> },
+}
+
+/// Reads the `report.json` of each directory (one per simulator seed, the same models in the
+/// same order, named alike) and pools them: each model's demonstrations of every seed
+/// concatenated (so the paired differences and their intervals cover all seeds, resampled
+/// within the union), the classification and ground-truth numbers averaged over the seeds,
+/// the corner-case cells summed. Writes `pooled.md` and `pooled.json` into `out`.
+pub fn pool(dirs: &[std::path::PathBuf], out: &Path) -> Result<Report, PoolError> {
+    let mut reports = Vec::new();
+    for dir in dirs {
+        let path = dir.join("report.json");
+        let read = |why: String| PoolError::Read { path: path.clone(), why };
+        let text = std::fs::read_to_string(&path).map_err(|e| read(e.to_string()))?;
+        reports.push((path.clone(), serde_json::from_str::<Report>(&text).map_err(|e| read(e.to_string()))?));
+    }
+    let names = |r: &Report| r.models.iter().map(|m| m.metrics.model.clone()).collect::<Vec<_>>();
+    let expected = reports.first().map(|(_, r)| names(r)).unwrap_or_default();
+    if let Some((path, r)) = reports.iter().find(|(_, r)| names(r) != expected) {
+        return Err(PoolError::Models { path: path.clone(), found: names(r), expected });
+    }
+    let mean = |values: Vec<f32>| values.iter().sum::<f32>() / values.len().max(1) as f32;
+    let mean_opt = |values: Vec<Option<f32>>| values.iter().copied().collect::<Option<Vec<f32>>>().map(&mean);
+    let models: Vec<ModelReport> = (0..expected.len())
+        .map(|m| {
+            let all: Vec<&ModelReport> = reports.iter().map(|(_, r)| &r.models[m]).collect();
+            let first = &all[0].metrics;
+            let mut metrics = first.clone();
+            metrics.demo_nll = all.iter().flat_map(|r| r.metrics.demo_nll.iter().copied()).collect();
+            metrics.demo_mhd = all.iter().flat_map(|r| r.metrics.demo_mhd.iter().copied()).collect();
+            let steps: f32 = all.iter().map(|r| r.metrics.nll_per_trajectory * r.metrics.n_demos as f32 / r.metrics.nll_per_step).sum();
+            metrics.n_demos = metrics.demo_nll.len();
+            metrics.nll_per_trajectory = mean_of(&metrics.demo_nll);
+            metrics.nll_per_step = metrics.demo_nll.iter().sum::<f32>() / steps;
+            metrics.mhd_m = mean_of(&metrics.demo_mhd);
+            metrics.pr_auc = mean(all.iter().map(|r| r.metrics.pr_auc).collect());
+            metrics.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.precision_at_90_recall).collect());
+            metrics.gt_roc_auc_inside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside).collect());
+            metrics.gt_roc_auc_outside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_outside).collect());
+            for (k, c) in metrics.classification.iter_mut().enumerate() {
+                c.pr_auc = mean(all.iter().map(|r| r.metrics.classification[k].pr_auc).collect());
+                c.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.classification[k].precision_at_90_recall).collect());
+                c.negatives = all.iter().map(|r| r.metrics.classification[k].negatives).sum();
+            }
+            metrics.n_collision_trajectories = metrics.classification[0].negatives;
+            metrics.n_sampled_paths = all.iter().map(|r| r.metrics.n_sampled_paths).sum();
+            metrics.cost_spread = all.iter().map(|r| r.metrics.cost_spread).collect::<Option<Vec<_>>>().map(|s| Spread {
+                p5: mean(s.iter().map(|s| s.p5).collect()),
+                p95: mean(s.iter().map(|s| s.p95).collect()),
+            });
+            metrics.published = all.iter().map(|r| r.metrics.published).collect::<Option<Vec<_>>>().map(|p| Published {
+                truly_lethal_cells: p.iter().map(|p| p.truly_lethal_cells).sum(),
+                truly_free_cells: p.iter().map(|p| p.truly_free_cells).sum(),
+                lethal_of_truly_lethal: mean(p.iter().map(|p| p.lethal_of_truly_lethal).collect()),
+                lethal_of_truly_free: mean(p.iter().map(|p| p.lethal_of_truly_free).collect()),
+                median_of_truly_free: mean(p.iter().map(|p| p.median_of_truly_free).collect()),
+            });
+            let corner_cases = (0..all[0].corner_cases.len())
+                .map(|k| {
+                    let parts: Vec<&CornerCost> = all.iter().map(|r| &r.corner_cases[k]).collect();
+                    let cells: usize = parts.iter().map(|c| c.cells).sum();
+                    let weighted = |f: fn(&CornerCost) -> Option<f32>| {
+                        (cells > 0).then(|| parts.iter().filter_map(|c| f(c).map(|v| v * c.cells as f32)).sum::<f32>() / cells as f32)
+                    };
+                    CornerCost {
+                        case: parts[0].case.clone(),
+                        lethal: parts[0].lethal,
+                        mean_cost: weighted(|c| c.mean_cost),
+                        lethal_share: weighted(|c| c.lethal_share),
+                        mean_published: weighted(|c| c.mean_published),
+                        cells,
+                    }
+                })
+                .collect();
+            ModelReport { metrics, corner_cases }
+        })
+        .collect();
+    let metrics: Vec<EvalReport> = models.iter().map(|r| r.metrics.clone()).collect();
+    let pooled = Report { differences: differences(&metrics, 0), models };
+    std::fs::create_dir_all(out).map_err(|e| PoolError::Read { path: out.into(), why: e.to_string() })?;
+    let (json, md) = (out.join("pooled.json"), out.join("pooled.md"));
+    let write = |path: &Path, text: String| std::fs::write(path, text).map_err(|e| PoolError::Read { path: path.into(), why: e.to_string() });
+    write(&json, serde_json::to_string_pretty(&pooled).expect("reports serialise"))?;
+    let per_seed: Vec<String> = reports
+        .iter()
+        .map(|(path, r)| format!("{}: {}", path.display(), r.models.iter().map(|m| format!("{} {:.2}", m.metrics.model, m.metrics.nll_per_trajectory)).collect::<Vec<_>>().join(", ")))
+        .collect();
+    let n = pooled.models.first().map_or(0, |m| m.metrics.n_demos);
+    let text = format!(
+        "{} seeds pooled; classification, ground-truth and published numbers are means over the seeds.\nNLL per trajectory per seed:\n- {}\n\n{}",
+        reports.len(),
+        per_seed.join("\n- "),
+        markdown(&pooled, n)
+    );
+    write(&md, text)?;
+    Ok(pooled)
+}
+
+fn mean_of(values: &[f32]) -> f32 {
+    values.iter().sum::<f32>() / values.len().max(1) as f32
 }
 
 fn pr_plot(reports: &[ModelReport], path: &Path) -> Result<(), String> {

@@ -24,6 +24,9 @@ pub enum Mode {
     Scratch,
     /// Regression to the manual prior, then MEDIRL.
     Pretrained,
+    /// An oracle, never shipped: regression to the simulator's ground truth
+    /// (`/ground_truth/cost`), to show what the features allow (DESIGN.md section 3).
+    Supervised,
 }
 
 impl Mode {
@@ -31,6 +34,7 @@ impl Mode {
         match self {
             Mode::Scratch => "scratch",
             Mode::Pretrained => "pretrained",
+            Mode::Supervised => "supervised",
         }
     }
 }
@@ -100,16 +104,19 @@ pub enum TrainError {
     Dataset(#[from] DatasetError),
     #[error("the {0} split has no samples (every frame lacked enough future path?)")]
     Empty(&'static str),
+    #[error("mode supervised regresses to the ground truth, but a {0} sample has none (not a simulator bag?)")]
+    NoTruth(&'static str),
 }
 
 /// One finished epoch.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct EpochReport {
-    /// `pretrain` or `medirl`.
+    /// `pretrain`, `medirl` or `supervised`.
     pub phase: String,
     /// 1-based, counted within the phase.
     pub epoch: usize,
-    /// Mean training loss: MSE to the prior, or NLL per demonstration.
+    /// Mean training loss: MSE to the prior (or, supervised, to the truth), or NLL per
+    /// demonstration.
     pub train_loss: f32,
     /// Mean NLL per validation demonstration.
     pub val_nll: f32,
@@ -236,8 +243,10 @@ pub fn train(
             net: config.net,
             channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
             grid: train.get(0)?.features.spec,
+            accumulation: config.dataset.accumulation,
             normalization: fit.finish(),
             threshold: config.threshold.unwrap_or(0.5),
+            free_level: 0.0,
             mdp: config.mdp,
             training: TrainingRecord { mode: config.mode.name().into(), seed: config.seed, ..Default::default() },
         };
@@ -245,6 +254,13 @@ pub fn train(
     };
 
     let pretrain_epochs = if config.mode == Mode::Pretrained { config.pretrain_epochs } else { 0 };
+    if config.mode == Mode::Supervised {
+        for (set, name) in [(train, "training"), (val, "validation")] {
+            if set.get(0)?.truth.is_none() {
+                return Err(TrainError::NoTruth(name));
+            }
+        }
+    }
     let mut order: Vec<usize> = (0..train.len()).collect();
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(config.seed);
     for _ in 0..state.pretrain_done + state.medirl_done {
@@ -263,7 +279,11 @@ pub fn train(
                 None => validation_nll(&model, val, &config.mdp)?,
             });
         }
-        let phase = if pretraining { "pretrain" } else { "medirl" };
+        let phase = match config.mode {
+            _ if pretraining => "pretrain",
+            Mode::Supervised => "supervised",
+            Mode::Scratch | Mode::Pretrained => "medirl",
+        };
         let epoch = if pretraining { state.pretrain_done + 1 } else { state.medirl_done + 1 };
         let start = std::time::Instant::now();
         order.shuffle(&mut rng);
@@ -273,10 +293,10 @@ pub fn train(
         for batch in &batches {
             let samples = batch.iter().map(|&i| train.get(i)).collect::<Result<Vec<_>, _>>()?;
             let samples: Vec<&Sample> = samples.iter().map(|s| s.as_ref()).collect();
-            let (net, loss) = if pretraining {
-                pretrain_step(&model, &mut optim, &samples, config)?
-            } else {
-                medirl_step(&model, &mut optim, &samples, config)?
+            let (net, loss) = match config.mode {
+                _ if pretraining => pretrain_step(&model, &mut optim, &samples, config)?,
+                Mode::Supervised => supervised_step(&model, &mut optim, &samples, config)?,
+                Mode::Scratch | Mode::Pretrained => medirl_step(&model, &mut optim, &samples, config)?,
             };
             model.net = net;
             loss_sum += loss * samples.len() as f32;
@@ -303,9 +323,9 @@ pub fn train(
         model.header.training.epochs = state.medirl_done;
         model.header.training.best_val_nll = state.best_val_nll;
         if best {
-            if config.threshold.is_none() {
-                model.header.threshold = demo_threshold(&model, train, config.threshold_recall)?;
-            }
+            let levels = demo_levels(&model, train, config.threshold_recall)?;
+            model.header.threshold = config.threshold.unwrap_or(levels.threshold);
+            model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
             model.save(out)?;
         }
         let report = EpochReport { phase: phase.into(), epoch, train_loss: loss_sum / train.len() as f32, val_nll, seconds: start.elapsed().as_secs_f32(), samples_per_second, best };
@@ -324,25 +344,43 @@ pub fn train(
 /// larger set (a forward pass each, at every new best epoch).
 const THRESHOLD_SAMPLES: usize = 2000;
 
-/// The lethal threshold from demonstrations: just above the costliest cell of the `recall`
-/// share of them whose costliest cells are cheapest (the score of eval's trajectory
-/// classification), so at least that share of the demonstrations is all below it.
-pub fn demo_threshold(model: &CostModel, samples: &dyn SampleSet, recall: f32) -> Result<f32, TrainError> {
+/// The free level is at most this share of the threshold, so that the graded band between
+/// them never vanishes.
+const FREE_LEVEL_CAP: f32 = 0.9;
+
+/// The costs a model's published values are scaled by, calibrated on the demonstrations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DemoLevels {
+    /// Just above the costliest cell of the `recall` share of the demonstrations whose
+    /// costliest cells are cheapest (the score of eval's trajectory classification), so at
+    /// least that share of the demonstrations is all below it.
+    pub threshold: f32,
+    /// The median cost of the cells the demonstrations drive over: ground as free as the
+    /// drivers chose, published as 0.
+    pub free_level: f32,
+}
+
+/// The lethal threshold and the free level of `model` on the demonstrations of `samples`.
+pub fn demo_levels(model: &CostModel, samples: &dyn SampleSet, recall: f32) -> Result<DemoLevels, TrainError> {
     let every = samples.len().div_ceil(THRESHOLD_SAMPLES).max(1);
-    let mut scores = (0..samples.len())
+    let demo_costs = (0..samples.len())
         .step_by(every)
         .map(|i| {
             let s = samples.get(i)?;
             let cost = model.cost(&s.features)?;
-            Ok(s.demo.iter().map(|&k| cost[k]).fold(0.0f32, f32::max))
+            Ok(s.demo.iter().map(|&k| cost[k]).collect())
         })
-        .collect::<Result<Vec<f32>, TrainError>>()?;
+        .collect::<Result<Vec<Vec<f32>>, TrainError>>()?;
+    let mut scores: Vec<f32> = demo_costs.iter().map(|c| c.iter().copied().fold(0.0f32, f32::max)).collect();
+    let mut cells: Vec<f32> = demo_costs.into_iter().flatten().collect();
     if scores.is_empty() {
         return Err(TrainError::Empty("training"));
     }
     scores.sort_by(f32::total_cmp);
     let keep = ((scores.len() as f32 * recall).ceil() as usize).clamp(1, scores.len());
-    Ok(scores[keep - 1].next_up().min(1.0))
+    let mid = cells.len() / 2;
+    let free_level = *cells.select_nth_unstable_by(mid, f32::total_cmp).1;
+    Ok(DemoLevels { threshold: scores[keep - 1].next_up().min(1.0), free_level })
 }
 
 /// Mean NLL per validation demonstration under the model's costs.
@@ -403,10 +441,26 @@ fn step(
 fn pretrain_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
     step(model, optim, config.pretrain_lr, samples, |_| None, |b, cost, _| {
         let target = config.prior.cost(&samples[b].features);
-        let n = cost.len() as f32;
-        let mse = cost.iter().zip(&target).map(|(c, t)| (c - t).powi(2)).sum::<f32>() / n;
-        Ok((mse, cost.iter().zip(&target).map(|(c, t)| 2.0 * (c - t) / n).collect()))
+        Ok(mse(cost, target.iter().map(|&t| Some(t))))
     })
+}
+
+/// The oracle's step: regression to the ground truth (1 lethal, 0 free; cells outside the
+/// world left out), at the MEDIRL learning rate.
+fn supervised_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
+    step(model, optim, config.lr, samples, |_| None, |b, cost, _| {
+        let truth = samples[b].truth.as_ref().ok_or(TrainError::NoTruth("training"))?;
+        Ok(mse(cost, truth.data.iter().map(|&t| (t >= 0).then_some(if t == 100 { 1.0 } else { 0.0 }))))
+    })
+}
+
+/// The mean squared error of `cost` to the targets it has (`None`: no target) and its
+/// gradient.
+fn mse(cost: &[f32], target: impl Iterator<Item = Option<f32>>) -> SampleLoss {
+    let diff: Vec<Option<f32>> = cost.iter().zip(target).map(|(c, t)| t.map(|t| c - t)).collect();
+    let n = diff.iter().flatten().count().max(1) as f32;
+    let loss = diff.iter().flatten().map(|d| d * d).sum::<f32>() / n;
+    (loss, diff.iter().map(|d| d.map_or(0.0, |d| 2.0 * d / n)).collect())
 }
 
 /// One MEDIRL step on a batch: the MDP's NLL and gradient per demonstration, on its window;

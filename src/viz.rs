@@ -48,6 +48,12 @@ pub fn cost_image(spec: GridSpec, costs: &[f32]) -> RgbImage {
     grid_image(spec, |k| if costs[k].is_nan() { UNKNOWN } else { cost_color(costs[k]) })
 }
 
+/// What the node publishes for `cost` over `grid` with `output` (its threshold and free
+/// level): free yellow, graded toward blue, lethal blue, unknown grey.
+pub fn published_image(grid: &FeatureGrid, cost: &[f32], output: &crate::pipeline::OutputConfig) -> RgbImage {
+    occupancy_image(&output.occupancy_grid(grid, cost))
+}
+
 /// An OccupancyGrid (0..100, -1 unknown).
 pub fn occupancy_image(grid: &OccupancyGrid) -> RgbImage {
     let spec = GridSpec { rows: grid.info.height as usize, cols: grid.info.width as usize, resolution: grid.info.resolution };
@@ -121,15 +127,15 @@ pub enum FrameError {
 }
 
 /// The picture of grid frame `index` of a bag: max_z, range_z and intensity, the ground truth
-/// (where recorded), and the cost maps of the `prior` and the `model` if given, each cost panel
-/// with the path driven next (`demo_length` m, red) and the vehicle. `None` when the bag has
-/// fewer frames.
+/// (where recorded), the cost map of the `prior` if given, and what the node publishes with
+/// `model` if given (its threshold and free level), each cost panel with the path driven next
+/// (`demo_length` m, red) and the vehicle. `None` when the bag has fewer frames.
 pub fn bag_frame(
     reader: &crate::bag::BagReader,
     index: usize,
     demo_length: f32,
     prior: Option<&crate::prior::PriorConfig>,
-    model: Option<&crate::model::CostModel>,
+    model: Option<&crate::pipeline::CostFunction>,
 ) -> Result<Option<RgbImage>, FrameError> {
     use crate::grid::channel;
     use crate::msgs::grid_map_msgs::GridMap;
@@ -156,7 +162,7 @@ pub fn bag_frame(
         costs.push(cost_image(spec, &prior.cost(&features)));
     }
     if let Some(model) = model {
-        costs.push(cost_image(spec, &model.cost(&features)?));
+        costs.push(published_image(&features, &model.cost(&features)?, &model.output()));
     }
     let path = crate::demo::Trajectory::from_bag(reader, "/odom")?.future_path(stamp.as_nanos(), demo_length);
     for p in &mut costs {
@@ -171,15 +177,15 @@ pub fn bag_frame(
     Ok(Some(side_by_side(&panels)))
 }
 
-/// A sample's picture: max_z, the ground truth (if recorded) and the cost map, with the
-/// demonstration in red and the vehicle.
-pub fn sample_picture(sample: &crate::dataset::Sample, cost: &[f32]) -> RgbImage {
+/// A sample's picture: max_z, the ground truth (if recorded) and what the node publishes for
+/// `cost` with `output`, with the demonstration in red and the vehicle.
+pub fn sample_picture(sample: &crate::dataset::Sample, cost: &[f32], output: &crate::pipeline::OutputConfig) -> RgbImage {
     let spec = sample.features.spec;
     let mut panels = vec![feature_image(&sample.features, crate::grid::channel::MAX_Z, 0.0, 3.0)];
     if let Some(truth) = &sample.truth {
         panels.push(occupancy_image(truth));
     }
-    panels.push(cost_image(spec, cost));
+    panels.push(published_image(&sample.features, cost, output));
     for p in &mut panels[1..] {
         draw_path(p, spec, &sample.demo_path, Rgb([230, 30, 30]));
     }

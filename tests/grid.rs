@@ -32,14 +32,15 @@ fn cell(grid: &FeatureGrid, row: usize, col: usize) -> Vec<f32> {
 fn gridding_matches_hand_computed_cells() {
     let grid = grid_points(&point_cloud(header(), &sample_points()), SPEC, 0.0).unwrap();
     let c = cell(&grid, 2, 2);
-    let expect = [1.0, 0.2, 0.6, 0.8, 4f32.ln(), 20.0, 1.0];
+    // A lone revolution is seen now: recency 1.
+    let expect = [1.0, 0.2, 0.6, 0.8, 4f32.ln(), 20.0, 1.0, 1.0];
     for (k, (got, want)) in c.iter().zip(expect).enumerate() {
         assert!((got - want).abs() < 1e-6, "channel {}: {got} != {want}", CHANNELS[k]);
     }
-    assert_eq!(cell(&grid, 3, 0), [0.3, 0.3, 0.3, 0.0, 2f32.ln(), 5.0, 1.0]);
+    assert_eq!(cell(&grid, 3, 0), [0.3, 0.3, 0.3, 0.0, 2f32.ln(), 5.0, 1.0, 1.0]);
     let observed: f32 = grid.channel(channel::OBSERVED).iter().sum();
     assert_eq!(observed, 2.0, "only two cells saw points");
-    assert_eq!(cell(&grid, 0, 0), [0.0; 7], "empty cells are all zero");
+    assert_eq!(cell(&grid, 0, 0), [0.0; CHANNELS.len()], "empty cells are all zero");
     assert_eq!(grid.header.frame_id, "base_link");
 }
 

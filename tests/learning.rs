@@ -58,7 +58,9 @@ fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
         channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
         grid: train_samples[0].features.spec,
         normalization: irl_costmap::model::Normalization::fit(train_samples.iter().map(|s| &s.features)),
+        accumulation: Default::default(),
         threshold: 0.5,
+        free_level: 0.0,
         mdp: Default::default(),
         training: Default::default(),
     };
@@ -124,7 +126,9 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
         channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
         grid: grid.spec,
         normalization: irl_costmap::model::Normalization::fit(std::iter::once(grid)),
+        accumulation: Default::default(),
         threshold: 0.5,
+        free_level: 0.0,
         mdp: Default::default(),
         training: Default::default(),
     };
@@ -172,7 +176,7 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
         h.normalization.mean.pop();
     };
     let zero_std: fn(&mut irl_costmap::model::ModelHeader) = |h| h.normalization.std[2] = 0.0;
-    for (broken, expected) in [(short_mean, "6 means and 7 deviations for 7 channels"), (zero_std, "channel mean_z has mean")] {
+    for (broken, expected) in [(short_mean, "7 means and 8 deviations for 8 channels"), (zero_std, "channel mean_z has mean")] {
         let mut bad = CostModel { header: model.header.clone(), net: loaded.net.clone(), device: device.clone() };
         broken(&mut bad.header);
         bad.save(&other).unwrap();

@@ -198,3 +198,28 @@ fn the_node_serves_a_cyclone_dds_peer() {
     assert_eq!(&wall[2 * (100 * 200 + 120)..2 * (100 * 200 + 120) + 2], "64", "the wall is lethal (100)");
     assert!(points_stderr.contains("does not fit in point_step 8"), "{points_stderr}");
 }
+
+/// `input.kind: point_cloud` accumulates clouds with `/odom` exactly as the simulator's
+/// `/lidar/grid` does: replaying a drive's clouds gives the maps of replaying its grids.
+#[test]
+fn replayed_point_clouds_accumulate_into_the_simulators_grids() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = irl_costmap::sim::SimConfig { scene: irl_costmap::sim::Scene::Slope, seed: 5, duration: 4.0, drivers: 1, points: true, ..Default::default() };
+    let bag = &sim.run(&dir.path().join("bags"), &|| {}).unwrap()[0];
+    let replay = |kind: &str| {
+        let out = dir.path().join(kind);
+        let run = costmap_node(&["replay", "--bag", bag.to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}"), "-p", &format!("input.kind:={kind}")]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        replayed_maps(&out)
+    };
+    let (grids, clouds) = (replay("grid_map"), replay("point_cloud"));
+    assert_eq!(grids.len(), 40);
+    assert_eq!(grids.keys().collect::<Vec<_>>(), clouds.keys().collect::<Vec<_>>(), "a map for every frame, at its stamp");
+    for (stamp, grid_map) in &grids {
+        let cloud_map = &clouds[stamp];
+        // Points that fall on a cell boundary may land on either side after the odometry's
+        // round trip (f64 in the message, f32 here): allow a few cells in a thousand.
+        let differ = grid_map.data.iter().zip(&cloud_map.data).filter(|(a, b)| a != b).count();
+        assert!(differ * 1000 < grid_map.data.len() * 3, "{stamp:?}: {differ} of {} cells differ", grid_map.data.len());
+    }
+}

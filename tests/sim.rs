@@ -169,3 +169,49 @@ fn prior_inflates_bollards_shut() {
     assert!(v.cells > 300 && v.truth_lethal == 0);
     assert!(v.prior_obstacle > 300 && v.prior_obstacle as f64 > 0.4 * v.cells as f64, "the prior calls the surroundings obstacles");
 }
+
+/// The share of the observed cells within 15 m of the vehicle, over the frames after the
+/// first `skip` (the accumulation window fills first).
+fn observed_share_within_15_m(bag: &Path, skip: usize) -> f32 {
+    let (mut observed, mut cells) = (0usize, 0usize);
+    for (grid, _, _) in frames(bag).into_iter().skip(skip) {
+        let spec = grid.spec;
+        let plane = grid.channel(channel::OBSERVED);
+        for k in 0..spec.cells() {
+            let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
+            if x * x + y * y <= 15.0 * 15.0 {
+                cells += 1;
+                observed += (plane[k] > 0.0) as usize;
+            }
+        }
+    }
+    observed as f32 / cells as f32
+}
+
+#[test]
+fn accumulated_grids_observe_most_cells_near_the_vehicle() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = |window: f32| {
+        let accumulation = irl_costmap::grid::AccumulationConfig { window, ..Default::default() };
+        let config = SimConfig { scene: Scene::City, seed: 31, duration: 8.0, drivers: 1, accumulation, ..Default::default() };
+        let bag = &config.run(&dir.path().join(format!("w{window}")), &|| {}).unwrap()[0];
+        observed_share_within_15_m(bag, 30)
+    };
+    let (one, accumulated) = (run(0.0), run(2.0));
+    // Measured: one revolution 28 %, 2 s 75 % (city seed 31, 30 s drives).
+    assert!(one < 0.4, "one revolution sees {one}");
+    assert!(accumulated > 0.5, "2 s of revolutions see {accumulated}");
+}
+
+#[test]
+fn drivers_chain_routes_without_stopping_to_pivot() {
+    let dir = tempfile::tempdir().unwrap();
+    for bag in simulate(dir.path(), Scene::City, 13, 60.0, 3, false) {
+        let reader = BagReader::open(&bag).unwrap();
+        let trajectory = irl_costmap::demo::Trajectory::from_bag(&reader, "/odom").unwrap();
+        // Speed over each second after the first two (the start from standstill).
+        let poses = &trajectory.poses;
+        let slow: Vec<usize> = (100..poses.len()).step_by(50).filter(|&i| (poses[i].x - poses[i - 50].x).hypot(poses[i].y - poses[i - 50].y) < 0.5).collect();
+        assert!(slow.is_empty(), "{}: slower than 0.5 m/s in the seconds ending at odometry {slow:?}", bag.display());
+    }
+}

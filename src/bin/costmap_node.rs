@@ -48,7 +48,7 @@ fn main() -> ExitCode {
 fn run() -> anyhow::Result<()> {
     let (own, ros) = ros_args::split(std::env::args_os())?;
     let cli = Cli::parse_from(own);
-    let configured = node::configure(&ros, &irl_costmap::device())?;
+    let mut configured = node::configure(&ros, &irl_costmap::device())?;
     match cli.command {
         None => {
             let shutdown = Arc::new(AtomicBool::new(false));
@@ -61,7 +61,7 @@ fn run() -> anyhow::Result<()> {
                 eprintln!("costmap_node: warning: params file {} has no section for {} or /**", file.display(), configured.names.fully_qualified());
             }
             let bar = irl_costmap::progress::count_bar(0, "replaying");
-            let summary = replay::replay(&configured, &bag, &out, |done, total| {
+            let summary = replay::replay(&mut configured, &bag, &out, |done, total| {
                 bar.set_length(total);
                 bar.set_position(done);
             })?;

@@ -26,9 +26,20 @@ enum Command {
     /// trajectory classification (PR AUC, precision at 90 % recall) and, with ground truth,
     /// per-cell ROC AUC; the numbers as JSON.
     Eval(EvalArgs),
-    /// Compare models on the same held-out samples: the paper's table (Markdown and JSON), the
-    /// PR curves of all models on one plot, and the corner cases (pictures and mean costs).
+    /// Compare models on the same held-out samples: the paper's table (Markdown and JSON) with
+    /// paired bootstrap intervals, the PR curves of all models on one plot, and the corner cases
+    /// (pictures, mean costs, shares published lethal).
     Report(ReportArgs),
+    /// Pool the reports of several simulator seeds (the same models in each): the differences'
+    /// intervals over all their demonstrations, the other numbers averaged.
+    Pool {
+        /// Report directories (each with its report.json).
+        #[arg(long, num_args = 1.., required = true)]
+        reports: Vec<PathBuf>,
+        /// Folder for pooled.md and pooled.json.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Inspect recorded bags.
     Bags {
         #[command(subcommand)]
@@ -70,7 +81,8 @@ enum BagsCommand {
 
 #[derive(clap::Args)]
 struct TrainArgs {
-    /// scratch | pretrained
+    /// scratch | pretrained | supervised (an oracle: regression to the simulator's ground truth,
+    /// never to be shipped)
     #[arg(long, value_enum)]
     mode: Option<Mode>,
     /// Bags, or folders of bags; each bag is one drive (splits never cut a drive).
@@ -178,7 +190,9 @@ fn run_report(args: ReportArgs) -> anyhow::Result<()> {
         .iter()
         .map(|name| {
             let source = CostFunction::load(name, prior, &device)?;
-            Ok(irl_costmap::report::Entry { name: name.clone(), mdp: source.mdp(config.mdp), source })
+            // A model is named by its file's stem, so that reports of several seeds pool by name.
+            let short = std::path::Path::new(name).file_stem().map_or(name.clone(), |s| s.to_string_lossy().into_owned());
+            Ok(irl_costmap::report::Entry { name: short, mdp: source.mdp(config.mdp), source })
         })
         .collect::<anyhow::Result<_>>()?;
     let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
@@ -242,7 +256,7 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir)?;
         for (i, s) in samples.iter().take(6).enumerate() {
             let png = dir.join(format!("frame_{i:02}.png"));
-            irl_costmap::viz::sample_picture(s, &source.cost(&s.features)?).save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+            irl_costmap::viz::sample_picture(s, &source.cost(&s.features)?, &source.output()).save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
         }
     }
     let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
@@ -289,7 +303,11 @@ impl Progress for Bars {
         if let Some(bar) = self.bar.take() {
             bar.finish_and_clear();
         }
-        let loss = if r.phase == "pretrain" { "mse to prior" } else { "train NLL" };
+        let loss = match r.phase.as_str() {
+            "pretrain" => "mse to prior",
+            "supervised" => "mse to truth",
+            _ => "train NLL",
+        };
         eprintln!(
             "{:>8} epoch {:>3}: {loss} {:.4}, val NLL {:.3}{} ({:.1} s, {:.1} samples/s)",
             r.phase,
@@ -317,24 +335,32 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let bags = DatasetConfig::find_bags(&args.bags)?;
     let n_bags = bags.len();
     let (train_bags, val_bags, test_bags) = config.dataset.split_by_drive(bags, |b| b.as_path())?;
-    let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
-    let train = open_caches(&config.dataset, &cache_dir, &train_bags)?;
-    let val = open_caches(&config.dataset, &cache_dir, &val_bags)?;
-    let skipped: usize = train.iter().chain(&val).map(|c| c.skipped_short).sum();
-    let count = |c: &[SampleCache]| (c.len(), c.iter().map(SampleCache::len).sum::<usize>());
-    let ((tr, trs), (va, vas)) = (count(&train), count(&val));
-    eprintln!(
-        "{n_bags} bags: train {tr} drives / {trs} samples, validation {va} / {vas}, test {} drives; {skipped} frames skipped (less than {} m of future path); sample caches in {}",
-        test_bags.len(),
-        config.dataset.demo_length,
-        cache_dir.display()
-    );
     let names: Vec<String> = test_bags.iter().map(|b| b.display().to_string()).collect();
-    eprintln!("test drives (held out): {}", names.join(", "));
-
     let device = irl_costmap::device().autodiff();
     let mut bars = Bars { bar: None, losses: (0.0, 0) };
-    let outcome = irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?;
+    let outcome = if config.mode == Mode::Supervised {
+        // The oracle needs the ground truth, which the sample caches leave out: in memory.
+        let (train, val) = (load_drives(&config.dataset, &train_bags)?, load_drives(&config.dataset, &val_bags)?);
+        let samples = |d: &[irl_costmap::dataset::Drive]| d.iter().map(|d| d.samples.len()).sum::<usize>();
+        eprintln!("{n_bags} bags: train {} drives / {} samples, validation {} / {}, test {} drives (in memory, with ground truth)", train.len(), samples(&train), val.len(), samples(&val), test_bags.len());
+        eprintln!("test drives (held out): {}", names.join(", "));
+        irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?
+    } else {
+        let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
+        let train = open_caches(&config.dataset, &cache_dir, &train_bags)?;
+        let val = open_caches(&config.dataset, &cache_dir, &val_bags)?;
+        let skipped: usize = train.iter().chain(&val).map(|c| c.skipped_short).sum();
+        let count = |c: &[SampleCache]| (c.len(), c.iter().map(SampleCache::len).sum::<usize>());
+        let ((tr, trs), (va, vas)) = (count(&train), count(&val));
+        eprintln!(
+            "{n_bags} bags: train {tr} drives / {trs} samples, validation {va} / {vas}, test {} drives; {skipped} frames skipped (less than {} m of future path); sample caches in {}",
+            test_bags.len(),
+            config.dataset.demo_length,
+            cache_dir.display()
+        );
+        eprintln!("test drives (held out): {}", names.join(", "));
+        irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?
+    };
     println!(
         "best validation NLL {:.3} per demonstration (MEDIRL started at {:.3}; manual prior {:.3}), {} mode -> {}",
         outcome.best_val_nll,
@@ -362,6 +388,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Train(args) => run_train(args)?,
         Command::Eval(args) => run_eval(args)?,
         Command::Report(args) => run_report(args)?,
+        Command::Pool { reports, out } => {
+            irl_costmap::report::pool(&reports, &out)?;
+            print!("{}", std::fs::read_to_string(out.join("pooled.md"))?);
+        }
         Command::Bags { command: BagsCommand::Info { bag } } => {
             let reader = BagReader::open(&bag)?;
             let bar = irl_costmap::progress::bytes_bar("scanning");
@@ -376,7 +406,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bags { command: BagsCommand::Frame { bag, index, demo_length, png, model, prior } } => {
             let reader = BagReader::open(&bag)?;
             let prior: irl_costmap::prior::PriorConfig = irl_costmap::params::load(&prior, "costmap_train")?;
-            let model = model.map(|m| irl_costmap::model::CostModel::load(&m, &irl_costmap::device())).transpose()?;
+            let model = model.map(|m| irl_costmap::model::CostModel::load(&m, &irl_costmap::device())).transpose()?.map(|m| CostFunction::Model(Box::new(m)));
             let picture = irl_costmap::viz::bag_frame(&reader, index, demo_length, Some(&prior), model.as_ref())?
                 .ok_or_else(|| anyhow::anyhow!("{} has no /lidar/grid frame #{index}", bag.display()))?;
             picture.save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;

@@ -26,7 +26,7 @@ use std::io::{BufWriter, Seek, Write};
 use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8] = b"irl_costmap-samples/1\n";
+const MAGIC: &[u8] = b"irl_costmap-samples/2\n";
 
 /// What a cache was made from; any difference makes it stale.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -39,6 +39,8 @@ struct CacheKey {
     frame_stride: usize,
     grid: GridSpec,
     ground_z: f32,
+    accumulation: crate::grid::AccumulationConfig,
+    odom_tolerance: f32,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -128,6 +130,8 @@ impl CacheKey {
             frame_stride: config.frame_stride,
             grid: config.grid,
             ground_z: config.ground_z,
+            accumulation: config.accumulation,
+            odom_tolerance: config.odom_tolerance,
         })
     }
 

@@ -7,7 +7,7 @@ pub use cache::{bag_bytes, CacheState, SampleCache};
 
 use crate::bag::{BagError, BagReader};
 use crate::demo::Trajectory;
-use crate::grid::{grid_points, FeatureGrid, GridError, GridSpec};
+use crate::grid::{AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
 use crate::mdp::rasterize;
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav_msgs::{Odometry, OccupancyGrid};
@@ -39,6 +39,11 @@ pub struct DatasetConfig {
     pub grid: GridSpec,
     /// Height of the ground plane in the cloud's frame, for gridding point clouds.
     pub ground_z: f32,
+    /// The past revolutions each grid holds: what the bags' `grid_topic` holds (the
+    /// simulator's default), and how point clouds are accumulated with the odometry.
+    pub accumulation: AccumulationConfig,
+    /// The most a point cloud's stamp may be from the odometry that places it (s).
+    pub odom_tolerance: f32,
     /// Shares of the drives held out for validation and test.
     pub val_fraction: f32,
     pub test_fraction: f32,
@@ -58,6 +63,8 @@ impl Default for DatasetConfig {
             frame_stride: 10,
             grid: GridSpec::default(),
             ground_z: 0.0,
+            accumulation: AccumulationConfig::default(),
+            odom_tolerance: 0.1,
             val_fraction: 0.2,
             test_fraction: 0.2,
             split_seed: 0,
@@ -75,6 +82,8 @@ pub enum DatasetError {
     NoInput { bag: PathBuf, grid: String, points: String, topics: String },
     #[error("{bag}: {topic} message #{index}: {source}")]
     Grid { bag: PathBuf, topic: String, index: u64, source: GridError },
+    #[error("{bag}: {topic} message #{index}: {source}")]
+    Accumulation { bag: PathBuf, topic: String, index: u64, source: AccumulationError },
     #[error("{bag}: {topic} message #{index} is {got}, but the other frames are {expected}")]
     Geometry { bag: PathBuf, topic: String, index: u64, got: String, expected: String },
     #[error("need at least 3 drives (bags) to split by drive into train, validation and test; got {0}")]
@@ -263,6 +272,7 @@ impl DatasetConfig {
         }
         let mut scan = Scan { trajectory: Trajectory::default(), truths: HashMap::new(), corners: HashMap::new(), frames: Vec::new(), frames_seen: 0 };
         let (mut odometry, mut geometry) = (Vec::new(), None::<GridSpec>);
+        let mut clouds = CloudAccumulator::new(self.accumulation, self.grid, self.ground_z, self.odom_tolerance);
         let mut messages = reader.messages(&topics);
         while let Some(msg) = messages.next() {
             let msg = msg?;
@@ -270,21 +280,30 @@ impl DatasetConfig {
             let topic = msg.topic();
             if topic == self.odom_topic {
                 let odom: Odometry = msg.decode()?;
-                odometry.push((odom.header.stamp.as_nanos(), Pose2::from_pose(&odom.pose.pose)));
+                let (stamp, pose) = (odom.header.stamp.as_nanos(), Pose2::from_pose(&odom.pose.pose));
+                clouds.odometry(stamp, GroundPose { pose, ground_z: odom.pose.pose.position.z as f32 });
+                odometry.push((stamp, pose));
             } else if topic == self.truth_topic || topic == self.corner_cases_topic {
                 let grid: OccupancyGrid = msg.decode()?;
                 let by_stamp = if topic == self.truth_topic { &mut scan.truths } else { &mut scan.corners };
                 by_stamp.insert(grid.header.stamp.as_nanos(), grid);
             } else {
                 scan.frames_seen += 1;
-                if (scan.frames_seen - 1) % self.frame_stride.max(1) != 0 {
-                    continue;
-                }
-                let grid_error = |source| DatasetError::Grid { bag: bag.into(), topic: input.clone(), index: msg.index, source };
+                let kept = (scan.frames_seen - 1) % self.frame_stride.max(1) == 0;
+                // Every cloud is accumulated; only the kept frames are gridded.
                 let features = if use_points {
-                    grid_points(&msg.decode::<PointCloud2>()?, self.grid, self.ground_z).map_err(grid_error)?
+                    let error = |source| DatasetError::Accumulation { bag: bag.into(), topic: input.clone(), index: msg.index, source };
+                    clouds.push(&msg.decode::<PointCloud2>()?).map_err(error)?;
+                    if !kept {
+                        continue;
+                    }
+                    clouds.grid()
                 } else {
-                    FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?).map_err(grid_error)?
+                    if !kept {
+                        continue;
+                    }
+                    let error = |source| DatasetError::Grid { bag: bag.into(), topic: input.clone(), index: msg.index, source };
+                    FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?).map_err(error)?
                 };
                 match geometry {
                     None => geometry = Some(features.spec),

@@ -6,12 +6,14 @@
 //! stored row-major with cell (0, 0) at the grid's min-x/min-y corner, exactly as
 //! `nav_msgs/OccupancyGrid` lays out its data.
 
+mod accumulate;
 mod distance;
 mod features;
 mod grid_map;
 mod point_cloud;
 mod window;
 
+pub use accumulate::{AccumulationConfig, AccumulationError, CloudAccumulator, GroundPose, OutOfOrder, ScanHistory};
 pub use distance::distance_transform;
 pub use features::{grid_points, Accumulator};
 pub use grid_map::MAX_GRID_CELLS;
@@ -22,8 +24,9 @@ use crate::msgs::geometry_msgs::{Point, Pose, Quaternion};
 use crate::msgs::std_msgs::Header;
 use serde::{Deserialize, Serialize};
 
-/// The feature channels, in the order the network sees them.
-pub const CHANNELS: [&str; 7] = ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed"];
+/// The feature channels, in the order the network sees them. `recency` is 1 / (1 + the
+/// seconds since the cell was last seen) in an accumulated grid, 0 where it never was.
+pub const CHANNELS: [&str; 8] = ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency"];
 
 /// Index of each channel in [`CHANNELS`].
 pub mod channel {
@@ -34,6 +37,7 @@ pub mod channel {
     pub const COUNT: usize = 4;
     pub const INTENSITY: usize = 5;
     pub const OBSERVED: usize = 6;
+    pub const RECENCY: usize = 7;
 }
 
 /// The grid's geometry.

@@ -295,7 +295,7 @@ mod tests {
         for (seed, activation, rows, cols) in [(1, Activation::Sigmoid, 37, 53), (2, Activation::Relu, 30, 17), (3, Activation::Sigmoid, 200, 200)] {
             device.seed(seed);
             let net = MsFcnConfig { activation, ..Default::default() }.init(&device);
-            let x = Tensor::<4>::random([1, 7, rows, cols], Distribution::Normal(0.0, 1.5), &device);
+            let x = Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device);
             let g = Tensor::<4>::random([1, 1, rows, cols], Distribution::Normal(0.0, 1.0), &device);
             let burn_grads = GradientsParams::from_grads((net.forward(x.clone()) * g.clone()).sum().backward(), &net);
 
@@ -323,7 +323,7 @@ mod tests {
         for (seed, activation, path) in [(5, Activation::Sigmoid, [50 * cols + 40, 70 * cols + 61]), (6, Activation::Relu, [3 * cols + 2, 20 * cols + 9])] {
             device.seed(seed);
             let cpu = CpuNet::new(&MsFcnConfig { activation, ..Default::default() }.init(&device));
-            let input: Vec<f32> = Tensor::<4>::random([1, 7, rows, cols], Distribution::Normal(0.0, 1.5), &device).into_data().try_to_vec().unwrap();
+            let input: Vec<f32> = Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device).into_data().try_to_vec().unwrap();
             let inner = Window::around(&path, rows, cols, 6);
             let dcost: Vec<f32> = (0..rows * cols).map(|k| if inner.contains(k) { ((k * 7919) % 13) as f32 - 6.0 } else { 0.0 }).collect();
             let full = cpu.forward_pass(&input, rows, cols);
@@ -352,7 +352,7 @@ mod tests {
         let device = crate::device();
         device.seed(4);
         let cpu = CpuNet::new(&MsFcnConfig::default().init(&device));
-        let input: Vec<f32> = (0..7 * 20 * 24).map(|i| ((i * 37) % 17) as f32 / 8.0 - 1.0).collect();
+        let input: Vec<f32> = (0..crate::grid::CHANNELS.len() * 20 * 24).map(|i| ((i * 37) % 17) as f32 / 8.0 - 1.0).collect();
         let dcost: Vec<f32> = (0..20 * 24).map(|i| ((i * 13) % 7) as f32 - 3.0).collect();
         let pass = cpu.forward_pass(&input, 20, 24);
         let (mut once, mut twice) = (NetGradients::zeros(&cpu), NetGradients::zeros(&cpu));

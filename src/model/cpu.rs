@@ -391,7 +391,7 @@ mod tests {
         let device = crate::device();
         for (activation, rows, cols) in [(Activation::Sigmoid, 37, 53), (Activation::Relu, 64, 17), (Activation::Sigmoid, 200, 200)] {
             let net = MsFcnConfig { activation, ..Default::default() }.init(&device);
-            let x = Tensor::<4>::random([1, 7, rows, cols], Distribution::Normal(0.0, 1.5), &device);
+            let x = Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device);
             let input = x.clone().into_data().try_to_vec::<f32>().unwrap();
             let expected = net.forward(x).into_data().try_to_vec::<f32>().unwrap();
             let ours = CpuNet::new(&net).forward(&input, rows, cols);

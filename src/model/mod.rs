@@ -19,7 +19,7 @@ mod cpu;
 pub use backward::{ConvGradient, NetGradients};
 pub use cpu::{CpuNet, ForwardPass};
 
-use crate::grid::{FeatureGrid, GridSpec, Window, CHANNELS};
+use crate::grid::{AccumulationConfig, FeatureGrid, GridSpec, Window, CHANNELS};
 use crate::mdp::MdpConfig;
 use burn::module::Module;
 use burn::nn::conv::{Conv2d, Conv2dConfig};
@@ -216,9 +216,13 @@ pub struct ModelHeader {
     pub net: MsFcnConfig,
     pub channels: Vec<String>,
     pub grid: GridSpec,
+    /// The past revolutions each training grid held: the input the network expects.
+    pub accumulation: AccumulationConfig,
     pub normalization: Normalization,
     /// Cost at and above which a cell is published as lethal.
     pub threshold: f32,
+    /// Cost published as 0 (free): graded values spread from here to the threshold.
+    pub free_level: f32,
     pub mdp: MdpConfig,
     /// How it was trained: `scratch` or `pretrained`, epochs, best validation NLL.
     pub training: TrainingRecord,
@@ -246,6 +250,10 @@ impl ModelHeader {
         if !(self.threshold > 0.0 && self.threshold <= 1.0) {
             return Err(format!("a lethal threshold of {}, not in (0, 1]", self.threshold));
         }
+        if !(self.free_level >= 0.0 && self.free_level < self.threshold) {
+            return Err(format!("a free level of {}, not in [0, the threshold {})", self.free_level, self.threshold));
+        }
+        self.accumulation.validate()?;
         self.mdp.validate().map_err(|e| e.to_string())
     }
 }
@@ -259,7 +267,8 @@ pub struct TrainingRecord {
     pub seed: u64,
 }
 
-pub const FORMAT: &str = "irl_costmap-model/1";
+/// Version 2: accumulated grids (the `recency` channel, `accumulation`) and a `free_level`.
+pub const FORMAT: &str = "irl_costmap-model/2";
 const METADATA_KEY: &str = "irl_costmap";
 
 #[derive(Debug, thiserror::Error)]

@@ -1,20 +1,22 @@
-//! The node on DDS (ros2-client): the input subscription, `/clock` for sim time, the cost-map
-//! publishers, `/rosout` and `/diagnostics`. The DDS thread only takes messages and leaves
-//! them in a [`LatestSlot`]; the pipeline runs on its own thread, so a slow model never blocks
-//! DDS and nothing queues without bound.
+//! The node on DDS (ros2-client): the input subscription (with `/odom` for point clouds),
+//! `/clock` for sim time, the cost-map publishers, `/rosout` and `/diagnostics`. The DDS thread
+//! takes messages, turns them into features ([`FeatureSource`]: every point cloud must be
+//! accumulated) and leaves the newest in a [`LatestSlot`]; the model runs on its own thread, so
+//! a slow model never blocks DDS and nothing queues without bound.
 
 use super::log::{Logger, RosClock};
 use super::ros_args::LogLevel;
-use super::{Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC};
+use super::{Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC, ODOM_TOPIC};
+use crate::grid::FeatureGrid;
 use crate::msgs::diagnostic_msgs::DiagnosticArray;
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::Costmap;
-use crate::msgs::nav_msgs::OccupancyGrid;
+use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::rosgraph_msgs::Clock;
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
 use crate::msgs::RosMessage;
-use crate::pipeline::{CostMapper, Input};
+use crate::pipeline::{CostMapper, FeatureSource, Input};
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
@@ -79,12 +81,13 @@ const DIAGNOSTICS: QosProfile = QosProfile { history: History::KeepLast { depth:
 
 const INPUT: Token = Token(0);
 const CLOCK: Token = Token(1);
+const ODOM: Token = Token(2);
 /// How often a warning of one kind may be logged.
 const WARN_EVERY: Duration = Duration::from_secs(5);
 
-/// A frame waiting for the pipeline.
+/// A frame's features waiting for the model.
 struct Frame {
-    input: Input,
+    features: FeatureGrid,
     received: Instant,
 }
 
@@ -107,7 +110,7 @@ fn subscription<M: RosMessage + 'static>(node: &mut Node, name: &str, qos: QosPr
 /// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary).
 pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool>) -> Result<(), NodeError> {
     let input_topic = configured.input_topic()?;
-    let Configured { names, params, mapper, files_without_section } = configured;
+    let Configured { names, params, mut source, mapper, files_without_section } = configured;
     let fq_name = names.fully_qualified();
     let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| dds("DDS participant")(e.to_string()))?;
     // Parameter services are off: ros2-client serves them with the Enhanced service mapping,
@@ -137,13 +140,23 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         true => Some(subscription::<Clock>(&mut node, &names.resolve(CLOCK_TOPIC)?, SENSOR)?),
         false => None,
     };
+    // Every odometry message counts (a cloud is placed between two of them): keep 50, 1 s.
+    let odom_topic = names.resolve(ODOM_TOPIC)?;
+    let mut odom_sub = match params.input.kind {
+        InputKind::PointCloud => Some(subscription::<Odometry>(&mut node, &odom_topic, QosProfile { history: History::KeepLast { depth: 50 }, ..SENSOR })?),
+        InputKind::GridMap => None,
+    };
 
     let model = params.model.clone();
+    let accumulation = source.accumulation();
     log.info(&format!(
-        "model {model}: {}, lethal at {}; {:?} input on {input_topic}; publishing {costmap_topic}{}{}",
-        mapper.grid,
+        "model {model}: {}, free at {} and lethal at {}; {:?} input on {input_topic}{}, {} s accumulated; publishing {costmap_topic}{}{}",
+        source.grid,
+        mapper.output.free_level,
         mapper.output.threshold,
         params.input.kind,
+        if odom_sub.is_some() { format!(" placed by {odom_topic}") } else { String::new() },
+        accumulation.window,
         if raw_pub.is_some() { " and its nav2_msgs/Costmap" } else { "" },
         if params.use_sim_time { "; sim time from /clock" } else { "" },
     ));
@@ -169,6 +182,9 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     input.register(registry).map_err(|e| dds("poll")(e.to_string()))?;
     if let Some(c) = clock_sub.as_mut() {
         registry.register(c, CLOCK, Interest::READABLE).map_err(|e| dds("poll")(e.to_string()))?;
+    }
+    if let Some(o) = odom_sub.as_mut() {
+        registry.register(o, ODOM, Interest::READABLE).map_err(|e| dds("poll")(e.to_string()))?;
     }
     let period = Duration::from_secs_f64(params.diagnostics_period);
     let mut next_report = Instant::now() + period;
@@ -197,7 +213,13 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
                 clock.set(msg.clock);
             }
         }
-        input.drain(&input_topic, &slot, &stats, &log);
+        // Odometry first: the clouds that came with it are placed by it.
+        if let Some(o) = &odom_sub {
+            while let Ok(Some((msg, _))) = o.take() {
+                source.odometry(&msg);
+            }
+        }
+        input.drain(&input_topic, &mut source, &slot, &stats, &log);
         if Instant::now() >= next_report {
             let status = stats.status(&status_name, &model, period);
             let msg = DiagnosticArray { header: Header { stamp: clock.now(), frame_id: String::new() }, status: vec![status] };
@@ -232,20 +254,39 @@ impl InputSubscription {
         }
     }
 
-    fn drain(&self, topic: &str, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger) {
+    fn drain(&self, topic: &str, source: &mut FeatureSource, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger) {
         match self {
-            InputSubscription::GridMap(s) => drain(s, Input::GridMap, topic, slot, stats, log),
-            InputSubscription::PointCloud(s) => drain(s, Input::PointCloud, topic, slot, stats, log),
+            InputSubscription::GridMap(s) => drain(s, Input::GridMap, topic, source, slot, stats, log),
+            InputSubscription::PointCloud(s) => drain(s, Input::PointCloud, topic, source, slot, stats, log),
         }
     }
 }
 
-/// Takes every waiting message into the slot; one that does not decode is logged and counted.
-fn drain<M: DeserializeOwned + 'static>(sub: &Subscription<M>, wrap: fn(M) -> Input, topic: &str, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger) {
+/// Takes every waiting message through the feature source into the slot; one that does not
+/// decode, or whose features cannot be made, is logged and counted.
+fn drain<M: DeserializeOwned + 'static>(
+    sub: &Subscription<M>,
+    wrap: fn(M) -> Input,
+    topic: &str,
+    source: &mut FeatureSource,
+    slot: &LatestSlot<Frame>,
+    stats: &PipelineStats,
+    log: &Logger,
+) {
     // Bounded, so a peer that floods us cannot keep this thread from its other duties.
     for _ in 0..1000 {
         match sub.take() {
-            Ok(Some((msg, _))) => stats.received(slot.put(Frame { input: wrap(msg), received: Instant::now() })),
+            Ok(Some((msg, _))) => {
+                let input = wrap(msg);
+                match source.features(&input) {
+                    Ok(features) => stats.received(slot.put(Frame { features, received: Instant::now() })),
+                    Err(e) => {
+                        stats.bad();
+                        let stamp = input.header().stamp;
+                        log.warn_throttled("bad_frame", WARN_EVERY, || format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec));
+                    }
+                }
+            }
             Ok(None) => return,
             Err(e) => {
                 stats.bad();
@@ -258,7 +299,7 @@ fn drain<M: DeserializeOwned + 'static>(sub: &Subscription<M>, wrap: fn(M) -> In
 /// The inference thread: frames from the slot through the pipeline to the publishers.
 fn infer(mapper: CostMapper, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger, costmap: Publisher<OccupancyGrid>, raw: Option<Publisher<Costmap>>) {
     while let Some(frame) = slot.take() {
-        match mapper.process(&frame.input) {
+        match mapper.process(&frame.features) {
             Ok(out) => {
                 if let Err(e) = costmap.publish(out.costmap) {
                     log.warn_throttled("publish", WARN_EVERY, || format!("could not publish the cost map: {e}"));
@@ -272,7 +313,7 @@ fn infer(mapper: CostMapper, slot: &LatestSlot<Frame>, stats: &PipelineStats, lo
             }
             Err(e) => {
                 stats.bad();
-                let stamp = frame.input.header().stamp;
+                let stamp = frame.features.header.stamp;
                 log.warn_throttled("bad_frame", WARN_EVERY, || format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec));
             }
         }

@@ -15,10 +15,10 @@ pub use latest::LatestSlot;
 pub use log::Logger;
 pub use stats::PipelineStats;
 
-use crate::grid::GridSpec;
+use crate::grid::{AccumulationConfig, GridSpec};
 use crate::model::ModelError;
 use crate::params::ParamsError;
-use crate::pipeline::{CostFunction, CostMapper, OutputConfig};
+use crate::pipeline::{CostFunction, CostMapper, FeatureSource, OutputConfig};
 use crate::prior::PriorConfig;
 use ros_args::{NodeNames, RosArgs, RosArgsError};
 use serde::{Deserialize, Serialize};
@@ -34,6 +34,8 @@ pub const COSTMAP_TOPIC: &str = "~/costmap";
 pub const COSTMAP_RAW_TOPIC: &str = "~/costmap_raw";
 pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
 pub const CLOCK_TOPIC: &str = "/clock";
+/// Odometry that places point clouds (`input.kind: point_cloud`).
+pub const ODOM_TOPIC: &str = "/odom";
 
 /// Which message the node reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -51,11 +53,17 @@ pub struct InputParams {
     pub kind: InputKind,
     /// Height of the ground plane in a point cloud's frame (m).
     pub ground_z: f32,
+    /// The past revolutions a grid holds: point clouds are accumulated so (with `/odom`); a
+    /// GridMap is declared to hold so. Absent: the model file's; another window than the
+    /// model's is refused at start.
+    pub accumulation: Option<AccumulationConfig>,
+    /// A point cloud without odometry within this many seconds of its stamp is dropped.
+    pub odom_tolerance: f32,
 }
 
 impl Default for InputParams {
     fn default() -> Self {
-        InputParams { kind: InputKind::GridMap, ground_z: 0.0 }
+        InputParams { kind: InputKind::GridMap, ground_z: 0.0, accumulation: None, odom_tolerance: 0.1 }
     }
 }
 
@@ -71,6 +79,8 @@ pub struct NodeParams {
     pub grid: Option<GridSpec>,
     /// Lethal at and above this cost; absent: the model file's (1 for the prior: its obstacles).
     pub threshold: Option<f32>,
+    /// Free (0) at and below this cost; absent: the model file's (0 for the prior).
+    pub free_level: Option<f32>,
     pub trinary: bool,
     pub trust_radius: f32,
     /// Also publish `nav2_msgs/Costmap` on `~/costmap_raw`.
@@ -91,6 +101,7 @@ impl Default for NodeParams {
             input: InputParams::default(),
             grid: None,
             threshold: None,
+            free_level: None,
             trinary: output.trinary,
             trust_radius: output.trust_radius,
             publish_raw: false,
@@ -121,6 +132,8 @@ pub enum StartError {
 pub struct Configured {
     pub names: NodeNames,
     pub params: NodeParams,
+    /// Input messages -> features (stateful: point clouds accumulate).
+    pub source: FeatureSource,
     pub mapper: CostMapper,
     /// Params files that have no section for this node (ROS ignores them; we say so).
     pub files_without_section: Vec<PathBuf>,
@@ -154,6 +167,21 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     if !(threshold > 0.0 && threshold <= 1.0) {
         return invalid("threshold", format!("{threshold}: must be in (0, 1]"));
     }
+    let free_level = params.free_level.unwrap_or(cost.free_level());
+    if !(free_level >= 0.0 && free_level < threshold) {
+        return invalid("free_level", format!("{free_level}: must be in [0, threshold {threshold})"));
+    }
+    if !(params.input.odom_tolerance >= 0.0 && params.input.odom_tolerance.is_finite()) {
+        return invalid("input.odom_tolerance", format!("{} s: must be a non-negative number", params.input.odom_tolerance));
+    }
+    let accumulation = params.input.accumulation.unwrap_or(cost.accumulation(AccumulationConfig::default()));
+    if let Err(why) = accumulation.validate() {
+        return invalid("input.accumulation", why);
+    }
+    let trained = cost.accumulation(accumulation);
+    if !accumulation.same_window(&trained) {
+        return invalid("input.accumulation", format!("a window of {} s, but the model was trained on grids of {} s", accumulation.window, trained.window));
+    }
     let grid = params.grid.unwrap_or(cost.grid());
     if grid.rows == 0 || grid.cols == 0 || grid.cells() > crate::grid::MAX_GRID_CELLS || !(grid.resolution > 0.0) {
         return invalid("grid", grid.to_string());
@@ -161,9 +189,10 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     if (grid.resolution - cost.grid().resolution).abs() > 1e-6 && matches!(cost, CostFunction::Model(_)) {
         return invalid("grid.resolution", format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution));
     }
-    let output = OutputConfig { threshold, trinary: params.trinary, trust_radius: params.trust_radius };
-    let mapper = CostMapper { cost, output, grid, ground_z: params.input.ground_z, publish_raw: params.publish_raw };
-    Ok(Configured { names, params, mapper, files_without_section })
+    let output = OutputConfig { threshold, free_level, trinary: params.trinary, trust_radius: params.trust_radius };
+    let source = FeatureSource::new(grid, accumulation, params.input.ground_z, params.input.odom_tolerance);
+    let mapper = CostMapper { cost, output, publish_raw: params.publish_raw };
+    Ok(Configured { names, params, source, mapper, files_without_section })
 }
 
 #[cfg(test)]
@@ -181,7 +210,7 @@ mod tests {
         let node = configure_line(&format!("n --ros-args --params-file {file} -p model:=manual -p input.kind:=point_cloud -p grid.rows:=100")).unwrap();
         assert!(node.files_without_section.is_empty());
         assert_eq!(node.params.input.kind, InputKind::PointCloud);
-        assert_eq!((node.mapper.grid.rows, node.mapper.grid.cols), (100, 200));
+        assert_eq!((node.source.grid.rows, node.source.grid.cols), (100, 200));
         assert_eq!(node.input_topic().unwrap(), "/lidar/points");
         // The file's values, every one spelled out, are the defaults.
         let text = std::fs::read_to_string(file).unwrap();
@@ -198,11 +227,11 @@ mod tests {
         use crate::grid::{channel, FeatureGrid};
         let node = configure_line("n --ros-args -p model:=manual").unwrap();
         assert_eq!(node.mapper.output.threshold, 1.0);
-        let mut g = FeatureGrid::empty(Default::default(), node.mapper.grid);
+        let mut g = FeatureGrid::empty(Default::default(), node.source.grid);
         let wall = 100 * 200 + 120; // 5 m ahead
         g.channel_mut(channel::OBSERVED)[wall] = 1.0;
         g.channel_mut(channel::RANGE_Z)[wall] = 1.0;
-        let map = node.mapper.process(&crate::pipeline::Input::GridMap(g.to_grid_map())).unwrap().costmap;
+        let map = node.mapper.process(&g).unwrap().costmap;
         assert_eq!((map.data[wall], map.data[wall - 4], map.data[0]), (100, 49, -1), "obstacle, unobserved within the trust radius, far corner");
     }
 
@@ -215,7 +244,10 @@ mod tests {
         assert!(err("n --ros-args -p input.kind:=laser").contains("unknown variant `laser`"));
         assert!(err("n --ros-args -p diagnostics_period:=0").contains("diagnostics_period"));
         assert!(err("n --ros-args -p grid.rows:=0").contains("grid"));
+        assert!(err("n --ros-args -p free_level:=1.5").contains("free_level"));
         let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
         assert!(err(&format!("n --ros-args -p model:={model} -p grid.resolution:=0.5")).contains("trained at 0.25 m"));
+        let window = err(&format!("n --ros-args -p model:={model} -p input.accumulation.window:=0.5"));
+        assert!(window.contains("a window of 0.5 s, but the model was trained on grids of 2 s"), "{window}");
     }
 }

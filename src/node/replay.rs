@@ -2,11 +2,11 @@
 //! holds the input topic and the cost maps the node would have published, each with its
 //! input's log time and stamp, for looking at in rviz2/Foxglove or comparing models.
 
-use super::{Configured, InputKind, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC};
+use super::{Configured, InputKind, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, ODOM_TOPIC};
 use crate::bag::{BagError, BagReader, BagWriter, Qos};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::Costmap;
-use crate::msgs::nav_msgs::OccupancyGrid;
+use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::pipeline::Input;
 use std::path::Path;
@@ -33,10 +33,11 @@ pub struct ReplaySummary {
     pub dropped: Vec<String>,
 }
 
-/// Replays the configured input topic of `bag` through the pipeline into a new bag `out`.
-/// `progress(done, total)` is called after each frame.
-pub fn replay(node: &Configured, bag: &Path, out: &Path, mut progress: impl FnMut(u64, u64)) -> Result<ReplaySummary, ReplayError> {
+/// Replays the configured input topic of `bag` (with `/odom` for point clouds) through the
+/// pipeline into a new bag `out`. `progress(done, total)` is called after each frame.
+pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl FnMut(u64, u64)) -> Result<ReplaySummary, ReplayError> {
     let input_topic = node.input_topic()?;
+    let odom_topic = node.names.resolve(ODOM_TOPIC)?;
     let reader = BagReader::open(bag)?;
     let counts: Vec<(String, u64)> = reader
         .metadata()
@@ -63,8 +64,19 @@ pub fn replay(node: &Configured, bag: &Path, out: &Path, mut progress: impl FnMu
         InputKind::GridMap => InputTopic::Grid(writer.add_topic(&input_topic, &[Qos::sensor_data(5)])?),
         InputKind::PointCloud => InputTopic::Points(writer.add_topic(&input_topic, &[Qos::sensor_data(5)])?),
     };
-    for msg in reader.messages(&[&input_topic]) {
+    let topics: Vec<&str> = match node.params.input.kind {
+        InputKind::GridMap => vec![&input_topic],
+        InputKind::PointCloud => vec![&input_topic, &odom_topic],
+    };
+    for msg in reader.messages(&topics) {
         let msg = msg?;
+        if msg.topic() == odom_topic {
+            match msg.decode::<Odometry>() {
+                Ok(odom) => node.source.odometry(&odom),
+                Err(e) => summary.dropped.push(format!("{odom_topic} message {}: {e}", msg.index)),
+            }
+            continue;
+        }
         summary.frames += 1;
         // The input is copied as recorded, and what the node would drop (a message that does
         // not decode, a frame the pipeline refuses) is dropped and counted here too.
@@ -78,7 +90,11 @@ pub fn replay(node: &Configured, bag: &Path, out: &Path, mut progress: impl FnMu
                 msg.decode::<PointCloud2>().map(Input::PointCloud)
             }
         };
-        match input.map_err(|e| e.to_string()).and_then(|input| node.mapper.process(&input).map_err(|e| e.to_string())) {
+        let output = input.map_err(|e| e.to_string()).and_then(|input| {
+            let features = node.source.features(&input).map_err(|e| e.to_string())?;
+            node.mapper.process(&features).map_err(|e| e.to_string())
+        });
+        match output {
             Ok(output) => {
                 writer.write(costmap, msg.log_time, &output.costmap)?;
                 if let (Some(t), Some(m)) = (raw, &output.raw) {

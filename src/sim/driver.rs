@@ -1,7 +1,13 @@
 //! Drivers: each with its own style, planning routes on the true cost with noise (soft-optimal
 //! choices), and following them with a kinematic vehicle at 50 Hz.
+//!
+//! Demonstrations must decide something (DESIGN.md section 4): most goals lie where the
+//! straight way crosses an obstacle or a corner case, so the driven path shows what the driver
+//! avoids and what it does not; and routes chain without stopping to pivot: before a route
+//! ends, the next is planned from a few metres before its end toward a goal ahead.
 
 use crate::pose::Pose2;
+use super::scenes::CornerCase;
 use super::world::{Material, World};
 use crate::grid::distance_transform;
 use rand::Rng;
@@ -48,26 +54,40 @@ pub struct PlanningMap {
     /// Distance to the nearest lethal cell (m).
     pub clearance: Vec<f32>,
     pub road: Vec<bool>,
+    /// Cells a demonstration says something about: lethal, or a corner case (drivable or not).
+    pub telling: Vec<bool>,
 }
 
 impl PlanningMap {
     /// Downsamples the world's true lethal mask: a planning cell is lethal when any world
-    /// cell inside it is.
-    pub fn new(world: &World, lethal_world: &[bool]) -> PlanningMap {
+    /// cell inside it is (and telling when any is lethal or a corner case).
+    pub fn new(world: &World, lethal_world: &[bool], corner_cases: &[CornerCase]) -> PlanningMap {
         let ratio = (PLAN_RESOLUTION / world.resolution).round() as usize;
         let (cols, rows) = (world.cols / ratio, world.rows / ratio);
         let mut lethal = vec![false; rows * cols];
         let mut road = vec![false; rows * cols];
+        let mut telling = vec![false; rows * cols];
         for r in 0..rows * ratio {
             for c in 0..cols * ratio {
                 let k = (r / ratio) * cols + c / ratio;
                 let w = r * world.cols + c;
                 lethal[k] |= lethal_world[w];
                 road[k] |= world.material[w] == Material::Road;
+                telling[k] |= lethal_world[w] || corner_cases[w] != CornerCase::None;
             }
         }
         let clearance = distance_transform(&lethal, rows, cols).into_iter().map(|d| d * PLAN_RESOLUTION).collect();
-        PlanningMap { cols, rows, lethal, clearance, road }
+        PlanningMap { cols, rows, lethal, clearance, road, telling }
+    }
+
+    /// Whether the straight segment between two points crosses a telling cell (sampled every
+    /// half cell).
+    fn crosses_telling(&self, (x0, y0): (f32, f32), (x1, y1): (f32, f32)) -> bool {
+        let steps = ((x1 - x0).hypot(y1 - y0) / (0.5 * PLAN_RESOLUTION)).ceil() as usize;
+        (0..=steps).any(|i| {
+            let t = i as f32 / steps.max(1) as f32;
+            self.cell(x0 + t * (x1 - x0), y0 + t * (y1 - y0)).is_some_and(|k| self.telling[k])
+        })
     }
 
     pub fn cell(&self, x: f32, y: f32) -> Option<usize> {
@@ -177,7 +197,24 @@ pub struct Drive<'a> {
     next_waypoint: usize,
     /// Steps to wait before planning again after no route was found.
     replan_in: u32,
+    /// No route ahead could be chained onto this one: the next is planned at its end.
+    dead_end: bool,
 }
+
+/// Share of the goals whose straight way must cross an obstacle or a corner case.
+const TELLING_GOALS: f64 = 0.8;
+/// Goals of a chained route lie within this angle of the heading at the junction (rad)...
+const AHEAD: f32 = 1.0;
+/// ...or, where nothing is reachable there (a road into the world's edge), within this one: a
+/// sharp turn, still driven without a stop.
+const AHEAD_WIDE: f32 = 1.9;
+/// The next route is planned when this much of the current one is left (m)...
+const CHAIN_AT: f32 = 8.0;
+/// ...starting this far before its end, so that the junction is driven without a stop (m).
+const JUNCTION_BEFORE_END: f32 = 4.0;
+
+/// Route waypoints (0.25 m apart) searched ahead for the closest one: 5 m.
+const WAYPOINT_SEARCH: usize = 20;
 
 /// Lateral acceleration the drivers allow in curves (m/s^2).
 const MAX_LATERAL_ACCEL: f32 = 0.8;
@@ -189,44 +226,84 @@ impl<'a> Drive<'a> {
     pub fn new(map: &'a PlanningMap, style: DriverStyle, rng: &mut impl Rng) -> Drive<'a> {
         let start = map.random_free_cell(rng, 1.0);
         let (x, y) = map.center(start);
-        let mut drive = Drive { map, style, pose: Pose2 { x, y, yaw: 0.0 }, speed: 0.0, yaw_rate: 0.0, route: Vec::new(), next_waypoint: 0, replan_in: 0 };
-        drive.plan(rng);
+        let mut drive = Drive { map, style, pose: Pose2 { x, y, yaw: 0.0 }, speed: 0.0, yaw_rate: 0.0, route: Vec::new(), next_waypoint: 0, replan_in: 0, dead_end: false };
+        drive.route = drive.route_from((x, y), None, 0.0, rng).unwrap_or_default();
         if let Some(&(tx, ty)) = drive.route.get(4.min(drive.route.len().saturating_sub(1))) {
             drive.pose.yaw = (ty - y).atan2(tx - x);
         }
         drive
     }
 
-    /// A new route from here to a random goal 15-60 m away (none if no goal is reachable).
-    fn plan(&mut self, rng: &mut impl Rng) {
-        self.route.clear();
-        let Some(start) = self.map.cell(self.pose.x, self.pose.y) else { return };
-        for _ in 0..50 {
+    /// A route from `from` to a random goal 15-60 m away, within `cone` of `heading` if given
+    /// (and leaving in that direction); most goals are telling ([`TELLING_GOALS`]). `None` if
+    /// none is found reachable.
+    fn route_from(&self, from: (f32, f32), heading: Option<f32>, cone: f32, rng: &mut impl Rng) -> Option<Vec<(f32, f32)>> {
+        let start = self.map.cell(from.0, from.1)?;
+        let telling = rng.random_bool(TELLING_GOALS);
+        for attempt in 0..200 {
             let goal = self.map.random_free_cell(rng, self.style.margin.max(0.5));
             let (gx, gy) = self.map.center(goal);
-            let dist = ((gx - self.pose.x).powi(2) + (gy - self.pose.y).powi(2)).sqrt();
-            if !(15.0..=60.0).contains(&dist) {
+            let dist = (gx - from.0).hypot(gy - from.1);
+            let ahead = heading.is_none_or(|h| wrap_angle((gy - from.1).atan2(gx - from.0) - h).abs() <= cone);
+            // Past the first hundred tries, any goal ahead will do.
+            if !(15.0..=60.0).contains(&dist) || !ahead || (telling && attempt < 100 && !self.map.crosses_telling(from, (gx, gy))) {
                 continue;
             }
             let costs = self.map.route_costs(&self.style, rng);
-            if let Some(path) = self.map.shortest_path(&costs, start, goal) {
-                self.route = path.into_iter().map(|k| self.map.center(k)).collect();
-                self.next_waypoint = 0;
-                return;
+            let Some(path) = self.map.shortest_path(&costs, start, goal) else { continue };
+            let route: Vec<(f32, f32)> = path.into_iter().map(|k| self.map.center(k)).collect();
+            // A goal ahead may still be reached by turning back first: not a chained route.
+            let leaves = route.iter().find(|(x, y)| (x - from.0).hypot(y - from.1) >= 3.0);
+            let turns_back = heading.zip(leaves).is_some_and(|(h, (x, y))| wrap_angle((y - from.1).atan2(x - from.0) - h).abs() > cone);
+            if !turns_back {
+                return Some(route);
             }
+        }
+        None
+    }
+
+    /// Metres of route left from the next waypoint to the end.
+    fn route_left(&self) -> f32 {
+        self.route[self.next_waypoint.min(self.route.len())..].windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum()
+    }
+
+    /// Chains the next route onto this one: from a waypoint [`JUNCTION_BEFORE_END`] before the
+    /// end, toward a goal ahead of the heading there ([`AHEAD`], else [`AHEAD_WIDE`]). Leaves the route as it is if none is
+    /// found (the driver then stops at its end and plans from there).
+    fn chain(&mut self, rng: &mut impl Rng) -> bool {
+        let mut junction = self.route.len() - 1;
+        let mut back = 0.0;
+        while junction > self.next_waypoint + 1 && back < JUNCTION_BEFORE_END {
+            let (a, b) = (self.route[junction - 1], self.route[junction]);
+            back += (b.0 - a.0).hypot(b.1 - a.1);
+            junction -= 1;
+        }
+        let (before, at) = (self.route[junction.saturating_sub(2)], self.route[junction]);
+        let heading = (at.1 - before.1).atan2(at.0 - before.0);
+        match self.route_from(at, Some(heading), AHEAD, rng).or_else(|| self.route_from(at, Some(heading), AHEAD_WIDE, rng)) {
+            Some(next) => {
+                self.route.truncate(junction);
+                self.route.extend(next);
+                true
+            }
+            None => false,
         }
     }
 
-    /// Advances `dt` seconds along the route, planning a new one at its end.
+    /// Advances `dt` seconds along the route, chaining the next one on before it ends.
     pub fn step(&mut self, dt: f32, rng: &mut impl Rng) {
         if self.route.is_empty() || self.next_waypoint + 1 >= self.route.len() {
             if self.replan_in > 0 {
                 self.replan_in -= 1;
             } else {
-                self.plan(rng);
+                self.route = self.route_from((self.pose.x, self.pose.y), None, 0.0, rng).unwrap_or_default();
+                self.next_waypoint = 0;
+                self.dead_end = false;
                 // Stuck (nothing reachable from here): stand, and try again in a second.
                 self.replan_in = if self.route.is_empty() { 50 } else { 0 };
             }
+        } else if !self.dead_end && self.route_left() < CHAIN_AT {
+            self.dead_end = !self.chain(rng);
         }
         let p = self.pose;
         if self.route.is_empty() {
@@ -234,14 +311,13 @@ impl<'a> Drive<'a> {
             self.yaw_rate = 0.0;
             return;
         }
-        // Pass the waypoints already reached, then look ahead.
-        while self.next_waypoint + 1 < self.route.len() {
-            let (wx, wy) = self.route[self.next_waypoint];
-            if (wx - p.x).powi(2) + (wy - p.y).powi(2) > 0.5f32.powi(2) {
-                break;
-            }
-            self.next_waypoint += 1;
-        }
+        // Move on to the route's closest waypoint among the next few (a waypoint missed by a
+        // hair is passed, not circled back to), then look ahead.
+        let ahead = (self.next_waypoint..self.route.len().min(self.next_waypoint + WAYPOINT_SEARCH)).min_by(|&a, &b| {
+            let d = |i: usize| (self.route[i].0 - p.x).hypot(self.route[i].1 - p.y);
+            d(a).total_cmp(&d(b))
+        });
+        self.next_waypoint = ahead.unwrap_or(self.next_waypoint);
         let lookahead = (0.8 * self.speed + 0.6).max(1.0);
         let target = self.route[self.next_waypoint..]
             .iter()

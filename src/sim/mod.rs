@@ -17,7 +17,7 @@ pub use scenes::{corner_cases, CornerCase, Scene, WORLD_RESOLUTION};
 pub use world::{Material, World};
 
 use crate::bag::{BagError, BagWriter, Qos};
-use crate::grid::{grid_points, point_cloud, FeatureGrid, GridSpec};
+use crate::grid::{point_cloud, AccumulationConfig, FeatureGrid, GridSpec, GroundPose, ScanHistory};
 use crate::msgs::builtin_interfaces::Time;
 use crate::msgs::geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, Twist, TwistWithCovariance, Vector3};
 use crate::msgs::grid_map_msgs::GridMap;
@@ -47,6 +47,8 @@ pub struct SimConfig {
     /// Also record `/lidar/points` (large).
     pub points: bool,
     pub grid: GridSpec,
+    /// How many past revolutions each `/lidar/grid` fuses (with the odometry).
+    pub accumulation: AccumulationConfig,
     pub lidar: LidarConfig,
     /// Lidar grids per second.
     pub frame_rate: u32,
@@ -66,6 +68,7 @@ impl Default for SimConfig {
             drivers: 13,
             points: false,
             grid: GridSpec::default(),
+            accumulation: AccumulationConfig::default(),
             lidar: LidarConfig::default(),
             frame_rate: 10,
             odom_rate: 50,
@@ -90,9 +93,15 @@ impl SimWorld {
         let world = config.scene.build(&mut rng);
         let lethal = world.lethal_mask(config.lethal_inflation);
         let corner_cases = corner_cases(&world, &lethal);
-        let planning = PlanningMap::new(&world, &lethal);
+        let planning = PlanningMap::new(&world, &lethal, &corner_cases);
         let blocks = Blocks::new(&world);
         SimWorld { world, lethal, corner_cases, planning, blocks }
+    }
+
+    /// The vehicle at `pose` with the height of the floor under it: where its odometry says
+    /// it is (outside the world, the ground plane).
+    pub fn ground_pose(&self, pose: Pose2) -> GroundPose {
+        GroundPose { pose, ground_z: self.world.cell(pose.x, pose.y).map_or(0.0, |k| self.world.floor[k]) }
     }
 
     /// Samples a per-world-cell quantity at the centres of the vehicle's grid cells, as an
@@ -148,7 +157,7 @@ impl SimConfig {
         if self.grid.cells() == 0 || !(self.grid.resolution > 0.0) {
             return Err(format!("grid {}x{} at {} m is empty", self.grid.rows, self.grid.cols, self.grid.resolution));
         }
-        Ok(())
+        self.accumulation.validate()
     }
 
     /// Grid frames each driver records.
@@ -156,12 +165,13 @@ impl SimConfig {
         (self.duration * self.frame_rate as f32).round() as u64
     }
 
-    /// Scans and grids the lidar at `pose`; `frame` seeds its noise.
-    pub fn frame(&self, sim: &SimWorld, pose: Pose2, header: Header, frame_seed: u64) -> Frame {
+    /// Scans the lidar at `pose` (`frame_seed` seeds its noise) and grids the revolution with
+    /// those of the accumulation window before it.
+    pub fn frame(&self, sim: &SimWorld, history: &mut ScanHistory, pose: Pose2, header: Header, frame_seed: u64) -> Frame {
         let points = self.lidar.scan(&sim.world, &sim.blocks, pose, frame_seed);
-        let cloud = point_cloud(header, &points);
-        let features = grid_points(&cloud, self.grid, 0.0).expect("our own clouds are well formed");
-        Frame { features, cloud }
+        history.push(header.stamp.as_nanos(), sim.ground_pose(pose), points.iter().copied()).expect("the simulator's revolutions come in time order");
+        let features = history.grid(header.clone(), self.grid);
+        Frame { features, cloud: point_cloud(header, &points) }
     }
 
     /// Simulates every driver into `out/<scene>_s<seed>_d<NN>/`, calling `progress` once per
@@ -183,6 +193,7 @@ impl SimConfig {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed.wrapping_mul(1000).wrapping_add(driver as u64 + 1));
         let style = DriverStyle::sample(&mut rng);
         let mut drive = Drive::new(&sim.planning, style, &mut rng);
+        let mut history = ScanHistory::new(self.accumulation);
 
         let mut bag = BagWriter::create(dir)?;
         let grid_topic = bag.add_topic::<GridMap>("/lidar/grid", &[Qos::sensor_data(5)])?;
@@ -199,11 +210,11 @@ impl SimConfig {
             let time = START_TIME_NS + step * step_ns;
             let stamp = Time::from_nanos(time);
             bag.write(clock_topic, time, &Clock { clock: stamp })?;
-            bag.write(odom_topic, time, &odometry(stamp, drive.pose, drive.speed, drive.yaw_rate))?;
+            bag.write(odom_topic, time, &odometry(stamp, sim.ground_pose(drive.pose), drive.speed, drive.yaw_rate))?;
             if step % steps_per_frame == 0 {
                 let header = Header { stamp, frame_id: "base_link".into() };
                 let frame_seed = self.seed ^ ((driver as u64) << 40) ^ step;
-                let frame = self.frame(sim, drive.pose, header.clone(), frame_seed);
+                let frame = self.frame(sim, &mut history, drive.pose, header.clone(), frame_seed);
                 bag.write(grid_topic, time, &frame.features.to_grid_map())?;
                 bag.write(truth_topic, time, &sim.truth_grid(self.grid, drive.pose, &header))?;
                 bag.write(corner_topic, time, &sim.corner_case_grid(self.grid, drive.pose, &header))?;
@@ -219,8 +230,10 @@ impl SimConfig {
     }
 }
 
-/// The vehicle's odometry: its pose in `odom` (the world frame) and its body-frame twist.
-fn odometry(stamp: Time, pose: Pose2, speed: f32, yaw_rate: f32) -> Odometry {
+/// The vehicle's odometry: its pose in `odom` (the world frame; z the floor under it) and its
+/// body-frame twist.
+fn odometry(stamp: Time, at: GroundPose, speed: f32, yaw_rate: f32) -> Odometry {
+    let pose = at.pose;
     let mut covariance = [0.0; 36];
     for i in 0..6 {
         covariance[i * 7] = 1e-4;
@@ -230,7 +243,7 @@ fn odometry(stamp: Time, pose: Pose2, speed: f32, yaw_rate: f32) -> Odometry {
         child_frame_id: "base_link".into(),
         pose: PoseWithCovariance {
             pose: Pose {
-                position: Point { x: pose.x as f64, y: pose.y as f64, z: 0.0 },
+                position: Point { x: pose.x as f64, y: pose.y as f64, z: at.ground_z as f64 },
                 orientation: Quaternion::from_yaw(pose.yaw as f64),
             },
             covariance,

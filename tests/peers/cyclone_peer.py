@@ -138,6 +138,44 @@ class OccupancyGrid(IdlStruct, typename=ros_type("nav_msgs", "OccupancyGrid")):
 
 @dataclass
 @annotate.final
+class PoseWithCovariance(IdlStruct, typename=ros_type("geometry_msgs", "PoseWithCovariance")):
+    pose: Pose
+    covariance: types.array[types.float64, 36]
+
+
+@dataclass
+@annotate.final
+class Vector3(IdlStruct, typename=ros_type("geometry_msgs", "Vector3")):
+    x: types.float64
+    y: types.float64
+    z: types.float64
+
+
+@dataclass
+@annotate.final
+class Twist(IdlStruct, typename=ros_type("geometry_msgs", "Twist")):
+    linear: Vector3
+    angular: Vector3
+
+
+@dataclass
+@annotate.final
+class TwistWithCovariance(IdlStruct, typename=ros_type("geometry_msgs", "TwistWithCovariance")):
+    twist: Twist
+    covariance: types.array[types.float64, 36]
+
+
+@dataclass
+@annotate.final
+class Odometry(IdlStruct, typename=ros_type("nav_msgs", "Odometry")):
+    header: Header
+    child_frame_id: str
+    pose: PoseWithCovariance
+    twist: TwistWithCovariance
+
+
+@dataclass
+@annotate.final
 class Clock(IdlStruct, typename=ros_type("rosgraph_msgs", "Clock")):
     clock: Time
 
@@ -338,6 +376,15 @@ def cloud(stamp_sec, point_step=16):
                        data=list(data), is_dense=True)
 
 
+def odometry(stamp_sec):
+    """The vehicle standing at the origin of `odom` (point clouds are placed by odometry)."""
+    zero = Vector3(x=0.0, y=0.0, z=0.0)
+    pose = Pose(position=Point(x=0.0, y=0.0, z=0.0), orientation=Quaternion(x=0.0, y=0.0, z=0.0, w=1.0))
+    return Odometry(header=Header(stamp=Time(sec=stamp_sec, nanosec=0), frame_id="odom"), child_frame_id="base_link",
+                    pose=PoseWithCovariance(pose=pose, covariance=[0.0] * 36),
+                    twist=TwistWithCovariance(twist=Twist(linear=zero, angular=zero), covariance=[0.0] * 36))
+
+
 def check(args):
     dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
     costmaps = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
@@ -392,7 +439,12 @@ def check(args):
     if args.points_node:
         points_maps = Collector(DataReader(dp, Topic(dp, f"rt/{args.points_node}/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
         points_writer = DataWriter(dp, Topic(dp, "rt/lidar/points", PointCloud2), qos=WRITER)
+        odom_writer = DataWriter(dp, Topic(dp, "rt/odom", Odometry), qos=WRITER)
         wait_matched(points_writer, "rt/lidar/points")
+        wait_matched(odom_writer, "rt/odom")
+        for t in range(2000, 2003):
+            odom_writer.write(odometry(t))
+        time.sleep(0.2)
         first, _ = publish_until(points_writer, cloud(2000), points_maps, [2000, 0])
         points_writer.write(cloud(2001, point_step=8))  # fields reach past the point step
         time.sleep(0.4)

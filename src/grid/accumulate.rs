@@ -1,0 +1,304 @@
+//! Fusing the last lidar revolutions into the current egocentric grid (DESIGN.md section 2,
+//! accumulation), as an elevation-mapping node upstream of a cost-map node provides it: one
+//! revolution observes a few per cent of the cells, a couple of seconds of driving most of
+//! those near the vehicle. The simulator's `/lidar/grid`, the trainer's point-cloud bags and
+//! the node's point-cloud input all grid through [`ScanHistory`].
+
+use super::{Accumulator, CloudPoints, FeatureGrid, GridError, GridSpec};
+use crate::msgs::std_msgs::Header;
+use crate::pose::Pose2;
+use serde::{Deserialize, Serialize};
+use std::collections::VecDeque;
+
+/// How much of the past a grid holds; recorded in the model file, since a network trained on
+/// one window sees other input on another.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct AccumulationConfig {
+    /// Seconds of revolutions before the newest that are fused into its grid (0: the newest
+    /// alone).
+    pub window: f32,
+    /// At most this many revolutions are kept, whatever the lidar's rate: memory stays bounded.
+    pub max_scans: usize,
+}
+
+impl Default for AccumulationConfig {
+    fn default() -> Self {
+        AccumulationConfig { window: 2.0, max_scans: 32 }
+    }
+}
+
+impl AccumulationConfig {
+    pub fn validate(&self) -> Result<(), String> {
+        if !(self.window.is_finite() && self.window >= 0.0) || self.max_scans == 0 {
+            return Err(format!("an accumulation window of {} s over at most {} revolutions", self.window, self.max_scans));
+        }
+        Ok(())
+    }
+
+    /// Whether grids of `self` are the input a network trained on grids of `other` expects
+    /// (same window to the millisecond; the cap only bounds memory).
+    pub fn same_window(&self, other: &AccumulationConfig) -> bool {
+        (self.window - other.window).abs() < 1e-3
+    }
+}
+
+/// Where a revolution was taken: the vehicle's odometry pose, and the height (in the odometry
+/// frame) of the ground plane that the revolution's heights are measured from.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct GroundPose {
+    pub pose: Pose2,
+    pub ground_z: f32,
+}
+
+/// One revolution, its points moved into the odometry frame once.
+#[derive(Debug)]
+struct Revolution {
+    stamp: u64,
+    /// `[x, y, z, intensity]` in the odometry frame.
+    points: Vec<[f32; 4]>,
+}
+
+/// A revolution older than the newest one held.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("a revolution stamped {stamp} ns arrived after one stamped {newest} ns")]
+pub struct OutOfOrder {
+    pub stamp: u64,
+    pub newest: u64,
+}
+
+/// The revolutions of the accumulation window and the pose of the newest.
+#[derive(Debug)]
+pub struct ScanHistory {
+    config: AccumulationConfig,
+    revolutions: VecDeque<Revolution>,
+    newest: GroundPose,
+}
+
+impl ScanHistory {
+    pub fn new(config: AccumulationConfig) -> ScanHistory {
+        ScanHistory { config, revolutions: VecDeque::new(), newest: GroundPose::default() }
+    }
+
+    pub fn config(&self) -> AccumulationConfig {
+        self.config
+    }
+
+    /// Adds a revolution taken at `at`, its points `[x, y, z, intensity]` in the vehicle
+    /// frame with heights above the ground plane; revolutions that fell out of the window go.
+    pub fn push(&mut self, stamp: u64, at: GroundPose, points: impl Iterator<Item = [f32; 4]>) -> Result<(), OutOfOrder> {
+        if let Some(newest) = self.revolutions.back().map(|r| r.stamp).filter(|&n| n > stamp) {
+            return Err(OutOfOrder { stamp, newest });
+        }
+        let points = points
+            .map(|[x, y, z, intensity]| {
+                let (ox, oy) = at.pose.to_parent(x, y);
+                [ox, oy, z + at.ground_z, intensity]
+            })
+            .collect();
+        self.revolutions.push_back(Revolution { stamp, points });
+        self.newest = at;
+        let window_ns = (self.config.window as f64 * 1e9) as u64;
+        while self.revolutions.len() > self.config.max_scans || self.revolutions.front().is_some_and(|r| r.stamp + window_ns < stamp) {
+            self.revolutions.pop_front();
+        }
+        Ok(())
+    }
+
+    /// Adds a point cloud taken at `at` whose ground plane is at height `ground_z` in the
+    /// cloud's own frame (the node's `input.ground_z`).
+    pub fn push_cloud(&mut self, cloud: &crate::msgs::sensor_msgs::PointCloud2, at: GroundPose, ground_z: f32) -> Result<(), AccumulationError> {
+        let points = CloudPoints::new(cloud)?;
+        let stamp = cloud.header.stamp.as_nanos();
+        self.push(stamp, at, points.iter().map(|[x, y, z, i]| [x, y, z - ground_z, i]))?;
+        Ok(())
+    }
+
+    /// The grid of every revolution held, in the frame of the newest (centred on the vehicle,
+    /// heights above its ground), stamped `header`.
+    pub fn grid(&self, header: Header, spec: GridSpec) -> FeatureGrid {
+        let mut acc = Accumulator::new(spec);
+        let Some(newest) = self.revolutions.back().map(|r| r.stamp) else {
+            return FeatureGrid::empty(header, spec);
+        };
+        let here = self.newest;
+        for revolution in &self.revolutions {
+            let age = (newest - revolution.stamp) as f32 * 1e-9;
+            for &[x, y, z, intensity] in &revolution.points {
+                let (lx, ly) = here.pose.to_local(x, y);
+                acc.add(lx, ly, z - here.ground_z, intensity, age);
+            }
+        }
+        let mut grid = FeatureGrid::empty(header, spec);
+        acc.finish(&mut grid);
+        grid
+    }
+}
+
+/// Why a point cloud was not accumulated.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum AccumulationError {
+    #[error(transparent)]
+    Cloud(#[from] GridError),
+    #[error(transparent)]
+    OutOfOrder(#[from] OutOfOrder),
+    #[error("no odometry within {tolerance} s of the cloud stamped {stamp} ns ({odometry})")]
+    NoOdometry { stamp: u64, tolerance: f32, odometry: String },
+}
+
+/// Odometry messages a [`CloudAccumulator`] keeps to find a cloud's pose: 4 s at 50 Hz.
+const ODOMETRY_KEPT: usize = 200;
+
+/// Point clouds accumulated with the odometry that places them: the node's and the trainer's
+/// `point_cloud` input. Memory is bounded: [`ODOMETRY_KEPT`] poses and the window's revolutions.
+#[derive(Debug)]
+pub struct CloudAccumulator {
+    history: ScanHistory,
+    odometry: VecDeque<(u64, GroundPose)>,
+    spec: GridSpec,
+    /// Height of the ground plane in the clouds' frame.
+    ground_z: f32,
+    /// The most a cloud's stamp may be from the odometry that places it (s).
+    tolerance: f32,
+    newest: Option<Header>,
+}
+
+impl CloudAccumulator {
+    pub fn new(config: AccumulationConfig, spec: GridSpec, ground_z: f32, tolerance: f32) -> CloudAccumulator {
+        CloudAccumulator { history: ScanHistory::new(config), odometry: VecDeque::new(), spec, ground_z, tolerance, newest: None }
+    }
+
+    pub fn config(&self) -> AccumulationConfig {
+        self.history.config()
+    }
+
+    /// Records where the vehicle was at `stamp` (odometry arrives in time order; an older
+    /// message than the newest is ignored).
+    pub fn odometry(&mut self, stamp: u64, at: GroundPose) {
+        if self.odometry.back().is_some_and(|&(t, _)| t >= stamp) {
+            return;
+        }
+        if self.odometry.len() == ODOMETRY_KEPT {
+            self.odometry.pop_front();
+        }
+        self.odometry.push_back((stamp, at));
+    }
+
+    /// The pose at `stamp`: interpolated between the odometry around it, or the nearest
+    /// message within the tolerance (no extrapolation beyond it).
+    fn pose_at(&self, stamp: u64) -> Result<GroundPose, AccumulationError> {
+        let i = self.odometry.partition_point(|&(t, _)| t < stamp);
+        if let (Some(&(t0, a)), Some(&(t1, b))) = (i.checked_sub(1).and_then(|j| self.odometry.get(j)), self.odometry.get(i)) {
+            let f = (stamp - t0) as f32 / (t1 - t0) as f32;
+            return Ok(GroundPose { pose: a.pose.lerp(&b.pose, f), ground_z: a.ground_z + f * (b.ground_z - a.ground_z) });
+        }
+        let tolerance_ns = (self.tolerance as f64 * 1e9) as u64;
+        let nearest = [i.checked_sub(1), Some(i)].into_iter().flatten().filter_map(|j| self.odometry.get(j)).find(|(t, _)| t.abs_diff(stamp) <= tolerance_ns);
+        nearest.map(|&(_, at)| at).ok_or_else(|| AccumulationError::NoOdometry {
+            stamp,
+            tolerance: self.tolerance,
+            odometry: match (self.odometry.front(), self.odometry.back()) {
+                (Some((first, _)), Some((last, _))) => format!("odometry held from {first} to {last} ns"),
+                _ => "none received yet".into(),
+            },
+        })
+    }
+
+    /// Adds a cloud (given in the vehicle frame) at the pose its stamp has.
+    pub fn push(&mut self, cloud: &crate::msgs::sensor_msgs::PointCloud2) -> Result<(), AccumulationError> {
+        let stamp = cloud.header.stamp.as_nanos();
+        let at = self.pose_at(stamp)?;
+        self.history.push_cloud(cloud, at, self.ground_z)?;
+        self.newest = Some(cloud.header.clone());
+        Ok(())
+    }
+
+    /// The accumulated grid at the newest cloud, with that cloud's stamp and frame.
+    pub fn grid(&self) -> FeatureGrid {
+        self.history.grid(self.newest.clone().unwrap_or_default(), self.spec)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::channel;
+
+    const SPEC: GridSpec = GridSpec { rows: 20, cols: 20, resolution: 1.0 };
+
+    fn value(grid: &FeatureGrid, c: usize, x: f32, y: f32) -> f32 {
+        let (row, col) = SPEC.cell_of(x, y).unwrap();
+        grid.channel(c)[row * SPEC.cols + col]
+    }
+
+    #[test]
+    fn an_older_revolution_lands_where_the_point_is_now() {
+        let mut history = ScanHistory::new(AccumulationConfig { window: 1.0, max_scans: 8 });
+        // A post 5 m ahead, seen from the origin; then the vehicle drives 2 m forward, turns
+        // left by 90 degrees and climbs 0.5 m: the post is now 3 m to its right, 0.5 m lower.
+        let first = GroundPose { pose: Pose2::default(), ground_z: 0.0 };
+        history.push(0, first, [[5.2, 0.3, 1.0, 0.7]].into_iter()).unwrap();
+        let then = GroundPose { pose: Pose2 { x: 2.0, y: 0.0, yaw: std::f32::consts::FRAC_PI_2 }, ground_z: 0.5 };
+        history.push(500_000_000, then, [[1.5, 1.5, 0.2, 0.1]].into_iter()).unwrap();
+        let grid = history.grid(Header::default(), SPEC);
+        let (x, y) = (0.3, -3.2);
+        assert!((value(&grid, channel::MAX_Z, x, y) - 0.5).abs() < 1e-5, "heights above the newest ground");
+        assert!((value(&grid, channel::RECENCY, x, y) - 1.0 / 1.5).abs() < 1e-5, "seen 0.5 s before the newest");
+        assert_eq!(value(&grid, channel::RECENCY, 1.5, 1.5), 1.0, "seen by the newest");
+        assert_eq!(grid.channel(channel::OBSERVED).iter().sum::<f32>(), 2.0);
+    }
+
+    #[test]
+    fn the_window_and_the_cap_bound_what_is_kept() {
+        let mut history = ScanHistory::new(AccumulationConfig { window: 1.0, max_scans: 3 });
+        let at = GroundPose::default();
+        for (i, t) in [0u64, 400, 800, 1200, 1300].into_iter().enumerate() {
+            history.push(t * 1_000_000, at, [[i as f32 - 4.5, 0.5, 0.0, 0.0]].into_iter()).unwrap();
+        }
+        // 1.3 s: the window keeps 0.4 s on, the cap the newest three (0.8, 1.2, 1.3 s).
+        let grid = history.grid(Header::default(), SPEC);
+        assert_eq!(grid.channel(channel::OBSERVED).iter().sum::<f32>(), 3.0);
+        assert_eq!(value(&grid, channel::OBSERVED, -2.5, 0.5), 1.0, "0.8 s is kept");
+        assert_eq!(value(&grid, channel::OBSERVED, -3.5, 0.5), 0.0, "0.4 s is beyond the cap");
+        let err = history.push(1_000_000_000, at, std::iter::empty()).unwrap_err();
+        assert_eq!(err, OutOfOrder { stamp: 1_000_000_000, newest: 1_300_000_000 });
+    }
+
+    fn cloud(stamp_ns: u64, points: &[[f32; 4]]) -> crate::msgs::sensor_msgs::PointCloud2 {
+        let header = Header { stamp: crate::msgs::builtin_interfaces::Time::from_nanos(stamp_ns), frame_id: "base_link".into() };
+        crate::grid::point_cloud(header, points)
+    }
+
+    #[test]
+    fn clouds_are_placed_by_the_odometry_at_their_stamp() {
+        let mut acc = CloudAccumulator::new(AccumulationConfig { window: 1.0, max_scans: 8 }, SPEC, 1.8, 0.1);
+        let err = acc.push(&cloud(0, &[])).unwrap_err();
+        assert!(matches!(err, AccumulationError::NoOdometry { stamp: 0, .. }), "{err}");
+        // Driving +x at 2 m/s; odometry every 0.2 s.
+        for i in 0..=5u64 {
+            let pose = Pose2 { x: 0.4 * i as f32, y: 0.0, yaw: 0.0 };
+            acc.odometry(i * 200_000_000, GroundPose { pose, ground_z: 0.0 });
+        }
+        // A post seen 4 m ahead at 0.1 s (between two odometry messages: at x = 0.2), then
+        // nothing new at 1.0 s (at x = 2.0): the post is now 2.2 m ahead. Heights are taken
+        // from the cloud frame's ground plane 1.8 m below.
+        acc.push(&cloud(100_000_000, &[[4.1, 0.5, 2.3, 0.0]])).unwrap();
+        acc.push(&cloud(1_000_000_000, &[])).unwrap();
+        let grid = acc.grid();
+        assert_eq!(grid.header.stamp.as_nanos(), 1_000_000_000, "the newest cloud's stamp");
+        assert!((value(&grid, channel::MAX_Z, 2.3, 0.5) - 0.5).abs() < 1e-5);
+        // A cloud 50 ms after the newest odometry uses it; 150 ms after, it is dropped.
+        acc.push(&cloud(1_050_000_000, &[])).unwrap();
+        let err = acc.push(&cloud(1_150_000_000, &[])).unwrap_err();
+        assert_eq!(err.to_string(), "no odometry within 0.1 s of the cloud stamped 1150000000 ns (odometry held from 0 to 1000000000 ns)");
+    }
+
+    #[test]
+    fn a_window_of_zero_keeps_the_newest_revolution_alone() {
+        let mut history = ScanHistory::new(AccumulationConfig { window: 0.0, max_scans: 8 });
+        history.push(0, GroundPose::default(), [[1.0, 1.0, 0.0, 0.0]].into_iter()).unwrap();
+        history.push(1, GroundPose::default(), [[3.0, 3.0, 0.0, 0.0]].into_iter()).unwrap();
+        let grid = history.grid(Header::default(), SPEC);
+        assert_eq!(grid.channel(channel::OBSERVED).iter().sum::<f32>(), 1.0);
+    }
+}
