@@ -135,6 +135,9 @@ struct RunState {
     pretrain_done: usize,
     medirl_done: usize,
     best_val_nll: Option<f32>,
+    /// What the best epoch was chosen by: its validation NLL, or for the oracle its validation
+    /// MSE to the truth.
+    best_score: Option<f32>,
     bad_epochs: usize,
     history: Vec<EpochReport>,
 }
@@ -305,15 +308,20 @@ pub fn train(
         let samples_per_second = train.len() as f32 / start.elapsed().as_secs_f32();
         progress.validate(val.len());
         let val_nll = validation_nll(&model, val, &config.mdp)?;
-        // The best model is judged by validation NLL, during MEDIRL only (pretraining targets
-        // the prior, not the demonstrations).
-        let best = !pretraining && state.best_val_nll.is_none_or(|b| val_nll < b);
+        // The best model is judged during MEDIRL only (pretraining targets the prior, not the
+        // demonstrations), by validation NLL; the oracle by its own target, the truth.
+        let score = match config.mode {
+            Mode::Supervised => validation_truth_mse(&model, val)?,
+            Mode::Scratch | Mode::Pretrained => val_nll,
+        };
+        let best = !pretraining && state.best_score.is_none_or(|b| score < b);
         if pretraining {
             state.pretrain_done += 1;
         } else {
             state.medirl_done += 1;
             if best {
                 state.best_val_nll = Some(val_nll);
+                state.best_score = Some(score);
                 state.bad_epochs = 0;
             } else {
                 state.bad_epochs += 1;
@@ -383,6 +391,19 @@ pub fn demo_levels(model: &CostModel, samples: &dyn SampleSet, recall: f32) -> R
     Ok(DemoLevels { threshold: scores[keep - 1].next_up().min(1.0), free_level })
 }
 
+/// Mean MSE of the model's costs to the ground truth over the validation samples.
+fn validation_truth_mse(model: &CostModel, val: &dyn SampleSet) -> Result<f32, TrainError> {
+    let losses = (0..val.len())
+        .map(|i| {
+            let s = val.get(i)?;
+            let cost = model.cost(&s.features)?;
+            let loss = mse(&cost, truth_targets(&s)?).0;
+            Ok(loss)
+        })
+        .collect::<Result<Vec<f32>, TrainError>>()?;
+    Ok(losses.iter().sum::<f32>() / losses.len().max(1) as f32)
+}
+
 /// Mean NLL per validation demonstration under the model's costs.
 fn validation_nll(model: &CostModel, val: &dyn SampleSet, mdp: &MdpConfig) -> Result<f32, TrainError> {
     mean_nll(val, |s, window| Ok(model.cost_in(&s.features, window)?), mdp)
@@ -448,10 +469,14 @@ fn pretrain_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sam
 /// The oracle's step: regression to the ground truth (1 lethal, 0 free; cells outside the
 /// world left out), at the MEDIRL learning rate.
 fn supervised_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
-    step(model, optim, config.lr, samples, |_| None, |b, cost, _| {
-        let truth = samples[b].truth.as_ref().ok_or(TrainError::NoTruth("training"))?;
-        Ok(mse(cost, truth.data.iter().map(|&t| (t >= 0).then_some(if t == 100 { 1.0 } else { 0.0 }))))
-    })
+    step(model, optim, config.lr, samples, |_| None, |b, cost, _| Ok(mse(cost, truth_targets(samples[b])?)))
+}
+
+/// The oracle's regression targets: 1 where the truth is lethal, 0 where it is free, none
+/// outside the world.
+fn truth_targets(sample: &Sample) -> Result<impl Iterator<Item = Option<f32>> + '_, TrainError> {
+    let truth = sample.truth.as_ref().ok_or(TrainError::NoTruth("training or validation"))?;
+    Ok(truth.data.iter().map(|&t| (t >= 0).then_some(if t == 100 { 1.0 } else { 0.0 })))
 }
 
 /// The mean squared error of `cost` to the targets it has (`None`: no target) and its

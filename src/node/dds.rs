@@ -49,9 +49,8 @@ fn why_it_ended(thread: std::thread::JoinHandle<()>) -> String {
     }
 }
 
-fn dds(what: impl Into<String>) -> impl FnOnce(String) -> NodeError {
-    let what = what.into();
-    move |why| NodeError::Dds { what, why }
+fn dds(what: impl Into<String>, why: impl std::fmt::Display) -> NodeError {
+    NodeError::Dds { what: what.into(), why: why.to_string() }
 }
 
 /// The DDS domain from `ROS_DOMAIN_ID` (unset or empty: 0).
@@ -93,18 +92,18 @@ struct Frame {
 
 fn topic<M: RosMessage>(node: &Node, name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
     let (pkg, ty) = M::type_parts();
-    let ros_name = Name::parse(name).map_err(|e| dds(format!("topic {name}"))(format!("{e:?}")))?;
-    node.create_topic(&ros_name, MessageTypeName::new(pkg, ty), qos).map_err(|e| dds(format!("topic {name}"))(e.to_string()))
+    let ros_name = Name::parse(name).map_err(|e| dds(format!("topic {name}"), format!("{e:?}")))?;
+    node.create_topic(&ros_name, MessageTypeName::new(pkg, ty), qos).map_err(|e| dds(format!("topic {name}"), e))
 }
 
 fn publisher<M: RosMessage>(node: &mut Node, name: &str, qos: QosProfile) -> Result<Publisher<M>, NodeError> {
     let t = topic::<M>(node, name, &qos)?;
-    node.create_publisher(&t, Some(qos)).map_err(|e| dds(format!("publisher on {name}"))(e.to_string()))
+    node.create_publisher(&t, Some(qos)).map_err(|e| dds(format!("publisher on {name}"), e))
 }
 
 fn subscription<M: RosMessage + 'static>(node: &mut Node, name: &str, qos: QosProfile) -> Result<Subscription<M>, NodeError> {
     let t = topic::<M>(node, name, &qos)?;
-    node.create_subscription(&t, Some(qos)).map_err(|e| dds(format!("subscription to {name}"))(e.to_string()))
+    node.create_subscription(&t, Some(qos)).map_err(|e| dds(format!("subscription to {name}"), e))
 }
 
 /// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary).
@@ -112,13 +111,13 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let input_topic = configured.input_topic()?;
     let Configured { names, params, mut source, mapper, files_without_section } = configured;
     let fq_name = names.fully_qualified();
-    let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| dds("DDS participant")(e.to_string()))?;
+    let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| dds("DDS participant", e))?;
     // Parameter services are off: ros2-client serves them with the Enhanced service mapping,
     // which rclpy on Cyclone DDS cannot call (DESIGN.md section 5); parameters come from the
     // command line and params files.
     let options = NodeOptions::new().enable_rosout(true).start_parameter_services(false);
-    let node_name = NodeName::new(&names.namespace, &names.name).map_err(|e| dds(format!("node name {fq_name}"))(format!("{e:?}")))?;
-    let mut node = context.new_node(node_name, options).map_err(|e| dds(format!("node {fq_name}"))(format!("{e:?}")))?;
+    let node_name = NodeName::new(&names.namespace, &names.name).map_err(|e| dds(format!("node name {fq_name}"), format!("{e:?}")))?;
+    let mut node = context.new_node(node_name, options).map_err(|e| dds(format!("node {fq_name}"), format!("{e:?}")))?;
     let clock = Arc::new(RosClock::new(params.use_sim_time));
     let log = Arc::new(Logger::new(&fq_name, log_level, Some(node.logging_handle()), clock.clone()));
     for file in &files_without_section {
@@ -161,11 +160,11 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         if params.use_sim_time { "; sim time from /clock" } else { "" },
     ));
 
-    let spinner = node.spinner().map_err(|e| dds("spinner")(e.to_string()))?;
+    let spinner = node.spinner().map_err(|e| dds("spinner", e))?;
     let spin_thread = std::thread::Builder::new()
         .name("ros2-spinner".into())
         .spawn(move || futures::executor::block_on(spinner.spin()))
-        .map_err(|e| dds("spinner thread")(e.to_string()))?;
+        .map_err(|e| dds("spinner thread", e))?;
 
     let slot = Arc::new(LatestSlot::<Frame>::default());
     let stats = Arc::new(PipelineStats::default());
@@ -174,17 +173,17 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         std::thread::Builder::new()
             .name("inference".into())
             .spawn(move || infer(mapper, &slot, &stats, &log, costmap_pub, raw_pub))
-            .map_err(|e| dds("inference thread")(e.to_string()))?
+            .map_err(|e| dds("inference thread", e))?
     };
 
-    let mut poll = Poll::new().map_err(|e| dds("poll")(e.to_string()))?;
+    let mut poll = Poll::new().map_err(|e| dds("poll", e))?;
     let registry = poll.registry();
-    input.register(registry).map_err(|e| dds("poll")(e.to_string()))?;
+    input.register(registry).map_err(|e| dds("poll", e))?;
     if let Some(c) = clock_sub.as_mut() {
-        registry.register(c, CLOCK, Interest::READABLE).map_err(|e| dds("poll")(e.to_string()))?;
+        registry.register(c, CLOCK, Interest::READABLE).map_err(|e| dds("poll", e))?;
     }
     if let Some(o) = odom_sub.as_mut() {
-        registry.register(o, ODOM, Interest::READABLE).map_err(|e| dds("poll")(e.to_string()))?;
+        registry.register(o, ODOM, Interest::READABLE).map_err(|e| dds("poll", e))?;
     }
     let period = Duration::from_secs_f64(params.diagnostics_period);
     let mut next_report = Instant::now() + period;

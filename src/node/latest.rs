@@ -6,13 +6,20 @@ use std::sync::{Condvar, Mutex, PoisonError};
 
 #[derive(Debug)]
 pub struct LatestSlot<T> {
-    state: Mutex<(Option<T>, bool)>,
+    state: Mutex<Slot<T>>,
     ready: Condvar,
+}
+
+/// What the mailbox holds: the waiting value, and whether the producer has closed it.
+#[derive(Debug)]
+struct Slot<T> {
+    waiting: Option<T>,
+    closed: bool,
 }
 
 impl<T> Default for LatestSlot<T> {
     fn default() -> Self {
-        LatestSlot { state: Mutex::new((None, false)), ready: Condvar::new() }
+        LatestSlot { state: Mutex::new(Slot { waiting: None, closed: false }), ready: Condvar::new() }
     }
 }
 
@@ -20,7 +27,7 @@ impl<T> LatestSlot<T> {
     /// Leaves `value` for the consumer; returns whether it replaced one not yet taken.
     pub fn put(&self, value: T) -> bool {
         let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
-        let replaced = state.0.replace(value).is_some();
+        let replaced = state.waiting.replace(value).is_some();
         self.ready.notify_one();
         replaced
     }
@@ -29,10 +36,10 @@ impl<T> LatestSlot<T> {
     pub fn take(&self) -> Option<T> {
         let mut state = self.state.lock().unwrap_or_else(PoisonError::into_inner);
         loop {
-            if let Some(v) = state.0.take() {
+            if let Some(v) = state.waiting.take() {
                 return Some(v);
             }
-            if state.1 {
+            if state.closed {
                 return None;
             }
             state = self.ready.wait(state).unwrap_or_else(PoisonError::into_inner);
@@ -41,7 +48,7 @@ impl<T> LatestSlot<T> {
 
     /// Wakes the consumer for good: it takes what is left, then gets `None`.
     pub fn close(&self) {
-        self.state.lock().unwrap_or_else(PoisonError::into_inner).1 = true;
+        self.state.lock().unwrap_or_else(PoisonError::into_inner).closed = true;
         self.ready.notify_all();
     }
 }
