@@ -5,7 +5,7 @@
 # prior, a scratch model, a pretrained model and the supervised oracle (regression to the
 # ground truth: what the features allow, never shipped), evaluated side by side; then the
 # seeds pooled (paired bootstrap intervals over all their held-out demonstrations).
-# About 45 minutes on 2 cores. Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
+# About 22 minutes on 2 cores. Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bin costmap_sim --bin costmap_train
