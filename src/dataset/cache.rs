@@ -299,6 +299,9 @@ fn decode_features(bytes: &[u8], grid: &mut FeatureGrid) -> Result<(), String> {
     if stored.len() != count || values.len() != 2 * count * CHANNELS.len() {
         return Err(format!("{} stored cells and {} value bytes for a count of {count}", stored.len(), values.len()));
     }
+    if count == 0 {
+        return Ok(()); // a frame that saw nothing (chunks of 0 bytes do not exist)
+    }
     for (c, plane) in values.chunks_exact(2 * count).enumerate() {
         let dst = grid.channel_mut(c);
         for (&k, v) in stored.iter().zip(plane.chunks_exact(2)) {
@@ -311,6 +314,17 @@ fn decode_features(bytes: &[u8], grid: &mut FeatureGrid) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_frame_that_saw_nothing_survives_the_compact_record() {
+        let grid = FeatureGrid::empty(Header::default(), GridSpec { rows: 5, cols: 7, resolution: 0.25 });
+        let mut bytes = Vec::new();
+        encode_features(&grid, &mut bytes);
+        let mut back = FeatureGrid::empty(Header::default(), grid.spec);
+        back.data.fill(1.0);
+        decode_features(&bytes, &mut back).unwrap();
+        assert!(back.data.iter().all(|&v| v == 1.0), "nothing stored, nothing written");
+    }
 
     #[test]
     fn features_survive_the_compact_record_to_f16_precision() {
