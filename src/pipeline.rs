@@ -265,8 +265,7 @@ impl FeatureSource {
 
     /// Where the vehicle was: point clouds are placed with it.
     pub fn odometry(&mut self, odom: &Odometry) {
-        let pose = &odom.pose.pose;
-        self.clouds.odometry(odom.header.stamp.as_nanos(), GroundPose { pose: crate::pose::Pose2::from_pose(pose), ground_z: pose.position.z as f32 });
+        self.clouds.odometry(odom.header.stamp.as_nanos(), GroundPose::of_odometry(odom));
     }
 
     /// The lidar features of a frame, checked against the configured grid.

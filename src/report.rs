@@ -250,7 +250,7 @@ pub fn pool(dirs: &[std::path::PathBuf], out: &Path) -> Result<Report, PoolError
     if let Some((path, r)) = reports.iter().find(|(_, r)| names(r) != expected) {
         return Err(PoolError::Models { path: path.clone(), found: names(r), expected });
     }
-    let mean = |values: Vec<f32>| values.iter().sum::<f32>() / values.len().max(1) as f32;
+    let mean = |values: Vec<f32>| mean_of(&values);
     let mean_opt = |values: Vec<Option<f32>>| values.iter().copied().collect::<Option<Vec<f32>>>().map(&mean);
     let models: Vec<ModelReport> = (0..expected.len())
         .map(|m| {

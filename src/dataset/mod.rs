@@ -11,7 +11,6 @@ use crate::grid::{AccumulationConfig, AccumulationError, CloudAccumulator, Featu
 use crate::mdp::rasterize;
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav_msgs::{Odometry, OccupancyGrid};
-use crate::pose::Pose2;
 use crate::msgs::sensor_msgs::PointCloud2;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -280,9 +279,9 @@ impl DatasetConfig {
             let topic = msg.topic();
             if topic == self.odom_topic {
                 let odom: Odometry = msg.decode()?;
-                let (stamp, pose) = (odom.header.stamp.as_nanos(), Pose2::from_pose(&odom.pose.pose));
-                clouds.odometry(stamp, GroundPose { pose, ground_z: odom.pose.pose.position.z as f32 });
-                odometry.push((stamp, pose));
+                let (stamp, at) = (odom.header.stamp.as_nanos(), GroundPose::of_odometry(&odom));
+                clouds.odometry(stamp, at);
+                odometry.push((stamp, at.pose));
             } else if topic == self.truth_topic || topic == self.corner_cases_topic {
                 let grid: OccupancyGrid = msg.decode()?;
                 let by_stamp = if topic == self.truth_topic { &mut scan.truths } else { &mut scan.corners };

@@ -51,6 +51,14 @@ pub struct GroundPose {
     pub ground_z: f32,
 }
 
+impl GroundPose {
+    /// Where an odometry message puts the vehicle: its planar pose, and its z as the ground.
+    pub fn of_odometry(odom: &crate::msgs::nav_msgs::Odometry) -> GroundPose {
+        let pose = &odom.pose.pose;
+        GroundPose { pose: Pose2::from_pose(pose), ground_z: pose.position.z as f32 }
+    }
+}
+
 /// One revolution, its points moved into the odometry frame once.
 #[derive(Debug)]
 struct Revolution {
