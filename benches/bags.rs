@@ -108,9 +108,8 @@ fn main() {
     let runs = 3;
     let ours = median((0..runs).map(|_| read_bag(&bag, false)).collect());
     let ours_features = median((0..runs).map(|_| read_bag(&bag, true)).collect());
-    let rosbags = python("rosbags_read.py", &[bag.to_str().unwrap(), "/lidar/grid", &runs.to_string()]).map(|out| {
-        median(out.lines().map(|l| l.split_whitespace().next().unwrap().parse().unwrap()).collect())
-    });
+    let rosbags = python("rosbags_read.py", &[bag.to_str().unwrap(), "/lidar/grid", &runs.to_string()])
+        .map(|out| median(out.lines().map(|l| l.split_whitespace().next().unwrap().parse().unwrap()).collect()));
 
     let spec = GridSpec::default();
     let points = scan(0.0);

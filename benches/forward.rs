@@ -23,11 +23,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 
 fn time_ms(mut f: impl FnMut()) -> f64 {
     f();
-    median((0..RUNS).map(|_| {
-        let t = Instant::now();
-        f();
-        t.elapsed().as_secs_f64() * 1e3
-    }).collect())
+    median(
+        (0..RUNS)
+            .map(|_| {
+                let t = Instant::now();
+                f();
+                t.elapsed().as_secs_f64() * 1e3
+            })
+            .collect(),
+    )
 }
 
 fn main() {
@@ -36,7 +40,10 @@ fn main() {
     let model = CostModel::load(model_file, &device).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/torch_msfcn.py");
-    println!("MS-FCN forward, the shipped model ({:?}, width {}), batch 1, medians of {RUNS}:", model.header.net.activation, model.header.net.width);
+    println!(
+        "MS-FCN forward, the shipped model ({:?}, width {}), batch 1, medians of {RUNS}:",
+        model.header.net.activation, model.header.net.width
+    );
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     for n in [128, 200, 400] {
         let input: Vec<f32> = (0..7 * n * n).map(|_| rng.random_range(-2.0..2.0)).collect();
@@ -46,7 +53,11 @@ fn main() {
         let burn = time_ms(|| {
             std::hint::black_box(model.net.forward(x.clone()).into_data());
         });
-        table::timed(&format!("model forward {n}x{n}, vs burn flex"), table::secs(plain / 1e3), Some(("burn flex", table::secs(burn / 1e3))));
+        table::timed(
+            &format!("model forward {n}x{n}, vs burn flex"),
+            table::secs(plain / 1e3),
+            Some(("burn flex", table::secs(burn / 1e3))),
+        );
         let (input_file, output_file) = (dir.path().join("x.f32"), dir.path().join("y.f32"));
         std::fs::write(&input_file, bytemuck::cast_slice::<f32, u8>(&input)).unwrap();
         let peer = Command::new("python3")
@@ -65,7 +76,11 @@ fn main() {
                 let theirs: Vec<f32> = bytemuck::pod_collect_to_vec(&std::fs::read(&output_file).unwrap());
                 let diff = ours.iter().zip(&theirs).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
                 println!("  {n}x{n}: plain Rust {plain:.1} ms, burn flex {burn:.1} ms, PyTorch {torch_ms:.1} ms: ours/PyTorch {:.2}, max |difference| {diff:.1e}", plain / torch_ms);
-                table::timed(&format!("model forward {n}x{n} (max diff {diff:.0e})"), table::secs(plain / 1e3), Some(("PyTorch", table::secs(torch_ms / 1e3))));
+                table::timed(
+                    &format!("model forward {n}x{n} (max diff {diff:.0e})"),
+                    table::secs(plain / 1e3),
+                    Some(("PyTorch", table::secs(torch_ms / 1e3))),
+                );
             }
             None => {
                 println!("  {n}x{n}: plain Rust {plain:.1} ms, burn flex {burn:.1} ms (PyTorch not installed)");

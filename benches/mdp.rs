@@ -32,18 +32,38 @@ fn main() {
     let mdp = GridMdp::new(&cost, N, N, config).unwrap();
 
     let mut loss = mdp.demo_loss(&path).unwrap();
-    let ours = median((0..7).map(|_| {
-        let start = Instant::now();
-        loss = mdp.demo_loss(&path).unwrap();
-        start.elapsed().as_secs_f64()
-    }).collect());
-    let time = |f: &mut dyn FnMut()| median((0..5).map(|_| { let t = Instant::now(); f(); t.elapsed().as_secs_f64() * 1e3 }).collect());
+    let ours = median(
+        (0..7)
+            .map(|_| {
+                let start = Instant::now();
+                loss = mdp.demo_loss(&path).unwrap();
+                start.elapsed().as_secs_f64()
+            })
+            .collect(),
+    );
+    let time = |f: &mut dyn FnMut()| {
+        median(
+            (0..5)
+                .map(|_| {
+                    let t = Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64() * 1e3
+                })
+                .collect(),
+        )
+    };
     let goal = *path.last().unwrap();
     let values = mdp.soft_values(goal);
     let policy = mdp.policy(&values);
-    let vi_ms = time(&mut || { std::hint::black_box(mdp.soft_values(goal)); });
-    let policy_ms = time(&mut || { std::hint::black_box(mdp.policy(&values)); });
-    let svf_ms = time(&mut || { std::hint::black_box(policy.visitation(path[0], 240, config.svf_tolerance)); });
+    let vi_ms = time(&mut || {
+        std::hint::black_box(mdp.soft_values(goal));
+    });
+    let policy_ms = time(&mut || {
+        std::hint::black_box(mdp.policy(&values));
+    });
+    let svf_ms = time(&mut || {
+        std::hint::black_box(policy.visitation(path[0], 240, config.svf_tolerance));
+    });
     let svf_steps = policy.visitation(path[0], 240, config.svf_tolerance).left.len();
     let batch = 16;
     let start = Instant::now();
@@ -58,14 +78,29 @@ fn main() {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/numpy_mdp.py");
     let n = N.to_string();
     let peer = Command::new("python3")
-        .args([script, cost_file.to_str().unwrap(), &n, &n, path_file.to_str().unwrap(), &config.alpha.to_string(), &config.beta.to_string(), "3"])
+        .args([
+            script,
+            cost_file.to_str().unwrap(),
+            &n,
+            &n,
+            path_file.to_str().unwrap(),
+            &config.alpha.to_string(),
+            &config.beta.to_string(),
+            "3",
+        ])
         .output()
         .ok()
         .filter(|o| o.status.success())
         .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string());
 
     println!("soft VI + policy + SVF, 200x200, one 60-cell demo (alpha {}, beta {}):", config.alpha, config.beta);
-    println!("  irl_costmap  {:>8.1} ms  ({} sweeps, NLL {:.4}); {:.1} ms a demo when 16 run in parallel", ours * 1e3, loss.sweeps, loss.nll, per_demo_batched * 1e3);
+    println!(
+        "  irl_costmap  {:>8.1} ms  ({} sweeps, NLL {:.4}); {:.1} ms a demo when 16 run in parallel",
+        ours * 1e3,
+        loss.sweeps,
+        loss.nll,
+        per_demo_batched * 1e3
+    );
     println!("  of which: soft VI {vi_ms:.1} ms, policy {policy_ms:.1} ms, forward pass {svf_ms:.1} ms ({svf_steps} steps)");
     match peer {
         Some(line) => {

@@ -27,7 +27,11 @@ fn bag() -> std::path::PathBuf {
 /// Resident memory of a process, MiB.
 fn rss_mib(pid: u32) -> f64 {
     let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
-    status.lines().find_map(|l| l.strip_prefix("VmRSS:")).and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok()).map_or(f64::NAN, |kb| kb / 1024.0)
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -65,7 +69,10 @@ fn main() {
     // Replay throughput: the same pipeline without DDS, as fast as the model runs.
     let out = dir.path().join("replayed");
     let start = Instant::now();
-    let run = Command::new(NODE).args(["replay", "--bag", bag().to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}")]).output().unwrap();
+    let run = Command::new(NODE)
+        .args(["replay", "--bag", bag().to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}")])
+        .output()
+        .unwrap();
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let replay_s = start.elapsed().as_secs_f64();
     let frames = 30.0;
@@ -94,7 +101,10 @@ fn main() {
     );
     let mut node: Vec<f64> = at10["node_latency_ms_p50"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     node.sort_by(f64::total_cmp);
-    table::figure("node at 10 Hz: frame arrival -> map published (its /diagnostics), median of per-second p50s", &format!("{:.1} ms", percentile(&node, 0.5)));
+    table::figure(
+        "node at 10 Hz: frame arrival -> map published (its /diagnostics), median of per-second p50s",
+        &format!("{:.1} ms", percentile(&node, 0.5)),
+    );
     let sent = flood["sent"].as_f64().unwrap();
     let peak = rss.iter().map(|r| r.1).fold(rss_before, f64::max);
     table::figure(

@@ -47,6 +47,14 @@ fn main() {
     let frames = config.frames_per_driver() * bags.len() as u64;
     let rate = frames as f64 / secs;
     println!("city world built in {world_s:.2} s; per frame (one core busy): lidar scan {scan_ms:.1} ms, scan + gridding {frame_ms:.1} ms, ground truth {truth_ms:.1} ms");
-    println!("simulated {frames} frames ({} drivers x {} s) in {secs:.1} s: {rate:.0} frames/s, 25,000 frames in {:.1} min", bags.len(), config.duration, 25_000.0 / rate / 60.0);
-    table::figure(&format!("simulation, city, {} drivers x {} s", bags.len(), config.duration), &format!("{rate:.0} frames/s (25,000 in {:.1} min)", 25_000.0 / rate / 60.0));
+    println!(
+        "simulated {frames} frames ({} drivers x {} s) in {secs:.1} s: {rate:.0} frames/s, 25,000 frames in {:.1} min",
+        bags.len(),
+        config.duration,
+        25_000.0 / rate / 60.0
+    );
+    table::figure(
+        &format!("simulation, city, {} drivers x {} s", bags.len(), config.duration),
+        &format!("{rate:.0} frames/s (25,000 in {:.1} min)", 25_000.0 / rate / 60.0),
+    );
 }

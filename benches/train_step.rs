@@ -35,11 +35,15 @@ fn median(mut v: Vec<f64>) -> f64 {
 }
 
 fn time(runs: usize, mut f: impl FnMut()) -> f64 {
-    median((0..runs).map(|_| {
-        let t = Instant::now();
-        f();
-        t.elapsed().as_secs_f64()
-    }).collect())
+    median(
+        (0..runs)
+            .map(|_| {
+                let t = Instant::now();
+                f();
+                t.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
 }
 
 /// "median (min-max)" of per-round medians, in ms.
@@ -51,7 +55,10 @@ fn spread(v: &[f64]) -> String {
 /// PyTorch's (forward, train step) medians at `batch`, or `None` without torch.
 fn pytorch(batch: usize, width: usize) -> Option<(f64, f64)> {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/torch_msfcn.py");
-    let out = Command::new("python3").args([script, "step", &ROWS.to_string(), &COLS.to_string(), &width.to_string(), &RUNS.to_string(), &batch.to_string()]).output().ok()?;
+    let out = Command::new("python3")
+        .args([script, "step", &ROWS.to_string(), &COLS.to_string(), &width.to_string(), &RUNS.to_string(), &batch.to_string()])
+        .output()
+        .ok()?;
     let v: Vec<f64> = String::from_utf8_lossy(&out.stdout).split_whitespace().filter_map(|v| v.parse().ok()).collect();
     (out.status.success() && v.len() == 2).then(|| (v[0], v[1]))
 }
@@ -99,15 +106,26 @@ fn main() {
         flex_net = flex_optim.step(1e-3, flex_net.clone(), grads);
     });
 
-    println!("MS-FCN (width {}, {:?}), {ROWS}x{COLS}, train step = forward + backward + Adam; per-round medians of {RUNS}, {ROUNDS} rounds:", config.width, config.activation);
+    println!(
+        "MS-FCN (width {}, {:?}), {ROWS}x{COLS}, train step = forward + backward + Adam; per-round medians of {RUNS}, {ROUNDS} rounds:",
+        config.width, config.activation
+    );
     for (k, b) in [1, batch].into_iter().enumerate() {
         let pt = if peer[k].is_empty() { "PyTorch not installed".to_string() } else { format!("PyTorch CPU {}", spread(&peer[k])) };
         println!("  batch {b:>2}: ours {}   {pt}", spread(&ours[k]));
         let what = format!("training step, 200x200, batch {b}");
-        table::timed(&what, table::secs(median(ours[k].clone())), (!peer[k].is_empty()).then(|| ("PyTorch", table::secs(median(peer[k].clone())))));
+        table::timed(
+            &what,
+            table::secs(median(ours[k].clone())),
+            (!peer[k].is_empty()).then(|| ("PyTorch", table::secs(median(peer[k].clone())))),
+        );
     }
     println!("  batch  1: burn flex autodiff {:.1} ms", flex * 1e3);
-    table::timed("training step, 200x200, batch 1, ours vs burn flex autodiff", table::secs(median(ours[0].clone())), Some(("burn flex", table::secs(flex))));
+    table::timed(
+        "training step, 200x200, batch 1, ours vs burn flex autodiff",
+        table::secs(median(ours[0].clone())),
+        Some(("burn flex", table::secs(flex))),
+    );
 
     // A whole MEDIRL sample on real data: the shipped model on the samples of a simulated
     // 60 s city drive (seed 31, never trained on), read back from its bag.
@@ -128,5 +146,8 @@ fn main() {
     }
     let per_sample = start.elapsed().as_secs_f64() / (batches.len() * batch) as f64;
     println!("  one whole MEDIRL sample (forward, MDP on its window, backward, Adam's share), batch {batch}, {} samples of a city drive: {:.1} ms", batches.len() * batch, per_sample * 1e3);
-    table::figure(&format!("one whole MEDIRL training sample, batch {batch}, 2 cores"), &format!("{:.1} ms ({:.0} samples/s)", per_sample * 1e3, 1.0 / per_sample));
+    table::figure(
+        &format!("one whole MEDIRL training sample, batch {batch}, 2 cores"),
+        &format!("{:.1} ms ({:.0} samples/s)", per_sample * 1e3, 1.0 / per_sample),
+    );
 }

@@ -170,7 +170,9 @@ pub enum EvalError {
 /// distances.
 pub fn modified_hausdorff(a: &[(f32, f32)], b: &[(f32, f32)]) -> f32 {
     let mean_closest = |p: &[(f32, f32)], q: &[(f32, f32)]| {
-        p.iter().map(|&(x, y)| q.iter().map(|&(u, v)| ((x - u).powi(2) + (y - v).powi(2)).sqrt()).fold(f32::INFINITY, f32::min)).sum::<f32>()
+        p.iter()
+            .map(|&(x, y)| q.iter().map(|&(u, v)| ((x - u).powi(2) + (y - v).powi(2)).sqrt()).fold(f32::INFINITY, f32::min))
+            .sum::<f32>()
             / p.len().max(1) as f32
     };
     mean_closest(a, b).max(mean_closest(b, a))
@@ -187,7 +189,11 @@ pub fn pr_curve(positive: &[f32], negative: &[f32]) -> Vec<PrPoint> {
     while i < all.len() {
         let threshold = all[i].0;
         while i < all.len() && all[i].0 == threshold {
-            if all[i].1 { tp += 1 } else { fp += 1 }
+            if all[i].1 {
+                tp += 1
+            } else {
+                fp += 1
+            }
             i += 1;
         }
         curve.push(PrPoint { threshold, precision: tp as f32 / (tp + fp) as f32, recall: tp as f32 / positive.len().max(1) as f32 });
@@ -198,11 +204,14 @@ pub fn pr_curve(positive: &[f32], negative: &[f32]) -> Vec<PrPoint> {
 /// Area under the PR curve as average precision: sum over points of (recall step) x precision.
 pub fn pr_auc(curve: &[PrPoint]) -> f32 {
     let mut prev = 0.0;
-    curve.iter().map(|p| {
-        let area = (p.recall - prev) * p.precision;
-        prev = p.recall;
-        area
-    }).sum()
+    curve
+        .iter()
+        .map(|p| {
+            let area = (p.recall - prev) * p.precision;
+            prev = p.recall;
+            area
+        })
+        .sum()
 }
 
 /// The best precision among the curve's points with recall of at least `recall`.
@@ -316,7 +325,13 @@ fn published(cells: &[TruthCell], output: &OutputConfig) -> Option<Published> {
 }
 
 /// Evaluates `source` on `samples` (which carry their ground truth when recorded).
-pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&Sample], config: &EvalConfig) -> Result<EvalReport, EvalError> {
+pub fn evaluate(
+    name: &str,
+    source: &CostFunction,
+    mdp: &MdpConfig,
+    samples: &[&Sample],
+    config: &EvalConfig,
+) -> Result<EvalReport, EvalError> {
     if samples.is_empty() {
         return Err(EvalError::Empty);
     }
@@ -344,7 +359,11 @@ pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&
             let max_steps = (mdp.svf_steps_per_demo_cell * s.demo.len() as f32).ceil() as usize;
             let mhd = (0..config.mhd_samples)
                 .map(|_| {
-                    let path: Vec<(f32, f32)> = policy.sample(window.demo[0], max_steps, &mut rng).iter().map(|&k| cell_center(&spec, window.window.global(k))).collect();
+                    let path: Vec<(f32, f32)> = policy
+                        .sample(window.demo[0], max_steps, &mut rng)
+                        .iter()
+                        .map(|&k| cell_center(&spec, window.window.global(k)))
+                        .collect();
                     modified_hausdorff(&path, &demo_m)
                 })
                 .sum::<f32>()
@@ -353,7 +372,9 @@ pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&
             let length = demo_m.windows(2).map(|w| ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt()).sum::<f32>();
             let negatives = NegativeKind::ALL
                 .iter()
-                .filter_map(|&kind| negative_trajectory(s, kind, length, config.collision_tries, &mut rng).map(|t| (kind, 1.0 - max_cost(&t))))
+                .filter_map(|&kind| {
+                    negative_trajectory(s, kind, length, config.collision_tries, &mut rng).map(|t| (kind, 1.0 - max_cost(&t)))
+                })
                 .collect();
             let observed = s.features.channel(crate::grid::channel::OBSERVED);
             let truth = match &s.truth {
@@ -361,7 +382,12 @@ pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&
                     .filter(|&k| truth.data[k] >= 0)
                     .map(|k| {
                         let (x, y) = cell_center(&spec, k);
-                        TruthCell { cost: cost[k], lethal: truth.data[k] == 100, inside: (x * x + y * y).sqrt() <= config.demo_radius, observed: observed[k] > 0.0 }
+                        TruthCell {
+                            cost: cost[k],
+                            lethal: truth.data[k] == 100,
+                            inside: (x * x + y * y).sqrt() <= config.demo_radius,
+                            observed: observed[k] > 0.0,
+                        }
                     })
                     .collect(),
                 None => Vec::new(),
@@ -376,9 +402,16 @@ pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&
     let classification: Vec<Classification> = NegativeKind::ALL
         .iter()
         .map(|&kind| {
-            let negatives: Vec<f32> = per.iter().flat_map(|p| p.negatives.iter()).filter(|(k, _)| *k == kind).map(|(_, score)| *score).collect();
+            let negatives: Vec<f32> =
+                per.iter().flat_map(|p| p.negatives.iter()).filter(|(k, _)| *k == kind).map(|(_, score)| *score).collect();
             let curve = pr_curve(&positives, &negatives);
-            Classification { kind, negatives: negatives.len(), pr_auc: pr_auc(&curve), precision_at_90_recall: precision_at_recall(&curve, 0.9), pr_curve: curve }
+            Classification {
+                kind,
+                negatives: negatives.len(),
+                pr_auc: pr_auc(&curve),
+                precision_at_90_recall: precision_at_recall(&curve, 0.9),
+                pr_curve: curve,
+            }
         })
         .collect();
     let truth: Vec<TruthCell> = per.iter().flat_map(|p| p.truth.iter().copied()).collect();
@@ -389,7 +422,8 @@ pub fn evaluate(name: &str, source: &CostFunction, mdp: &MdpConfig, samples: &[&
     let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(true), auc_where(false));
     let mut observed_costs: Vec<f32> = per.iter().flat_map(|p| p.observed_costs.iter().copied()).collect();
     observed_costs.sort_by(f32::total_cmp);
-    let cost_spread = (!observed_costs.is_empty()).then(|| Spread { p5: quantile(&observed_costs, 0.05), p95: quantile(&observed_costs, 0.95) });
+    let cost_spread =
+        (!observed_costs.is_empty()).then(|| Spread { p5: quantile(&observed_costs, 0.05), p95: quantile(&observed_costs, 0.95) });
     let collision = &classification[0];
     Ok(EvalReport {
         model: name.to_string(),
@@ -453,7 +487,14 @@ mod tests {
     #[test]
     fn published_shares_count_what_the_node_publishes() {
         let cell = |cost, lethal, inside| TruthCell { cost, lethal, inside, observed: true };
-        let cells = [cell(0.9, true, true), cell(0.2, true, true), cell(0.05, false, true), cell(0.3, false, true), cell(0.6, false, true), cell(0.9, false, false)];
+        let cells = [
+            cell(0.9, true, true),
+            cell(0.2, true, true),
+            cell(0.05, false, true),
+            cell(0.3, false, true),
+            cell(0.6, false, true),
+            cell(0.9, false, false),
+        ];
         let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
         let p = published(&cells, &output).unwrap();
         assert_eq!((p.truly_lethal_cells, p.truly_free_cells), (2, 3), "the cell beyond the radius is left out");

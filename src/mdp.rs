@@ -57,7 +57,15 @@ pub struct MdpConfig {
 
 impl Default for MdpConfig {
     fn default() -> Self {
-        MdpConfig { alpha: 10.0, beta: 2.0, vi_max_iters: 1000, vi_tolerance: 1e-4, svf_steps_per_demo_cell: 4.0, svf_tolerance: 1e-4, window_margin_cells: Some(24) }
+        MdpConfig {
+            alpha: 10.0,
+            beta: 2.0,
+            vi_max_iters: 1000,
+            vi_tolerance: 1e-4,
+            svf_steps_per_demo_cell: 4.0,
+            svf_tolerance: 1e-4,
+            window_margin_cells: Some(24),
+        }
     }
 }
 
@@ -143,7 +151,13 @@ fn entry_terms(ws: &mut [f32], wd: &mut [f32], v: &[f32], q: &[f32]) {
 fn commit_row(v: &mut [f32], new: &[f32]) -> (f32, u32) {
     let (mut delta, mut unreached) = (0.0f32, 0u32);
     for (old, &new) in v.iter_mut().zip(new) {
-        let change = if *old > UNREACHED { (new - *old).abs() } else if new > UNREACHED { f32::INFINITY } else { 0.0 };
+        let change = if *old > UNREACHED {
+            (new - *old).abs()
+        } else if new > UNREACHED {
+            f32::INFINITY
+        } else {
+            0.0
+        };
         delta = delta.max(change);
         unreached += (new <= UNREACHED) as u32;
         *old = new;
@@ -238,7 +252,11 @@ impl GridMdp {
         let values = (0..rows * cols)
             .map(|k| {
                 let x = v[self.padded(k / cols, k % cols)];
-                if x <= UNREACHED { f32::NEG_INFINITY } else { x }
+                if x <= UNREACHED {
+                    f32::NEG_INFINITY
+                } else {
+                    x
+                }
             })
             .collect();
         SoftValues { values, goal, sweeps, converged }
@@ -345,7 +363,14 @@ impl Policy {
                     }
                     let src = r * cols;
                     let dst = (tr as usize * cols) as i32 + dc;
-                    scatter_row(&mut next, &mut expected, &d[src + lo..=src + hi], &pa[src + lo..=src + hi], (dst + lo as i32) as usize, len);
+                    scatter_row(
+                        &mut next,
+                        &mut expected,
+                        &d[src + lo..=src + hi],
+                        &pa[src + lo..=src + hi],
+                        (dst + lo as i32) as usize,
+                        len,
+                    );
                 }
             }
             absorbed += next[self.goal];
@@ -359,7 +384,8 @@ impl Policy {
             let holds = |r: usize| d[r * cols + c0..=r * cols + c1].iter().any(|&m| m > MASS_EPSILON);
             let (Some(top), Some(bottom)) = ((r0..=r1).find(|&r| holds(r)), (r0..=r1).rev().find(|&r| holds(r))) else { break };
             let holds_col = |c: usize| (top..=bottom).any(|r| d[r * cols + c] > MASS_EPSILON);
-            let (left_c, right_c) = ((c0..=c1).find(|&c| holds_col(c)).unwrap_or(c0), (c0..=c1).rev().find(|&c| holds_col(c)).unwrap_or(c1));
+            let (left_c, right_c) =
+                ((c0..=c1).find(|&c| holds_col(c)).unwrap_or(c0), (c0..=c1).rev().find(|&c| holds_col(c)).unwrap_or(c1));
             // Mass outside the new box is dropped from the state (it is < 1e-12 a cell).
             for r in r0..=r1 {
                 let row = &mut d[r * cols..(r + 1) * cols];
@@ -437,7 +463,10 @@ pub fn rasterize(points: &[(f32, f32)], spec: &crate::grid::GridSpec) -> Vec<usi
             Some((pr, pc)) => {
                 let n = (r - pr).abs().max((c - pc).abs());
                 for k in 1..=n {
-                    let step = (pr + ((r - pr) as f64 * k as f64 / n as f64).round() as i64, pc + ((c - pc) as f64 * k as f64 / n as f64).round() as i64);
+                    let step = (
+                        pr + ((r - pr) as f64 * k as f64 / n as f64).round() as i64,
+                        pc + ((c - pc) as f64 * k as f64 / n as f64).round() as i64,
+                    );
                     cells.push(step);
                 }
             }

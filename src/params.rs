@@ -126,7 +126,8 @@ mod tests {
 
     #[test]
     fn node_section_overrides_the_wildcard_and_defaults_fill_the_rest() {
-        let (_d, path) = write("/**:\n  ros__parameters:\n    name: all\n    inner: {a: 1.5, b: 2}\nme:\n  ros__parameters:\n    inner: {b: 7}\n");
+        let (_d, path) =
+            write("/**:\n  ros__parameters:\n    name: all\n    inner: {a: 1.5, b: 2}\nme:\n  ros__parameters:\n    inner: {b: 7}\n");
         let p: Params = load(&path, "me").unwrap();
         assert_eq!(p, Params { name: "all".into(), inner: Inner { a: 1.5, b: 7 } });
     }
@@ -140,7 +141,8 @@ mod tests {
 
     #[test]
     fn dotted_names_and_overrides_layer_in_order() {
-        let (_d, path) = write("/**:\n  ros__parameters:\n    inner.a: 1.5\n/ns/me:\n  ros__parameters:\n    inner: {b: 2}\n    name: file\n");
+        let (_d, path) =
+            write("/**:\n  ros__parameters:\n    inner.a: 1.5\n/ns/me:\n  ros__parameters:\n    inner: {b: 2}\n    name: file\n");
         let mut layers = super::Params::default();
         assert!(layers.add_file(&path, "/ns/me").unwrap());
         layers.set("inner.b", Value::from(9));

@@ -277,7 +277,9 @@ impl FeatureSource {
                 self.clouds.grid()
             }
         };
-        let same = grid.spec.rows == self.grid.rows && grid.spec.cols == self.grid.cols && (grid.spec.resolution - self.grid.resolution).abs() <= 1e-6;
+        let same = grid.spec.rows == self.grid.rows
+            && grid.spec.cols == self.grid.cols
+            && (grid.spec.resolution - self.grid.resolution).abs() <= 1e-6;
         if !same {
             return Err(FrameError::Geometry { got: grid.spec.to_string(), expected: self.grid.to_string() });
         }
@@ -330,7 +332,11 @@ mod tests {
         assert_eq!(middle.occupancy_grid(&g, &cost).data, [0, 49, 100, 100, 20, -1]);
         let occ = far.occupancy_grid(&g, &cost);
         assert_eq!(occ.data, [0, 49, 100, 100, -1, -1]);
-        assert_eq!((occ.header.stamp, occ.header.frame_id.as_str()), (Time { sec: 42, nanosec: 7 }, "base_link"), "the input's stamp and frame");
+        assert_eq!(
+            (occ.header.stamp, occ.header.frame_id.as_str()),
+            (Time { sec: 42, nanosec: 7 }, "base_link"),
+            "the input's stamp and frame"
+        );
         assert_eq!((occ.info.width, occ.info.height, occ.info.origin.position.x), (6, 1, -3.0));
         let trinary = OutputConfig { trinary: true, ..far };
         assert_eq!(trinary.occupancy_grid(&g, &cost).data, [0, 0, 100, 100, -1, -1]);

@@ -6,8 +6,8 @@
 
 use crate::dataset::Sample;
 use crate::eval::{evaluate, paired_bootstrap, EvalConfig, EvalError, EvalReport, Interval, Published, Spread};
-use crate::pipeline::{CostFunction, OutputConfig};
 use crate::mdp::MdpConfig;
+use crate::pipeline::{CostFunction, OutputConfig};
 use crate::sim::CornerCase;
 use crate::viz;
 use plotters::prelude::*;
@@ -115,7 +115,8 @@ pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &P
     let report = Report { models: reports, differences: differences(&metrics, eval.seed) };
     let reports = &report.models;
     let json = out.join("report.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&report).expect("reports serialise")).map_err(|e| write_err(&json)(e.to_string()))?;
+    std::fs::write(&json, serde_json::to_string_pretty(&report).expect("reports serialise"))
+        .map_err(|e| write_err(&json)(e.to_string()))?;
     let md = out.join("report.md");
     std::fs::write(&md, markdown(&report, samples.len())).map_err(|e| write_err(&md)(e.to_string()))?;
     let plot = out.join("pr_curves.png");
@@ -160,7 +161,14 @@ fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output:
         }
     }
     let mean = |sum: f64| (cells > 0).then(|| (sum / cells as f64) as f32);
-    CornerCost { case: case.name().into(), lethal: case.lethal(), mean_cost: mean(cost), lethal_share: mean(lethal as f64), mean_published: mean(published), cells }
+    CornerCost {
+        case: case.name().into(),
+        lethal: case.lethal(),
+        mean_cost: mean(cost),
+        lethal_share: mean(lethal as f64),
+        mean_published: mean(published),
+        cells,
+    }
 }
 
 fn markdown(report: &Report, samples: usize) -> String {
@@ -171,21 +179,35 @@ fn markdown(report: &Report, samples: usize) -> String {
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
     for r in reports {
         let m = &r.metrics;
-        let aucs: Vec<String> = m.classification.iter().map(|c| if c.negatives > 0 { format!("{:.3}", c.pr_auc) } else { "n/a".into() }).collect();
+        let aucs: Vec<String> =
+            m.classification.iter().map(|c| if c.negatives > 0 { format!("{:.3}", c.pr_auc) } else { "n/a".into() }).collect();
         let spread = m.cost_spread.map_or("n/a".into(), |s| format!("{:.2}-{:.2}", s.p5, s.p95));
         let _ = writeln!(
             md,
             "| {} | {:.2} | {:.3} | {:.2} | {} | {:.3} | {} | {} | {spread} |",
-            m.model, m.nll_per_trajectory, m.nll_per_step, m.mhd_m, aucs.join(" / "), m.precision_at_90_recall, opt(m.gt_roc_auc_inside), opt(m.gt_roc_auc_outside)
+            m.model,
+            m.nll_per_trajectory,
+            m.nll_per_step,
+            m.mhd_m,
+            aucs.join(" / "),
+            m.precision_at_90_recall,
+            opt(m.gt_roc_auc_inside),
+            opt(m.gt_roc_auc_outside)
         );
     }
     if let Some(m) = reports.first().map(|r| &r.metrics) {
         let negatives: Vec<String> = m.classification.iter().map(|c| format!("{} {}", c.negatives, c.kind.name())).collect();
-        let _ = writeln!(md, "\n{samples} held-out demonstrations; negatives: {}; {} sampled paths per model.\n", negatives.join(", "), m.n_sampled_paths);
+        let _ = writeln!(
+            md,
+            "\n{samples} held-out demonstrations; negatives: {}; {} sampled paths per model.\n",
+            negatives.join(", "),
+            m.n_sampled_paths
+        );
     }
     if !report.differences.is_empty() {
         let _ = writeln!(md, "| difference (paired, 95 % bootstrap interval) | NLL / trajectory | MHD (m) |\n|---|---|---|");
-        let show = |i: &Interval| format!("{:+.2} [{:+.2}, {:+.2}]{}", i.mean, i.lo, i.hi, if i.excludes_zero() { "" } else { " (includes 0)" });
+        let show =
+            |i: &Interval| format!("{:+.2} [{:+.2}, {:+.2}]{}", i.mean, i.lo, i.hi, if i.excludes_zero() { "" } else { " (includes 0)" });
         for d in &report.differences {
             let _ = writeln!(md, "| {} - {} | {} | {} |", d.a, d.b, show(&d.nll), show(&d.mhd_m));
         }
@@ -196,7 +218,16 @@ fn markdown(report: &Report, samples: usize) -> String {
         let _ = writeln!(md, "| what the node publishes, observed cells within the demonstration radius | truly lethal published lethal | truly free published lethal | truly free: median value |\n|---|---|---|---|");
         for r in published {
             let p = r.metrics.published.expect("filtered");
-            let _ = writeln!(md, "| {} ({} lethal, {} free cells) | {:.0} % | {:.0} % | {:.0} |", r.metrics.model, p.truly_lethal_cells, p.truly_free_cells, 100.0 * p.lethal_of_truly_lethal, 100.0 * p.lethal_of_truly_free, p.median_of_truly_free);
+            let _ = writeln!(
+                md,
+                "| {} ({} lethal, {} free cells) | {:.0} % | {:.0} % | {:.0} |",
+                r.metrics.model,
+                p.truly_lethal_cells,
+                p.truly_free_cells,
+                100.0 * p.lethal_of_truly_lethal,
+                100.0 * p.lethal_of_truly_free,
+                p.median_of_truly_free
+            );
         }
         md.push('\n');
     }
@@ -275,10 +306,11 @@ pub fn pool(dirs: &[std::path::PathBuf], out: &Path) -> Result<Report, PoolError
             }
             metrics.n_collision_trajectories = metrics.classification[0].negatives;
             metrics.n_sampled_paths = all.iter().map(|r| r.metrics.n_sampled_paths).sum();
-            metrics.cost_spread = all.iter().map(|r| r.metrics.cost_spread).collect::<Option<Vec<_>>>().map(|s| Spread {
-                p5: mean(s.iter().map(|s| s.p5).collect()),
-                p95: mean(s.iter().map(|s| s.p95).collect()),
-            });
+            metrics.cost_spread = all
+                .iter()
+                .map(|r| r.metrics.cost_spread)
+                .collect::<Option<Vec<_>>>()
+                .map(|s| Spread { p5: mean(s.iter().map(|s| s.p5).collect()), p95: mean(s.iter().map(|s| s.p95).collect()) });
             metrics.published = all.iter().map(|r| r.metrics.published).collect::<Option<Vec<_>>>().map(|p| Published {
                 truly_lethal_cells: p.iter().map(|p| p.truly_lethal_cells).sum(),
                 truly_free_cells: p.iter().map(|p| p.truly_free_cells).sum(),
@@ -310,11 +342,18 @@ pub fn pool(dirs: &[std::path::PathBuf], out: &Path) -> Result<Report, PoolError
     let pooled = Report { differences: differences(&metrics, 0), models };
     std::fs::create_dir_all(out).map_err(|e| PoolError::Read { path: out.into(), why: e.to_string() })?;
     let (json, md) = (out.join("pooled.json"), out.join("pooled.md"));
-    let write = |path: &Path, text: String| std::fs::write(path, text).map_err(|e| PoolError::Read { path: path.into(), why: e.to_string() });
+    let write =
+        |path: &Path, text: String| std::fs::write(path, text).map_err(|e| PoolError::Read { path: path.into(), why: e.to_string() });
     write(&json, serde_json::to_string_pretty(&pooled).expect("reports serialise"))?;
     let per_seed: Vec<String> = reports
         .iter()
-        .map(|(path, r)| format!("{}: {}", path.display(), r.models.iter().map(|m| format!("{} {:.2}", m.metrics.model, m.metrics.nll_per_trajectory)).collect::<Vec<_>>().join(", ")))
+        .map(|(path, r)| {
+            format!(
+                "{}: {}",
+                path.display(),
+                r.models.iter().map(|m| format!("{} {:.2}", m.metrics.model, m.metrics.nll_per_trajectory)).collect::<Vec<_>>().join(", ")
+            )
+        })
         .collect();
     let n = pooled.models.first().map_or(0, |m| m.metrics.n_demos);
     let text = format!(
@@ -336,37 +375,37 @@ fn pr_plot(reports: &[ModelReport], path: &Path) -> Result<(), String> {
     let (w, h) = (720u32, 540u32);
     let mut pixels = vec![0u8; (w * h * 3) as usize];
     {
-    let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption("Trajectory classification (positive: traversable)", ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(44)
-        .y_label_area_size(54)
-        .build_cartesian_2d(0f32..1.02f32, 0f32..1.02f32)
-        .map_err(|e| e.to_string())?;
-    chart.configure_mesh().x_desc("recall").y_desc("precision").label_style(("sans-serif", 15)).draw().map_err(|e| e.to_string())?;
-    for (i, r) in reports.iter().enumerate() {
-        let color = Palette99::pick(i).to_rgba();
-        let mut points: Vec<(f32, f32)> = vec![(0.0, r.metrics.pr_curve.first().map_or(1.0, |p| p.precision))];
-        points.extend(r.metrics.pr_curve.iter().map(|p| (p.recall, p.precision)));
-        let label = format!("{} (AUC {:.3})", r.metrics.model, r.metrics.pr_auc);
+        let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption("Trajectory classification (positive: traversable)", ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(54)
+            .build_cartesian_2d(0f32..1.02f32, 0f32..1.02f32)
+            .map_err(|e| e.to_string())?;
+        chart.configure_mesh().x_desc("recall").y_desc("precision").label_style(("sans-serif", 15)).draw().map_err(|e| e.to_string())?;
+        for (i, r) in reports.iter().enumerate() {
+            let color = Palette99::pick(i).to_rgba();
+            let mut points: Vec<(f32, f32)> = vec![(0.0, r.metrics.pr_curve.first().map_or(1.0, |p| p.precision))];
+            points.extend(r.metrics.pr_curve.iter().map(|p| (p.recall, p.precision)));
+            let label = format!("{} (AUC {:.3})", r.metrics.model, r.metrics.pr_auc);
+            chart
+                .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(label)
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            chart.draw_series(points.iter().skip(1).map(|&p| Circle::new(p, 3, color.filled()))).map_err(|e| e.to_string())?;
+        }
         chart
-            .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
-            .map_err(|e| e.to_string())?
-            .label(label)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-        chart.draw_series(points.iter().skip(1).map(|&p| Circle::new(p, 3, color.filled()))).map_err(|e| e.to_string())?;
-    }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
-        .label_font(("sans-serif", 15))
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())?;
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerLeft)
+            .label_font(("sans-serif", 15))
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
     }
     image::RgbImage::from_raw(w, h, pixels).expect("buffer of w x h x 3").save(path).map_err(|e| e.to_string())
 }

@@ -6,7 +6,9 @@
 use crate::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
 use crate::grid::{Window, CHANNELS};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
-use crate::model::{input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord, FORMAT};
+use crate::model::{
+    input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord, FORMAT,
+};
 use crate::prior::PriorConfig;
 use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -167,7 +169,10 @@ impl TrainConfig {
     pub fn validate(&self) -> Result<(), TrainError> {
         self.mdp.validate()?;
         if self.batch_size == 0 || !(self.lr > 0.0) || !(self.pretrain_lr > 0.0) {
-            return Err(TrainError::Config(format!("batch_size ({}) and learning rates ({}, {}) must be positive", self.batch_size, self.lr, self.pretrain_lr)));
+            return Err(TrainError::Config(format!(
+                "batch_size ({}) and learning rates ({}, {}) must be positive",
+                self.batch_size, self.lr, self.pretrain_lr
+            )));
         }
         if let Some(t) = self.threshold.filter(|t| !(*t > 0.0 && *t <= 1.0)) {
             return Err(TrainError::Config(format!("threshold {t} must be in (0, 1]")));
@@ -181,7 +186,11 @@ impl TrainConfig {
 
 /// Mean NLL per demonstration of `set` under the MDP of the costs `cost(sample, window)` gives
 /// over each demonstration's MDP window, in parallel, one sample in memory per thread.
-pub fn mean_nll(set: &dyn SampleSet, cost: impl Fn(&Sample, &Window) -> Result<Vec<f32>, TrainError> + Sync, mdp: &MdpConfig) -> Result<f32, TrainError> {
+pub fn mean_nll(
+    set: &dyn SampleSet,
+    cost: impl Fn(&Sample, &Window) -> Result<Vec<f32>, TrainError> + Sync,
+    mdp: &MdpConfig,
+) -> Result<f32, TrainError> {
     let nlls = (0..set.len())
         .into_par_iter()
         .map(|i| {
@@ -336,12 +345,21 @@ pub fn train(
             model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
             model.save(out)?;
         }
-        let report = EpochReport { phase: phase.into(), epoch, train_loss: loss_sum / train.len() as f32, val_nll, seconds: start.elapsed().as_secs_f32(), samples_per_second, best };
+        let report = EpochReport {
+            phase: phase.into(),
+            epoch,
+            train_loss: loss_sum / train.len() as f32,
+            val_nll,
+            seconds: start.elapsed().as_secs_f32(),
+            samples_per_second,
+            best,
+        };
         progress.end_epoch(&report);
         state.history.push(report);
         model.save(&ckpt_model)?;
         optim.save(&ckpt_optim).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
-        std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises")).map_err(|e| checkpoint_error(&ckpt_state, e))?;
+        std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises"))
+            .map_err(|e| checkpoint_error(&ckpt_state, e))?;
     }
     let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
     let medirl_start_val_nll = state.medirl_start_val_nll.expect("set before the first MEDIRL epoch");
@@ -434,7 +452,8 @@ fn step(
         let n = spec.cells();
         let cost = model.net.forward(model.input(&samples.iter().map(|s| &s.features).collect::<Vec<_>>())?);
         let values: Vec<f32> = cost.clone().detach().into_data().try_to_vec::<f32>().expect("f32 costs");
-        let losses = (0..samples.len()).into_par_iter().map(|b| loss(b, &values[b * n..(b + 1) * n], &whole)).collect::<Result<Vec<_>, _>>()?;
+        let losses =
+            (0..samples.len()).into_par_iter().map(|b| loss(b, &values[b * n..(b + 1) * n], &whole)).collect::<Result<Vec<_>, _>>()?;
         let g: Vec<f32> = losses.iter().flat_map(|(_, g)| g.iter().map(|v| v * scale)).collect();
         let g = Tensor::<4>::from_data(TensorData::new(g, [samples.len(), 1, spec.rows, spec.cols]), &model.device);
         (losses, GradientsParams::from_grads((cost * g).sum().backward(), &model.net))
@@ -459,16 +478,33 @@ fn step(
 }
 
 /// One step of dense MSE regression to the manual prior, over every cell.
-fn pretrain_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
-    step(model, optim, config.pretrain_lr, samples, |_| None, |b, cost, _| {
-        let target = config.prior.cost(&samples[b].features);
-        Ok(mse(cost, target.iter().map(|&t| Some(t))))
-    })
+fn pretrain_step(
+    model: &CostModel,
+    optim: &mut ModuleOptimizer,
+    samples: &[&Sample],
+    config: &TrainConfig,
+) -> Result<(MsFcn, f32), TrainError> {
+    step(
+        model,
+        optim,
+        config.pretrain_lr,
+        samples,
+        |_| None,
+        |b, cost, _| {
+            let target = config.prior.cost(&samples[b].features);
+            Ok(mse(cost, target.iter().map(|&t| Some(t))))
+        },
+    )
 }
 
 /// The oracle's step: regression to the ground truth (1 lethal, 0 free; cells outside the
 /// world left out), at the MEDIRL learning rate.
-fn supervised_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
+fn supervised_step(
+    model: &CostModel,
+    optim: &mut ModuleOptimizer,
+    samples: &[&Sample],
+    config: &TrainConfig,
+) -> Result<(MsFcn, f32), TrainError> {
     step(model, optim, config.lr, samples, |_| None, |b, cost, _| Ok(mse(cost, truth_targets(samples[b])?)))
 }
 
@@ -490,7 +526,12 @@ fn mse(cost: &[f32], target: impl Iterator<Item = Option<f32>>) -> SampleLoss {
 
 /// One MEDIRL step on a batch: the MDP's NLL and gradient per demonstration, on its window;
 /// returns the updated network and the batch's mean NLL.
-pub fn medirl_step(model: &CostModel, optim: &mut ModuleOptimizer, samples: &[&Sample], config: &TrainConfig) -> Result<(MsFcn, f32), TrainError> {
+pub fn medirl_step(
+    model: &CostModel,
+    optim: &mut ModuleOptimizer,
+    samples: &[&Sample],
+    config: &TrainConfig,
+) -> Result<(MsFcn, f32), TrainError> {
     let spec = samples[0].features.spec;
     // Where the MDP reads costs: its window.
     let mdp_window = |s: &Sample| Some(config.mdp.window(&s.demo, spec.rows, spec.cols));

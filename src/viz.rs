@@ -140,8 +140,11 @@ pub fn bag_frame(
     use crate::grid::channel;
     use crate::msgs::grid_map_msgs::GridMap;
     let Some(msg) = reader.messages(&["/lidar/grid"]).nth(index).transpose()? else { return Ok(None) };
-    let features = FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?)
-        .map_err(|source| FrameError::Grid { file: msg.file().to_path_buf(), index: msg.index, source })?;
+    let features = FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?).map_err(|source| FrameError::Grid {
+        file: msg.file().to_path_buf(),
+        index: msg.index,
+        source,
+    })?;
     let stamp = features.header.stamp;
     let mut truth = None;
     for m in reader.messages(&["/ground_truth/cost"]) {
@@ -157,7 +160,9 @@ pub fn bag_frame(
         feature_image(&features, channel::RANGE_Z, 0.0, 1.0),
         feature_image(&features, channel::INTENSITY, 0.0, 80.0),
     ];
-    let mut costs = vec![truth.as_ref().map_or_else(|| RgbImage::from_pixel(spec.cols as u32 * SCALE, spec.rows as u32 * SCALE, UNKNOWN), occupancy_image)];
+    let mut costs = vec![truth
+        .as_ref()
+        .map_or_else(|| RgbImage::from_pixel(spec.cols as u32 * SCALE, spec.rows as u32 * SCALE, UNKNOWN), occupancy_image)];
     if let Some(prior) = prior {
         costs.push(cost_image(spec, &prior.cost(&features)));
     }

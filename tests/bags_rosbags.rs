@@ -54,10 +54,7 @@ fn header(sec: i32) -> Header {
 }
 
 fn pose() -> Pose {
-    Pose {
-        position: Point { x: 1.5, y: -2.25, z: 0.125 },
-        orientation: Quaternion { x: 0.1, y: -0.2, z: 0.3, w: 0.927 },
-    }
+    Pose { position: Point { x: 1.5, y: -2.25, z: 0.125 }, orientation: Quaternion { x: 0.1, y: -0.2, z: 0.3, w: 0.927 } }
 }
 
 fn covariance(scale: f64) -> [f64; 36] {
@@ -118,10 +115,7 @@ fn cases() -> Vec<Case> {
             pose: PoseWithCovariance { pose: pose(), covariance: covariance(1.0) },
             twist: TwistWithCovariance { twist: Twist::default(), covariance: covariance(2.0) },
         }),
-        case(Path {
-            header: header(11),
-            poses: vec![PoseStamped { header: header(11), pose: pose() }, PoseStamped::default()],
-        }),
+        case(Path { header: header(11), poses: vec![PoseStamped { header: header(11), pose: pose() }, PoseStamped::default()] }),
         case(field("intensity", 12)),
         case(PointCloud2 {
             header: header(12),

@@ -2,8 +2,8 @@
 
 use irl_costmap::dataset::{DatasetConfig, Sample};
 use irl_costmap::eval::{evaluate, EvalConfig};
-use irl_costmap::pipeline::CostFunction;
 use irl_costmap::mdp::MdpConfig;
+use irl_costmap::pipeline::CostFunction;
 use irl_costmap::prior::PriorConfig;
 use irl_costmap::sim::{Scene, SimConfig};
 use std::process::Command;
@@ -63,9 +63,11 @@ fn eval_nll_of_the_manual_model_equals_the_definition() {
     let samples: Vec<&Sample> = samples.iter().take(2).collect();
     assert_eq!(samples.len(), 2);
     let (prior, mdp) = (PriorConfig::default(), MdpConfig::default());
-    let report = evaluate("manual", &CostFunction::Manual(prior), &mdp, &samples, &EvalConfig { mhd_samples: 10, ..Default::default() }).unwrap();
+    let report =
+        evaluate("manual", &CostFunction::Manual(prior), &mdp, &samples, &EvalConfig { mhd_samples: 10, ..Default::default() }).unwrap();
     let spec = samples[0].features.spec;
-    let reference: f64 = samples.iter().map(|s| reference_nll(&prior.cost(&s.features), spec.rows, spec.cols, &s.demo, &mdp)).sum::<f64>() / 2.0;
+    let reference: f64 =
+        samples.iter().map(|s| reference_nll(&prior.cost(&s.features), spec.rows, spec.cols, &s.demo, &mdp)).sum::<f64>() / 2.0;
     let got = report.nll_per_trajectory as f64;
     assert!((got - reference).abs() < 2e-3 * reference, "eval {got} vs the definition {reference}");
     assert_eq!(report.n_demos, 2);
@@ -90,7 +92,17 @@ fn eval_command_writes_every_named_number() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for key in ["nll_per_trajectory", "nll_per_step", "mhd_m", "pr_auc", "precision_at_90_recall", "gt_roc_auc_inside", "gt_roc_auc_outside", "n_demos", "n_collision_trajectories"] {
+    for key in [
+        "nll_per_trajectory",
+        "nll_per_step",
+        "mhd_m",
+        "pr_auc",
+        "precision_at_90_recall",
+        "gt_roc_auc_inside",
+        "gt_roc_auc_outside",
+        "n_demos",
+        "n_collision_trajectories",
+    ] {
         assert!(report.get(key).is_some(), "missing {key}");
     }
     assert!(report["n_demos"].as_u64().unwrap() >= 3);

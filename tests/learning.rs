@@ -85,12 +85,20 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     let scratch = run(Mode::Scratch, &dir.path().join("scratch.safetensors"));
     let pretrained = run(Mode::Pretrained, &dir.path().join("pretrained.safetensors"));
     for (name, outcome) in [("scratch", &scratch), ("pretrained", &pretrained)] {
-        assert!(outcome.best_val_nll < outcome.prior_val_nll, "{name}: best val NLL {} vs prior {}", outcome.best_val_nll, outcome.prior_val_nll);
+        assert!(
+            outcome.best_val_nll < outcome.prior_val_nll,
+            "{name}: best val NLL {} vs prior {}",
+            outcome.best_val_nll,
+            outcome.prior_val_nll
+        );
     }
     // The validation NLL that MEDIRL starts from: pretrained weights vs. random ones (a single
     // random start varies a lot, so against the mean of several).
     let random_start = random_init_val_nll(0..6);
-    eprintln!("MEDIRL starts: pretrained {}, scratch (seed 0) {}, random mean {random_start}", pretrained.medirl_start_val_nll, scratch.medirl_start_val_nll);
+    eprintln!(
+        "MEDIRL starts: pretrained {}, scratch (seed 0) {}, random mean {random_start}",
+        pretrained.medirl_start_val_nll, scratch.medirl_start_val_nll
+    );
     assert!(
         pretrained.medirl_start_val_nll < random_start,
         "pretrained starts MEDIRL at {}, random initialisations at {random_start} on average",

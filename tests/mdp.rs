@@ -244,6 +244,12 @@ fn the_demonstration_window_solves_real_samples_as_the_whole_grid() {
             ((a.nll - b.nll).abs(), grad_in, grad_out)
         })
         .reduce(|| (0.0, 0.0, 0.0), |x, y| (x.0.max(y.0), x.1.max(y.1), x.2.max(y.2)));
-    eprintln!("{} samples: NLL differs by at most {:e}, gradient inside by {:e}, outside the whole grid's is at most {:e}", samples.len(), worst.0, worst.1, worst.2);
+    eprintln!(
+        "{} samples: NLL differs by at most {:e}, gradient inside by {:e}, outside the whole grid's is at most {:e}",
+        samples.len(),
+        worst.0,
+        worst.1,
+        worst.2
+    );
     assert!(worst.0 < 1e-3 && worst.1 < 1e-3 && worst.2 < 1e-3, "{worst:?}");
 }

@@ -35,7 +35,18 @@ fn replayed_maps(out: &Path) -> BTreeMap<(i32, u32), OccupancyGrid> {
 fn replay_writes_the_input_and_its_cost_maps_with_the_input_stamps() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("replayed");
-    let run = costmap_node(&["replay", "--bag", sample_bag().to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}"), "-p", "publish_raw:=true"]);
+    let run = costmap_node(&[
+        "replay",
+        "--bag",
+        sample_bag().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--ros-args",
+        "-p",
+        &format!("model:={MODEL}"),
+        "-p",
+        "publish_raw:=true",
+    ]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     assert!(String::from_utf8_lossy(&run.stdout).contains("30 frames of /lidar/grid -> 30 cost maps on /irl_costmap/costmap (0 dropped)"));
     // rosbags reads what replay wrote: the input, the map and the raw map, stamp for stamp.
@@ -67,7 +78,16 @@ fn replay_drops_and_counts_a_message_that_does_not_decode_as_the_node_does() {
         writer.write_serialized(topic, msg.log_time, payload).unwrap();
     }
     writer.finish().unwrap();
-    let run = costmap_node(&["replay", "--bag", bag.to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}")]);
+    let run = costmap_node(&[
+        "replay",
+        "--bag",
+        bag.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--ros-args",
+        "-p",
+        &format!("model:={MODEL}"),
+    ]);
     let (stdout, stderr) = (String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
     assert!(run.status.success(), "{stderr}");
     assert!(stdout.contains("3 frames of /lidar/grid -> 2 cost maps on /irl_costmap/costmap (1 dropped)"), "{stdout}");
@@ -81,7 +101,16 @@ fn replay_drops_and_counts_a_message_that_does_not_decode_as_the_node_does() {
 fn replay_refuses_a_bag_without_the_input_topic() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("replayed");
-    let run = costmap_node(&["replay", "--bag", sample_bag().to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", "input.kind:=point_cloud"]);
+    let run = costmap_node(&[
+        "replay",
+        "--bag",
+        sample_bag().to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--ros-args",
+        "-p",
+        "input.kind:=point_cloud",
+    ]);
     assert!(!run.status.success());
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("no topic /lidar/points to replay") && err.contains("/lidar/grid"), "{err}");
@@ -115,7 +144,16 @@ fn a_missing_or_mismatched_model_stops_the_node_at_start() {
 fn the_node_serves_a_cyclone_dds_peer() {
     let dir = tempfile::tempdir().unwrap();
     let replayed = dir.path().join("replayed");
-    let run = costmap_node(&["replay", "--bag", sample_bag().to_str().unwrap(), "--out", replayed.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}")]);
+    let run = costmap_node(&[
+        "replay",
+        "--bag",
+        sample_bag().to_str().unwrap(),
+        "--out",
+        replayed.to_str().unwrap(),
+        "--ros-args",
+        "-p",
+        &format!("model:={MODEL}"),
+    ]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let expected = replayed_maps(&replayed);
 
@@ -123,7 +161,10 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let grid_log = dir.path().join("grid_node.log");
     let points_log = dir.path().join("points_node.log");
     let params = concat!(env!("CARGO_MANIFEST_DIR"), "/params/costmap_node.yaml");
-    let grid_node = Running::spawn(ns.command(NODE).args(["--ros-args", "--params-file", params, "-p", &format!("model:={MODEL}"), "-p", "use_sim_time:=true"]), &grid_log);
+    let grid_node = Running::spawn(
+        ns.command(NODE).args(["--ros-args", "--params-file", params, "-p", &format!("model:={MODEL}"), "-p", "use_sim_time:=true"]),
+        &grid_log,
+    );
     let points_node = Running::spawn(
         ns.command(NODE).args(["--ros-args", "-p", "model:=manual", "-p", "input.kind:=point_cloud", "-r", "__node:=irl_costmap_points"]),
         &points_log,
@@ -142,7 +183,11 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let points_status = points_node.stop();
     let grid_stderr = std::fs::read_to_string(&grid_log).unwrap();
     let points_stderr = std::fs::read_to_string(&points_log).unwrap();
-    assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{grid_stderr}\npoints node:\n{points_stderr}", String::from_utf8_lossy(&peer.stderr));
+    assert!(
+        peer.status.success(),
+        "peer failed:\n{}\nnode:\n{grid_stderr}\npoints node:\n{points_stderr}",
+        String::from_utf8_lossy(&peer.stderr)
+    );
     assert!(grid_status.success() && points_status.success(), "both nodes exit cleanly on SIGINT:\n{grid_stderr}\n{points_stderr}");
     let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
 
@@ -154,15 +199,30 @@ fn the_node_serves_a_cyclone_dds_peer() {
         let want = &expected[&stamp];
         assert_eq!(m["frame_id"], want.header.frame_id.as_str());
         assert_eq!((m["width"].as_u64(), m["height"].as_u64(), m["resolution"].as_f64()), (Some(200), Some(200), Some(0.25)));
-        assert_eq!((m["origin"][0].as_f64(), m["origin"][1].as_f64()), (Some(want.info.origin.position.x), Some(want.info.origin.position.y)));
-        let data: Vec<i8> = (0..want.data.len()).map(|k| u8::from_str_radix(&m["data_hex"].as_str().unwrap()[2 * k..2 * k + 2], 16).unwrap() as i8).collect();
+        assert_eq!(
+            (m["origin"][0].as_f64(), m["origin"][1].as_f64()),
+            (Some(want.info.origin.position.x), Some(want.info.origin.position.y))
+        );
+        let data: Vec<i8> = (0..want.data.len())
+            .map(|k| u8::from_str_radix(&m["data_hex"].as_str().unwrap()[2 * k..2 * k + 2], 16).unwrap() as i8)
+            .collect();
         assert_eq!(data, want.data, "DDS map of {stamp:?} equals replay's");
     }
     // The bad frames between them produced no maps, one throttled warning, and counts.
     let good: Vec<&serde_json::Value> = maps.iter().map(|m| &m["stamp"]).collect();
     assert!(r["all_costmap_stamps"].as_array().unwrap().iter().all(|s| good.contains(&s)), "no map for a bad frame");
-    let warnings: Vec<&str> = r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap" && l["level"] == 30).map(|l| l["msg"].as_str().unwrap()).collect();
-    assert_eq!(warnings.len(), 2, "four bad frames within 5 s: one warning, the rest held back; one for the message that does not decode: {warnings:?}");
+    let warnings: Vec<&str> = r["rosout"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|l| l["name"] == "irl_costmap" && l["level"] == 30)
+        .map(|l| l["msg"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        warnings.len(),
+        2,
+        "four bad frames within 5 s: one warning, the rest held back; one for the message that does not decode: {warnings:?}"
+    );
     assert!(warnings[0].contains("lacks layer(s) [\"intensity\"]"), "{}", warnings[0]);
     assert!(warnings[1].contains("does not decode"), "{}", warnings[1]);
     assert!(grid_stderr.contains("[WARN]") && grid_stderr.contains("dropped the frame stamped"));
@@ -204,11 +264,29 @@ fn the_node_serves_a_cyclone_dds_peer() {
 #[test]
 fn replayed_point_clouds_accumulate_into_the_simulators_grids() {
     let dir = tempfile::tempdir().unwrap();
-    let sim = irl_costmap::sim::SimConfig { scene: irl_costmap::sim::Scene::Slope, seed: 5, duration: 4.0, drivers: 1, points: true, ..Default::default() };
+    let sim = irl_costmap::sim::SimConfig {
+        scene: irl_costmap::sim::Scene::Slope,
+        seed: 5,
+        duration: 4.0,
+        drivers: 1,
+        points: true,
+        ..Default::default()
+    };
     let bag = &sim.run(&dir.path().join("bags"), &|| {}).unwrap()[0];
     let replay = |kind: &str| {
         let out = dir.path().join(kind);
-        let run = costmap_node(&["replay", "--bag", bag.to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args", "-p", &format!("model:={MODEL}"), "-p", &format!("input.kind:={kind}")]);
+        let run = costmap_node(&[
+            "replay",
+            "--bag",
+            bag.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--ros-args",
+            "-p",
+            &format!("model:={MODEL}"),
+            "-p",
+            &format!("input.kind:={kind}"),
+        ]);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         replayed_maps(&out)
     };

@@ -8,7 +8,9 @@ use irl_costmap::sim::{Scene, SimConfig};
 #[test]
 fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
     let dir = tempfile::tempdir().unwrap();
-    let bags = SimConfig { scene: Scene::City, seed: 3, duration: 25.0, drivers: 1, ..Default::default() }.run(&dir.path().join("bags"), &|| {}).unwrap();
+    let bags = SimConfig { scene: Scene::City, seed: 3, duration: 25.0, drivers: 1, ..Default::default() }
+        .run(&dir.path().join("bags"), &|| {})
+        .unwrap();
     let bag = &bags[0];
     let config = DatasetConfig { frame_stride: 5, ..Default::default() };
     let caches = dir.path().join("cache");
@@ -23,8 +25,12 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
     for (i, expected) in drive.samples.iter().enumerate() {
         let got = cache.get(i).unwrap();
         assert_eq!((&got.demo, &got.demo_path), (&expected.demo, &expected.demo_path));
-        assert_eq!((&got.features.header, got.features.spec, got.features.center), (&expected.features.header, expected.features.spec, expected.features.center));
-        let worst = got.features.data.iter().zip(&expected.features.data).map(|(a, b)| (a - b).abs() / b.abs().max(1.0)).fold(0.0f32, f32::max);
+        assert_eq!(
+            (&got.features.header, got.features.spec, got.features.center),
+            (&expected.features.header, expected.features.spec, expected.features.center)
+        );
+        let worst =
+            got.features.data.iter().zip(&expected.features.data).map(|(a, b)| (a - b).abs() / b.abs().max(1.0)).fold(0.0f32, f32::max);
         assert!(worst <= 1.0 / 1024.0, "sample {i}: features differ by {worst} (more than f16's precision)");
     }
     let size = std::fs::metadata(&cache.path).unwrap().len();

@@ -54,7 +54,8 @@ fn simulated_bag_reads_in_rosbags_with_the_configured_grid() {
     let odom = summary["odom"].as_array().unwrap();
     for pair in odom.windows(2) {
         let (a, b) = (&pair[0], &pair[1]);
-        let step = ((b[0].as_f64().unwrap() - a[0].as_f64().unwrap()).powi(2) + (b[1].as_f64().unwrap() - a[1].as_f64().unwrap()).powi(2)).sqrt();
+        let step =
+            ((b[0].as_f64().unwrap() - a[0].as_f64().unwrap()).powi(2) + (b[1].as_f64().unwrap() - a[1].as_f64().unwrap()).powi(2)).sqrt();
         assert!(step < 2.5 * 0.02 * 1.01, "odometry jumps {step} m in one step");
     }
     let times: Vec<u64> = stamps["/odom"].as_array().unwrap().iter().map(|s| s[1].as_u64().unwrap()).collect();
@@ -128,7 +129,15 @@ fn prior_on(scene: Scene, case: CornerCase) -> Verdicts {
             }
         }
     }
-    eprintln!("{:?} {}: {} cells, prior free {}, prior obstacle {}, truth lethal {}", scene, case.name(), v.cells, v.prior_free, v.prior_obstacle, v.truth_lethal);
+    eprintln!(
+        "{:?} {}: {} cells, prior free {}, prior obstacle {}, truth lethal {}",
+        scene,
+        case.name(),
+        v.cells,
+        v.prior_free,
+        v.prior_obstacle,
+        v.truth_lethal
+    );
     v
 }
 
@@ -211,7 +220,8 @@ fn drivers_chain_routes_without_stopping_to_pivot() {
         let trajectory = irl_costmap::demo::Trajectory::from_bag(&reader, "/odom").unwrap();
         // Speed over each second after the first two (the start from standstill).
         let poses = &trajectory.poses;
-        let slow: Vec<usize> = (100..poses.len()).step_by(50).filter(|&i| (poses[i].x - poses[i - 50].x).hypot(poses[i].y - poses[i - 50].y) < 0.5).collect();
+        let slow: Vec<usize> =
+            (100..poses.len()).step_by(50).filter(|&i| (poses[i].x - poses[i - 50].x).hypot(poses[i].y - poses[i - 50].y) < 0.5).collect();
         assert!(slow.is_empty(), "{}: slower than 0.5 m/s in the seconds ending at odometry {slow:?}", bag.display());
     }
 }

@@ -35,13 +35,7 @@ pub enum BagError {
     #[error("{file}: topic {topic} has type {found}, expected {expected}")]
     SchemaMismatch { file: PathBuf, topic: String, expected: &'static str, found: String },
     #[error("{file}: topic {topic}, message #{index} (log time {log_time} ns): {source}")]
-    Decode {
-        file: PathBuf,
-        topic: String,
-        index: u64,
-        log_time: u64,
-        source: crate::msgs::CdrError,
-    },
+    Decode { file: PathBuf, topic: String, index: u64, log_time: u64, source: crate::msgs::CdrError },
     #[error("{path}: {what} exists already; rosbag2 bags are never overwritten")]
     Exists { path: PathBuf, what: &'static str },
     #[error("{file}: writing topic {topic}: {source}")]

@@ -39,10 +39,7 @@ impl BagReader {
         if metadata.storage_identifier != "mcap" {
             return Err(BagError::Unsupported {
                 path: meta_path,
-                what: format!(
-                    "storage `{}` (only `mcap` is read; convert with `ros2 bag convert`)",
-                    metadata.storage_identifier
-                ),
+                what: format!("storage `{}` (only `mcap` is read; convert with `ros2 bag convert`)", metadata.storage_identifier),
             });
         }
         if !metadata.compression_mode.is_empty() {
@@ -83,12 +80,7 @@ impl BagReader {
     /// truncated file, a corrupt chunk) is yielded after the messages before it, and reading
     /// goes on with the next file.
     pub fn messages(&self, topics: &[&str]) -> Messages {
-        Messages {
-            files: self.files.clone(),
-            next_file: 0,
-            current: None,
-            topics: topics.iter().map(|t| t.to_string()).collect(),
-        }
+        Messages { files: self.files.clone(), next_file: 0, current: None, topics: topics.iter().map(|t| t.to_string()).collect() }
     }
 
     /// Scans the whole bag: topics, types, message counts and time span. `progress` is called
@@ -199,11 +191,7 @@ pub struct Messages {
 impl Messages {
     /// Bytes read so far from the file being read plus the files before it.
     pub fn bytes_read(&self) -> u64 {
-        let before: u64 = self.files[..self.next_file.saturating_sub(1)]
-            .iter()
-            .filter_map(|f| f.metadata().ok())
-            .map(|m| m.len())
-            .sum();
+        let before: u64 = self.files[..self.next_file.saturating_sub(1)].iter().filter_map(|f| f.metadata().ok()).map(|m| m.len()).sum();
         before + self.current.as_ref().map_or(0, |c| c.bytes_read.load(Ordering::Relaxed))
     }
 
@@ -317,13 +305,7 @@ impl fmt::Display for BagInfo {
         writeln!(f, "Files:     {} ({:.1} MiB)", self.files.len(), self.bytes as f64 / (1u64 << 20) as f64)?;
         writeln!(f, "Messages:  {}", self.message_count())?;
         match self.time_span() {
-            Some((first, last)) => writeln!(
-                f,
-                "Time span: {:.3} s .. {:.3} s ({:.3} s)",
-                secs(first),
-                secs(last),
-                secs(last - first)
-            )?,
+            Some((first, last)) => writeln!(f, "Time span: {:.3} s .. {:.3} s ({:.3} s)", secs(first), secs(last), secs(last - first))?,
             None => writeln!(f, "Time span: (no messages)")?,
         }
         let width = self.topics.iter().map(|t| t.name.len()).max().unwrap_or(5).max(5);

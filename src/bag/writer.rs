@@ -1,9 +1,6 @@
 //! Writing rosbag2 MCAP bags.
 
-use super::metadata::{
-    BagMetadata, FileInfo, MetadataFile, Nanoseconds, NanosecondsSinceEpoch, Qos, TopicMetadata,
-    TopicWithCount,
-};
+use super::metadata::{BagMetadata, FileInfo, MetadataFile, Nanoseconds, NanosecondsSinceEpoch, Qos, TopicMetadata, TopicWithCount};
 use super::BagError;
 use crate::msgs::{self, RosMessage};
 use std::collections::BTreeMap;
@@ -71,9 +68,7 @@ impl BagWriter {
             .profile("ros2")
             .library(concat!("irl_costmap-", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd));
-        let mcap = options
-            .create(BufWriter::with_capacity(1 << 20, file))
-            .map_err(|source| BagError::Write { file: path, source })?;
+        let mcap = options.create(BufWriter::with_capacity(1 << 20, file)).map_err(|source| BagError::Write { file: path, source })?;
         Ok(BagWriter {
             dir,
             file_name,
@@ -115,8 +110,7 @@ impl BagWriter {
                 name: name.to_string(),
                 type_name: T::TYPE_NAME.to_string(),
                 serialization_format: "cdr".to_string(),
-                offered_qos_profiles: serde_yaml_ng::from_str(&qos_yaml)
-                    .expect("our own QoS YAML parses"),
+                offered_qos_profiles: serde_yaml_ng::from_str(&qos_yaml).expect("our own QoS YAML parses"),
                 type_description_hash: String::new(),
             },
             channel_id,
@@ -130,11 +124,7 @@ impl BagWriter {
         let mut buf = std::mem::take(&mut self.buf);
         let result = match msgs::encode_into(msg, &mut buf) {
             Ok(()) => self.write_raw(topic.index, log_time, &buf),
-            Err(source) => Err(BagError::Encode {
-                file: self.file_path(),
-                topic: self.topics[topic.index].metadata.name.clone(),
-                source,
-            }),
+            Err(source) => Err(BagError::Encode { file: self.file_path(), topic: self.topics[topic.index].metadata.name.clone(), source }),
         };
         self.buf = buf;
         result
@@ -148,12 +138,8 @@ impl BagWriter {
 
     fn write_raw(&mut self, topic: usize, log_time: u64, payload: &[u8]) -> Result<(), BagError> {
         let state = &mut self.topics[topic];
-        let header = mcap::records::MessageHeader {
-            channel_id: state.channel_id,
-            sequence: state.count as u32,
-            log_time,
-            publish_time: log_time,
-        };
+        let header =
+            mcap::records::MessageHeader { channel_id: state.channel_id, sequence: state.count as u32, log_time, publish_time: log_time };
         state.count += 1;
         self.first_time = self.first_time.min(log_time);
         self.last_time = self.last_time.max(log_time);

@@ -58,7 +58,11 @@ fn run() -> anyhow::Result<()> {
         }
         Some(Command::Replay { bag, out }) => {
             for file in &configured.files_without_section {
-                eprintln!("costmap_node: warning: params file {} has no section for {} or /**", file.display(), configured.names.fully_qualified());
+                eprintln!(
+                    "costmap_node: warning: params file {} has no section for {} or /**",
+                    file.display(),
+                    configured.names.fully_qualified()
+                );
             }
             let bar = irl_costmap::progress::count_bar(0, "replaying");
             let summary = replay::replay(&mut configured, &bag, &out, |done, total| {

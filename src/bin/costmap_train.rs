@@ -223,7 +223,9 @@ fn open_caches(config: &DatasetConfig, dir: &std::path::Path, bags: &[PathBuf]) 
             CacheState::Fresh => {}
             // suspend, not println: the message must show when the bar is hidden (no terminal).
             CacheState::Built => bar.suspend(|| eprintln!("{}: {} samples cached in {}", bag.display(), cache.len(), cache.path.display())),
-            CacheState::Rebuilt(why) => bar.suspend(|| eprintln!("{}: the cache was stale ({why}); rebuilt: {} samples", bag.display(), cache.len())),
+            CacheState::Rebuilt(why) => {
+                bar.suspend(|| eprintln!("{}: the cache was stale ({why}); rebuilt: {} samples", bag.display(), cache.len()))
+            }
         }
         caches.push(cache);
     }
@@ -250,13 +252,21 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     let name = args.model.as_ref().map_or("manual".to_string(), |m| m.display().to_string());
     let source = CostFunction::load(&name, prior, &device)?;
     let mdp = source.mdp(config.mdp);
-    let report = irl_costmap::eval::evaluate(&name, &source, &mdp, &samples, &EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() })?;
+    let report = irl_costmap::eval::evaluate(
+        &name,
+        &source,
+        &mdp,
+        &samples,
+        &EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() },
+    )?;
     std::fs::write(&args.json, serde_json::to_string_pretty(&report)?)?;
     if let Some(dir) = &args.pictures {
         std::fs::create_dir_all(dir)?;
         for (i, s) in samples.iter().take(6).enumerate() {
             let png = dir.join(format!("frame_{i:02}.png"));
-            irl_costmap::viz::sample_picture(s, &source.cost(&s.features)?, &source.output()).save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+            irl_costmap::viz::sample_picture(s, &source.cost(&s.features)?, &source.output())
+                .save(&png)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
         }
     }
     let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
@@ -342,7 +352,14 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
         // The oracle needs the ground truth, which the sample caches leave out: in memory.
         let (train, val) = (load_drives(&config.dataset, &train_bags)?, load_drives(&config.dataset, &val_bags)?);
         let samples = |d: &[irl_costmap::dataset::Drive]| d.iter().map(|d| d.samples.len()).sum::<usize>();
-        eprintln!("{n_bags} bags: train {} drives / {} samples, validation {} / {}, test {} drives (in memory, with ground truth)", train.len(), samples(&train), val.len(), samples(&val), test_bags.len());
+        eprintln!(
+            "{n_bags} bags: train {} drives / {} samples, validation {} / {}, test {} drives (in memory, with ground truth)",
+            train.len(),
+            samples(&train),
+            val.len(),
+            samples(&val),
+            test_bags.len()
+        );
         eprintln!("test drives (held out): {}", names.join(", "));
         irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?
     } else {
@@ -395,18 +412,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Bags { command: BagsCommand::Info { bag } } => {
             let reader = BagReader::open(&bag)?;
             let bar = irl_costmap::progress::bytes_bar("scanning");
-            let info = reader
-                .info(|done, total| {
-                    bar.set_length(total);
-                    bar.set_position(done);
-                })?;
+            let info = reader.info(|done, total| {
+                bar.set_length(total);
+                bar.set_position(done);
+            })?;
             bar.finish_and_clear();
             print!("{info}");
         }
         Command::Bags { command: BagsCommand::Frame { bag, index, demo_length, png, model, prior } } => {
             let reader = BagReader::open(&bag)?;
             let prior: irl_costmap::prior::PriorConfig = irl_costmap::params::load(&prior, "costmap_train")?;
-            let model = model.map(|m| irl_costmap::model::CostModel::load(&m, &irl_costmap::device())).transpose()?.map(|m| CostFunction::Model(Box::new(m)));
+            let model = model
+                .map(|m| irl_costmap::model::CostModel::load(&m, &irl_costmap::device()))
+                .transpose()?
+                .map(|m| CostFunction::Model(Box::new(m)));
             let picture = irl_costmap::viz::bag_frame(&reader, index, demo_length, Some(&prior), model.as_ref())?
                 .ok_or_else(|| anyhow::anyhow!("{} has no /lidar/grid frame #{index}", bag.display()))?;
             picture.save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;

@@ -92,7 +92,8 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> DatasetError + '_ {
 /// metadata.
 fn bag_files(bag: &Path) -> Result<Vec<(PathBuf, std::fs::Metadata)>, DatasetError> {
     let files: Vec<PathBuf> = if bag.is_dir() {
-        let mut files: Vec<PathBuf> = std::fs::read_dir(bag).map_err(io(bag))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
+        let mut files: Vec<PathBuf> =
+            std::fs::read_dir(bag).map_err(io(bag))?.filter_map(|e| e.ok().map(|e| e.path())).filter(|p| p.is_file()).collect();
         files.sort();
         files
     } else {
@@ -117,8 +118,13 @@ impl CacheKey {
         let bag_files = bag_files(bag)?
             .iter()
             .map(|(f, meta)| {
-                let modified_ns = meta.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).map_or(0, |d| d.as_nanos());
-                BagFile { name: f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(), bytes: meta.len(), modified_ns }
+                let modified_ns =
+                    meta.modified().ok().and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok()).map_or(0, |d| d.as_nanos());
+                BagFile {
+                    name: f.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default(),
+                    bytes: meta.len(),
+                    modified_ns,
+                }
             })
             .collect();
         Ok(CacheKey {
@@ -148,7 +154,12 @@ impl CacheKey {
 impl SampleCache {
     /// The cache of `bag` in `dir`: used if it is up to date, otherwise built by one pass over
     /// the bag (`progress` gets the bytes read). Returns how it was found.
-    pub fn open(dir: &Path, bag: &Path, config: &DatasetConfig, progress: impl FnMut(u64)) -> Result<(SampleCache, CacheState), DatasetError> {
+    pub fn open(
+        dir: &Path,
+        bag: &Path,
+        config: &DatasetConfig,
+        progress: impl FnMut(u64),
+    ) -> Result<(SampleCache, CacheState), DatasetError> {
         let name = bag.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "bag".into());
         let path = dir.join(format!("{name}.samples"));
         let key = CacheKey::of(bag, config)?;

@@ -10,7 +10,7 @@ use crate::demo::Trajectory;
 use crate::grid::{AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
 use crate::mdp::rasterize;
 use crate::msgs::grid_map_msgs::GridMap;
-use crate::msgs::nav_msgs::{Odometry, OccupancyGrid};
+use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -205,9 +205,14 @@ impl DatasetConfig {
                 bags.push(path.clone());
             } else {
                 let entries = std::fs::read_dir(path).map_err(|source| BagError::Io { path: path.clone(), source })?;
-                let mut found: Vec<PathBuf> = entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join("metadata.yaml").is_file()).collect();
+                let mut found: Vec<PathBuf> =
+                    entries.filter_map(|e| e.ok()).map(|e| e.path()).filter(|p| p.join("metadata.yaml").is_file()).collect();
                 if found.is_empty() {
-                    return Err(BagError::Io { path: path.clone(), source: std::io::Error::new(std::io::ErrorKind::NotFound, "no rosbag2 bags (directories with metadata.yaml) here") }.into());
+                    return Err(BagError::Io {
+                        path: path.clone(),
+                        source: std::io::Error::new(std::io::ErrorKind::NotFound, "no rosbag2 bags (directories with metadata.yaml) here"),
+                    }
+                    .into());
                 }
                 bags.append(&mut found);
             }
@@ -269,7 +274,8 @@ impl DatasetConfig {
         if truth {
             topics.extend([self.truth_topic.as_str(), self.corner_cases_topic.as_str()]);
         }
-        let mut scan = Scan { trajectory: Trajectory::default(), truths: HashMap::new(), corners: HashMap::new(), frames: Vec::new(), frames_seen: 0 };
+        let mut scan =
+            Scan { trajectory: Trajectory::default(), truths: HashMap::new(), corners: HashMap::new(), frames: Vec::new(), frames_seen: 0 };
         let (mut odometry, mut geometry) = (Vec::new(), None::<GridSpec>);
         let mut clouds = CloudAccumulator::new(self.accumulation, self.grid, self.ground_z, self.odom_tolerance);
         let mut messages = reader.messages(&topics);
@@ -322,7 +328,12 @@ impl DatasetConfig {
             }
         }
         if scan.frames_seen == 0 {
-            return Err(DatasetError::NoInput { bag: bag.into(), grid: self.grid_topic.clone(), points: self.points_topic.clone(), topics: topic_list(&reader) });
+            return Err(DatasetError::NoInput {
+                bag: bag.into(),
+                grid: self.grid_topic.clone(),
+                points: self.points_topic.clone(),
+                topics: topic_list(&reader),
+            });
         }
         scan.trajectory = Trajectory::from_stamped(odometry);
         if scan.trajectory.is_empty() {

@@ -115,7 +115,12 @@ impl ScanHistory {
 
     /// Adds a point cloud taken at `at` whose ground plane is at height `ground_z` in the
     /// cloud's own frame (the node's `input.ground_z`).
-    pub fn push_cloud(&mut self, cloud: &crate::msgs::sensor_msgs::PointCloud2, at: GroundPose, ground_z: f32) -> Result<(), AccumulationError> {
+    pub fn push_cloud(
+        &mut self,
+        cloud: &crate::msgs::sensor_msgs::PointCloud2,
+        at: GroundPose,
+        ground_z: f32,
+    ) -> Result<(), AccumulationError> {
         let points = CloudPoints::new(cloud)?;
         let stamp = cloud.header.stamp.as_nanos();
         self.push(stamp, at, points.iter().map(|[x, y, z, i]| [x, y, z - ground_z, i]))?;
@@ -201,7 +206,11 @@ impl CloudAccumulator {
             return Ok(GroundPose { pose: a.pose.lerp(&b.pose, f), ground_z: a.ground_z + f * (b.ground_z - a.ground_z) });
         }
         let tolerance_ns = (self.tolerance as f64 * 1e9) as u64;
-        let nearest = [i.checked_sub(1), Some(i)].into_iter().flatten().filter_map(|j| self.odometry.get(j)).find(|(t, _)| t.abs_diff(stamp) <= tolerance_ns);
+        let nearest = [i.checked_sub(1), Some(i)]
+            .into_iter()
+            .flatten()
+            .filter_map(|j| self.odometry.get(j))
+            .find(|(t, _)| t.abs_diff(stamp) <= tolerance_ns);
         nearest.map(|&(_, at)| at).ok_or_else(|| AccumulationError::NoOdometry {
             stamp,
             tolerance: self.tolerance,

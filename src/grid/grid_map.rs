@@ -98,12 +98,7 @@ impl FeatureGrid {
         }
         let (outer, inner) = (msg.outer_start_index as usize, msg.inner_start_index as usize);
         if outer >= size_x || inner >= size_y {
-            return Err(GridError::StartIndex {
-                outer: msg.outer_start_index,
-                inner: msg.inner_start_index,
-                size_x,
-                size_y,
-            });
+            return Err(GridError::StartIndex { outer: msg.outer_start_index, inner: msg.inner_start_index, size_x, size_y });
         }
         // Every layer's length is checked before the grid is allocated: a message that only
         // declares a large grid costs nothing.

@@ -95,11 +95,7 @@ impl GridSpec {
         let (s, c) = yaw.sin_cos();
         let (dx, dy) = (dx as f64, dy as f64);
         Pose {
-            position: Point {
-                x: center.position.x + c * dx - s * dy,
-                y: center.position.y + s * dx + c * dy,
-                z: center.position.z,
-            },
+            position: Point { x: center.position.x + c * dx - s * dy, y: center.position.y + s * dx + c * dy, z: center.position.z },
             orientation: Quaternion::from_yaw(yaw),
         }
     }

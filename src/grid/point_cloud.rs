@@ -17,8 +17,8 @@ impl Field {
             let names: Vec<&str> = cloud.fields.iter().map(|f| f.name.as_str()).collect();
             GridError::MissingField(name, names.join(", "))
         })?;
-        let size = PointField::datatype_size(field.datatype)
-            .ok_or(GridError::FieldType { name: field.name.clone(), datatype: field.datatype })?;
+        let size =
+            PointField::datatype_size(field.datatype).ok_or(GridError::FieldType { name: field.name.clone(), datatype: field.datatype })?;
         if field.offset as u64 + size as u64 > cloud.point_step as u64 {
             return Err(GridError::FieldOutsidePoint {
                 name: field.name.clone(),
@@ -65,12 +65,7 @@ impl<'a> CloudPoints<'a> {
     /// Checks that the cloud has x, y, z and intensity fields inside its point step, and that
     /// its data holds every point it declares.
     pub fn new(cloud: &'a PointCloud2) -> Result<CloudPoints<'a>, GridError> {
-        let fields = [
-            Field::find(cloud, "x")?,
-            Field::find(cloud, "y")?,
-            Field::find(cloud, "z")?,
-            Field::find(cloud, "intensity")?,
-        ];
+        let fields = [Field::find(cloud, "x")?, Field::find(cloud, "y")?, Field::find(cloud, "z")?, Field::find(cloud, "intensity")?];
         let (w, h) = (cloud.width as u64, cloud.height as u64);
         let row_bytes = w * cloud.point_step as u64;
         if (cloud.row_step as u64) < row_bytes {

@@ -292,7 +292,9 @@ mod tests {
     #[test]
     fn the_backward_pass_equals_burn_autodiff() {
         let device = crate::device().autodiff();
-        for (seed, activation, rows, cols) in [(1, Activation::Sigmoid, 37, 53), (2, Activation::Relu, 30, 17), (3, Activation::Sigmoid, 200, 200)] {
+        for (seed, activation, rows, cols) in
+            [(1, Activation::Sigmoid, 37, 53), (2, Activation::Relu, 30, 17), (3, Activation::Sigmoid, 200, 200)]
+        {
             device.seed(seed);
             let net = MsFcnConfig { activation, ..Default::default() }.init(&device);
             let x = Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device);
@@ -320,10 +322,16 @@ mod tests {
         use crate::grid::Window;
         let (rows, cols) = (120, 96);
         let device = crate::device();
-        for (seed, activation, path) in [(5, Activation::Sigmoid, [50 * cols + 40, 70 * cols + 61]), (6, Activation::Relu, [3 * cols + 2, 20 * cols + 9])] {
+        for (seed, activation, path) in
+            [(5, Activation::Sigmoid, [50 * cols + 40, 70 * cols + 61]), (6, Activation::Relu, [3 * cols + 2, 20 * cols + 9])]
+        {
             device.seed(seed);
             let cpu = CpuNet::new(&MsFcnConfig { activation, ..Default::default() }.init(&device));
-            let input: Vec<f32> = Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device).into_data().try_to_vec().unwrap();
+            let input: Vec<f32> =
+                Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device)
+                    .into_data()
+                    .try_to_vec()
+                    .unwrap();
             let inner = Window::around(&path, rows, cols, 6);
             let dcost: Vec<f32> = (0..rows * cols).map(|k| if inner.contains(k) { ((k * 7919) % 13) as f32 - 6.0 } else { 0.0 }).collect();
             let full = cpu.forward_pass(&input, rows, cols);
@@ -334,11 +342,15 @@ mod tests {
             assert!(window.rows * window.cols < rows * cols / 2, "{window:?}");
             let cropped: Vec<f32> = input.chunks(rows * cols).flat_map(|c| window.crop(c)).collect();
             let pass = cpu.forward_pass(&cropped, window.rows, window.cols);
-            let cost_diff = (0..rows * cols).filter(|&k| inner.contains(k)).map(|k| (pass.cost[window.local(k)] - full.cost[k]).abs()).fold(0.0, f32::max);
+            let cost_diff = (0..rows * cols)
+                .filter(|&k| inner.contains(k))
+                .map(|k| (pass.cost[window.local(k)] - full.cost[k]).abs())
+                .fold(0.0, f32::max);
             assert!(cost_diff < 1e-6, "{activation:?}: costs inside the window differ by {cost_diff}");
             let mut ours = NetGradients::zeros(&cpu);
             cpu.backward(&pass, &window.crop(&dcost), &mut ours);
-            let layers = |g: &NetGradients| [&g.full_5x5, &g.full_3x3, &g.coarse_3x3_a, &g.coarse_3x3_b, &g.mix_1x1, &g.out_1x1].map(|l| l.clone());
+            let layers =
+                |g: &NetGradients| [&g.full_5x5, &g.full_3x3, &g.coarse_3x3_a, &g.coarse_3x3_b, &g.mix_1x1, &g.out_1x1].map(|l| l.clone());
             for (a, b) in layers(&ours).iter().zip(layers(&expected)) {
                 let (dw, db) = (worst_relative(&a.weight, &b.weight), worst_relative(&a.bias, &b.bias));
                 assert!(dw < 1e-4 && db < 1e-4, "{activation:?}: weight gradients off by {dw:e}, bias by {db:e}");

@@ -12,8 +12,8 @@
 
 use super::{Activation, MsFcn};
 use crate::fastmath::{madd, sigmoid};
-use multiversion::multiversion;
 use burn::nn::conv::Conv2d;
+use multiversion::multiversion;
 use rayon::prelude::*;
 
 /// Output channels per register block (one vector) and pixels per block (the accumulators).
@@ -177,7 +177,16 @@ impl Conv {
 
 /// One output row of one block of output channels, on the fastest kernel this CPU has.
 #[allow(clippy::too_many_arguments)]
-fn conv_row(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: usize, cols: usize, act: Act, out: &mut [f32], outs: &[usize]) {
+fn conv_row(
+    taps: &[&[f32]],
+    weights: &[[f32; BLOCK]],
+    bias: &[f32; BLOCK],
+    k: usize,
+    cols: usize,
+    act: Act,
+    out: &mut [f32],
+    outs: &[usize],
+) {
     // Every tap row must hold a whole vector past the last column the kernel reads.
     let needed = cols.div_ceil(LANES) * LANES + k - 1;
     assert!(taps.iter().all(|r| r.len() >= needed) && weights.len() == taps.len() * k && outs.iter().all(|&o| o + cols <= out.len()));
@@ -195,7 +204,16 @@ fn conv_row(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: u
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,fma")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn conv_row_avx512(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: usize, cols: usize, act: Act, out: &mut [f32], outs: &[usize]) {
+unsafe fn conv_row_avx512(
+    taps: &[&[f32]],
+    weights: &[[f32; BLOCK]],
+    bias: &[f32; BLOCK],
+    k: usize,
+    cols: usize,
+    act: Act,
+    out: &mut [f32],
+    outs: &[usize],
+) {
     use std::arch::x86_64::*;
     for x0 in (0..cols).step_by(LANES) {
         let b = _mm512_loadu_ps(bias.as_ptr());
@@ -222,7 +240,16 @@ unsafe fn conv_row_avx512(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32
 /// AVX2 and FMA where the CPU has them).
 #[multiversion(targets("x86_64+avx2+fma"))]
 #[allow(clippy::too_many_arguments)]
-fn conv_row_portable(taps: &[&[f32]], weights: &[[f32; BLOCK]], bias: &[f32; BLOCK], k: usize, cols: usize, act: Act, out: &mut [f32], outs: &[usize]) {
+fn conv_row_portable(
+    taps: &[&[f32]],
+    weights: &[[f32; BLOCK]],
+    bias: &[f32; BLOCK],
+    k: usize,
+    cols: usize,
+    act: Act,
+    out: &mut [f32],
+    outs: &[usize],
+) {
     let fma = multiversion::target::target_cfg_f!(target_feature = "fma");
     for x0 in (0..cols).step_by(LANES) {
         let mut acc = [*bias; LANES];
@@ -297,8 +324,7 @@ fn upsample(input: &Maps, rows: usize, cols: usize) -> Maps {
         for c in 0..input.channels {
             let (a, b) = (&input.row(y0 as isize, c)[input.margin..], &input.row(y1 as isize, c)[input.margin..]);
             for (x, &(x0, x1, wx)) in xs.iter().enumerate() {
-                row[c * stride + x] =
-                    a[x0] * (1.0 - wx) * (1.0 - wy) + a[x1] * wx * (1.0 - wy) + b[x0] * (1.0 - wx) * wy + b[x1] * wx * wy;
+                row[c * stride + x] = a[x0] * (1.0 - wx) * (1.0 - wy) + a[x1] * wx * (1.0 - wy) + b[x0] * (1.0 - wx) * wy + b[x1] * wx * wy;
             }
         }
     });
@@ -407,7 +433,8 @@ mod tests {
         let len = cols.div_ceil(LANES) * LANES + k - 1;
         let rows: Vec<Vec<f32>> = (0..cin * k).map(|t| (0..len).map(|x| ((t * 31 + x * 7) % 13) as f32 / 6.5 - 1.0).collect()).collect();
         let taps: Vec<&[f32]> = rows.iter().map(|r| r.as_slice()).collect();
-        let weights: Vec<[f32; BLOCK]> = (0..cin * k * k).map(|i| std::array::from_fn(|co| ((i * 17 + co * 5) % 11) as f32 / 11.0 - 0.5)).collect();
+        let weights: Vec<[f32; BLOCK]> =
+            (0..cin * k * k).map(|i| std::array::from_fn(|co| ((i * 17 + co * 5) % 11) as f32 / 11.0 - 0.5)).collect();
         let bias: [f32; BLOCK] = std::array::from_fn(|co| co as f32 * 0.01);
         let outs: Vec<usize> = (0..BLOCK).map(|co| co * cols).collect();
         for act in [Act::Sigmoid, Act::Relu] {

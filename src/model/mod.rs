@@ -234,7 +234,10 @@ impl ModelHeader {
     pub fn check(&self) -> Result<(), String> {
         let channels = self.channels.len();
         if self.net.in_channels != channels || self.net.width == 0 {
-            return Err(format!("a network of {} input channels and width {} for {channels} channels", self.net.in_channels, self.net.width));
+            return Err(format!(
+                "a network of {} input channels and width {} for {channels} channels",
+                self.net.in_channels, self.net.width
+            ));
         }
         let norm = &self.normalization;
         if norm.mean.len() != channels || norm.std.len() != channels {
@@ -380,7 +383,10 @@ impl CostModel {
         let mut store = SafetensorsStore::from_file(path);
         let applied = model.net.load_from(&mut store).map_err(|e| ModelError::Weights { path: path.into(), why: e.to_string() })?;
         if !applied.missing.is_empty() || !applied.errors.is_empty() {
-            return Err(ModelError::Weights { path: path.into(), why: format!("missing {:?}, errors {:?}", applied.missing, applied.errors) });
+            return Err(ModelError::Weights {
+                path: path.into(),
+                why: format!("missing {:?}, errors {:?}", applied.missing, applied.errors),
+            });
         }
         Ok(model)
     }
@@ -390,10 +396,20 @@ impl CostModel {
 pub fn read_header(path: &Path) -> Result<ModelHeader, ModelError> {
     let not = |why: String| ModelError::NotAModel { path: path.into(), why };
     let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: path.into(), source })?;
-    let len = bytes.get(..8).map(|b| u64::from_le_bytes(b.try_into().unwrap())).ok_or_else(|| not(format!("{} bytes, too short for a SafeTensors header", bytes.len())))?;
-    let json = bytes.get(8..8 + len.min(bytes.len() as u64) as usize).filter(|j| j.len() as u64 == len).ok_or_else(|| not(format!("header of {len} bytes but the file has {}", bytes.len())))?;
+    let len = bytes
+        .get(..8)
+        .map(|b| u64::from_le_bytes(b.try_into().unwrap()))
+        .ok_or_else(|| not(format!("{} bytes, too short for a SafeTensors header", bytes.len())))?;
+    let json = bytes
+        .get(8..8 + len.min(bytes.len() as u64) as usize)
+        .filter(|j| j.len() as u64 == len)
+        .ok_or_else(|| not(format!("header of {len} bytes but the file has {}", bytes.len())))?;
     let value: serde_json::Value = serde_json::from_slice(json).map_err(|e| not(format!("header is not JSON: {e}")))?;
-    let text = value.get("__metadata__").and_then(|m| m.get(METADATA_KEY)).and_then(|t| t.as_str()).ok_or_else(|| not("no irl_costmap header in its metadata".into()))?;
+    let text = value
+        .get("__metadata__")
+        .and_then(|m| m.get(METADATA_KEY))
+        .and_then(|t| t.as_str())
+        .ok_or_else(|| not("no irl_costmap header in its metadata".into()))?;
     let header: ModelHeader = serde_json::from_str(text).map_err(|e| not(format!("bad irl_costmap header: {e}")))?;
     if header.format != FORMAT {
         return Err(not(format!("format `{}`, this build reads `{FORMAT}`", header.format)));

@@ -11,10 +11,7 @@ pub struct Time {
 impl Time {
     /// From nanoseconds since the epoch (the unit of bag log times).
     pub fn from_nanos(nanos: u64) -> Self {
-        Time {
-            sec: (nanos / 1_000_000_000) as i32,
-            nanosec: (nanos % 1_000_000_000) as u32,
-        }
+        Time { sec: (nanos / 1_000_000_000) as i32, nanosec: (nanos % 1_000_000_000) as u32 }
     }
 
     /// Nanoseconds since the epoch; times before it saturate to 0.

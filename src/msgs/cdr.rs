@@ -33,8 +33,7 @@ pub fn encode<T: super::RosMessage>(msg: &T) -> Result<Vec<u8>, CdrError> {
 pub fn encode_into<T: super::RosMessage>(msg: &T, buf: &mut Vec<u8>) -> Result<(), CdrError> {
     buf.clear();
     buf.extend_from_slice(&[0x00, 0x01, 0x00, 0x00]);
-    cdr_encoding::to_writer::<T, LittleEndian, _>(&mut *buf, msg)
-        .map_err(|source| CdrError::Encode { type_name: T::TYPE_NAME, source })
+    cdr_encoding::to_writer::<T, LittleEndian, _>(&mut *buf, msg).map_err(|source| CdrError::Encode { type_name: T::TYPE_NAME, source })
 }
 
 /// Deserialises a CDR payload (either byte order) that starts with its encapsulation header.

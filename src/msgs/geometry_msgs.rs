@@ -91,14 +91,4 @@ impl Default for TwistWithCovariance {
     }
 }
 
-super::ros_message!(
-    "geometry_msgs",
-    Point,
-    Vector3,
-    Quaternion,
-    Pose,
-    PoseStamped,
-    PoseWithCovariance,
-    Twist,
-    TwistWithCovariance,
-);
+super::ros_message!("geometry_msgs", Point, Vector3, Quaternion, Pose, PoseStamped, PoseWithCovariance, Twist, TwistWithCovariance,);

@@ -32,17 +32,14 @@ const DEFINITIONS: &[(&str, &str)] = &[
 ];
 
 const PRIMITIVES: &[&str] = &[
-    "bool", "byte", "char", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64",
-    "uint64", "float32", "float64", "string", "wstring",
+    "bool", "byte", "char", "int8", "uint8", "int16", "uint16", "int32", "uint32", "int64", "uint64", "float32", "float64", "string",
+    "wstring",
 ];
 
 /// The `.msg` text of `pkg/Type` or `pkg/msg/Type`.
 pub fn msg_text(type_name: &str) -> Option<&'static str> {
     let (pkg, name) = super::split_type_name(type_name);
-    DEFINITIONS
-        .iter()
-        .find(|(key, _)| key.split_once('/') == Some((pkg, name)))
-        .map(|(_, text)| *text)
+    DEFINITIONS.iter().find(|(key, _)| key.split_once('/') == Some((pkg, name))).map(|(_, text)| *text)
 }
 
 /// The message types a `.msg` text refers to, in field order (`pkg/Type`; the vendored files

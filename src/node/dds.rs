@@ -6,7 +6,9 @@
 
 use super::log::{Logger, RosClock};
 use super::ros_args::LogLevel;
-use super::{Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC, ODOM_TOPIC};
+use super::{
+    Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC, ODOM_TOPIC,
+};
 use crate::grid::FeatureGrid;
 use crate::msgs::diagnostic_msgs::DiagnosticArray;
 use crate::msgs::grid_map_msgs::GridMap;
@@ -142,7 +144,9 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     // Every odometry message counts (a cloud is placed between two of them): keep 50, 1 s.
     let odom_topic = names.resolve(ODOM_TOPIC)?;
     let mut odom_sub = match params.input.kind {
-        InputKind::PointCloud => Some(subscription::<Odometry>(&mut node, &odom_topic, QosProfile { history: History::KeepLast { depth: 50 }, ..SENSOR })?),
+        InputKind::PointCloud => {
+            Some(subscription::<Odometry>(&mut node, &odom_topic, QosProfile { history: History::KeepLast { depth: 50 }, ..SENSOR })?)
+        }
         InputKind::GridMap => None,
     };
 
@@ -282,7 +286,9 @@ fn drain<M: DeserializeOwned + 'static>(
                     Err(e) => {
                         stats.bad();
                         let stamp = input.header().stamp;
-                        log.warn_throttled("bad_frame", WARN_EVERY, || format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec));
+                        log.warn_throttled("bad_frame", WARN_EVERY, || {
+                            format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec)
+                        });
                     }
                 }
             }
@@ -296,7 +302,14 @@ fn drain<M: DeserializeOwned + 'static>(
 }
 
 /// The inference thread: frames from the slot through the pipeline to the publishers.
-fn infer(mapper: CostMapper, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger, costmap: Publisher<OccupancyGrid>, raw: Option<Publisher<Costmap>>) {
+fn infer(
+    mapper: CostMapper,
+    slot: &LatestSlot<Frame>,
+    stats: &PipelineStats,
+    log: &Logger,
+    costmap: Publisher<OccupancyGrid>,
+    raw: Option<Publisher<Costmap>>,
+) {
     while let Some(frame) = slot.take() {
         match mapper.process(&frame.features) {
             Ok(out) => {
@@ -313,7 +326,9 @@ fn infer(mapper: CostMapper, slot: &LatestSlot<Frame>, stats: &PipelineStats, lo
             Err(e) => {
                 stats.bad();
                 let stamp = frame.features.header.stamp;
-                log.warn_throttled("bad_frame", WARN_EVERY, || format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec));
+                log.warn_throttled("bad_frame", WARN_EVERY, || {
+                    format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec)
+                });
             }
         }
     }

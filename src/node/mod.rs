@@ -180,14 +180,20 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     }
     let trained = cost.accumulation(accumulation);
     if !accumulation.same_window(&trained) {
-        return invalid("input.accumulation", format!("a window of {} s, but the model was trained on grids of {} s", accumulation.window, trained.window));
+        return invalid(
+            "input.accumulation",
+            format!("a window of {} s, but the model was trained on grids of {} s", accumulation.window, trained.window),
+        );
     }
     let grid = params.grid.unwrap_or(cost.grid());
     if grid.rows == 0 || grid.cols == 0 || grid.cells() > crate::grid::MAX_GRID_CELLS || !(grid.resolution > 0.0) {
         return invalid("grid", grid.to_string());
     }
     if (grid.resolution - cost.grid().resolution).abs() > 1e-6 && matches!(cost, CostFunction::Model(_)) {
-        return invalid("grid.resolution", format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution));
+        return invalid(
+            "grid.resolution",
+            format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution),
+        );
     }
     let output = OutputConfig { threshold, free_level, trinary: params.trinary, trust_radius: params.trust_radius };
     let source = FeatureSource::new(grid, accumulation, params.input.ground_z, params.input.odom_tolerance);
@@ -207,7 +213,9 @@ mod tests {
     #[test]
     fn the_shipped_params_file_is_complete_and_valid() {
         let file = concat!(env!("CARGO_MANIFEST_DIR"), "/params/costmap_node.yaml");
-        let node = configure_line(&format!("n --ros-args --params-file {file} -p model:=manual -p input.kind:=point_cloud -p grid.rows:=100")).unwrap();
+        let node =
+            configure_line(&format!("n --ros-args --params-file {file} -p model:=manual -p input.kind:=point_cloud -p grid.rows:=100"))
+                .unwrap();
         assert!(node.files_without_section.is_empty());
         assert_eq!(node.params.input.kind, InputKind::PointCloud);
         assert_eq!((node.source.grid.rows, node.source.grid.cols), (100, 200));
@@ -232,7 +240,11 @@ mod tests {
         g.channel_mut(channel::OBSERVED)[wall] = 1.0;
         g.channel_mut(channel::RANGE_Z)[wall] = 1.0;
         let map = node.mapper.process(&g).unwrap().costmap;
-        assert_eq!((map.data[wall], map.data[wall - 4], map.data[0]), (100, 49, -1), "obstacle, unobserved within the trust radius, far corner");
+        assert_eq!(
+            (map.data[wall], map.data[wall - 4], map.data[0]),
+            (100, 49, -1),
+            "obstacle, unobserved within the trust radius, far corner"
+        );
     }
 
     #[test]

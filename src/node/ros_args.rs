@@ -110,7 +110,10 @@ pub fn split(args: impl IntoIterator<Item = OsString>) -> Result<(Vec<OsString>,
 }
 
 fn assignment<'a>(flag: &str, value: &'a str) -> Result<(&'a str, &'a str), RosArgsError> {
-    value.split_once(":=").filter(|(name, _)| !name.is_empty()).ok_or_else(|| RosArgsError::NotAssignment { flag: flag.into(), value: value.into() })
+    value
+        .split_once(":=")
+        .filter(|(name, _)| !name.is_empty())
+        .ok_or_else(|| RosArgsError::NotAssignment { flag: flag.into(), value: value.into() })
 }
 
 impl RosArgs {
@@ -163,7 +166,10 @@ fn check_name(name: &str, path: bool) -> Result<(), RosArgsError> {
         return Ok(());
     }
     let token_ok = |t: &str| {
-        !t.is_empty() && !t.starts_with(|c: char| c.is_ascii_digit()) && !t.contains("__") && t.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+        !t.is_empty()
+            && !t.starts_with(|c: char| c.is_ascii_digit())
+            && !t.contains("__")
+            && t.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
     };
     if (path && body.split('/').all(token_ok)) || (!path && token_ok(body)) {
         Ok(())

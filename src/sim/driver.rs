@@ -6,10 +6,10 @@
 //! avoids and what it does not; and routes chain without stopping to pivot: before a route
 //! ends, the next is planned from a few metres before its end toward a goal ahead.
 
-use crate::pose::Pose2;
 use super::scenes::CornerCase;
 use super::world::{Material, World};
 use crate::grid::distance_transform;
+use crate::pose::Pose2;
 use rand::Rng;
 use rand_distr::StandardNormal;
 use std::cmp::Reverse;
@@ -226,7 +226,17 @@ impl<'a> Drive<'a> {
     pub fn new(map: &'a PlanningMap, style: DriverStyle, rng: &mut impl Rng) -> Drive<'a> {
         let start = map.random_free_cell(rng, 1.0);
         let (x, y) = map.center(start);
-        let mut drive = Drive { map, style, pose: Pose2 { x, y, yaw: 0.0 }, speed: 0.0, yaw_rate: 0.0, route: Vec::new(), next_waypoint: 0, replan_in: 0, dead_end: false };
+        let mut drive = Drive {
+            map,
+            style,
+            pose: Pose2 { x, y, yaw: 0.0 },
+            speed: 0.0,
+            yaw_rate: 0.0,
+            route: Vec::new(),
+            next_waypoint: 0,
+            replan_in: 0,
+            dead_end: false,
+        };
         drive.route = drive.route_from((x, y), None, 0.0, rng).unwrap_or_default();
         if let Some(&(tx, ty)) = drive.route.get(4.min(drive.route.len().saturating_sub(1))) {
             drive.pose.yaw = (ty - y).atan2(tx - x);

@@ -169,7 +169,9 @@ impl SimConfig {
     /// those of the accumulation window before it.
     pub fn frame(&self, sim: &SimWorld, history: &mut ScanHistory, pose: Pose2, header: Header, frame_seed: u64) -> Frame {
         let points = self.lidar.scan(&sim.world, &sim.blocks, pose, frame_seed);
-        history.push(header.stamp.as_nanos(), sim.ground_pose(pose), points.iter().copied()).expect("the simulator's revolutions come in time order");
+        history
+            .push(header.stamp.as_nanos(), sim.ground_pose(pose), points.iter().copied())
+            .expect("the simulator's revolutions come in time order");
         let features = history.grid(header.clone(), self.grid);
         Frame { features, cloud: point_cloud(header, &points) }
     }
@@ -249,10 +251,7 @@ fn odometry(stamp: Time, at: GroundPose, speed: f32, yaw_rate: f32) -> Odometry 
             covariance,
         },
         twist: TwistWithCovariance {
-            twist: Twist {
-                linear: Vector3 { x: speed as f64, y: 0.0, z: 0.0 },
-                angular: Vector3 { x: 0.0, y: 0.0, z: yaw_rate as f64 },
-            },
+            twist: Twist { linear: Vector3 { x: speed as f64, y: 0.0, z: 0.0 }, angular: Vector3 { x: 0.0, y: 0.0, z: yaw_rate as f64 } },
             covariance,
         },
     }
