@@ -6,6 +6,7 @@
 #[path = "common/table.rs"]
 mod table;
 
+use irl_costmap::grid::ScanHistory;
 use irl_costmap::msgs::std_msgs::Header;
 use irl_costmap::pose::Pose2;
 use irl_costmap::sim::{Scene, SimConfig, SimWorld};
@@ -34,8 +35,10 @@ fn main() {
     let scan_ms = median_ms(20, || {
         std::hint::black_box(config.lidar.scan(&world.world, &world.blocks, pose, 1));
     });
+    // One revolution added to a full accumulation window, gridded.
+    let mut history = ScanHistory::new(config.accumulation);
     let frame_ms = median_ms(20, || {
-        std::hint::black_box(config.frame(&world, pose, Header::default(), 1));
+        std::hint::black_box(config.frame(&world, &mut history, pose, Header::default(), 1));
     });
     let truth_ms = median_ms(20, || {
         std::hint::black_box(world.truth_grid(config.grid, pose, &Header::default()));

@@ -25,7 +25,7 @@ pub(crate) fn exp_neg(x: f32, fma: bool) -> f32 {
     let shifted = madd(x, std::f32::consts::LOG2_E, MAGIC, fma);
     let n = shifted - MAGIC;
     let k = shifted.to_bits() as i32 - MAGIC.to_bits() as i32;
-    let r = madd(-n, 1.428_606_765_330_187e-6, madd(-n, 0.693_145_751_953_125, x, fma), fma);
+    let r = madd(-n, 1.428_606_8e-6, madd(-n, 0.693_145_75, x, fma), fma);
     let p = [1.0 / 720.0, 1.0 / 120.0, 1.0 / 24.0, 1.0 / 6.0, 0.5, 1.0, 1.0].iter().fold(1.0 / 5040.0, |p, &c| madd(p, r, c, fma));
     f32::from_bits((p.to_bits() as i32 + (k << 23)) as u32)
 }

@@ -266,6 +266,7 @@ impl GridMdp {
     pub fn policy(&self, values: &SoftValues) -> Policy {
         let (rows, cols) = (self.rows, self.cols);
         let mut probs: [Vec<f32>; 8] = std::array::from_fn(|_| vec![0.0; rows * cols]);
+        #[allow(clippy::needless_range_loop)] // s is a state: its row, column and eight planes
         for s in 0..rows * cols {
             if s == values.goal {
                 continue; // absorbing

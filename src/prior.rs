@@ -63,7 +63,7 @@ mod tests {
             grid.channel_mut(channel::OBSERVED)[4 * 9 + k] = 1.0; // the middle row is observed
         }
         grid.channel_mut(channel::RANGE_Z)[4 * 9 + 4] = 0.5; // one tall cell
-        grid.channel_mut(channel::RANGE_Z)[4 * 9 + 0] = 0.3; // not above the threshold
+        grid.channel_mut(channel::RANGE_Z)[4 * 9] = 0.3; // not above the threshold
         let cost = PriorConfig::default().cost(&grid);
         // 0.6 m is 2.4 cells: two cells each way are inflated, three are not.
         assert_eq!(&cost[4 * 9..5 * 9], &[0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0]);

@@ -17,12 +17,15 @@ use std::fmt::Debug;
 mod common;
 use common::rosbags_peer as peer;
 
+/// Writes the sample to a bag at a time stamp.
+type WriteSample = Box<dyn Fn(&mut BagWriter, u64)>;
+
 /// One message type's sample: how to write it, and how to check what came back.
 struct Case {
     topic: String,
     type_name: &'static str,
     json: serde_json::Value,
-    write: Box<dyn Fn(&mut BagWriter, u64)>,
+    write: WriteSample,
     check_json: Box<dyn Fn(&serde_json::Value)>,
     check_bag: Box<dyn Fn(&BagMessage)>,
 }

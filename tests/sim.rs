@@ -186,11 +186,11 @@ fn observed_share_within_15_m(bag: &Path, skip: usize) -> f32 {
     for (grid, _, _) in frames(bag).into_iter().skip(skip) {
         let spec = grid.spec;
         let plane = grid.channel(channel::OBSERVED);
-        for k in 0..spec.cells() {
+        for (k, &seen) in plane.iter().enumerate() {
             let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
             if x * x + y * y <= 15.0 * 15.0 {
                 cells += 1;
-                observed += (plane[k] > 0.0) as usize;
+                observed += (seen > 0.0) as usize;
             }
         }
     }

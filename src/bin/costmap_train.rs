@@ -3,7 +3,7 @@
 
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
-use irl_costmap::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache};
+use irl_costmap::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache, Split};
 use irl_costmap::eval::EvalConfig;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::train::{EpochReport, Mode, Progress, TrainConfig};
@@ -183,7 +183,7 @@ struct ReportArgs {
 
 fn run_report(args: ReportArgs) -> anyhow::Result<()> {
     let (config, prior, drives) = args.data.load()?;
-    let samples: Vec<&irl_costmap::dataset::Sample> = irl_costmap::dataset::Split::samples(&drives).collect();
+    let samples: Vec<&irl_costmap::dataset::Sample> = Split::samples(&drives).collect();
     let device = irl_costmap::device();
     let entries: Vec<irl_costmap::report::Entry> = args
         .models
@@ -247,7 +247,7 @@ fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<
 
 fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     let (config, prior, drives) = args.data.load()?;
-    let samples: Vec<&irl_costmap::dataset::Sample> = irl_costmap::dataset::Split::samples(&drives).collect();
+    let samples: Vec<&irl_costmap::dataset::Sample> = Split::samples(&drives).collect();
     let device = irl_costmap::device();
     let name = args.model.as_ref().map_or("manual".to_string(), |m| m.display().to_string());
     let source = CostFunction::load(&name, prior, &device)?;
@@ -344,7 +344,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
 
     let bags = DatasetConfig::find_bags(&args.bags)?;
     let n_bags = bags.len();
-    let (train_bags, val_bags, test_bags) = config.dataset.split_by_drive(bags, |b| b.as_path())?;
+    let Split { train: train_bags, val: val_bags, test: test_bags } = config.dataset.split_by_drive(bags, |b| b.as_path())?;
     let names: Vec<String> = test_bags.iter().map(|b| b.display().to_string()).collect();
     let device = irl_costmap::device().autodiff();
     let mut bars = Bars { bar: None, losses: (0.0, 0) };

@@ -15,7 +15,7 @@
 //!
 //! Files are written under a temporary name and renamed, so a cache is whole or absent.
 
-use super::{DatasetConfig, DatasetError, Sample};
+use super::{DatasetConfig, DatasetError, Demonstration, Sample};
 use crate::bag::BagError;
 use crate::grid::{FeatureGrid, GridSpec, CHANNELS};
 use crate::msgs::geometry_msgs::Pose;
@@ -224,7 +224,9 @@ impl SampleCache {
         let mut skipped_short = 0;
         for (stamp, (offset, len, header, center, spec)) in scan.frames {
             match config.demonstration(&scan.trajectory, stamp, &spec) {
-                Some((demo, demo_path)) => entries.push(Entry { offset, len, header, center, spec, demo, demo_path }),
+                Some(Demonstration { cells: demo, path: demo_path }) => {
+                    entries.push(Entry { offset, len, header, center, spec, demo, demo_path })
+                }
                 None => skipped_short += 1,
             }
         }

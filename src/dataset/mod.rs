@@ -80,9 +80,9 @@ pub enum DatasetError {
     #[error("{bag}: no grids on {grid} and no point clouds on {points} (topics: {topics})")]
     NoInput { bag: PathBuf, grid: String, points: String, topics: String },
     #[error("{bag}: {topic} message #{index}: {source}")]
-    Grid { bag: PathBuf, topic: String, index: u64, source: GridError },
+    Grid { bag: PathBuf, topic: String, index: u64, source: Box<GridError> },
     #[error("{bag}: {topic} message #{index}: {source}")]
-    Accumulation { bag: PathBuf, topic: String, index: u64, source: AccumulationError },
+    Accumulation { bag: PathBuf, topic: String, index: u64, source: Box<AccumulationError> },
     #[error("{bag}: {topic} message #{index} is {got}, but the other frames are {expected}")]
     Geometry { bag: PathBuf, topic: String, index: u64, got: String, expected: String },
     #[error("need at least 3 drives (bags) to split by drive into train, validation and test; got {0}")]
@@ -127,12 +127,20 @@ struct Scan<H> {
     frames_seen: usize,
 }
 
-/// Train, validation and test drives.
+/// The vehicle's future path from a grid frame, in that grid's frame.
+struct Demonstration {
+    /// An 8-connected cell path from the vehicle's cell.
+    cells: Vec<usize>,
+    /// In metres.
+    path: Vec<(f32, f32)>,
+}
+
+/// Train, validation and test drives (or, before they are read, their bags).
 #[derive(Debug, Clone, Default)]
-pub struct Split {
-    pub train: Vec<Drive>,
-    pub val: Vec<Drive>,
-    pub test: Vec<Drive>,
+pub struct Split<T = Drive> {
+    pub train: Vec<T>,
+    pub val: Vec<T>,
+    pub test: Vec<T>,
 }
 
 impl Split {
@@ -232,7 +240,7 @@ impl DatasetConfig {
         for (stamp, features) in scan.frames {
             match self.demonstration(&scan.trajectory, stamp, &features.spec) {
                 None => drive.skipped_short += 1,
-                Some((demo, demo_path)) => {
+                Some(Demonstration { cells: demo, path: demo_path }) => {
                     let (truth, corner_cases) = (scan.truths.remove(&stamp), scan.corners.remove(&stamp));
                     drive.samples.push(Sample { features, demo, demo_path, truth, corner_cases });
                 }
@@ -244,14 +252,14 @@ impl DatasetConfig {
     /// The demonstration that starts at a grid frame of time `stamp`: the future path of
     /// `demo_length` metres as grid cells (cut at the goal's first visit) and in metres;
     /// `None` when the drive ends first or the path does not leave its first cell.
-    fn demonstration(&self, trajectory: &Trajectory, stamp: u64, spec: &GridSpec) -> Option<(Vec<usize>, Vec<(f32, f32)>)> {
+    fn demonstration(&self, trajectory: &Trajectory, stamp: u64, spec: &GridSpec) -> Option<Demonstration> {
         let path = trajectory.future_path(stamp, self.demo_length)?;
         let mut demo = rasterize(&path, spec);
         // The goal is absorbing: a path that passed its last cell before ends there.
         if let Some(first) = demo.iter().position(|c| Some(c) == demo.last()) {
             demo.truncate(first + 1);
         }
-        (demo.len() >= 2 && demo[0] != demo[demo.len() - 1]).then_some((demo, path))
+        (demo.len() >= 2 && demo[0] != demo[demo.len() - 1]).then_some(Demonstration { cells: demo, path })
     }
 
     /// One pass over a bag: its odometry, its ground truth by stamp (with `truth`), and every
@@ -297,7 +305,12 @@ impl DatasetConfig {
                 let kept = (scan.frames_seen - 1) % self.frame_stride.max(1) == 0;
                 // Every cloud is accumulated; only the kept frames are gridded.
                 let features = if use_points {
-                    let error = |source| DatasetError::Accumulation { bag: bag.into(), topic: input.clone(), index: msg.index, source };
+                    let error = |source| DatasetError::Accumulation {
+                        bag: bag.into(),
+                        topic: input.clone(),
+                        index: msg.index,
+                        source: Box::new(source),
+                    };
                     clouds.push(&msg.decode::<PointCloud2>()?).map_err(error)?;
                     if !kept {
                         continue;
@@ -307,7 +320,8 @@ impl DatasetConfig {
                     if !kept {
                         continue;
                     }
-                    let error = |source| DatasetError::Grid { bag: bag.into(), topic: input.clone(), index: msg.index, source };
+                    let error =
+                        |source| DatasetError::Grid { bag: bag.into(), topic: input.clone(), index: msg.index, source: Box::new(source) };
                     FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?).map_err(error)?
                 };
                 match geometry {
@@ -345,13 +359,12 @@ impl DatasetConfig {
     /// Splits drives (sorted by path, then shuffled with `split_seed`) into train, validation
     /// and test; each part gets at least one drive.
     pub fn split(&self, drives: Vec<Drive>) -> Result<Split, DatasetError> {
-        let (train, val, test) = self.split_by_drive(drives, |d| &d.bag)?;
-        Ok(Split { train, val, test })
+        self.split_by_drive(drives, |d| &d.bag)
     }
 
     /// The split of [`DatasetConfig::split`] over anything that names its bag (bag paths
     /// themselves, before any is read).
-    pub fn split_by_drive<T>(&self, mut drives: Vec<T>, bag: impl Fn(&T) -> &Path) -> Result<(Vec<T>, Vec<T>, Vec<T>), DatasetError> {
+    pub fn split_by_drive<T>(&self, mut drives: Vec<T>, bag: impl Fn(&T) -> &Path) -> Result<Split<T>, DatasetError> {
         let n = drives.len();
         if n < 3 {
             return Err(DatasetError::TooFewDrives(n));
@@ -362,6 +375,6 @@ impl DatasetConfig {
         let n_val = ((n as f32 * self.val_fraction).round() as usize).clamp(1, n - 1 - n_test);
         let test = drives.split_off(n - n_test);
         let val = drives.split_off(n - n_test - n_val);
-        Ok((drives, val, test))
+        Ok(Split { train: drives, val, test })
     }
 }

@@ -69,13 +69,13 @@ fn transform_1d(f: &[f32], out: &mut Vec<f32>, s: &mut Scratch) {
         }
     }
     let mut k = 0;
-    for q in 0..n {
+    for (q, out) in out.iter_mut().enumerate().take(n) {
         while s.z[k + 1] < q as f32 {
             k += 1;
         }
         let p = s.v[k];
         let d = q as f32 - p as f32;
-        out[q] = d * d + f[p];
+        *out = d * d + f[p];
     }
 }
 

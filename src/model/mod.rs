@@ -243,7 +243,7 @@ impl ModelHeader {
         if norm.mean.len() != channels || norm.std.len() != channels {
             return Err(format!("a normalisation of {} means and {} deviations for {channels} channels", norm.mean.len(), norm.std.len()));
         }
-        if let Some(c) = (0..channels).find(|&c| !norm.mean[c].is_finite() || !(norm.std[c].is_finite() && norm.std[c] > 0.0)) {
+        if let Some(c) = (0..channels).find(|&c| !(norm.mean[c].is_finite() && norm.std[c].is_finite() && norm.std[c] > 0.0)) {
             return Err(format!("channel {} has mean {} and deviation {}", self.channels[c], norm.mean[c], norm.std[c]));
         }
         let grid = &self.grid;

@@ -151,7 +151,7 @@ impl SimConfig {
         if self.drivers == 0 || !(self.duration > 0.0) {
             return Err(format!("need at least one driver and a positive duration (got {} drivers, {} s)", self.drivers, self.duration));
         }
-        if self.frame_rate == 0 || self.odom_rate == 0 || self.odom_rate % self.frame_rate != 0 {
+        if self.frame_rate == 0 || self.odom_rate == 0 || !self.odom_rate.is_multiple_of(self.frame_rate) {
             return Err(format!("odom_rate ({}) must be a positive multiple of frame_rate ({})", self.odom_rate, self.frame_rate));
         }
         if self.grid.cells() == 0 || !(self.grid.resolution > 0.0) {

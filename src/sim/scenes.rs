@@ -4,6 +4,7 @@
 
 use super::world::{Material, World};
 use crate::grid::distance_transform;
+use crate::pose::Pose2;
 use rand::Rng;
 
 /// World resolution: fine enough that a 0.1 m bollard is a disc of cells.
@@ -152,8 +153,8 @@ fn city(rng: &mut impl Rng) -> World {
         let mut along = 3.0f32;
         while along < 96.0 {
             if (along - 50.0).abs() > 9.0 && rng.random::<f32>() < 0.6 {
-                w.fill_rotated_box(along, side, 4.2, 1.8, 0.0, Material::Car, 1.5);
-                w.fill_rotated_box(side, along, 4.2, 1.8, std::f32::consts::FRAC_PI_2, Material::Car, 1.5);
+                w.fill_rotated_box(Pose2 { x: along, y: side, yaw: 0.0 }, 4.2, 1.8, Material::Car, 1.5);
+                w.fill_rotated_box(Pose2 { x: side, y: along, yaw: std::f32::consts::FRAC_PI_2 }, 4.2, 1.8, Material::Car, 1.5);
             }
             along += 5.5 + rng.random::<f32>() * 2.0;
         }

@@ -2,6 +2,7 @@
 //! a material, at a few centimetres' resolution so thin bollards stay thin.
 
 use crate::grid::distance_transform;
+use crate::pose::Pose2;
 
 /// What a cell is made of: its lidar reflectance and whether a vehicle may drive on it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -140,8 +141,10 @@ impl World {
         });
     }
 
-    /// A box of `length` x `width` centred at (cx, cy), rotated by `yaw` (parked cars).
-    pub fn fill_rotated_box(&mut self, cx: f32, cy: f32, length: f32, width: f32, yaw: f32, material: Material, top: f32) {
+    /// A box of `length` x `width` centred at `centre`, its length along the centre's yaw
+    /// (parked cars).
+    pub fn fill_rotated_box(&mut self, centre: Pose2, length: f32, width: f32, material: Material, top: f32) {
+        let Pose2 { x: cx, y: cy, yaw } = centre;
         let reach = 0.5 * (length * length + width * width).sqrt();
         let (s, c) = yaw.sin_cos();
         self.paint_box(cx - reach, cy - reach, cx + reach, cy + reach, |w, x, y, k| {
@@ -164,7 +167,7 @@ impl World {
 
     /// Stairs climbing toward +x (`toward_plus_x`) or -x from `base`: steps of `rise` over
     /// `run` metres each.
-    #[allow(clippy::too_many_arguments)]
+    #[allow(clippy::too_many_arguments)] // a box's corners, as in every painting call here
     pub fn stairs(&mut self, x0: f32, y0: f32, x1: f32, y1: f32, base: f32, rise: f32, run: f32, toward_plus_x: bool) {
         self.paint_box(x0, y0, x1, y1, |w, x, _, k| {
             let along = if toward_plus_x { x - x0 } else { x1 - x };
@@ -174,6 +177,7 @@ impl World {
     }
 
     /// A ramp from height `from` at x0 to `to` at x1, of `material` (solid or grated).
+    #[allow(clippy::too_many_arguments)] // a box's corners, as in every painting call here
     pub fn ramp(&mut self, x0: f32, y0: f32, x1: f32, y1: f32, from: f32, to: f32, material: Material) {
         self.paint_box(x0, y0, x1, y1, |w, x, _, k| {
             let t = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0);
