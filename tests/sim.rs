@@ -9,7 +9,7 @@ use irl_costmap::grid::{channel, FeatureGrid, CHANNELS};
 use irl_costmap::msgs::grid_map_msgs::GridMap;
 use irl_costmap::msgs::nav_msgs::OccupancyGrid;
 use irl_costmap::prior::PriorConfig;
-use irl_costmap::sim::{CornerCase, Scene, SimConfig};
+use irl_costmap::sim::{CornerCase, Scene, SimConfig, SimWorld};
 use std::path::{Path, PathBuf};
 
 fn simulate(dir: &Path, scene: Scene, seed: u64, duration: f32, drivers: usize, points: bool) -> Vec<PathBuf> {
@@ -224,4 +224,31 @@ fn drivers_chain_routes_without_stopping_to_pivot() {
             (100..poses.len()).step_by(50).filter(|&i| (poses[i].x - poses[i - 50].x).hypot(poses[i].y - poses[i - 50].y) < 0.5).collect();
         assert!(slow.is_empty(), "{}: slower than 0.5 m/s in the seconds ending at odometry {slow:?}", bag.display());
     }
+}
+
+#[test]
+fn drivers_stay_inside_the_world_and_off_obstacles() {
+    // Seed 41's long drives once left the world: a new route that started behind the driver
+    // was pursued straight on, into the edge wall.
+    let config = SimConfig { scene: Scene::City, seed: 41, duration: 120.0, drivers: 13, ..Default::default() };
+    let sim = SimWorld::new(&config);
+    let dt = 1.0 / config.odom_rate as f32;
+    let lethal_at = |x: f32, y: f32| sim.world.cell(x, y).is_none_or(|k| sim.lethal[k]);
+    let (mut steps, mut grazing) = (0, 0);
+    for d in 0..config.drivers {
+        let (mut drive, mut rng) = config.driver(&sim, d);
+        for step in 0..(config.duration / dt) as usize {
+            let p = drive.pose;
+            let at = format!("driver {d} at {:.1} s, ({:.2}, {:.2})", step as f32 * dt, p.x, p.y);
+            assert!(sim.world.cell(p.x, p.y).is_some(), "{at}: outside the world");
+            // The lethal mask is inflated by the vehicle's half width: a centre on its rim is
+            // the body brushing an obstacle, 0.2 m inside it a collision.
+            let inside = [(0.2, 0.0), (-0.2, 0.0), (0.0, 0.2), (0.0, -0.2)].iter().all(|(dx, dy)| lethal_at(p.x + dx, p.y + dy));
+            assert!(!inside, "{at}: inside an obstacle");
+            grazing += lethal_at(p.x, p.y) as usize;
+            steps += 1;
+            drive.step(dt, &mut rng);
+        }
+    }
+    assert!((grazing as f32) < 0.002 * steps as f32, "{grazing} of {steps} odometry steps brush an obstacle");
 }

@@ -220,6 +220,9 @@ const WAYPOINT_SEARCH: usize = 20;
 const MAX_LATERAL_ACCEL: f32 = 0.8;
 const MAX_ACCEL: f32 = 1.0;
 const MAX_YAW_RATE: f32 = 1.2;
+/// The route's curvature at a waypoint is its turn between the waypoints this many before and
+/// after it (1 m: longer than the planning grid's 45-degree steps).
+const CURVE_SPAN: usize = 4;
 
 impl<'a> Drive<'a> {
     /// Starts at a random free spot, facing its first route.
@@ -300,6 +303,29 @@ impl<'a> Drive<'a> {
         }
     }
 
+    /// The fastest speed from which the route ahead can still be followed: the speed each
+    /// curve within braking distance allows (by lateral acceleration and yaw rate), plus what
+    /// braking gains on the way there. Without it a driver reached a sharp junction too fast,
+    /// cut it and left the road (seed 41: the world).
+    fn curve_speed_limit(&self) -> f32 {
+        let horizon = self.speed.max(self.style.speed).powi(2) / (2.0 * MAX_ACCEL) + 1.0;
+        let route = &self.route[self.next_waypoint.saturating_sub(CURVE_SPAN)..];
+        let (mut limit, mut along) = (f32::INFINITY, 0.0f32);
+        for w in route.windows(2 * CURVE_SPAN + 1) {
+            let (a, b, c) = (w[0], w[CURVE_SPAN], w[2 * CURVE_SPAN]);
+            let (ab, bc) = ((b.0 - a.0).hypot(b.1 - a.1), (c.0 - b.0).hypot(c.1 - b.1));
+            let turn = wrap_angle((c.1 - b.1).atan2(c.0 - b.0) - (b.1 - a.1).atan2(b.0 - a.0)).abs();
+            let curvature = turn / (0.5 * (ab + bc)).max(1e-3);
+            let allowed = (MAX_LATERAL_ACCEL / curvature.max(1e-3)).sqrt().min(MAX_YAW_RATE / curvature.max(1e-3));
+            limit = limit.min((allowed * allowed + 2.0 * MAX_ACCEL * along).sqrt());
+            along += (w[CURVE_SPAN + 1].0 - b.0).hypot(w[CURVE_SPAN + 1].1 - b.1);
+            if along > horizon {
+                break;
+            }
+        }
+        limit
+    }
+
     /// Advances `dt` seconds along the route, chaining the next one on before it ends.
     pub fn step(&mut self, dt: f32, rng: &mut impl Rng) {
         if self.route.is_empty() || self.next_waypoint + 1 >= self.route.len() {
@@ -336,10 +362,20 @@ impl<'a> Drive<'a> {
             .copied()
             .unwrap_or((p.x, p.y));
         let alpha = wrap_angle((target.1 - p.y).atan2(target.0 - p.x) - p.yaw);
-        let curvature = 2.0 * alpha.sin() / lookahead;
+        // A target behind (a new route that starts back the way the driver came) is turned
+        // to on the spot: pure pursuit's sin(alpha) would drive straight on (seed 41: into the
+        // world's edge wall).
+        let behind = alpha.abs() > std::f32::consts::FRAC_PI_2;
+        let curvature = if behind { alpha.signum() * 2.0 / lookahead } else { 2.0 * alpha.sin() / lookahead };
         let corner_speed = (MAX_LATERAL_ACCEL / curvature.abs().max(1e-3)).sqrt();
         let near_end = self.next_waypoint + 3 >= self.route.len();
-        let target_speed = if alpha.abs() > 1.2 || near_end { 0.3 } else { self.style.speed.min(corner_speed) };
+        let target_speed = if behind {
+            0.0
+        } else if alpha.abs() > 1.2 || near_end {
+            0.3
+        } else {
+            self.style.speed.min(corner_speed).min(self.curve_speed_limit())
+        };
         self.speed += (target_speed - self.speed).clamp(-MAX_ACCEL * dt, MAX_ACCEL * dt);
         self.yaw_rate = (self.speed.max(0.3) * curvature).clamp(-MAX_YAW_RATE, MAX_YAW_RATE);
         self.pose.yaw = wrap_angle(p.yaw + self.yaw_rate * dt);

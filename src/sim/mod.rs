@@ -190,11 +190,17 @@ impl SimConfig {
             .collect()
     }
 
-    /// One driver's drive, recorded into the bag `dir`.
-    pub fn drive(&self, sim: &SimWorld, driver: usize, dir: &Path, progress: &(dyn Fn() + Sync)) -> Result<(), BagError> {
+    /// Driver `driver` of this run at its start, with the random numbers that drive it on
+    /// (the same drive whether or not a bag is written).
+    pub fn driver<'a>(&self, sim: &'a SimWorld, driver: usize) -> (Drive<'a>, ChaCha8Rng) {
         let mut rng = ChaCha8Rng::seed_from_u64(self.seed.wrapping_mul(1000).wrapping_add(driver as u64 + 1));
         let style = DriverStyle::sample(&mut rng);
-        let mut drive = Drive::new(&sim.planning, style, &mut rng);
+        (Drive::new(&sim.planning, style, &mut rng), rng)
+    }
+
+    /// One driver's drive, recorded into the bag `dir`.
+    pub fn drive(&self, sim: &SimWorld, driver: usize, dir: &Path, progress: &(dyn Fn() + Sync)) -> Result<(), BagError> {
+        let (mut drive, mut rng) = self.driver(sim, driver);
         let mut history = ScanHistory::new(self.accumulation);
 
         let mut bag = BagWriter::create(dir)?;
