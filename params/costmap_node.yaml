@@ -35,6 +35,10 @@ irl_costmap:
     trinary: false
     # Unobserved cells farther than this from the vehicle (m) are unknown (-1).
     trust_radius: 10.0
+    # Cells within this of the vehicle (m) are never lethal (at most 98): the vehicle stands
+    # there (Nav2 clears a robot's footprint the same way), the lidar's blind ring is there,
+    # and every demonstration starts there, so the model's threshold is calibrated beyond it.
+    footprint_radius: 2.0
     # Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw.
     publish_raw: false
     # Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock). Cost maps always carry

@@ -4,11 +4,12 @@
 //! where the simulator recorded ground truth, per-cell ROC AUC against the true lethal mask.
 
 use crate::dataset::Sample;
+use crate::demo::rasterize;
 use crate::grid::GridSpec;
-use crate::mdp::{rasterize, DemoMdp, MdpConfig, MdpError};
+use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::ModelError;
 use crate::pipeline::{CostFunction, OutputConfig};
-use crate::sim::CornerCase;
+use crate::topics::CornerCase;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -283,12 +284,13 @@ fn negative_trajectory(sample: &Sample, kind: NegativeKind, length: f32, tries: 
     None
 }
 
-/// A cell with ground truth: its cost, whether it is truly lethal, whether it lies within the
-/// demonstration radius, whether it was observed.
+/// A cell with ground truth: its cost, whether it is truly lethal, its distance from the
+/// vehicle and whether that is within the demonstration radius, whether it was observed.
 #[derive(Debug, Clone, Copy)]
 struct TruthCell {
     cost: f32,
     lethal: bool,
+    distance: f32,
     inside: bool,
     observed: bool,
 }
@@ -314,14 +316,123 @@ fn published(cells: &[TruthCell], output: &OutputConfig) -> Option<Published> {
     if lethal.is_empty() || free.is_empty() {
         return None;
     }
-    let share = |cells: &[&TruthCell]| cells.iter().filter(|c| output.observed_value(c.cost) == 100).count() as f32 / cells.len() as f32;
+    let share = |cells: &[&TruthCell]| {
+        cells.iter().filter(|c| output.observed_value(c.cost, c.distance) == 100).count() as f32 / cells.len() as f32
+    };
     Some(Published {
         truly_lethal_cells: lethal.len(),
         truly_free_cells: free.len(),
         lethal_of_truly_lethal: share(&lethal),
         lethal_of_truly_free: share(&free),
-        median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost) as f32).collect()),
+        median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost, c.distance) as f32).collect()),
     })
+}
+
+/// One demonstration's numbers.
+struct DemoEvaluation {
+    nll: f32,
+    steps: usize,
+    mhd: f32,
+    /// The demonstration's classification score (1 - its costliest cell).
+    positive: f32,
+    negatives: Vec<(NegativeKind, f32)>,
+    truth: Vec<TruthCell>,
+    observed_costs: Vec<f32>,
+}
+
+/// Evaluates `source` on demonstration `index` of the set, `sample`.
+fn evaluate_demo(
+    index: usize,
+    sample: &Sample,
+    source: &CostFunction,
+    mdp: &MdpConfig,
+    config: &EvalConfig,
+) -> Result<DemoEvaluation, EvalError> {
+    let spec = sample.features.spec;
+    let cost = source.cost(&sample.features)?;
+    let window = DemoMdp::new(&cost, spec.rows, spec.cols, &sample.demo, *mdp)?;
+    let goal = *window.demo.last().expect("demos have two cells or more");
+    let policy = window.mdp.policy(&window.mdp.soft_values(goal));
+    let nll = policy.nll(&window.demo)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ (index as u64).wrapping_mul(0x9e37_79b9));
+    let demo_m: Vec<(f32, f32)> = sample.demo.iter().map(|&k| cell_center(&spec, k)).collect();
+    // MHD: the mean over paths sampled from the policy, from the start to the goal.
+    let max_steps = (mdp.svf_steps_per_demo_cell * sample.demo.len() as f32).ceil() as usize;
+    let mhd = (0..config.mhd_samples)
+        .map(|_| {
+            let path: Vec<(f32, f32)> =
+                policy.sample(window.demo[0], max_steps, &mut rng).iter().map(|&k| cell_center(&spec, window.window.global(k))).collect();
+            modified_hausdorff(&path, &demo_m)
+        })
+        .sum::<f32>()
+        / config.mhd_samples.max(1) as f32;
+    let max_cost = |cells: &[usize]| cells.iter().map(|&k| cost[k]).fold(0.0f32, f32::max);
+    let length = demo_m.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum::<f32>();
+    let negatives = NegativeKind::ALL
+        .iter()
+        .filter_map(|&kind| negative_trajectory(sample, kind, length, config.collision_tries, &mut rng).map(|t| (kind, 1.0 - max_cost(&t))))
+        .collect();
+    let observed = sample.features.channel(crate::grid::channel::OBSERVED);
+    let observed_costs = (0..spec.cells()).filter(|&k| observed[k] > 0.0).map(|k| cost[k]).collect();
+    Ok(DemoEvaluation {
+        nll,
+        steps: sample.demo.len() - 1,
+        mhd,
+        positive: 1.0 - max_cost(&sample.demo),
+        negatives,
+        truth: truth_cells(sample, &cost, config.demo_radius),
+        observed_costs,
+    })
+}
+
+/// The cells of `sample` with ground truth (none without), with their `cost`.
+fn truth_cells(sample: &Sample, cost: &[f32], demo_radius: f32) -> Vec<TruthCell> {
+    let Some(truth) = &sample.truth else { return Vec::new() };
+    let spec = sample.features.spec;
+    let observed = sample.features.channel(crate::grid::channel::OBSERVED);
+    (0..spec.cells())
+        .filter(|&k| truth.data[k] >= 0)
+        .map(|k| {
+            let (x, y) = cell_center(&spec, k);
+            let distance = x.hypot(y);
+            TruthCell {
+                cost: cost[k],
+                lethal: truth.data[k] == 100,
+                distance,
+                inside: distance <= demo_radius,
+                observed: observed[k] > 0.0,
+            }
+        })
+        .collect()
+}
+
+/// The demonstrations against each kind of negative trajectory.
+fn classifications(demos: &[DemoEvaluation]) -> Vec<Classification> {
+    let positives: Vec<f32> = demos.iter().map(|d| d.positive).collect();
+    NegativeKind::ALL
+        .iter()
+        .map(|&kind| {
+            let negatives: Vec<f32> =
+                demos.iter().flat_map(|d| d.negatives.iter()).filter(|(k, _)| *k == kind).map(|(_, score)| *score).collect();
+            let curve = pr_curve(&positives, &negatives);
+            Classification {
+                kind,
+                negatives: negatives.len(),
+                pr_auc: pr_auc(&curve),
+                precision_at_90_recall: precision_at_recall(&curve, 0.9),
+                pr_curve: curve,
+            }
+        })
+        .collect()
+}
+
+/// The MDP `source` is evaluated under: a model's own (the one it was trained with), the
+/// configured `manual` one for the prior.
+pub fn mdp_of(source: &CostFunction, manual: MdpConfig) -> MdpConfig {
+    match source {
+        CostFunction::Manual(_) => manual,
+        CostFunction::Model(model) => model.header.mdp,
+    }
 }
 
 /// Evaluates `source` on `samples` (which carry their ground truth when recorded).
@@ -335,115 +446,43 @@ pub fn evaluate(
     if samples.is_empty() {
         return Err(EvalError::Empty);
     }
-    struct PerDemo {
-        nll: f32,
-        steps: usize,
-        mhd: f32,
-        positive: f32,
-        negatives: Vec<(NegativeKind, f32)>,
-        truth: Vec<TruthCell>,
-        observed_costs: Vec<f32>,
-    }
-    let per: Result<Vec<PerDemo>, EvalError> = samples
+    let demos = samples
         .par_iter()
         .enumerate()
-        .map(|(i, s)| {
-            let spec = s.features.spec;
-            let cost = source.cost(&s.features)?;
-            let window = DemoMdp::new(&cost, spec.rows, spec.cols, &s.demo, *mdp)?;
-            let goal = *window.demo.last().expect("demos have two cells or more");
-            let policy = window.mdp.policy(&window.mdp.soft_values(goal));
-            let nll = policy.nll(&window.demo)?;
-            let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ (i as u64).wrapping_mul(0x9e37_79b9));
-            let demo_m: Vec<(f32, f32)> = s.demo.iter().map(|&k| cell_center(&spec, k)).collect();
-            let max_steps = (mdp.svf_steps_per_demo_cell * s.demo.len() as f32).ceil() as usize;
-            let mhd = (0..config.mhd_samples)
-                .map(|_| {
-                    let path: Vec<(f32, f32)> = policy
-                        .sample(window.demo[0], max_steps, &mut rng)
-                        .iter()
-                        .map(|&k| cell_center(&spec, window.window.global(k)))
-                        .collect();
-                    modified_hausdorff(&path, &demo_m)
-                })
-                .sum::<f32>()
-                / config.mhd_samples.max(1) as f32;
-            let max_cost = |cells: &[usize]| cells.iter().map(|&k| cost[k]).fold(0.0f32, f32::max);
-            let length = demo_m.windows(2).map(|w| ((w[1].0 - w[0].0).powi(2) + (w[1].1 - w[0].1).powi(2)).sqrt()).sum::<f32>();
-            let negatives = NegativeKind::ALL
-                .iter()
-                .filter_map(|&kind| {
-                    negative_trajectory(s, kind, length, config.collision_tries, &mut rng).map(|t| (kind, 1.0 - max_cost(&t)))
-                })
-                .collect();
-            let observed = s.features.channel(crate::grid::channel::OBSERVED);
-            let truth = match &s.truth {
-                Some(truth) => (0..spec.cells())
-                    .filter(|&k| truth.data[k] >= 0)
-                    .map(|k| {
-                        let (x, y) = cell_center(&spec, k);
-                        TruthCell {
-                            cost: cost[k],
-                            lethal: truth.data[k] == 100,
-                            inside: (x * x + y * y).sqrt() <= config.demo_radius,
-                            observed: observed[k] > 0.0,
-                        }
-                    })
-                    .collect(),
-                None => Vec::new(),
-            };
-            let observed_costs = (0..spec.cells()).filter(|&k| observed[k] > 0.0).map(|k| cost[k]).collect();
-            Ok(PerDemo { nll, steps: s.demo.len() - 1, mhd, positive: 1.0 - max_cost(&s.demo), negatives, truth, observed_costs })
-        })
-        .collect();
-    let per = per?;
-    let n = per.len() as f32;
-    let positives: Vec<f32> = per.iter().map(|p| p.positive).collect();
-    let classification: Vec<Classification> = NegativeKind::ALL
-        .iter()
-        .map(|&kind| {
-            let negatives: Vec<f32> =
-                per.iter().flat_map(|p| p.negatives.iter()).filter(|(k, _)| *k == kind).map(|(_, score)| *score).collect();
-            let curve = pr_curve(&positives, &negatives);
-            Classification {
-                kind,
-                negatives: negatives.len(),
-                pr_auc: pr_auc(&curve),
-                precision_at_90_recall: precision_at_recall(&curve, 0.9),
-                pr_curve: curve,
-            }
-        })
-        .collect();
-    let truth: Vec<TruthCell> = per.iter().flat_map(|p| p.truth.iter().copied()).collect();
+        .map(|(i, s)| evaluate_demo(i, s, source, mdp, config))
+        .collect::<Result<Vec<DemoEvaluation>, EvalError>>()?;
+    let n = demos.len() as f32;
+    let classification = classifications(&demos);
+    let truth: Vec<TruthCell> = demos.iter().flat_map(|d| d.truth.iter().copied()).collect();
     let auc_where = |inside: bool| {
         let (scores, labels): (Vec<f32>, Vec<bool>) = truth.iter().filter(|c| c.inside == inside).map(|c| (c.cost, c.lethal)).unzip();
         (roc_auc(&scores, &labels), scores.len())
     };
     let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(true), auc_where(false));
-    let mut observed_costs: Vec<f32> = per.iter().flat_map(|p| p.observed_costs.iter().copied()).collect();
+    let mut observed_costs: Vec<f32> = demos.iter().flat_map(|d| d.observed_costs.iter().copied()).collect();
     observed_costs.sort_by(f32::total_cmp);
     let cost_spread =
         (!observed_costs.is_empty()).then(|| Spread { p5: quantile(&observed_costs, 0.05), p95: quantile(&observed_costs, 0.95) });
     let collision = &classification[0];
     Ok(EvalReport {
         model: name.to_string(),
-        nll_per_trajectory: per.iter().map(|p| p.nll).sum::<f32>() / n,
-        nll_per_step: per.iter().map(|p| p.nll).sum::<f32>() / per.iter().map(|p| p.steps).sum::<usize>() as f32,
-        mhd_m: per.iter().map(|p| p.mhd).sum::<f32>() / n,
+        nll_per_trajectory: demos.iter().map(|d| d.nll).sum::<f32>() / n,
+        nll_per_step: demos.iter().map(|d| d.nll).sum::<f32>() / demos.iter().map(|d| d.steps).sum::<usize>() as f32,
+        mhd_m: demos.iter().map(|d| d.mhd).sum::<f32>() / n,
         pr_auc: collision.pr_auc,
         precision_at_90_recall: collision.precision_at_90_recall,
         gt_roc_auc_inside: auc_in,
         gt_roc_auc_outside: auc_out,
         cost_spread,
         published: published(&truth, &source.output()),
-        n_demos: per.len(),
+        n_demos: demos.len(),
         n_collision_trajectories: collision.negatives,
-        n_sampled_paths: per.len() * config.mhd_samples,
+        n_sampled_paths: demos.len() * config.mhd_samples,
         n_gt_cells_inside: n_in,
         n_gt_cells_outside: n_out,
         pr_curve: collision.pr_curve.clone(),
-        demo_nll: per.iter().map(|p| p.nll).collect(),
-        demo_mhd: per.iter().map(|p| p.mhd).collect(),
+        demo_nll: demos.iter().map(|d| d.nll).collect(),
+        demo_mhd: demos.iter().map(|d| d.mhd).collect(),
         classification,
     })
 }
@@ -486,19 +525,21 @@ mod tests {
 
     #[test]
     fn published_shares_count_what_the_node_publishes() {
-        let cell = |cost, lethal, inside| TruthCell { cost, lethal, inside, observed: true };
+        let cell = |cost, lethal, distance| TruthCell { cost, lethal, distance, inside: distance <= 15.0, observed: true };
         let cells = [
-            cell(0.9, true, true),
-            cell(0.2, true, true),
-            cell(0.05, false, true),
-            cell(0.3, false, true),
-            cell(0.6, false, true),
-            cell(0.9, false, false),
+            cell(0.9, true, 5.0),
+            cell(0.2, true, 5.0),
+            cell(0.05, false, 5.0),
+            cell(0.3, false, 5.0),
+            cell(0.6, false, 5.0),
+            cell(0.9, false, 20.0),
+            // Next to the vehicle: published 98, not lethal.
+            cell(0.9, true, 1.0),
         ];
         let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
         let p = published(&cells, &output).unwrap();
-        assert_eq!((p.truly_lethal_cells, p.truly_free_cells), (2, 3), "the cell beyond the radius is left out");
-        assert_eq!((p.lethal_of_truly_lethal, p.lethal_of_truly_free), (0.5, 1.0 / 3.0));
+        assert_eq!((p.truly_lethal_cells, p.truly_free_cells), (3, 3), "the cell beyond the radius is left out");
+        assert_eq!((p.lethal_of_truly_lethal, p.lethal_of_truly_free), (1.0 / 3.0, 1.0 / 3.0));
         // Free cells publish 0, round(98 * 0.2 / 0.4) = 49 and 100: the median is 49.
         assert_eq!(p.median_of_truly_free, 49.0);
     }

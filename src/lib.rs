@@ -41,6 +41,7 @@ pub mod prior;
 pub mod progress;
 pub mod report;
 pub mod sim;
+pub mod topics;
 pub mod train;
 pub mod viz;
 
@@ -53,4 +54,32 @@ pub fn device() -> burn::tensor::Device {
     #[cfg(not(feature = "wgpu"))]
     let device = burn::tensor::Device::flex();
     device
+}
+
+/// An error and its causes in one line, as the binaries print it. The library's errors name
+/// their cause in their own message and also return it as `source()`; a cause already written
+/// out is not repeated (anyhow's `{:#}` would print each twice).
+pub fn error_chain(err: &(dyn std::error::Error + 'static)) -> String {
+    let mut line = String::new();
+    for cause in std::iter::successors(Some(err), |e| e.source()) {
+        let text = cause.to_string();
+        if !line.contains(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+    }
+    line
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn an_error_chain_names_each_cause_once() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let model = crate::model::ModelError::Io { path: "m.safetensors".into(), source: io };
+        let err = anyhow::Error::new(model).context("parameter `model`");
+        assert_eq!(super::error_chain(err.as_ref()), "parameter `model`: m.safetensors: no such file");
+    }
 }

@@ -453,30 +453,6 @@ pub fn demo_visitation(path: &[usize], rows: usize, cols: usize) -> Vec<f32> {
     mu
 }
 
-/// A path (grid-frame metres) as an 8-connected cell path, cut where it leaves the grid.
-pub fn rasterize(points: &[(f32, f32)], spec: &crate::grid::GridSpec) -> Vec<usize> {
-    let mut cells: Vec<(i64, i64)> = Vec::new();
-    for &(x, y) in points {
-        let Some((r, c)) = spec.cell_of(x, y) else { break };
-        let (r, c) = (r as i64, c as i64);
-        match cells.last().copied() {
-            None => cells.push((r, c)),
-            Some((pr, pc)) => {
-                let n = (r - pr).abs().max((c - pc).abs());
-                for k in 1..=n {
-                    let step = (
-                        pr + ((r - pr) as f64 * k as f64 / n as f64).round() as i64,
-                        pc + ((c - pc) as f64 * k as f64 / n as f64).round() as i64,
-                    );
-                    cells.push(step);
-                }
-            }
-        }
-    }
-    cells.dedup();
-    cells.into_iter().map(|(r, c)| r as usize * spec.cols + c as usize).collect()
-}
-
 /// One demonstration's MDP on its window of a cost map (the demonstration's bounding box grown
 /// by `config.window_margin_cells`), with the demonstration in window cells.
 #[derive(Debug, Clone)]

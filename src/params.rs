@@ -15,6 +15,13 @@ pub enum ParamsError {
     NoSection { path: PathBuf, node: String },
 }
 
+/// Sets `value` to a command-line flag's when the flag was given: flags beat the params file.
+pub fn set_from_flag<T>(value: &mut T, flag: Option<T>) {
+    if let Some(flag) = flag {
+        *value = flag;
+    }
+}
+
 /// Loads the parameters for `node` from a ROS 2 params file into `T`. Sections for `/**` and
 /// for the node are merged (the node's win); keys missing from both keep `T`'s defaults, and
 /// unknown keys are errors if `T` denies them.

@@ -5,7 +5,6 @@
 //! `replay` are thin adapters around it.
 
 use crate::grid::{channel, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
-use crate::mdp::MdpConfig;
 use crate::model::{CostModel, ModelError};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::{Costmap, CostmapMetaData};
@@ -80,14 +79,6 @@ impl CostFunction {
     pub fn output(&self) -> OutputConfig {
         OutputConfig { threshold: self.threshold(), free_level: self.free_level(), ..OutputConfig::default() }
     }
-
-    /// The MDP a model was trained with (`manual`: the caller's).
-    pub fn mdp(&self, manual: MdpConfig) -> MdpConfig {
-        match self {
-            CostFunction::Manual(_) => manual,
-            CostFunction::Model(model) => model.header.mdp,
-        }
-    }
 }
 
 /// How costs become cell values.
@@ -103,11 +94,17 @@ pub struct OutputConfig {
     pub trinary: bool,
     /// Unobserved cells farther than this from the vehicle (m) are unknown (-1).
     pub trust_radius: f32,
+    /// Cells within this of the vehicle (m) are never lethal (at most 98): the vehicle stands
+    /// there, as Nav2 clears a robot's footprint. Every demonstration starts there, so MEDIRL
+    /// cannot learn their cost (demonstrated and expected visits cancel), and the lidar's
+    /// blind ring around the vehicle looked like an obstacle's shadow to the network; the
+    /// threshold is calibrated on the demonstration cells beyond it.
+    pub footprint_radius: f32,
 }
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        OutputConfig { threshold: 0.5, free_level: 0.0, trinary: false, trust_radius: 10.0 }
+        OutputConfig { threshold: 0.5, free_level: 0.0, trinary: false, trust_radius: 10.0, footprint_radius: 2.0 }
     }
 }
 
@@ -132,10 +129,13 @@ impl Cell {
 }
 
 impl OutputConfig {
-    /// What a cell of cost `c` is when it is known (observed, or within the trust radius).
-    fn known(&self, c: f32) -> Cell {
-        if c >= self.threshold {
+    /// What a cell of cost `c`, `distance` metres from the vehicle, is when it is known
+    /// (observed, or within the trust radius).
+    fn known(&self, c: f32, distance: f32) -> Cell {
+        if c >= self.threshold && distance > self.footprint_radius {
             Cell::Lethal
+        } else if c >= self.threshold {
+            Cell::Free(1.0)
         } else if self.trinary {
             Cell::Free(0.0)
         } else {
@@ -143,10 +143,10 @@ impl OutputConfig {
         }
     }
 
-    /// The OccupancyGrid value the node publishes for an observed cell of cost `c` (what
-    /// evaluation measures).
-    pub fn observed_value(&self, c: f32) -> i8 {
-        self.known(c).occupancy()
+    /// The OccupancyGrid value the node publishes for an observed cell of cost `c`,
+    /// `distance` metres from the vehicle (what evaluation measures).
+    pub fn observed_value(&self, c: f32, distance: f32) -> i8 {
+        self.known(c, distance).occupancy()
     }
 
     fn cells<'a>(&'a self, grid: &'a FeatureGrid, cost: &'a [f32]) -> impl Iterator<Item = Cell> + 'a {
@@ -154,10 +154,11 @@ impl OutputConfig {
         let observed = grid.channel(channel::OBSERVED);
         (0..spec.cells()).map(move |k| {
             let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
-            if observed[k] == 0.0 && x * x + y * y > self.trust_radius * self.trust_radius {
+            let distance = x.hypot(y);
+            if observed[k] == 0.0 && distance > self.trust_radius {
                 Cell::Unknown
             } else {
-                self.known(cost[k])
+                self.known(cost[k], distance)
             }
         })
     }
@@ -325,10 +326,10 @@ mod tests {
     fn values_follow_the_design() {
         let cost = [0.0, 0.25, 0.5, 0.9, 0.1, 0.1];
         let g = grid();
-        let near = OutputConfig { trust_radius: 3.0, ..Default::default() };
+        let near = OutputConfig { trust_radius: 3.0, footprint_radius: 0.0, ..Default::default() };
         assert_eq!(near.occupancy_grid(&g, &cost).data, [0, 49, 100, 100, 20, 20], "unobserved within the trust radius keep their cost");
-        let far = OutputConfig { trust_radius: 1.0, ..Default::default() };
-        let middle = OutputConfig { trust_radius: 2.0, ..Default::default() };
+        let far = OutputConfig { trust_radius: 1.0, ..near };
+        let middle = OutputConfig { trust_radius: 2.0, ..near };
         assert_eq!(middle.occupancy_grid(&g, &cost).data, [0, 49, 100, 100, 20, -1]);
         let occ = far.occupancy_grid(&g, &cost);
         assert_eq!(occ.data, [0, 49, 100, 100, -1, -1]);
@@ -344,12 +345,18 @@ mod tests {
         // With a free level, cheaper cells are 0 and the band above it spreads over 0..98.
         let calibrated = OutputConfig { free_level: 0.1, ..near };
         assert_eq!(calibrated.occupancy_grid(&g, &cost).data, [0, 37, 100, 100, 0, 0]);
+        // Where the vehicle stands nothing is lethal: the two cells 0.5 m out are 98.
+        let footprint = OutputConfig { footprint_radius: 1.0, ..near };
+        assert_eq!(footprint.occupancy_grid(&g, &cost).data, [0, 49, 98, 98, 20, 20]);
+        assert_eq!(footprint.nav2_costmap(&g, &cost).data, [0, 126, 252, 252, 50, 50]);
     }
 
     const SPEC: GridSpec = GridSpec { rows: 4, cols: 6, resolution: 1.0 };
 
     fn mapper(publish_raw: bool) -> CostMapper {
-        CostMapper { cost: CostFunction::Manual(PriorConfig::default()), output: OutputConfig::default(), publish_raw }
+        // Lethal next to the vehicle too: these grids are a few metres wide.
+        let output = OutputConfig { footprint_radius: 0.0, ..OutputConfig::default() };
+        CostMapper { cost: CostFunction::Manual(PriorConfig::default()), output, publish_raw }
     }
 
     fn source() -> FeatureSource {

@@ -8,7 +8,7 @@ use crate::dataset::Sample;
 use crate::eval::{evaluate, paired_bootstrap, EvalConfig, EvalError, EvalReport, Interval, Published, Spread};
 use crate::mdp::MdpConfig;
 use crate::pipeline::{CostFunction, OutputConfig};
-use crate::sim::CornerCase;
+use crate::topics::CornerCase;
 use crate::viz;
 use plotters::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -152,8 +152,10 @@ fn case_cells(sample: &Sample, case: CornerCase) -> impl Iterator<Item = usize> 
 fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output: &OutputConfig) -> CornerCost {
     let (mut cost, mut published, mut lethal, mut cells) = (0.0f64, 0.0f64, 0usize, 0usize);
     for (s, map) in samples.iter().zip(maps) {
+        let spec = s.features.spec;
         for k in case_cells(s, case) {
-            let value = output.observed_value(map[k]);
+            let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
+            let value = output.observed_value(map[k], x.hypot(y));
             cost += map[k] as f64;
             published += value as f64;
             lethal += (value == 100) as usize;
@@ -269,6 +271,22 @@ pub enum PoolError {
 /// within the union), the classification and ground-truth numbers averaged over the seeds,
 /// the corner-case cells summed. Writes `pooled.md` and `pooled.json` into `out`.
 pub fn pool(dirs: &[std::path::PathBuf], out: &Path) -> Result<Report, PoolError> {
+    let reports = read_reports(dirs)?;
+    let n_models = reports.first().map_or(0, |(_, r)| r.models.len());
+    let models: Vec<ModelReport> = (0..n_models)
+        .map(|m| {
+            let all: Vec<&ModelReport> = reports.iter().map(|(_, r)| &r.models[m]).collect();
+            ModelReport { metrics: pool_metrics(&all), corner_cases: pool_corner_cases(&all) }
+        })
+        .collect();
+    let metrics: Vec<EvalReport> = models.iter().map(|r| r.metrics.clone()).collect();
+    let pooled = Report { differences: differences(&metrics, 0), models };
+    write_pooled(&pooled, &reports, out)?;
+    Ok(pooled)
+}
+
+/// The `report.json` of each folder, checked to compare the same models in the same order.
+fn read_reports(dirs: &[std::path::PathBuf]) -> Result<Vec<(std::path::PathBuf, Report)>, PoolError> {
     let mut reports = Vec::new();
     for dir in dirs {
         let path = dir.join("report.json");
@@ -281,70 +299,75 @@ pub fn pool(dirs: &[std::path::PathBuf], out: &Path) -> Result<Report, PoolError
     if let Some((path, r)) = reports.iter().find(|(_, r)| names(r) != expected) {
         return Err(PoolError::Models { path: path.clone(), found: names(r), expected });
     }
+    Ok(reports)
+}
+
+/// One model's metrics over the seeds: per-demonstration numbers concatenated (their means
+/// recomputed), classification, ground-truth and published numbers averaged over the seeds.
+fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     let mean = |values: Vec<f32>| mean_of(&values);
     let mean_opt = |values: Vec<Option<f32>>| values.iter().copied().collect::<Option<Vec<f32>>>().map(&mean);
-    let models: Vec<ModelReport> = (0..expected.len())
-        .map(|m| {
-            let all: Vec<&ModelReport> = reports.iter().map(|(_, r)| &r.models[m]).collect();
-            let first = &all[0].metrics;
-            let mut metrics = first.clone();
-            metrics.demo_nll = all.iter().flat_map(|r| r.metrics.demo_nll.iter().copied()).collect();
-            metrics.demo_mhd = all.iter().flat_map(|r| r.metrics.demo_mhd.iter().copied()).collect();
-            let steps: f32 = all.iter().map(|r| r.metrics.nll_per_trajectory * r.metrics.n_demos as f32 / r.metrics.nll_per_step).sum();
-            metrics.n_demos = metrics.demo_nll.len();
-            metrics.nll_per_trajectory = mean_of(&metrics.demo_nll);
-            metrics.nll_per_step = metrics.demo_nll.iter().sum::<f32>() / steps;
-            metrics.mhd_m = mean_of(&metrics.demo_mhd);
-            metrics.pr_auc = mean(all.iter().map(|r| r.metrics.pr_auc).collect());
-            metrics.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.precision_at_90_recall).collect());
-            metrics.gt_roc_auc_inside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside).collect());
-            metrics.gt_roc_auc_outside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_outside).collect());
-            for (k, c) in metrics.classification.iter_mut().enumerate() {
-                c.pr_auc = mean(all.iter().map(|r| r.metrics.classification[k].pr_auc).collect());
-                c.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.classification[k].precision_at_90_recall).collect());
-                c.negatives = all.iter().map(|r| r.metrics.classification[k].negatives).sum();
+    let mut metrics = all[0].metrics.clone();
+    metrics.demo_nll = all.iter().flat_map(|r| r.metrics.demo_nll.iter().copied()).collect();
+    metrics.demo_mhd = all.iter().flat_map(|r| r.metrics.demo_mhd.iter().copied()).collect();
+    let steps: f32 = all.iter().map(|r| r.metrics.nll_per_trajectory * r.metrics.n_demos as f32 / r.metrics.nll_per_step).sum();
+    metrics.n_demos = metrics.demo_nll.len();
+    metrics.nll_per_trajectory = mean_of(&metrics.demo_nll);
+    metrics.nll_per_step = metrics.demo_nll.iter().sum::<f32>() / steps;
+    metrics.mhd_m = mean_of(&metrics.demo_mhd);
+    metrics.pr_auc = mean(all.iter().map(|r| r.metrics.pr_auc).collect());
+    metrics.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.precision_at_90_recall).collect());
+    metrics.gt_roc_auc_inside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside).collect());
+    metrics.gt_roc_auc_outside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_outside).collect());
+    for (k, c) in metrics.classification.iter_mut().enumerate() {
+        c.pr_auc = mean(all.iter().map(|r| r.metrics.classification[k].pr_auc).collect());
+        c.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.classification[k].precision_at_90_recall).collect());
+        c.negatives = all.iter().map(|r| r.metrics.classification[k].negatives).sum();
+    }
+    metrics.n_collision_trajectories = metrics.classification[0].negatives;
+    metrics.n_sampled_paths = all.iter().map(|r| r.metrics.n_sampled_paths).sum();
+    metrics.cost_spread = all
+        .iter()
+        .map(|r| r.metrics.cost_spread)
+        .collect::<Option<Vec<_>>>()
+        .map(|s| Spread { p5: mean(s.iter().map(|s| s.p5).collect()), p95: mean(s.iter().map(|s| s.p95).collect()) });
+    metrics.published = all.iter().map(|r| r.metrics.published).collect::<Option<Vec<_>>>().map(|p| Published {
+        truly_lethal_cells: p.iter().map(|p| p.truly_lethal_cells).sum(),
+        truly_free_cells: p.iter().map(|p| p.truly_free_cells).sum(),
+        lethal_of_truly_lethal: mean(p.iter().map(|p| p.lethal_of_truly_lethal).collect()),
+        lethal_of_truly_free: mean(p.iter().map(|p| p.lethal_of_truly_free).collect()),
+        median_of_truly_free: mean(p.iter().map(|p| p.median_of_truly_free).collect()),
+    });
+    metrics
+}
+
+/// One model's corner cases over the seeds, each number weighted by the seed's cells.
+fn pool_corner_cases(all: &[&ModelReport]) -> Vec<CornerCost> {
+    (0..all[0].corner_cases.len())
+        .map(|k| {
+            let parts: Vec<&CornerCost> = all.iter().map(|r| &r.corner_cases[k]).collect();
+            let cells: usize = parts.iter().map(|c| c.cells).sum();
+            let weighted = |f: fn(&CornerCost) -> Option<f32>| {
+                (cells > 0).then(|| parts.iter().filter_map(|c| f(c).map(|v| v * c.cells as f32)).sum::<f32>() / cells as f32)
+            };
+            CornerCost {
+                case: parts[0].case.clone(),
+                lethal: parts[0].lethal,
+                mean_cost: weighted(|c| c.mean_cost),
+                lethal_share: weighted(|c| c.lethal_share),
+                mean_published: weighted(|c| c.mean_published),
+                cells,
             }
-            metrics.n_collision_trajectories = metrics.classification[0].negatives;
-            metrics.n_sampled_paths = all.iter().map(|r| r.metrics.n_sampled_paths).sum();
-            metrics.cost_spread = all
-                .iter()
-                .map(|r| r.metrics.cost_spread)
-                .collect::<Option<Vec<_>>>()
-                .map(|s| Spread { p5: mean(s.iter().map(|s| s.p5).collect()), p95: mean(s.iter().map(|s| s.p95).collect()) });
-            metrics.published = all.iter().map(|r| r.metrics.published).collect::<Option<Vec<_>>>().map(|p| Published {
-                truly_lethal_cells: p.iter().map(|p| p.truly_lethal_cells).sum(),
-                truly_free_cells: p.iter().map(|p| p.truly_free_cells).sum(),
-                lethal_of_truly_lethal: mean(p.iter().map(|p| p.lethal_of_truly_lethal).collect()),
-                lethal_of_truly_free: mean(p.iter().map(|p| p.lethal_of_truly_free).collect()),
-                median_of_truly_free: mean(p.iter().map(|p| p.median_of_truly_free).collect()),
-            });
-            let corner_cases = (0..all[0].corner_cases.len())
-                .map(|k| {
-                    let parts: Vec<&CornerCost> = all.iter().map(|r| &r.corner_cases[k]).collect();
-                    let cells: usize = parts.iter().map(|c| c.cells).sum();
-                    let weighted = |f: fn(&CornerCost) -> Option<f32>| {
-                        (cells > 0).then(|| parts.iter().filter_map(|c| f(c).map(|v| v * c.cells as f32)).sum::<f32>() / cells as f32)
-                    };
-                    CornerCost {
-                        case: parts[0].case.clone(),
-                        lethal: parts[0].lethal,
-                        mean_cost: weighted(|c| c.mean_cost),
-                        lethal_share: weighted(|c| c.lethal_share),
-                        mean_published: weighted(|c| c.mean_published),
-                        cells,
-                    }
-                })
-                .collect();
-            ModelReport { metrics, corner_cases }
         })
-        .collect();
-    let metrics: Vec<EvalReport> = models.iter().map(|r| r.metrics.clone()).collect();
-    let pooled = Report { differences: differences(&metrics, 0), models };
+        .collect()
+}
+
+/// pooled.json and pooled.md (with each seed's NLL) in `out`.
+fn write_pooled(pooled: &Report, reports: &[(std::path::PathBuf, Report)], out: &Path) -> Result<(), PoolError> {
     std::fs::create_dir_all(out).map_err(|e| PoolError::Read { path: out.into(), why: e.to_string() })?;
-    let (json, md) = (out.join("pooled.json"), out.join("pooled.md"));
     let write =
         |path: &Path, text: String| std::fs::write(path, text).map_err(|e| PoolError::Read { path: path.into(), why: e.to_string() });
-    write(&json, serde_json::to_string_pretty(&pooled).expect("reports serialise"))?;
+    write(&out.join("pooled.json"), serde_json::to_string_pretty(pooled).expect("reports serialise"))?;
     let per_seed: Vec<String> = reports
         .iter()
         .map(|(path, r)| {
@@ -360,10 +383,9 @@ pub fn pool(dirs: &[std::path::PathBuf], out: &Path) -> Result<Report, PoolError
         "{} seeds pooled; classification, ground-truth and published numbers are means over the seeds.\nNLL per trajectory per seed:\n- {}\n\n{}",
         reports.len(),
         per_seed.join("\n- "),
-        markdown(&pooled, n)
+        markdown(pooled, n)
     );
-    write(&md, text)?;
-    Ok(pooled)
+    write(&out.join("pooled.md"), text)
 }
 
 fn mean_of(values: &[f32]) -> f32 {

@@ -9,6 +9,7 @@ use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::{
     input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord, FORMAT,
 };
+use crate::pipeline::OutputConfig;
 use crate::prior::PriorConfig;
 use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
@@ -41,6 +42,26 @@ impl Mode {
     }
 }
 
+/// Which cells the prior regression fits (DESIGN.md section 3: chosen by validation, recorded
+/// in the model file).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum PretrainCells {
+    /// Every cell: unobserved ones to the prior's `unknown_cost`.
+    All,
+    /// Only cells the lidar observed: the network's unobserved cost is left to MEDIRL.
+    Observed,
+}
+
+impl PretrainCells {
+    pub fn name(self) -> &'static str {
+        match self {
+            PretrainCells::All => "all",
+            PretrainCells::Observed => "observed",
+        }
+    }
+}
+
 /// Everything training depends on; `params/train.yaml` holds the defaults.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -52,6 +73,7 @@ pub struct TrainConfig {
     pub pretrain_epochs: usize,
     pub lr: f64,
     pub pretrain_lr: f64,
+    pub pretrain_cells: PretrainCells,
     pub weight_decay: f32,
     pub batch_size: usize,
     /// MEDIRL epochs without a better validation NLL before stopping.
@@ -78,6 +100,7 @@ impl Default for TrainConfig {
             pretrain_epochs: 4,
             lr: 3e-3,
             pretrain_lr: 3e-3,
+            pretrain_cells: PretrainCells::All,
             weight_decay: 1e-5,
             batch_size: 4,
             patience: 4,
@@ -246,23 +269,7 @@ pub fn train(
         let state: RunState = serde_json::from_str(&text).map_err(|e| checkpoint_error(&ckpt_state, e))?;
         (model, optim, state)
     } else {
-        let mut fit = NormalizationFit::default();
-        for i in 0..train.len() {
-            fit.add(&train.get(i)?.features);
-        }
-        let header = ModelHeader {
-            format: FORMAT.into(),
-            net: config.net,
-            channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
-            grid: train.get(0)?.features.spec,
-            accumulation: config.dataset.accumulation,
-            normalization: fit.finish(),
-            threshold: config.threshold.unwrap_or(0.5),
-            free_level: 0.0,
-            mdp: config.mdp,
-            training: TrainingRecord { mode: config.mode.name().into(), seed: config.seed, ..Default::default() },
-        };
-        (CostModel::new(header, device), adam(), RunState::default())
+        (new_model(config, train, device)?, adam(), RunState::default())
     };
 
     let pretrain_epochs = if config.mode == Mode::Pretrained { config.pretrain_epochs } else { 0 };
@@ -299,21 +306,8 @@ pub fn train(
         let epoch = if pretraining { state.pretrain_done + 1 } else { state.medirl_done + 1 };
         let start = std::time::Instant::now();
         order.shuffle(&mut rng);
-        let batches: Vec<&[usize]> = order.chunks(config.batch_size).collect();
         progress.start_epoch(phase, epoch, train.len());
-        let mut loss_sum = 0.0f32;
-        for batch in &batches {
-            let samples = batch.iter().map(|&i| train.get(i)).collect::<Result<Vec<_>, _>>()?;
-            let samples: Vec<&Sample> = samples.iter().map(|s| s.as_ref()).collect();
-            let (net, loss) = match config.mode {
-                _ if pretraining => pretrain_step(&model, &mut optim, &samples, config)?,
-                Mode::Supervised => supervised_step(&model, &mut optim, &samples, config)?,
-                Mode::Scratch | Mode::Pretrained => medirl_step(&model, &mut optim, &samples, config)?,
-            };
-            model.net = net;
-            loss_sum += loss * samples.len() as f32;
-            progress.batch(loss, samples.len());
-        }
+        let train_loss = train_epoch(&mut model, &mut optim, train, &order, pretraining, config, progress)?;
         let samples_per_second = train.len() as f32 / start.elapsed().as_secs_f32();
         progress.validate(val.len());
         let val_nll = validation_nll(&model, val, &config.mdp)?;
@@ -340,7 +334,8 @@ pub fn train(
         model.header.training.epochs = state.medirl_done;
         model.header.training.best_val_nll = state.best_val_nll;
         if best {
-            let levels = demo_levels(&model, train, config.threshold_recall)?;
+            // Calibrated beyond the footprint the node leaves out by default.
+            let levels = demo_levels(&model, train, config.threshold_recall, OutputConfig::default().footprint_radius)?;
             model.header.threshold = config.threshold.unwrap_or(levels.threshold);
             model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
             model.save(out)?;
@@ -348,7 +343,7 @@ pub fn train(
         let report = EpochReport {
             phase: phase.into(),
             epoch,
-            train_loss: loss_sum / train.len() as f32,
+            train_loss,
             val_nll,
             seconds: start.elapsed().as_secs_f32(),
             samples_per_second,
@@ -364,6 +359,59 @@ pub fn train(
     let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
     let medirl_start_val_nll = state.medirl_start_val_nll.expect("set before the first MEDIRL epoch");
     Ok(TrainOutcome { prior_val_nll, medirl_start_val_nll, best_val_nll, history: state.history })
+}
+
+/// A new model for `config`, its normalisation fitted on the training samples.
+fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Result<CostModel, TrainError> {
+    let mut fit = NormalizationFit::default();
+    for i in 0..train.len() {
+        fit.add(&train.get(i)?.features);
+    }
+    let header = ModelHeader {
+        format: FORMAT.into(),
+        net: config.net,
+        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+        grid: train.get(0)?.features.spec,
+        accumulation: config.dataset.accumulation,
+        normalization: fit.finish(),
+        threshold: config.threshold.unwrap_or(0.5),
+        free_level: 0.0,
+        mdp: config.mdp,
+        training: TrainingRecord {
+            mode: config.mode.name().into(),
+            pretrain_cells: (config.mode == Mode::Pretrained).then(|| config.pretrain_cells.name().into()),
+            seed: config.seed,
+            ..Default::default()
+        },
+    };
+    Ok(CostModel::new(header, device))
+}
+
+/// One pass over the training samples in `order`, a step per batch (of the pretraining or of
+/// the mode); the mean training loss.
+fn train_epoch(
+    model: &mut CostModel,
+    optim: &mut ModuleOptimizer,
+    train: &dyn SampleSet,
+    order: &[usize],
+    pretraining: bool,
+    config: &TrainConfig,
+    progress: &mut dyn Progress,
+) -> Result<f32, TrainError> {
+    let mut loss_sum = 0.0f32;
+    for batch in order.chunks(config.batch_size) {
+        let samples = batch.iter().map(|&i| train.get(i)).collect::<Result<Vec<_>, _>>()?;
+        let samples: Vec<&Sample> = samples.iter().map(|s| s.as_ref()).collect();
+        let (net, loss) = match config.mode {
+            _ if pretraining => pretrain_step(model, optim, &samples, config)?,
+            Mode::Supervised => supervised_step(model, optim, &samples, config)?,
+            Mode::Scratch | Mode::Pretrained => medirl_step(model, optim, &samples, config)?,
+        };
+        model.net = net;
+        loss_sum += loss * samples.len() as f32;
+        progress.batch(loss, samples.len());
+    }
+    Ok(loss_sum / train.len() as f32)
 }
 
 /// Training demonstrations the lethal threshold is calibrated on, at most: every n-th of a
@@ -386,16 +434,24 @@ pub struct DemoLevels {
     pub free_level: f32,
 }
 
-/// The lethal threshold and the free level of `model` on the demonstrations of `samples`.
-pub fn demo_levels(model: &CostModel, samples: &dyn SampleSet, recall: f32) -> Result<DemoLevels, TrainError> {
+/// The lethal threshold and the free level of `model` on the demonstrations of `samples`,
+/// over their cells beyond `footprint_radius` of the vehicle (the node never publishes the
+/// cells within it lethal; see [`OutputConfig::footprint_radius`](crate::pipeline::OutputConfig)).
+pub fn demo_levels(model: &CostModel, samples: &dyn SampleSet, recall: f32, footprint_radius: f32) -> Result<DemoLevels, TrainError> {
     let every = samples.len().div_ceil(THRESHOLD_SAMPLES).max(1);
     let demo_costs = (0..samples.len())
         .step_by(every)
         .map(|i| {
             let s = samples.get(i)?;
             let cost = model.cost(&s.features)?;
-            Ok(s.demo.iter().map(|&k| cost[k]).collect())
+            let spec = s.features.spec;
+            let beyond = |k: usize| {
+                let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
+                x.hypot(y) > footprint_radius
+            };
+            Ok(s.demo.iter().filter(|&&k| beyond(k)).map(|&k| cost[k]).collect())
         })
+        .filter(|costs: &Result<Vec<f32>, TrainError>| costs.as_ref().map_or(true, |c| !c.is_empty()))
         .collect::<Result<Vec<Vec<f32>>, TrainError>>()?;
     let mut scores: Vec<f32> = demo_costs.iter().map(|c| c.iter().copied().fold(0.0f32, f32::max)).collect();
     let mut cells: Vec<f32> = demo_costs.into_iter().flatten().collect();
@@ -477,7 +533,7 @@ fn step(
     Ok((optim.step(lr, model.net.clone(), grads), mean))
 }
 
-/// One step of dense MSE regression to the manual prior, over every cell.
+/// One step of dense MSE regression to the manual prior, over the cells `pretrain_cells` says.
 fn pretrain_step(
     model: &CostModel,
     optim: &mut ModuleOptimizer,
@@ -491,8 +547,10 @@ fn pretrain_step(
         samples,
         |_| None,
         |b, cost, _| {
-            let target = config.prior.cost(&samples[b].features);
-            Ok(mse(cost, target.iter().map(|&t| Some(t))))
+            let features = &samples[b].features;
+            let (target, observed) = (config.prior.cost(features), features.channel(crate::grid::channel::OBSERVED));
+            let fit = |k: usize| config.pretrain_cells == PretrainCells::All || observed[k] > 0.0;
+            Ok(mse(cost, target.iter().enumerate().map(|(k, &t)| fit(k).then_some(t))))
         },
     )
 }

@@ -116,62 +116,26 @@ pub fn side_by_side(panels: &[RgbImage]) -> RgbImage {
     out
 }
 
-#[derive(Debug, thiserror::Error)]
-pub enum FrameError {
-    #[error(transparent)]
-    Bag(#[from] crate::bag::BagError),
-    #[error(transparent)]
-    Model(#[from] crate::model::ModelError),
-    #[error("{file}: /lidar/grid message #{index}: {source}")]
-    Grid { file: std::path::PathBuf, index: u64, source: crate::grid::GridError },
-}
-
-/// The picture of grid frame `index` of a bag: max_z, range_z and intensity, the ground truth
-/// (where recorded), the cost map of the `prior` if given, and what the node publishes with
-/// `model` if given (its threshold and free level), each cost panel with the path driven next
-/// (`demo_length` m, red) and the vehicle. `None` when the bag has fewer frames.
-pub fn bag_frame(
-    reader: &crate::bag::BagReader,
-    index: usize,
-    demo_length: f32,
-    prior: Option<&crate::prior::PriorConfig>,
-    model: Option<&crate::pipeline::CostFunction>,
-) -> Result<Option<RgbImage>, FrameError> {
+/// The picture of a bag's frame: max_z, range_z and intensity, its ground truth (grey where
+/// not recorded), then `cost_panels` (cost maps of the frame, e.g. [`cost_image`] or
+/// [`published_image`]); the truth and cost panels with the path driven next (red), every
+/// panel with the vehicle.
+pub fn frame_picture(frame: &crate::dataset::BagFrame, cost_panels: Vec<RgbImage>) -> RgbImage {
     use crate::grid::channel;
-    use crate::msgs::grid_map_msgs::GridMap;
-    let Some(msg) = reader.messages(&["/lidar/grid"]).nth(index).transpose()? else { return Ok(None) };
-    let features = FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?).map_err(|source| FrameError::Grid {
-        file: msg.file().to_path_buf(),
-        index: msg.index,
-        source,
-    })?;
-    let stamp = features.header.stamp;
-    let mut truth = None;
-    for m in reader.messages(&["/ground_truth/cost"]) {
-        let grid: OccupancyGrid = m?.decode()?;
-        if grid.header.stamp == stamp {
-            truth = Some(grid);
-            break;
-        }
-    }
-    let spec = features.spec;
+    let (features, spec) = (&frame.features, frame.features.spec);
     let mut panels = vec![
-        feature_image(&features, channel::MAX_Z, 0.0, 3.0),
-        feature_image(&features, channel::RANGE_Z, 0.0, 1.0),
-        feature_image(&features, channel::INTENSITY, 0.0, 80.0),
+        feature_image(features, channel::MAX_Z, 0.0, 3.0),
+        feature_image(features, channel::RANGE_Z, 0.0, 1.0),
+        feature_image(features, channel::INTENSITY, 0.0, 80.0),
     ];
-    let mut costs = vec![truth
+    let truth = frame
+        .truth
         .as_ref()
-        .map_or_else(|| RgbImage::from_pixel(spec.cols as u32 * SCALE, spec.rows as u32 * SCALE, UNKNOWN), occupancy_image)];
-    if let Some(prior) = prior {
-        costs.push(cost_image(spec, &prior.cost(&features)));
-    }
-    if let Some(model) = model {
-        costs.push(published_image(&features, &model.cost(&features)?, &model.output()));
-    }
-    let path = crate::demo::Trajectory::from_bag(reader, "/odom")?.future_path(stamp.as_nanos(), demo_length);
+        .map_or_else(|| RgbImage::from_pixel(spec.cols as u32 * SCALE, spec.rows as u32 * SCALE, UNKNOWN), occupancy_image);
+    let mut costs = vec![truth];
+    costs.extend(cost_panels);
     for p in &mut costs {
-        if let Some(path) = &path {
+        if let Some(path) = &frame.path {
             draw_path(p, spec, path, Rgb([230, 30, 30]));
         }
     }
@@ -179,7 +143,7 @@ pub fn bag_frame(
     for p in &mut panels {
         draw_vehicle(p, spec);
     }
-    Ok(Some(side_by_side(&panels)))
+    side_by_side(&panels)
 }
 
 /// A sample's picture: max_z, the ground truth (if recorded) and what the node publishes for

@@ -155,7 +155,21 @@ fn cases() -> Vec<Case> {
 
 #[test]
 fn every_message_type_covered() {
-    assert_eq!(cases().len(), 27, "one case per vendored .msg file");
+    // The vendored definitions, msg/<pkg>/<Type>.msg, each named pkg/msg/Type.
+    let mut vendored = Vec::new();
+    for pkg in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/msg")).unwrap() {
+        let pkg = pkg.unwrap().path();
+        for file in std::fs::read_dir(&pkg).unwrap() {
+            let file = file.unwrap().path();
+            let (pkg, ty) = (pkg.file_name().unwrap().to_string_lossy(), file.file_stem().unwrap().to_string_lossy());
+            vendored.push(format!("{pkg}/msg/{ty}"));
+        }
+    }
+    vendored.sort();
+    let mut covered: Vec<String> = cases().iter().map(|c| c.type_name.to_string()).collect();
+    covered.sort();
+    covered.dedup();
+    assert_eq!(covered, vendored, "one case per vendored .msg file");
 }
 
 #[test]

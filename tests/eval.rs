@@ -6,6 +6,7 @@ use irl_costmap::mdp::MdpConfig;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::prior::PriorConfig;
 use irl_costmap::sim::{Scene, SimConfig};
+use irl_costmap::train::TrainConfig;
 use std::process::Command;
 
 /// The NLL of a demonstration by the book: soft value iteration in f64, Jacobi sweeps until
@@ -66,13 +67,15 @@ fn eval_nll_of_the_manual_model_equals_the_definition() {
     let report =
         evaluate("manual", &CostFunction::Manual(prior), &mdp, &samples, &EvalConfig { mhd_samples: 10, ..Default::default() }).unwrap();
     let spec = samples[0].features.spec;
-    let reference: f64 =
-        samples.iter().map(|s| reference_nll(&prior.cost(&s.features), spec.rows, spec.cols, &s.demo, &mdp)).sum::<f64>() / 2.0;
-    let got = report.nll_per_trajectory as f64;
-    assert!((got - reference).abs() < 2e-3 * reference, "eval {got} vs the definition {reference}");
+    for (s, &got) in samples.iter().zip(&report.demo_nll) {
+        let reference = reference_nll(&prior.cost(&s.features), spec.rows, spec.cols, &s.demo, &mdp);
+        assert!((got as f64 - reference).abs() < 2e-3 * reference, "eval {got} vs the definition {reference}");
+    }
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
     assert_eq!(report.n_demos, 2);
+    assert!((report.nll_per_trajectory - mean(&report.demo_nll)).abs() < 1e-4, "the mean of the demonstrations' NLL");
+    assert!((report.mhd_m - mean(&report.demo_mhd)).abs() < 1e-5, "the mean of the demonstrations' MHD");
     assert!(report.gt_roc_auc_inside.is_some() && report.n_gt_cells_inside > 1000);
-    assert!(report.mhd_m >= 0.0 && report.pr_auc > 0.0 && report.pr_auc <= 1.0);
 }
 
 #[test]
@@ -91,7 +94,19 @@ fn eval_command_writes_every_named_number() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    // The same evaluation through the library, on the same drives: every number the command
+    // wrote is the library's.
+    let params = |file| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("params").join(file);
+    let config: TrainConfig = irl_costmap::params::load(&params("train.yaml"), "costmap_train").unwrap();
+    let prior: PriorConfig = irl_costmap::params::load(&params("prior.yaml"), "costmap_train").unwrap();
+    let bags = DatasetConfig::find_bags(&[dir.path().join("bags")]).unwrap();
+    let drives: Vec<_> = bags.iter().map(|b| config.dataset.load_drive(b).unwrap()).collect();
+    let samples: Vec<&Sample> = drives.iter().flat_map(|d| d.samples.iter()).collect();
+    let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
+    let manual = CostFunction::Manual(prior);
+    let expected = evaluate("manual", &manual, &irl_costmap::eval::mdp_of(&manual, config.mdp), &samples, &eval).unwrap();
+    let expected = serde_json::to_value(&expected).unwrap();
     for key in [
         "nll_per_trajectory",
         "nll_per_step",
@@ -102,9 +117,10 @@ fn eval_command_writes_every_named_number() {
         "gt_roc_auc_outside",
         "n_demos",
         "n_collision_trajectories",
+        "published",
     ] {
-        assert!(report.get(key).is_some(), "missing {key}");
+        assert_eq!(written[key], expected[key], "{key}");
     }
-    assert!(report["n_demos"].as_u64().unwrap() >= 3);
+    assert!(written["n_demos"].as_u64().unwrap() >= 3);
     assert!(dir.path().join("pics/frame_00.png").is_file());
 }

@@ -1,7 +1,8 @@
 //! The MDP's invariants and its gradient, checked against the definitions of DESIGN.md
 //! section 3.
 
-use irl_costmap::mdp::{demo_visitation, rasterize, GridMdp, MdpConfig, MdpError, ACTIONS};
+use irl_costmap::demo::rasterize;
+use irl_costmap::mdp::{demo_visitation, GridMdp, MdpConfig, MdpError, ACTIONS};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;

@@ -39,7 +39,7 @@ fn main() -> ExitCode {
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("costmap_node: {e:#}");
+            eprintln!("costmap_node: {}", irl_costmap::error_chain(e.as_ref()));
             ExitCode::FAILURE
         }
     }

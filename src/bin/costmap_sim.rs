@@ -1,7 +1,9 @@
 //! costmap_sim: synthetic drives with the paper's corner cases, recorded as rosbag2 bags with
 //! ground truth. One bag per driver under `--out`.
 
+use anyhow::Context;
 use clap::Parser;
+use irl_costmap::params::set_from_flag;
 use irl_costmap::sim::{Scene, SimConfig};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -37,7 +39,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            eprintln!("costmap_sim: {err}");
+            eprintln!("costmap_sim: {}", irl_costmap::error_chain(err.as_ref()));
             ExitCode::FAILURE
         }
     }
@@ -45,14 +47,14 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     let mut config: SimConfig = irl_costmap::params::load(&cli.params, "costmap_sim")?;
-    config.scene = cli.scene.unwrap_or(config.scene);
-    config.seed = cli.seed.unwrap_or(config.seed);
-    config.duration = cli.duration.unwrap_or(config.duration);
-    config.drivers = cli.drivers.unwrap_or(config.drivers);
+    set_from_flag(&mut config.scene, cli.scene);
+    set_from_flag(&mut config.seed, cli.seed);
+    set_from_flag(&mut config.duration, cli.duration);
+    set_from_flag(&mut config.drivers, cli.drivers);
     config.points |= cli.points;
     config.validate().map_err(anyhow::Error::msg)?;
 
-    std::fs::create_dir_all(&cli.out)?;
+    std::fs::create_dir_all(&cli.out).with_context(|| cli.out.display().to_string())?;
     let total = config.frames_per_driver() * config.drivers as u64;
     let bar = irl_costmap::progress::count_bar(total, &format!("{} seed {}", config.scene.name(), config.seed));
     let start = Instant::now();

@@ -1,12 +1,14 @@
 //! costmap_train: the offline side of irl_costmap: inspect bags (and, as the project grows,
 //! pretrain, refine, evaluate and report).
 
+use anyhow::Context;
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
 use irl_costmap::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache, Split};
 use irl_costmap::eval::EvalConfig;
+use irl_costmap::params::set_from_flag;
 use irl_costmap::pipeline::CostFunction;
-use irl_costmap::train::{EpochReport, Mode, Progress, TrainConfig};
+use irl_costmap::train::{EpochReport, Mode, PretrainCells, Progress, TrainConfig};
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -101,6 +103,9 @@ struct TrainArgs {
     /// Prior-regression epochs (mode pretrained).
     #[arg(long)]
     pretrain_epochs: Option<usize>,
+    /// The cells the prior regression fits.
+    #[arg(long, value_enum)]
+    pretrain_cells: Option<PretrainCells>,
     /// MEDIRL learning rate.
     #[arg(long)]
     lr: Option<f64>,
@@ -192,12 +197,13 @@ fn run_report(args: ReportArgs) -> anyhow::Result<()> {
             let source = CostFunction::load(name, prior, &device)?;
             // A model is named by its file's stem, so that reports of several seeds pool by name.
             let short = std::path::Path::new(name).file_stem().map_or(name.clone(), |s| s.to_string_lossy().into_owned());
-            Ok(irl_costmap::report::Entry { name: short, mdp: source.mdp(config.mdp), source })
+            Ok(irl_costmap::report::Entry { name: short, mdp: irl_costmap::eval::mdp_of(&source, config.mdp), source })
         })
         .collect::<anyhow::Result<_>>()?;
     let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
     irl_costmap::report::report(&entries, &samples, &eval, &args.out)?;
-    print!("{}", std::fs::read_to_string(args.out.join("report.md"))?);
+    let md = args.out.join("report.md");
+    print!("{}", std::fs::read_to_string(&md).with_context(|| md.display().to_string())?);
     Ok(())
 }
 
@@ -207,7 +213,6 @@ enum SplitChoice {
     All,
 }
 
-/// Reads every bag into drives, with a progress bar.
 /// The sample caches of `bags` in `dir`, building what is missing or stale (with a bar over
 /// the bytes of the bags read).
 fn open_caches(config: &DatasetConfig, dir: &std::path::Path, bags: &[PathBuf]) -> anyhow::Result<Vec<SampleCache>> {
@@ -233,6 +238,7 @@ fn open_caches(config: &DatasetConfig, dir: &std::path::Path, bags: &[PathBuf]) 
     Ok(caches)
 }
 
+/// Reads every bag into drives, with a progress bar.
 fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<irl_costmap::dataset::Drive>> {
     let bags = DatasetConfig::find_bags(paths)?;
     let bar = irl_costmap::progress::count_bar(bags.len() as u64, "reading bags");
@@ -251,7 +257,7 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     let device = irl_costmap::device();
     let name = args.model.as_ref().map_or("manual".to_string(), |m| m.display().to_string());
     let source = CostFunction::load(&name, prior, &device)?;
-    let mdp = source.mdp(config.mdp);
+    let mdp = irl_costmap::eval::mdp_of(&source, config.mdp);
     let report = irl_costmap::eval::evaluate(
         &name,
         &source,
@@ -259,9 +265,9 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
         &samples,
         &EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() },
     )?;
-    std::fs::write(&args.json, serde_json::to_string_pretty(&report)?)?;
+    std::fs::write(&args.json, serde_json::to_string_pretty(&report)?).with_context(|| args.json.display().to_string())?;
     if let Some(dir) = &args.pictures {
-        std::fs::create_dir_all(dir)?;
+        std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
         for (i, s) in samples.iter().take(6).enumerate() {
             let png = dir.join(format!("frame_{i:02}.png"));
             irl_costmap::viz::sample_picture(s, &source.cost(&s.features)?, &source.output())
@@ -333,13 +339,14 @@ impl Progress for Bars {
 
 fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let mut config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
-    config.mode = args.mode.unwrap_or(config.mode);
-    config.epochs = args.epochs.unwrap_or(config.epochs);
-    config.pretrain_epochs = args.pretrain_epochs.unwrap_or(config.pretrain_epochs);
-    config.lr = args.lr.unwrap_or(config.lr);
-    config.batch_size = args.batch_size.unwrap_or(config.batch_size);
-    config.seed = args.seed.unwrap_or(config.seed);
-    config.dataset.frame_stride = args.frame_stride.unwrap_or(config.dataset.frame_stride);
+    set_from_flag(&mut config.mode, args.mode);
+    set_from_flag(&mut config.epochs, args.epochs);
+    set_from_flag(&mut config.pretrain_epochs, args.pretrain_epochs);
+    set_from_flag(&mut config.pretrain_cells, args.pretrain_cells);
+    set_from_flag(&mut config.lr, args.lr);
+    set_from_flag(&mut config.batch_size, args.batch_size);
+    set_from_flag(&mut config.seed, args.seed);
+    set_from_flag(&mut config.dataset.frame_stride, args.frame_stride);
     config.validate()?;
 
     let bags = DatasetConfig::find_bags(&args.bags)?;
@@ -393,8 +400,7 @@ fn main() -> ExitCode {
     match run(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(err) => {
-            // The library's errors carry their causes in one line.
-            eprintln!("costmap_train: {err}");
+            eprintln!("costmap_train: {}", irl_costmap::error_chain(err.as_ref()));
             ExitCode::FAILURE
         }
     }
@@ -407,7 +413,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Report(args) => run_report(args)?,
         Command::Pool { reports, out } => {
             irl_costmap::report::pool(&reports, &out)?;
-            print!("{}", std::fs::read_to_string(out.join("pooled.md"))?);
+            let md = out.join("pooled.md");
+            print!("{}", std::fs::read_to_string(&md).with_context(|| md.display().to_string())?);
         }
         Command::Bags { command: BagsCommand::Info { bag } } => {
             let reader = BagReader::open(&bag)?;
@@ -420,14 +427,19 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             print!("{info}");
         }
         Command::Bags { command: BagsCommand::Frame { bag, index, demo_length, png, model, prior } } => {
-            let reader = BagReader::open(&bag)?;
             let prior: irl_costmap::prior::PriorConfig = irl_costmap::params::load(&prior, "costmap_train")?;
             let model = model
                 .map(|m| irl_costmap::model::CostModel::load(&m, &irl_costmap::device()))
                 .transpose()?
                 .map(|m| CostFunction::Model(Box::new(m)));
-            let picture = irl_costmap::viz::bag_frame(&reader, index, demo_length, Some(&prior), model.as_ref())?
-                .ok_or_else(|| anyhow::anyhow!("{} has no /lidar/grid frame #{index}", bag.display()))?;
+            let config = DatasetConfig { demo_length, ..DatasetConfig::default() };
+            let frame = config.frame(&bag, index)?.ok_or_else(|| anyhow::anyhow!("{} has no input frame #{index}", bag.display()))?;
+            let features = &frame.features;
+            let mut panels = vec![irl_costmap::viz::cost_image(features.spec, &prior.cost(features))];
+            if let Some(model) = &model {
+                panels.push(irl_costmap::viz::published_image(features, &model.cost(features)?, &model.output()));
+            }
+            let picture = irl_costmap::viz::frame_picture(&frame, panels);
             picture.save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
             println!("{}", png.display());
         }

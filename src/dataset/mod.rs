@@ -6,12 +6,13 @@ mod cache;
 pub use cache::{bag_bytes, CacheState, SampleCache};
 
 use crate::bag::{BagError, BagReader};
+use crate::demo::rasterize;
 use crate::demo::Trajectory;
 use crate::grid::{AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
-use crate::mdp::rasterize;
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
+use crate::topics;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use serde::{Deserialize, Serialize};
@@ -53,11 +54,11 @@ pub struct DatasetConfig {
 impl Default for DatasetConfig {
     fn default() -> Self {
         DatasetConfig {
-            grid_topic: "/lidar/grid".into(),
-            points_topic: "/lidar/points".into(),
-            odom_topic: "/odom".into(),
-            truth_topic: "/ground_truth/cost".into(),
-            corner_cases_topic: "/ground_truth/corner_cases".into(),
+            grid_topic: topics::GRID.into(),
+            points_topic: topics::POINTS.into(),
+            odom_topic: topics::ODOM.into(),
+            truth_topic: topics::TRUTH.into(),
+            corner_cases_topic: topics::CORNER_CASES.into(),
             demo_length: 15.0,
             frame_stride: 10,
             grid: GridSpec::default(),
@@ -125,6 +126,17 @@ struct Scan<H> {
     frames: Vec<(u64, H)>,
     /// Input frames in the bag, those skipped by `frame_stride` included.
     frames_seen: usize,
+}
+
+/// One input frame of a bag with what a picture of it shows.
+#[derive(Debug, Clone)]
+pub struct BagFrame {
+    pub features: FeatureGrid,
+    /// Its ground truth, where the bag records one (simulator bags).
+    pub truth: Option<OccupancyGrid>,
+    /// The path driven next (`demo_length` metres) in the grid's frame; `None` when the drive
+    /// ends first.
+    pub path: Option<Vec<(f32, f32)>>,
 }
 
 /// The vehicle's future path from a grid frame, in that grid's frame.
@@ -247,6 +259,21 @@ impl DatasetConfig {
             }
         }
         Ok(drive)
+    }
+
+    /// Input frame `index` (0 = the first) of a bag, in one pass over it (a point-cloud bag's
+    /// clouds accumulated as for training); `None` when the bag has fewer frames.
+    pub fn frame(&self, bag: &Path, index: usize) -> Result<Option<BagFrame>, DatasetError> {
+        let every_frame = DatasetConfig { frame_stride: 1, ..self.clone() };
+        let mut seen = 0;
+        let keep = |features, _: &str, _| {
+            seen += 1;
+            Ok((seen - 1 == index).then_some(features))
+        };
+        let mut scan = every_frame.scan(bag, true, keep, |_| {})?;
+        let Some((stamp, features)) = scan.frames.into_iter().find_map(|(stamp, f)| Some(stamp).zip(f)) else { return Ok(None) };
+        let (truth, path) = (scan.truths.remove(&stamp), scan.trajectory.future_path(stamp, self.demo_length));
+        Ok(Some(BagFrame { features, truth, path }))
     }
 
     /// The demonstration that starts at a grid frame of time `stamp`: the future path of

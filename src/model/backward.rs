@@ -13,7 +13,8 @@
 //! - max pooling sends each gradient to the input that was the maximum, bilinear upsampling
 //!   sends it back with the weights it read with.
 
-use super::cpu::{bilinear_taps, Act, Conv, CpuNet, ForwardPass, Maps, BLOCK};
+use super::cpu::{bilinear_taps, Conv, CpuNet, ForwardPass, Maps, BLOCK};
+use super::Activation;
 use crate::fastmath::madd;
 use multiversion::multiversion;
 use rayon::prelude::*;
@@ -75,26 +76,26 @@ impl CpuNet {
             }
         });
         weight_gradient(&[&pass.mixed], &dz_out, self.out_1x1.k, &mut grads.out_1x1);
-        let dmixed = self.out_1x1.transposed().forward(&[&dz_out], Act::Identity, 0);
+        let dmixed = self.out_1x1.transposed().forward(&[&dz_out], None, 0);
 
         let dz_mix = through_activation(&dmixed, &pass.mixed, self.act, 0);
         weight_gradient(&[&pass.full, &pass.up], &dz_mix, self.mix_1x1.k, &mut grads.mix_1x1);
         // The gradients of the two concatenated inputs: `full` in the first channels, `up`
         // after them; the pooled branch's gradient is added to the first part below.
-        let mut dconcat = self.mix_1x1.transposed().forward(&[&dz_mix], Act::Identity, 0);
+        let mut dconcat = self.mix_1x1.transposed().forward(&[&dz_mix], None, 0);
 
         let dcoarse = upsample_backward(&dconcat, pass.full.channels, &pass.coarse);
         let dz_b = through_activation(&dcoarse, &pass.coarse, self.act, self.coarse_3x3_b.k / 2);
         weight_gradient(&[&pass.coarse_a], &dz_b, self.coarse_3x3_b.k, &mut grads.coarse_3x3_b);
-        let dcoarse_a = self.coarse_3x3_b.transposed().forward(&[&dz_b], Act::Identity, 0);
+        let dcoarse_a = self.coarse_3x3_b.transposed().forward(&[&dz_b], None, 0);
         let dz_a = through_activation(&dcoarse_a, &pass.coarse_a, self.act, self.coarse_3x3_a.k / 2);
         weight_gradient(&[&pass.pooled], &dz_a, self.coarse_3x3_a.k, &mut grads.coarse_3x3_a);
-        let dpooled = self.coarse_3x3_a.transposed().forward(&[&dz_a], Act::Identity, 0);
+        let dpooled = self.coarse_3x3_a.transposed().forward(&[&dz_a], None, 0);
         add_max_pool_backward(&mut dconcat, &pass.full, &pass.pooled, &dpooled);
 
         let dz_3x3 = through_activation(&dconcat, &pass.full, self.act, self.full_3x3.k / 2);
         weight_gradient(&[&pass.full_5x5], &dz_3x3, self.full_3x3.k, &mut grads.full_3x3);
-        let dfull_5x5 = self.full_3x3.transposed().forward(&[&dz_3x3], Act::Identity, 0);
+        let dfull_5x5 = self.full_3x3.transposed().forward(&[&dz_3x3], None, 0);
         let dz_5x5 = through_activation(&dfull_5x5, &pass.full_5x5, self.act, 0);
         weight_gradient(&[&pass.x], &dz_5x5, self.full_5x5.k, &mut grads.full_5x5);
     }
@@ -102,7 +103,7 @@ impl CpuNet {
 
 /// dL/dz = dL/dy x act'(z) for the layer output `y = act(z)`, from dL/dy in the first
 /// `y.channels` channels of `grad`; into new maps with `margin` (for the next convolution).
-fn through_activation(grad: &Maps, y: &Maps, act: Act, margin: usize) -> Maps {
+fn through_activation(grad: &Maps, y: &Maps, act: Activation, margin: usize) -> Maps {
     let mut out = Maps::zeros(y.channels, y.rows, y.cols, margin);
     let (stride, cols) = (out.stride, out.cols);
     out.interior_rows_mut().for_each(|(r, row)| {
@@ -111,9 +112,8 @@ fn through_activation(grad: &Maps, y: &Maps, act: Act, margin: usize) -> Maps {
             let v = &y.row(r as isize, c)[y.margin..y.margin + cols];
             let o = &mut row[c * stride + margin..c * stride + margin + cols];
             match act {
-                Act::Sigmoid => o.iter_mut().zip(g.iter().zip(v)).for_each(|(o, (g, v))| *o = g * v * (1.0 - v)),
-                Act::Relu => o.iter_mut().zip(g.iter().zip(v)).for_each(|(o, (g, v))| *o = if *v > 0.0 { *g } else { 0.0 }),
-                Act::Identity => o.copy_from_slice(g),
+                Activation::Sigmoid => o.iter_mut().zip(g.iter().zip(v)).for_each(|(o, (g, v))| *o = g * v * (1.0 - v)),
+                Activation::Relu => o.iter_mut().zip(g.iter().zip(v)).for_each(|(o, (g, v))| *o = if *v > 0.0 { *g } else { 0.0 }),
             }
         }
     });

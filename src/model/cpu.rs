@@ -86,15 +86,6 @@ impl Maps {
     }
 }
 
-/// What a convolution applies to its sums: the network's activations, or nothing (the
-/// backward pass's convolutions of gradients).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) enum Act {
-    Sigmoid,
-    Relu,
-    Identity,
-}
-
 /// A 'same'-padded convolution with its weights laid out for the kernel:
 /// `weights[((block * cin + ci) * k + ky) * k + kx][co % 16]`, zero for missing channels.
 #[derive(Debug, Clone)]
@@ -148,9 +139,10 @@ impl Conv {
         Conv { cin, cout, k, dense: w, weights, bias }
     }
 
-    /// `act(conv(inputs) + bias)` into new maps with `margin`; `inputs` are concatenated along
-    /// channels, each with a margin of at least k/2.
-    pub(super) fn forward(&self, inputs: &[&Maps], act: Act, margin: usize) -> Maps {
+    /// `act(conv(inputs) + bias)` into new maps with `margin` (no activation with `None`: the
+    /// backward pass's convolutions of gradients); `inputs` are concatenated along channels,
+    /// each with a margin of at least k/2.
+    pub(super) fn forward(&self, inputs: &[&Maps], act: Option<Activation>, margin: usize) -> Maps {
         let (rows, cols) = (inputs[0].rows, inputs[0].cols);
         debug_assert_eq!(inputs.iter().map(|m| m.channels).sum::<usize>(), self.cin);
         let pad = self.k / 2;
@@ -183,7 +175,7 @@ fn conv_row(
     bias: &[f32; BLOCK],
     k: usize,
     cols: usize,
-    act: Act,
+    act: Option<Activation>,
     out: &mut [f32],
     outs: &[usize],
 ) {
@@ -210,7 +202,7 @@ unsafe fn conv_row_avx512(
     bias: &[f32; BLOCK],
     k: usize,
     cols: usize,
-    act: Act,
+    act: Option<Activation>,
     out: &mut [f32],
     outs: &[usize],
 ) {
@@ -246,7 +238,7 @@ fn conv_row_portable(
     bias: &[f32; BLOCK],
     k: usize,
     cols: usize,
-    act: Act,
+    act: Option<Activation>,
     out: &mut [f32],
     outs: &[usize],
 ) {
@@ -270,12 +262,12 @@ fn conv_row_portable(
 /// Activation (over the whole tile: one vectorised loop), then the valid pixels of a tile
 /// `[pixel][channel]` into each channel's row.
 #[inline(always)]
-fn store(tile: &mut [[f32; BLOCK]; LANES], act: Act, x0: usize, cols: usize, out: &mut [f32], outs: &[usize], fma: bool) {
+fn store(tile: &mut [[f32; BLOCK]; LANES], act: Option<Activation>, x0: usize, cols: usize, out: &mut [f32], outs: &[usize], fma: bool) {
     let values = tile.as_flattened_mut();
     match act {
-        Act::Sigmoid => values.iter_mut().for_each(|v| *v = sigmoid(*v, fma)),
-        Act::Relu => values.iter_mut().for_each(|v| *v = v.max(0.0)),
-        Act::Identity => {}
+        Some(Activation::Sigmoid) => values.iter_mut().for_each(|v| *v = sigmoid(*v, fma)),
+        Some(Activation::Relu) => values.iter_mut().for_each(|v| *v = v.max(0.0)),
+        None => {}
     }
     for (l, px) in tile[..(cols - x0).min(LANES)].iter().enumerate() {
         for (&v, &o) in px.iter().zip(outs) {
@@ -340,7 +332,7 @@ pub struct CpuNet {
     pub(super) coarse_3x3_b: Conv,
     pub(super) mix_1x1: Conv,
     pub(super) out_1x1: Conv,
-    pub(super) act: Act,
+    pub(super) act: Activation,
 }
 
 /// Every layer's output of one forward pass, kept for the backward pass (`backward.rs`).
@@ -367,10 +359,7 @@ impl CpuNet {
             coarse_3x3_b: Conv::from_burn(&net.coarse_3x3_b),
             mix_1x1: Conv::from_burn(&net.mix_1x1),
             out_1x1: Conv::from_burn(&net.out_1x1),
-            act: match net.activation {
-                Activation::Sigmoid => Act::Sigmoid,
-                Activation::Relu => Act::Relu,
-            },
+            act: net.activation,
         }
     }
 
@@ -391,14 +380,14 @@ impl CpuNet {
                 row[c * stride + m..c * stride + m + cols].copy_from_slice(&input[(c * rows + y) * cols..(c * rows + y + 1) * cols]);
             }
         });
-        let full_5x5 = self.full_5x5.forward(&[&x], self.act, self.full_3x3.k / 2);
-        let full = self.full_3x3.forward(&[&full_5x5], self.act, 0);
+        let full_5x5 = self.full_5x5.forward(&[&x], Some(self.act), self.full_3x3.k / 2);
+        let full = self.full_3x3.forward(&[&full_5x5], Some(self.act), 0);
         let pooled = max_pool(&full, self.coarse_3x3_a.k / 2);
-        let coarse_a = self.coarse_3x3_a.forward(&[&pooled], self.act, self.coarse_3x3_b.k / 2);
-        let coarse = self.coarse_3x3_b.forward(&[&coarse_a], self.act, 0);
+        let coarse_a = self.coarse_3x3_a.forward(&[&pooled], Some(self.act), self.coarse_3x3_b.k / 2);
+        let coarse = self.coarse_3x3_b.forward(&[&coarse_a], Some(self.act), 0);
         let up = upsample(&coarse, rows, cols);
-        let mixed = self.mix_1x1.forward(&[&full, &up], self.act, 0);
-        let cost = self.out_1x1.forward(&[&mixed], Act::Sigmoid, 0);
+        let mixed = self.mix_1x1.forward(&[&full, &up], Some(self.act), 0);
+        let cost = self.out_1x1.forward(&[&mixed], Some(Activation::Sigmoid), 0);
         let cost = (0..rows * cols).map(|k| cost.get(k / cols, 0, k % cols)).collect();
         ForwardPass { x, full_5x5, full, pooled, coarse_a, coarse, up, mixed, cost }
     }
@@ -437,7 +426,7 @@ mod tests {
             (0..cin * k * k).map(|i| std::array::from_fn(|co| ((i * 17 + co * 5) % 11) as f32 / 11.0 - 0.5)).collect();
         let bias: [f32; BLOCK] = std::array::from_fn(|co| co as f32 * 0.01);
         let outs: Vec<usize> = (0..BLOCK).map(|co| co * cols).collect();
-        for act in [Act::Sigmoid, Act::Relu] {
+        for act in [Some(Activation::Sigmoid), Some(Activation::Relu)] {
             let (mut a, mut b) = (vec![0.0; BLOCK * cols], vec![0.0; BLOCK * cols]);
             conv_row(&taps, &weights, &bias, k, cols, act, &mut a, &outs);
             conv_row_portable(&taps, &weights, &bias, k, cols, act, &mut b, &outs);

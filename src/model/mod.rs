@@ -51,7 +51,7 @@ pub fn input_window(window: &Window) -> Window {
 }
 
 /// Hidden activation of the network.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Activation {
     Sigmoid,
@@ -264,6 +264,9 @@ impl ModelHeader {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct TrainingRecord {
     pub mode: String,
+    /// The cells the prior regression fitted (`all` or `observed`), for mode `pretrained`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pretrain_cells: Option<String>,
     pub pretrain_epochs: usize,
     pub epochs: usize,
     pub best_val_nll: Option<f32>,
@@ -392,32 +395,26 @@ impl CostModel {
     }
 }
 
-/// The [`ModelHeader`] in a SafeTensors file's metadata (an 8-byte length, then JSON).
+/// The [`ModelHeader`] in a SafeTensors file's metadata, after the `safetensors` crate has
+/// checked the file whole (header, tensor offsets, and that the tensors fill the file: a file
+/// cut short fails here, not at first use).
 pub fn read_header(path: &Path) -> Result<ModelHeader, ModelError> {
     let not = |why: String| ModelError::NotAModel { path: path.into(), why };
     let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: path.into(), source })?;
-    let len = bytes
-        .get(..8)
-        .map(|b| u64::from_le_bytes(b.try_into().unwrap()))
-        .ok_or_else(|| not(format!("{} bytes, too short for a SafeTensors header", bytes.len())))?;
-    let json = bytes
-        .get(8..8 + len.min(bytes.len() as u64) as usize)
-        .filter(|j| j.len() as u64 == len)
-        .ok_or_else(|| not(format!("header of {len} bytes but the file has {}", bytes.len())))?;
-    let value: serde_json::Value = serde_json::from_slice(json).map_err(|e| not(format!("header is not JSON: {e}")))?;
-    let text = value
-        .get("__metadata__")
+    let (_, metadata) = safetensors::SafeTensors::read_metadata(&bytes).map_err(|e| match e {
+        safetensors::SafeTensorError::MetadataIncompleteBuffer => {
+            not(format!("truncated or padded: {} bytes are not what its header describes", bytes.len()))
+        }
+        e => not(format!("not a SafeTensors file ({} bytes): {e}", bytes.len())),
+    })?;
+    let text = metadata
+        .metadata()
+        .as_ref()
         .and_then(|m| m.get(METADATA_KEY))
-        .and_then(|t| t.as_str())
         .ok_or_else(|| not("no irl_costmap header in its metadata".into()))?;
     let header: ModelHeader = serde_json::from_str(text).map_err(|e| not(format!("bad irl_costmap header: {e}")))?;
     if header.format != FORMAT {
         return Err(not(format!("format `{}`, this build reads `{FORMAT}`", header.format)));
-    }
-    // The tensors follow the header: a file cut short fails here, not at first use.
-    let data_len = value.as_object().into_iter().flatten().filter_map(|(_, t)| t.get("data_offsets")?.get(1)?.as_u64()).max().unwrap_or(0);
-    if (bytes.len() as u64) < 8 + len + data_len {
-        return Err(not(format!("truncated: {} bytes, the header promises {}", bytes.len(), 8 + len + data_len)));
     }
     Ok(header)
 }

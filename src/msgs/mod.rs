@@ -27,12 +27,6 @@ pub trait RosMessage: serde::Serialize + serde::de::DeserializeOwned {
     /// `pkg/msg/Type`, as rosbag2 names schemas and metadata.yaml names topic types.
     const TYPE_NAME: &'static str;
 
-    /// The DDS type name ROS 2 uses on the wire: `pkg::msg::dds_::Type_`.
-    fn dds_type_name() -> String {
-        let (pkg, name) = Self::type_parts();
-        format!("{pkg}::msg::dds_::{name}_")
-    }
-
     /// (`pkg`, `Type`).
     fn type_parts() -> (&'static str, &'static str) {
         split_type_name(Self::TYPE_NAME)

@@ -20,6 +20,7 @@ use crate::model::ModelError;
 use crate::params::ParamsError;
 use crate::pipeline::{CostFunction, CostMapper, FeatureSource, OutputConfig};
 use crate::prior::PriorConfig;
+use crate::topics;
 use ros_args::{NodeNames, RosArgs, RosArgsError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -27,15 +28,15 @@ use std::path::PathBuf;
 /// The node's name unless `-r __node:=` says otherwise.
 pub const NODE_NAME: &str = "irl_costmap";
 /// Input topics per `input.kind` (remap them with `-r`).
-pub const GRID_TOPIC: &str = "/lidar/grid";
-pub const POINTS_TOPIC: &str = "/lidar/points";
+pub const GRID_TOPIC: &str = topics::GRID;
+pub const POINTS_TOPIC: &str = topics::POINTS;
 /// Output topics, under the node's name.
 pub const COSTMAP_TOPIC: &str = "~/costmap";
 pub const COSTMAP_RAW_TOPIC: &str = "~/costmap_raw";
-pub const DIAGNOSTICS_TOPIC: &str = "/diagnostics";
-pub const CLOCK_TOPIC: &str = "/clock";
+pub const DIAGNOSTICS_TOPIC: &str = topics::DIAGNOSTICS;
+pub const CLOCK_TOPIC: &str = topics::CLOCK;
 /// Odometry that places point clouds (`input.kind: point_cloud`).
-pub const ODOM_TOPIC: &str = "/odom";
+pub const ODOM_TOPIC: &str = topics::ODOM;
 
 /// Which message the node reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -83,6 +84,7 @@ pub struct NodeParams {
     pub free_level: Option<f32>,
     pub trinary: bool,
     pub trust_radius: f32,
+    pub footprint_radius: f32,
     /// Also publish `nav2_msgs/Costmap` on `~/costmap_raw`.
     pub publish_raw: bool,
     /// Stamp logs and diagnostics with `/clock` (rosgraph_msgs/Clock) instead of the wall clock.
@@ -104,6 +106,7 @@ impl Default for NodeParams {
             free_level: None,
             trinary: output.trinary,
             trust_radius: output.trust_radius,
+            footprint_radius: output.footprint_radius,
             publish_raw: false,
             use_sim_time: false,
             diagnostics_period: 1.0,
@@ -162,6 +165,9 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     if !(params.trust_radius >= 0.0) {
         return invalid("trust_radius", format!("{} m: must not be negative", params.trust_radius));
     }
+    if !(params.footprint_radius >= 0.0) {
+        return invalid("footprint_radius", format!("{} m: must not be negative", params.footprint_radius));
+    }
     let cost = CostFunction::load(&params.model, params.prior, device)?;
     let threshold = params.threshold.unwrap_or(cost.threshold());
     if !(threshold > 0.0 && threshold <= 1.0) {
@@ -195,7 +201,13 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
             format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution),
         );
     }
-    let output = OutputConfig { threshold, free_level, trinary: params.trinary, trust_radius: params.trust_radius };
+    let output = OutputConfig {
+        threshold,
+        free_level,
+        trinary: params.trinary,
+        trust_radius: params.trust_radius,
+        footprint_radius: params.footprint_radius,
+    };
     let source = FeatureSource::new(grid, accumulation, params.input.ground_z, params.input.odom_tolerance);
     let mapper = CostMapper { cost, output, publish_raw: params.publish_raw };
     Ok(Configured { names, params, source, mapper, files_without_section })

@@ -6,10 +6,10 @@
 //! avoids and what it does not; and routes chain without stopping to pivot: before a route
 //! ends, the next is planned from a few metres before its end toward a goal ahead.
 
-use super::scenes::CornerCase;
 use super::world::{Material, World};
 use crate::grid::distance_transform;
 use crate::pose::Pose2;
+use crate::topics::CornerCase;
 use rand::Rng;
 use rand_distr::StandardNormal;
 use std::cmp::Reverse;

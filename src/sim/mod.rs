@@ -11,9 +11,10 @@ mod lidar;
 mod scenes;
 mod world;
 
+pub use crate::topics::CornerCase;
 pub use driver::{wrap_angle, Drive, DriverStyle, PlanningMap, PLAN_RESOLUTION};
 pub use lidar::{Blocks, LidarConfig};
-pub use scenes::{corner_cases, CornerCase, Scene, WORLD_RESOLUTION};
+pub use scenes::{corner_cases, Scene, WORLD_RESOLUTION};
 pub use world::{Material, World};
 
 use crate::bag::{BagError, BagWriter, Qos};
@@ -26,6 +27,7 @@ use crate::msgs::rosgraph_msgs::Clock;
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
 use crate::pose::Pose2;
+use crate::topics;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -204,12 +206,12 @@ impl SimConfig {
         let mut history = ScanHistory::new(self.accumulation);
 
         let mut bag = BagWriter::create(dir)?;
-        let grid_topic = bag.add_topic::<GridMap>("/lidar/grid", &[Qos::sensor_data(5)])?;
-        let truth_topic = bag.add_topic::<OccupancyGrid>("/ground_truth/cost", &[Qos::reliable(5)])?;
-        let corner_topic = bag.add_topic::<OccupancyGrid>("/ground_truth/corner_cases", &[Qos::reliable(5)])?;
-        let odom_topic = bag.add_topic::<Odometry>("/odom", &[Qos::reliable(50)])?;
-        let clock_topic = bag.add_topic::<Clock>("/clock", &[Qos::reliable(1)])?;
-        let points_topic = if self.points { Some(bag.add_topic::<PointCloud2>("/lidar/points", &[Qos::sensor_data(5)])?) } else { None };
+        let grid_topic = bag.add_topic::<GridMap>(topics::GRID, &[Qos::sensor_data(5)])?;
+        let truth_topic = bag.add_topic::<OccupancyGrid>(topics::TRUTH, &[Qos::reliable(5)])?;
+        let corner_topic = bag.add_topic::<OccupancyGrid>(topics::CORNER_CASES, &[Qos::reliable(5)])?;
+        let odom_topic = bag.add_topic::<Odometry>(topics::ODOM, &[Qos::reliable(50)])?;
+        let clock_topic = bag.add_topic::<Clock>(topics::CLOCK, &[Qos::reliable(1)])?;
+        let points_topic = if self.points { Some(bag.add_topic::<PointCloud2>(topics::POINTS, &[Qos::sensor_data(5)])?) } else { None };
 
         let steps_per_frame = (self.odom_rate / self.frame_rate) as u64;
         let dt = 1.0 / self.odom_rate as f32;

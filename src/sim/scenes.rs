@@ -5,6 +5,7 @@
 use super::world::{Material, World};
 use crate::grid::distance_transform;
 use crate::pose::Pose2;
+use crate::topics::CornerCase;
 use rand::Rng;
 
 /// World resolution: fine enough that a 0.1 m bollard is a disc of cells.
@@ -163,55 +164,6 @@ fn city(rng: &mut impl Rng) -> World {
     w.fill_box(92.0, 70.0, 98.0, 96.0, Material::Building, 8.0);
     w.perimeter(0.3, WALL_TOP);
     w
-}
-
-/// Corner-case classes per world cell, for evaluation: what each cell is an instance of.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(i8)]
-pub enum CornerCase {
-    None = 0,
-    Stairs = 1,
-    Grass = 2,
-    BollardCore = 3,
-    /// Cells the truth calls free within 0.7 m of a bollard (the prior's 0.6 m inflation plus
-    /// a cell): the room a careful driver has that the prior takes away.
-    BollardSurroundings = 4,
-    /// The drivable surface of a grated ramp.
-    Slope = 5,
-    /// The drivable floor under a deck.
-    UnderpassFloor = 6,
-}
-
-impl CornerCase {
-    pub const ALL: [CornerCase; 6] = [
-        CornerCase::Stairs,
-        CornerCase::Grass,
-        CornerCase::BollardCore,
-        CornerCase::BollardSurroundings,
-        CornerCase::Slope,
-        CornerCase::UnderpassFloor,
-    ];
-
-    pub fn from_code(code: i8) -> CornerCase {
-        CornerCase::ALL.into_iter().find(|c| *c as i8 == code).unwrap_or(CornerCase::None)
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            CornerCase::None => "none",
-            CornerCase::Stairs => "stairs",
-            CornerCase::Grass => "grass",
-            CornerCase::BollardCore => "bollard core",
-            CornerCase::BollardSurroundings => "bollard surroundings",
-            CornerCase::Slope => "slope",
-            CornerCase::UnderpassFloor => "underpass floor",
-        }
-    }
-
-    /// Whether the truth calls these cells lethal (the cost a good model gives them is high).
-    pub fn lethal(self) -> bool {
-        matches!(self, CornerCase::Stairs | CornerCase::Grass | CornerCase::BollardCore)
-    }
 }
 
 /// The corner-case class of every world cell; `lethal` is the true lethal mask (the drivable
