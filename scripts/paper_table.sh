@@ -2,10 +2,11 @@
 # The paper's comparison on simulator data, on three simulator seeds: per seed, thirteen 50 s
 # city drives (13 drivers) to train, validate and test on, and two 20 s drives of each
 # corner-case scene (the next seed, never trained on) for the corner-case table; the manual
-# prior, a scratch model, a pretrained model and the supervised oracle (regression to the
+# prior, a scratch model, a pretrained model (the prior regression over every cell, and over
+# observed cells only) and the supervised oracle (regression to the
 # ground truth: what the features allow, never shipped), evaluated side by side; then the
 # seeds pooled (paired bootstrap intervals over all their held-out demonstrations).
-# About 22 minutes on 2 cores. Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
+# About 40 minutes on 2 cores (13 min a seed). Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bin costmap_sim --bin costmap_train
@@ -22,7 +23,10 @@ for seed in 11 21 31; do
   for mode in scratch pretrained supervised; do
     $bin/costmap_train train --mode $mode --bags $s/city --out $s/$mode.safetensors --epochs 12 --pretrain-epochs 3 --seed $seed
   done
-  models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors
+  # The prior regression over observed cells only (DESIGN.md section 3: chosen by validation).
+  $bin/costmap_train train --mode pretrained --pretrain-cells observed --bags $s/city --out $s/pretrained_observed.safetensors \
+    --epochs 12 --pretrain-epochs 3 --seed $seed
+  models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/pretrained_observed.safetensors,$s/supervised.safetensors
   $bin/costmap_train report --models $models --bags $s/city --out $s/report_city
   $bin/costmap_train report --split all --models $models --bags $s/corners --out $s/report_corners
   echo "seed $seed done at $(( $(date +%s) - start )) s"

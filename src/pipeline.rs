@@ -132,7 +132,7 @@ impl OutputConfig {
     /// What a cell of cost `c`, `distance` metres from the vehicle, is when it is known
     /// (observed, or within the trust radius).
     fn known(&self, c: f32, distance: f32) -> Cell {
-        if c >= self.threshold && distance > self.footprint_radius {
+        if c >= self.threshold && distance >= self.footprint_radius {
             Cell::Lethal
         } else if c >= self.threshold {
             Cell::Free(1.0)

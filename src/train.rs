@@ -4,7 +4,7 @@
 //! resuming from it. The training loop lives here, apart from the model.
 
 use crate::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
-use crate::grid::{Window, CHANNELS};
+use crate::grid::{FeatureGrid, Window, CHANNELS};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::{
     input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord, FORMAT,
@@ -335,7 +335,7 @@ pub fn train(
         model.header.training.best_val_nll = state.best_val_nll;
         if best {
             // Calibrated beyond the footprint the node leaves out by default.
-            let levels = demo_levels(&model, train, config.threshold_recall, OutputConfig::default().footprint_radius)?;
+            let levels = demo_levels(|g| model.cost(g), train, config.threshold_recall, OutputConfig::default().footprint_radius)?;
             model.header.threshold = config.threshold.unwrap_or(levels.threshold);
             model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
             model.save(out)?;
@@ -434,20 +434,25 @@ pub struct DemoLevels {
     pub free_level: f32,
 }
 
-/// The lethal threshold and the free level of `model` on the demonstrations of `samples`,
-/// over their cells beyond `footprint_radius` of the vehicle (the node never publishes the
-/// cells within it lethal; see [`OutputConfig::footprint_radius`](crate::pipeline::OutputConfig)).
-pub fn demo_levels(model: &CostModel, samples: &dyn SampleSet, recall: f32, footprint_radius: f32) -> Result<DemoLevels, TrainError> {
+/// The lethal threshold and the free level of a model's `cost` on the demonstrations of
+/// `samples`, over their cells beyond `footprint_radius` of the vehicle (the node never
+/// publishes the cells within it lethal; see [`OutputConfig::footprint_radius`]).
+pub fn demo_levels(
+    cost: impl Fn(&FeatureGrid) -> Result<Vec<f32>, ModelError>,
+    samples: &dyn SampleSet,
+    recall: f32,
+    footprint_radius: f32,
+) -> Result<DemoLevels, TrainError> {
     let every = samples.len().div_ceil(THRESHOLD_SAMPLES).max(1);
     let demo_costs = (0..samples.len())
         .step_by(every)
         .map(|i| {
             let s = samples.get(i)?;
-            let cost = model.cost(&s.features)?;
+            let cost = cost(&s.features)?;
             let spec = s.features.spec;
             let beyond = |k: usize| {
                 let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
-                x.hypot(y) > footprint_radius
+                x.hypot(y) >= footprint_radius
             };
             Ok(s.demo.iter().filter(|&&k| beyond(k)).map(|&k| cost[k]).collect())
         })
@@ -597,4 +602,39 @@ pub fn medirl_step(
         let loss = DemoMdp::within(cost, window, &samples[b].demo, config.mdp)?.loss()?;
         Ok((loss.nll, loss.grad))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dataset::Drive;
+    use crate::grid::GridSpec;
+    use crate::msgs::std_msgs::Header;
+
+    #[test]
+    fn levels_are_calibrated_on_the_demonstration_cells_beyond_the_footprint() {
+        let spec = GridSpec { rows: 9, cols: 9, resolution: 1.0 };
+        // From the vehicle's cell (0 m) along +x: 1, 2, 3 and 4 m out.
+        let demo: Vec<usize> = (4..9).map(|c| 4 * 9 + c).collect();
+        let sample = Sample {
+            features: FeatureGrid::empty(Header::default(), spec),
+            demo: demo.clone(),
+            demo_path: Vec::new(),
+            truth: None,
+            corner_cases: None,
+        };
+        let drives = vec![Drive { bag: "b".into(), samples: vec![sample], skipped_short: 0, frames: 1 }];
+        let cost = |_: &FeatureGrid| {
+            let mut c = vec![0.0; spec.cells()];
+            for (k, v) in demo.iter().zip([0.9, 0.8, 0.2, 0.25, 0.3]) {
+                c[*k] = v;
+            }
+            Ok(c)
+        };
+        // Within 1.5 m (the first two cells) the costs are left out.
+        let levels = demo_levels(cost, &drives, 1.0, 1.5).unwrap();
+        assert_eq!(levels, DemoLevels { threshold: 0.3f32.next_up(), free_level: 0.25 });
+        let all = demo_levels(cost, &drives, 1.0, 0.0).unwrap();
+        assert_eq!(all.threshold, 0.9f32.next_up());
+    }
 }

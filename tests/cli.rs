@@ -40,3 +40,28 @@ fn bags_info_on_a_missing_bag_fails_with_the_path() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("/no/such/bag/metadata.yaml: No such file"), "{err}");
 }
+
+#[test]
+fn bags_frame_draws_a_frame_and_names_a_missing_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("frame.png");
+    let root = env!("CARGO_MANIFEST_DIR");
+    let (bag, model) = (format!("{root}/bags/city_s7_d00"), format!("{root}/models/city_pretrained.safetensors"));
+    let frame = |index: &str| {
+        Command::new(env!("CARGO_BIN_EXE_costmap_train"))
+            .args(["bags", "frame", &bag, "--index", index, "--model", &model, "--png"])
+            .arg(&png)
+            .output()
+            .unwrap()
+    };
+    let out = frame("5");
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let picture = image::open(&png).unwrap();
+    // Six panels of 200 x 200 cells at 2 px, 6 px apart: max_z, range_z, intensity, the
+    // truth, the prior, the model.
+    assert_eq!((picture.width(), picture.height()), (6 * 400 + 5 * 6, 400));
+    let out = frame("100000");
+    assert!(!out.status.success());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(err.contains("city_s7_d00 has no input frame #100000"), "{err}");
+}

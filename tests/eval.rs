@@ -106,7 +106,8 @@ fn eval_command_writes_every_named_number() {
     let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
     let manual = CostFunction::Manual(prior);
     let expected = evaluate("manual", &manual, &irl_costmap::eval::mdp_of(&manual, config.mdp), &samples, &eval).unwrap();
-    let expected = serde_json::to_value(&expected).unwrap();
+    // Through text, as the command wrote it (f32 numbers at their shortest).
+    let expected: serde_json::Value = serde_json::from_str(&serde_json::to_string(&expected).unwrap()).unwrap();
     for key in [
         "nll_per_trajectory",
         "nll_per_step",

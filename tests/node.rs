@@ -211,13 +211,13 @@ fn the_node_serves_a_cyclone_dds_peer() {
     // The bad frames between them produced no maps, one throttled warning, and counts.
     let good: Vec<&serde_json::Value> = maps.iter().map(|m| &m["stamp"]).collect();
     assert!(r["all_costmap_stamps"].as_array().unwrap().iter().all(|s| good.contains(&s)), "no map for a bad frame");
-    let warnings: Vec<&str> = r["rosout"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .filter(|l| l["name"] == "irl_costmap" && l["level"] == 30)
-        .map(|l| l["msg"].as_str().unwrap())
-        .collect();
+    let warning_lines: Vec<&serde_json::Value> =
+        r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap" && l["level"] == 30).collect();
+    // /rosout names where each was logged, not the logger's own file.
+    for l in &warning_lines {
+        assert!(l["file"] == "src/node/dds.rs" && l["line"].as_u64().unwrap() > 0, "{l}");
+    }
+    let warnings: Vec<&str> = warning_lines.iter().map(|l| l["msg"].as_str().unwrap()).collect();
     assert_eq!(
         warnings.len(),
         2,

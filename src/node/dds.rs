@@ -4,7 +4,7 @@
 //! accumulated) and leaves the newest in a [`LatestSlot`]; the model runs on its own thread, so
 //! a slow model never blocks DDS and nothing queues without bound.
 
-use super::log::{Logger, RosClock};
+use super::log::{warn_throttled, RosClock, RosLog, Throttle};
 use super::ros_args::LogLevel;
 use super::{
     Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC, ODOM_TOPIC,
@@ -121,9 +121,10 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let node_name = NodeName::new(&names.namespace, &names.name).map_err(|e| dds(format!("node name {fq_name}"), format!("{e:?}")))?;
     let mut node = context.new_node(node_name, options).map_err(|e| dds(format!("node {fq_name}"), format!("{e:?}")))?;
     let clock = Arc::new(RosClock::new(params.use_sim_time));
-    let log = Arc::new(Logger::new(&fq_name, log_level, Some(node.logging_handle()), clock.clone()));
+    RosLog::new(&fq_name, log_level, Some(node.logging_handle()), clock.clone()).install();
+    let throttle = Arc::new(Throttle::default());
     for file in &files_without_section {
-        log.warn(&format!("params file {} has no section for {fq_name} or /**", file.display()));
+        log::warn!("params file {} has no section for {fq_name} or /**", file.display());
     }
 
     let costmap_topic = names.resolve(COSTMAP_TOPIC)?;
@@ -152,7 +153,7 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
 
     let model = params.model.clone();
     let accumulation = source.accumulation();
-    log.info(&format!(
+    log::info!(
         "model {model}: {}, free at {} and lethal at {}; {:?} input on {input_topic}{}, {} s accumulated; publishing {costmap_topic}{}{}",
         source.grid,
         mapper.output.free_level,
@@ -162,7 +163,7 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         accumulation.window,
         if raw_pub.is_some() { " and its nav2_msgs/Costmap" } else { "" },
         if params.use_sim_time { "; sim time from /clock" } else { "" },
-    ));
+    );
 
     let spinner = node.spinner().map_err(|e| dds("spinner", e))?;
     let spin_thread = std::thread::Builder::new()
@@ -173,10 +174,10 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let slot = Arc::new(LatestSlot::<Frame>::default());
     let stats = Arc::new(PipelineStats::default());
     let inference = {
-        let (slot, stats, log) = (slot.clone(), stats.clone(), log.clone());
+        let (slot, stats, throttle) = (slot.clone(), stats.clone(), throttle.clone());
         std::thread::Builder::new()
             .name("inference".into())
-            .spawn(move || infer(mapper, &slot, &stats, &log, costmap_pub, raw_pub))
+            .spawn(move || infer(mapper, &slot, &stats, &throttle, costmap_pub, raw_pub))
             .map_err(|e| dds("inference thread", e))?
     };
 
@@ -198,7 +199,7 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         // an error instead, so that `ros2 launch` (respawn) can restart it.
         if inference.is_finished() {
             let err = NodeError::InferenceEnded(why_it_ended(inference));
-            log.error(&err.to_string());
+            log::error!("{err}");
             node.stop_spinner();
             let _ = spin_thread.join();
             return Err(err);
@@ -207,7 +208,7 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         let timeout = next_report.saturating_duration_since(Instant::now()).min(Duration::from_millis(100));
         if let Err(e) = poll.poll(&mut events, Some(timeout)) {
             if e.kind() != std::io::ErrorKind::Interrupted {
-                log.error(&format!("poll: {e}"));
+                log::error!("poll: {e}");
             }
         }
         // Readiness is edge-triggered: take everything there is after every wake-up.
@@ -222,12 +223,12 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
                 source.odometry(&msg);
             }
         }
-        input.drain(&input_topic, &mut source, &slot, &stats, &log);
+        input.drain(&input_topic, &mut source, &slot, &stats, &throttle);
         if Instant::now() >= next_report {
             let status = stats.status(&status_name, &model, period);
             let msg = DiagnosticArray { header: Header { stamp: clock.now(), frame_id: String::new() }, status: vec![status] };
             if let Err(e) = diagnostics_pub.publish(msg) {
-                log.warn_throttled("diagnostics", WARN_EVERY, || format!("could not publish diagnostics: {e}"));
+                warn_throttled!(throttle, "diagnostics", WARN_EVERY, "could not publish diagnostics: {e}");
             }
             next_report += period;
             if next_report < Instant::now() {
@@ -235,7 +236,7 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
             }
         }
     }
-    log.info("shutting down");
+    log::info!("shutting down");
     slot.close();
     let _ = inference.join();
     node.stop_spinner();
@@ -257,10 +258,10 @@ impl InputSubscription {
         }
     }
 
-    fn drain(&self, topic: &str, source: &mut FeatureSource, slot: &LatestSlot<Frame>, stats: &PipelineStats, log: &Logger) {
+    fn drain(&self, topic: &str, source: &mut FeatureSource, slot: &LatestSlot<Frame>, stats: &PipelineStats, throttle: &Throttle) {
         match self {
-            InputSubscription::GridMap(s) => drain(s, Input::GridMap, topic, source, slot, stats, log),
-            InputSubscription::PointCloud(s) => drain(s, Input::PointCloud, topic, source, slot, stats, log),
+            InputSubscription::GridMap(s) => drain(s, Input::GridMap, topic, source, slot, stats, throttle),
+            InputSubscription::PointCloud(s) => drain(s, Input::PointCloud, topic, source, slot, stats, throttle),
         }
     }
 }
@@ -274,7 +275,7 @@ fn drain<M: DeserializeOwned + 'static>(
     source: &mut FeatureSource,
     slot: &LatestSlot<Frame>,
     stats: &PipelineStats,
-    log: &Logger,
+    throttle: &Throttle,
 ) {
     // Bounded, so a peer that floods us cannot keep this thread from its other duties.
     for _ in 0..1000 {
@@ -286,16 +287,21 @@ fn drain<M: DeserializeOwned + 'static>(
                     Err(e) => {
                         stats.bad();
                         let stamp = input.header().stamp;
-                        log.warn_throttled("bad_frame", WARN_EVERY, || {
-                            format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec)
-                        });
+                        warn_throttled!(
+                            throttle,
+                            "bad_frame",
+                            WARN_EVERY,
+                            "dropped the frame stamped {}.{:09}: {e}",
+                            stamp.sec,
+                            stamp.nanosec
+                        );
                     }
                 }
             }
             Ok(None) => return,
             Err(e) => {
                 stats.bad();
-                log.warn_throttled("malformed", WARN_EVERY, || format!("dropped a message on {topic} that does not decode: {e}"));
+                warn_throttled!(throttle, "malformed", WARN_EVERY, "dropped a message on {topic} that does not decode: {e}");
             }
         }
     }
@@ -306,7 +312,7 @@ fn infer(
     mapper: CostMapper,
     slot: &LatestSlot<Frame>,
     stats: &PipelineStats,
-    log: &Logger,
+    throttle: &Throttle,
     costmap: Publisher<OccupancyGrid>,
     raw: Option<Publisher<Costmap>>,
 ) {
@@ -314,11 +320,11 @@ fn infer(
         match mapper.process(&frame.features) {
             Ok(out) => {
                 if let Err(e) = costmap.publish(out.costmap) {
-                    log.warn_throttled("publish", WARN_EVERY, || format!("could not publish the cost map: {e}"));
+                    warn_throttled!(throttle, "publish", WARN_EVERY, "could not publish the cost map: {e}");
                 }
                 if let (Some(p), Some(m)) = (&raw, out.raw) {
                     if let Err(e) = p.publish(m) {
-                        log.warn_throttled("publish_raw", WARN_EVERY, || format!("could not publish the raw cost map: {e}"));
+                        warn_throttled!(throttle, "publish_raw", WARN_EVERY, "could not publish the raw cost map: {e}");
                     }
                 }
                 stats.published(frame.received.elapsed());
@@ -326,9 +332,7 @@ fn infer(
             Err(e) => {
                 stats.bad();
                 let stamp = frame.features.header.stamp;
-                log.warn_throttled("bad_frame", WARN_EVERY, || {
-                    format!("dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec)
-                });
+                warn_throttled!(throttle, "bad_frame", WARN_EVERY, "dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec);
             }
         }
     }

@@ -1,6 +1,7 @@
-//! The node's log: ROS-formatted lines on stderr and the same on `/rosout`, stamped with the
-//! node's clock (simulated when `use_sim_time`), with throttling for per-frame warnings so a
-//! stream of bad frames cannot flood either.
+//! The node's log: a `log` backend writing ROS-formatted lines on stderr and the same on
+//! `/rosout` (with the caller's file and line), stamped with the node's clock (simulated when
+//! `use_sim_time`), and throttling for per-frame warnings so a stream of bad frames cannot
+//! flood either. Library code logs with `log`'s macros.
 
 use super::ros_args::LogLevel;
 use crate::msgs::builtin_interfaces::Time;
@@ -36,26 +37,58 @@ impl RosClock {
     }
 }
 
-pub struct Logger {
+/// The node's `log` backend: records of this crate (targets `irl_costmap::...`; the DDS
+/// stack's own records are left out) at the `--log-level` and above, as ROS-formatted lines on
+/// stderr and on `/rosout` with their caller's file, line and module, stamped with the node's
+/// clock. Installed once per process by [`RosLog::install`].
+pub struct RosLog {
     name: String,
     level: LogLevel,
     rosout: Option<NodeLoggingHandle>,
     clock: std::sync::Arc<RosClock>,
-    /// Per throttle key: when it last logged and how many were held back since.
-    throttled: Mutex<HashMap<&'static str, (Instant, u64)>>,
 }
 
-impl Logger {
+impl RosLog {
     /// Logs as `name` at `level` and above; to `/rosout` as well when `rosout` is given.
-    pub fn new(name: &str, level: LogLevel, rosout: Option<NodeLoggingHandle>, clock: std::sync::Arc<RosClock>) -> Logger {
-        Logger { name: name.trim_start_matches('/').replace('/', "."), level, rosout, clock, throttled: Mutex::default() }
+    pub fn new(name: &str, level: LogLevel, rosout: Option<NodeLoggingHandle>, clock: std::sync::Arc<RosClock>) -> RosLog {
+        RosLog { name: name.trim_start_matches('/').replace('/', "."), level, rosout, clock }
     }
 
-    pub fn log(&self, level: LogLevel, msg: &str) {
-        if level < self.level {
+    /// Makes this the process's logger; false if one was installed before (that one stays).
+    pub fn install(self) -> bool {
+        let filter = match self.level {
+            LogLevel::Debug => log::LevelFilter::Debug,
+            LogLevel::Info => log::LevelFilter::Info,
+            LogLevel::Warn => log::LevelFilter::Warn,
+            LogLevel::Error | LogLevel::Fatal => log::LevelFilter::Error,
+        };
+        let installed = log::set_boxed_logger(Box::new(self)).is_ok();
+        if installed {
+            log::set_max_level(filter);
+        }
+        installed
+    }
+
+    fn level_of(level: log::Level) -> LogLevel {
+        match level {
+            log::Level::Error => LogLevel::Error,
+            log::Level::Warn => LogLevel::Warn,
+            log::Level::Info => LogLevel::Info,
+            log::Level::Debug | log::Level::Trace => LogLevel::Debug,
+        }
+    }
+}
+
+impl log::Log for RosLog {
+    fn enabled(&self, metadata: &log::Metadata) -> bool {
+        metadata.target().starts_with(env!("CARGO_CRATE_NAME")) && Self::level_of(metadata.level()) >= self.level
+    }
+
+    fn log(&self, record: &log::Record) {
+        if !self.enabled(record.metadata()) {
             return;
         }
-        let stamp = self.clock.now();
+        let (level, msg, stamp) = (Self::level_of(record.level()), record.args().to_string(), self.clock.now());
         let tag = match level {
             LogLevel::Debug => "DEBUG",
             LogLevel::Info => "INFO",
@@ -73,47 +106,55 @@ impl Logger {
                 LogLevel::Fatal => ros2_client::log::LogLevel::Fatal,
             };
             let time = ros2_client::builtin_interfaces::Time::new(stamp.sec, stamp.nanosec);
-            rosout.rosout_raw(time, level, &self.name, msg, file!(), "", line!());
+            let (file, function, line) = (record.file().unwrap_or(""), record.module_path().unwrap_or(""), record.line().unwrap_or(0));
+            rosout.rosout_raw(time, level, &self.name, &msg, file, function, line);
         }
     }
 
-    pub fn info(&self, msg: &str) {
-        self.log(LogLevel::Info, msg)
-    }
+    fn flush(&self) {}
+}
 
-    pub fn warn(&self, msg: &str) {
-        self.log(LogLevel::Warn, msg)
-    }
+/// Per-frame warnings at most once per period per key, so that a stream of bad frames cannot
+/// flood the log; the next one says how many were held back ([`warn_throttled!`]).
+#[derive(Debug, Default)]
+pub struct Throttle {
+    /// Per key: when it last passed and how many were held back since.
+    last: Mutex<HashMap<&'static str, (Instant, u64)>>,
+}
 
-    pub fn error(&self, msg: &str) {
-        self.log(LogLevel::Error, msg)
-    }
-
-    /// A warning logged at most once per `period` for `key`; the next one says how many were
-    /// held back. The message is only built when it is logged.
-    pub fn warn_throttled(&self, key: &'static str, period: Duration, msg: impl FnOnce() -> String) {
-        let held_back = {
-            let mut throttled = self.throttled.lock().unwrap_or_else(PoisonError::into_inner);
-            match throttled.get_mut(key) {
-                Some((last, held)) if last.elapsed() < period => {
-                    *held += 1;
-                    return;
-                }
-                Some((last, held)) => {
-                    *last = Instant::now();
-                    std::mem::take(held)
-                }
-                None => {
-                    throttled.insert(key, (Instant::now(), 0));
-                    0
-                }
+impl Throttle {
+    /// `Some(held back since the last)` when a message for `key` may be logged now.
+    pub fn pass(&self, key: &'static str, period: Duration) -> Option<u64> {
+        let mut last = self.last.lock().unwrap_or_else(PoisonError::into_inner);
+        match last.get_mut(key) {
+            Some((at, held)) if at.elapsed() < period => {
+                *held += 1;
+                None
             }
-        };
-        let msg = msg();
-        if held_back == 0 {
-            self.warn(&msg)
-        } else {
-            self.warn(&format!("{msg} ({held_back} more like this not logged)"))
+            Some((at, held)) => {
+                *at = Instant::now();
+                Some(std::mem::take(held))
+            }
+            None => {
+                last.insert(key, (Instant::now(), 0));
+                Some(0)
+            }
         }
     }
 }
+
+/// `log::warn!` through a [`Throttle`]: `warn_throttled!(throttle, key, period, "fmt", args..)`;
+/// the message is only formatted when it is logged, and the record names the caller's line.
+macro_rules! warn_throttled {
+    ($throttle:expr, $key:expr, $period:expr, $($arg:tt)+) => {
+        if let Some(held) = $throttle.pass($key, $period) {
+            let msg = format!($($arg)+);
+            if held == 0 {
+                log::warn!("{msg}");
+            } else {
+                log::warn!("{msg} ({held} more like this not logged)");
+            }
+        }
+    };
+}
+pub(crate) use warn_throttled;

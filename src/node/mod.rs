@@ -12,7 +12,6 @@ pub mod ros_args;
 mod stats;
 
 pub use latest::LatestSlot;
-pub use log::Logger;
 pub use stats::PipelineStats;
 
 use crate::grid::{AccumulationConfig, GridSpec};

@@ -470,7 +470,10 @@ def check(args):
                          "status": [{"level": s.level, "name": s.name, "message": s.message,
                                      "values": {kv.key: kv.value for kv in s.values}} for s in d.status]}
                         for d in diagnostics.samples],
-        "rosout": [{"stamp": stamp_of(r.stamp), "level": r.level, "name": r.name, "msg": r.msg} for r in rosout.samples],
+        "rosout": [
+            {"stamp": stamp_of(r.stamp), "level": r.level, "name": r.name, "msg": r.msg, "file": r.file, "line": r.line}
+            for r in rosout.samples
+        ],
         "points": points,
     }
     with open(args.out, "w") as f:
