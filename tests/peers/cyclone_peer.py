@@ -351,10 +351,12 @@ def costmap_record(m):
     }
 
 
-def publish_until(writer, msg, collector, stamp, timeout=10.0):
-    """Publishes `msg` and waits for the cost map with its stamp (republishing every 2 s)."""
+def publish_until(writer, msg, collector, stamp, timeout=10.0, before=lambda: None):
+    """Publishes `msg` and waits for the cost map with its stamp (republishing every 2 s,
+    each time after calling `before`)."""
     end = time.time() + timeout
     while time.time() < end:
+        before()
         sent = time.perf_counter()
         writer.write(msg)
         got, at = collector.wait(lambda s: stamp_of(s.header.stamp) == stamp, 2.0)
@@ -442,10 +444,14 @@ def check(args):
         odom_writer = DataWriter(dp, Topic(dp, "rt/odom", Odometry), qos=WRITER)
         wait_matched(points_writer, "rt/lidar/points")
         wait_matched(odom_writer, "rt/odom")
-        for t in range(2000, 2003):
-            odom_writer.write(odometry(t))
-        time.sleep(0.2)
-        first, _ = publish_until(points_writer, cloud(2000), points_maps, [2000, 0])
+        def send_odometry():
+            # Again before every try: the node's best-effort reader may not know this writer
+            # yet when the first ones go out (it keeps the first of equal stamps).
+            for t in range(2000, 2003):
+                odom_writer.write(odometry(t))
+            time.sleep(0.2)
+
+        first, _ = publish_until(points_writer, cloud(2000), points_maps, [2000, 0], before=send_odometry)
         points_writer.write(cloud(2001, point_step=8))  # fields reach past the point step
         time.sleep(0.4)
         after, _ = publish_until(points_writer, cloud(2002), points_maps, [2002, 0])
