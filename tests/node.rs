@@ -21,6 +21,15 @@ fn costmap_node(args: &[&str]) -> std::process::Output {
     Command::new(NODE).args(args).output().unwrap()
 }
 
+/// `costmap_node replay --bag BAG --out OUT --ros-args -p P...` for each of `params`.
+fn replay(bag: &Path, out: &Path, params: &[&str]) -> std::process::Output {
+    let mut args = vec!["replay", "--bag", bag.to_str().unwrap(), "--out", out.to_str().unwrap(), "--ros-args"];
+    for p in params {
+        args.extend(["-p", p]);
+    }
+    costmap_node(&args)
+}
+
 /// The cost maps of a replayed bag, by their stamp.
 fn replayed_maps(out: &Path) -> BTreeMap<(i32, u32), OccupancyGrid> {
     BagReader::open(out)
@@ -35,18 +44,7 @@ fn replayed_maps(out: &Path) -> BTreeMap<(i32, u32), OccupancyGrid> {
 fn replay_writes_the_input_and_its_cost_maps_with_the_input_stamps() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("replayed");
-    let run = costmap_node(&[
-        "replay",
-        "--bag",
-        sample_bag().to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--ros-args",
-        "-p",
-        &format!("model:={MODEL}"),
-        "-p",
-        "publish_raw:=true",
-    ]);
+    let run = replay(&sample_bag(), &out, &[&format!("model:={MODEL}"), "publish_raw:=true"]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     assert!(String::from_utf8_lossy(&run.stdout).contains("30 frames of /lidar/grid -> 30 cost maps on /irl_costmap/costmap (0 dropped)"));
     // rosbags reads what replay wrote: the input, the map and the raw map, stamp for stamp.
@@ -78,16 +76,7 @@ fn replay_drops_and_counts_a_message_that_does_not_decode_as_the_node_does() {
         writer.write_serialized(topic, msg.log_time, payload).unwrap();
     }
     writer.finish().unwrap();
-    let run = costmap_node(&[
-        "replay",
-        "--bag",
-        bag.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--ros-args",
-        "-p",
-        &format!("model:={MODEL}"),
-    ]);
+    let run = replay(&bag, &out, &[&format!("model:={MODEL}")]);
     let (stdout, stderr) = (String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
     assert!(run.status.success(), "{stderr}");
     assert!(stdout.contains("3 frames of /lidar/grid -> 2 cost maps on /irl_costmap/costmap (1 dropped)"), "{stdout}");
@@ -101,16 +90,7 @@ fn replay_drops_and_counts_a_message_that_does_not_decode_as_the_node_does() {
 fn replay_refuses_a_bag_without_the_input_topic() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("replayed");
-    let run = costmap_node(&[
-        "replay",
-        "--bag",
-        sample_bag().to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--ros-args",
-        "-p",
-        "input.kind:=point_cloud",
-    ]);
+    let run = replay(&sample_bag(), &out, &["input.kind:=point_cloud"]);
     assert!(!run.status.success());
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("no topic /lidar/points to replay") && err.contains("/lidar/grid"), "{err}");
@@ -144,16 +124,7 @@ fn a_missing_or_mismatched_model_stops_the_node_at_start() {
 fn the_node_serves_a_cyclone_dds_peer() {
     let dir = tempfile::tempdir().unwrap();
     let replayed = dir.path().join("replayed");
-    let run = costmap_node(&[
-        "replay",
-        "--bag",
-        sample_bag().to_str().unwrap(),
-        "--out",
-        replayed.to_str().unwrap(),
-        "--ros-args",
-        "-p",
-        &format!("model:={MODEL}"),
-    ]);
+    let run = replay(&sample_bag(), &replayed, &[&format!("model:={MODEL}")]);
     assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
     let expected = replayed_maps(&replayed);
 
@@ -273,24 +244,13 @@ fn replayed_point_clouds_accumulate_into_the_simulators_grids() {
         ..Default::default()
     };
     let bag = &sim.run(&dir.path().join("bags"), &|| {}).unwrap()[0];
-    let replay = |kind: &str| {
+    let replay_as = |kind: &str| {
         let out = dir.path().join(kind);
-        let run = costmap_node(&[
-            "replay",
-            "--bag",
-            bag.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--ros-args",
-            "-p",
-            &format!("model:={MODEL}"),
-            "-p",
-            &format!("input.kind:={kind}"),
-        ]);
+        let run = replay(bag, &out, &[&format!("model:={MODEL}"), &format!("input.kind:={kind}")]);
         assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
         replayed_maps(&out)
     };
-    let (grids, clouds) = (replay("grid_map"), replay("point_cloud"));
+    let (grids, clouds) = (replay_as("grid_map"), replay_as("point_cloud"));
     assert_eq!(grids.len(), 40);
     assert_eq!(grids.keys().collect::<Vec<_>>(), clouds.keys().collect::<Vec<_>>(), "a map for every frame, at its stamp");
     for (stamp, grid_map) in &grids {

@@ -108,6 +108,88 @@ fn subscription<M: RosMessage + 'static>(node: &mut Node, name: &str, qos: QosPr
     node.create_subscription(&t, Some(qos)).map_err(|e| dds(format!("subscription to {name}"), e))
 }
 
+/// The node's publishers and subscriptions.
+struct Endpoints {
+    costmap_topic: String,
+    costmap: Publisher<OccupancyGrid>,
+    raw: Option<Publisher<Costmap>>,
+    diagnostics: Publisher<DiagnosticArray>,
+    input: InputSubscription,
+    clock: Option<Subscription<Clock>>,
+    odom_topic: String,
+    odom: Option<Subscription<Odometry>>,
+}
+
+impl Endpoints {
+    fn create(
+        node: &mut Node,
+        names: &super::ros_args::NodeNames,
+        params: &super::NodeParams,
+        input_topic: &str,
+    ) -> Result<Endpoints, NodeError> {
+        let costmap_topic = names.resolve(COSTMAP_TOPIC)?;
+        let costmap = publisher::<OccupancyGrid>(node, &costmap_topic, LATCHED)?;
+        let raw = match params.publish_raw {
+            true => Some(publisher::<Costmap>(node, &names.resolve(COSTMAP_RAW_TOPIC)?, LATCHED)?),
+            false => None,
+        };
+        let diagnostics = publisher::<DiagnosticArray>(node, &names.resolve(DIAGNOSTICS_TOPIC)?, DIAGNOSTICS)?;
+        let input = match params.input.kind {
+            InputKind::GridMap => InputSubscription::GridMap(subscription(node, input_topic, SENSOR)?),
+            InputKind::PointCloud => InputSubscription::PointCloud(subscription(node, input_topic, SENSOR)?),
+        };
+        let clock = match params.use_sim_time {
+            true => Some(subscription::<Clock>(node, &names.resolve(CLOCK_TOPIC)?, SENSOR)?),
+            false => None,
+        };
+        // Every odometry message counts (a cloud is placed between two of them): keep 50, 1 s.
+        let odom_topic = names.resolve(ODOM_TOPIC)?;
+        let odom = match params.input.kind {
+            InputKind::PointCloud => {
+                Some(subscription::<Odometry>(node, &odom_topic, QosProfile { history: History::KeepLast { depth: 50 }, ..SENSOR })?)
+            }
+            InputKind::GridMap => None,
+        };
+        Ok(Endpoints { costmap_topic, costmap, raw, diagnostics, input, clock, odom_topic, odom })
+    }
+
+    /// Wakes the poll on every subscription.
+    fn register(&mut self, poll: &Poll) -> Result<(), NodeError> {
+        let registry = poll.registry();
+        self.input.register(registry).map_err(|e| dds("poll", e))?;
+        if let Some(c) = self.clock.as_mut() {
+            registry.register(c, CLOCK, Interest::READABLE).map_err(|e| dds("poll", e))?;
+        }
+        if let Some(o) = self.odom.as_mut() {
+            registry.register(o, ODOM, Interest::READABLE).map_err(|e| dds("poll", e))?;
+        }
+        Ok(())
+    }
+}
+
+/// The start line of the log: model, levels, input, output.
+fn start_message(
+    params: &super::NodeParams,
+    source: &FeatureSource,
+    mapper: &CostMapper,
+    input_topic: &str,
+    endpoints: &Endpoints,
+) -> String {
+    format!(
+        "model {}: {}, free at {} and lethal at {}; {:?} input on {input_topic}{}, {} s accumulated; publishing {}{}{}",
+        params.model,
+        source.grid,
+        mapper.output.free_level,
+        mapper.output.threshold,
+        params.input.kind,
+        if endpoints.odom.is_some() { format!(" placed by {}", endpoints.odom_topic) } else { String::new() },
+        source.accumulation().window,
+        endpoints.costmap_topic,
+        if endpoints.raw.is_some() { " and its nav2_msgs/Costmap" } else { "" },
+        if params.use_sim_time { "; sim time from /clock" } else { "" },
+    )
+}
+
 /// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary).
 pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool>) -> Result<(), NodeError> {
     let input_topic = configured.input_topic()?;
@@ -126,44 +208,10 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     for file in &files_without_section {
         log::warn!("params file {} has no section for {fq_name} or /**", file.display());
     }
-
-    let costmap_topic = names.resolve(COSTMAP_TOPIC)?;
-    let costmap_pub = publisher::<OccupancyGrid>(&mut node, &costmap_topic, LATCHED)?;
-    let raw_pub = match params.publish_raw {
-        true => Some(publisher::<Costmap>(&mut node, &names.resolve(COSTMAP_RAW_TOPIC)?, LATCHED)?),
-        false => None,
-    };
-    let diagnostics_pub = publisher::<DiagnosticArray>(&mut node, &names.resolve(DIAGNOSTICS_TOPIC)?, DIAGNOSTICS)?;
-    let mut input = match params.input.kind {
-        InputKind::GridMap => InputSubscription::GridMap(subscription(&mut node, &input_topic, SENSOR)?),
-        InputKind::PointCloud => InputSubscription::PointCloud(subscription(&mut node, &input_topic, SENSOR)?),
-    };
-    let mut clock_sub = match params.use_sim_time {
-        true => Some(subscription::<Clock>(&mut node, &names.resolve(CLOCK_TOPIC)?, SENSOR)?),
-        false => None,
-    };
-    // Every odometry message counts (a cloud is placed between two of them): keep 50, 1 s.
-    let odom_topic = names.resolve(ODOM_TOPIC)?;
-    let mut odom_sub = match params.input.kind {
-        InputKind::PointCloud => {
-            Some(subscription::<Odometry>(&mut node, &odom_topic, QosProfile { history: History::KeepLast { depth: 50 }, ..SENSOR })?)
-        }
-        InputKind::GridMap => None,
-    };
-
-    let model = params.model.clone();
-    let accumulation = source.accumulation();
-    log::info!(
-        "model {model}: {}, free at {} and lethal at {}; {:?} input on {input_topic}{}, {} s accumulated; publishing {costmap_topic}{}{}",
-        source.grid,
-        mapper.output.free_level,
-        mapper.output.threshold,
-        params.input.kind,
-        if odom_sub.is_some() { format!(" placed by {odom_topic}") } else { String::new() },
-        accumulation.window,
-        if raw_pub.is_some() { " and its nav2_msgs/Costmap" } else { "" },
-        if params.use_sim_time { "; sim time from /clock" } else { "" },
-    );
+    let mut endpoints = Endpoints::create(&mut node, &names, &params, &input_topic)?;
+    log::info!("{}", start_message(&params, &source, &mapper, &input_topic, &endpoints));
+    let mut poll = Poll::new().map_err(|e| dds("poll", e))?;
+    endpoints.register(&poll)?;
 
     let spinner = node.spinner().map_err(|e| dds("spinner", e))?;
     let spin_thread = std::thread::Builder::new()
@@ -175,21 +223,13 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let stats = Arc::new(PipelineStats::default());
     let inference = {
         let (slot, stats, throttle) = (slot.clone(), stats.clone(), throttle.clone());
+        let (costmap, raw) = (endpoints.costmap, endpoints.raw.take());
         std::thread::Builder::new()
             .name("inference".into())
-            .spawn(move || infer(mapper, &slot, &stats, &throttle, costmap_pub, raw_pub))
+            .spawn(move || infer(mapper, &slot, &stats, &throttle, costmap, raw))
             .map_err(|e| dds("inference thread", e))?
     };
 
-    let mut poll = Poll::new().map_err(|e| dds("poll", e))?;
-    let registry = poll.registry();
-    input.register(registry).map_err(|e| dds("poll", e))?;
-    if let Some(c) = clock_sub.as_mut() {
-        registry.register(c, CLOCK, Interest::READABLE).map_err(|e| dds("poll", e))?;
-    }
-    if let Some(o) = odom_sub.as_mut() {
-        registry.register(o, ODOM, Interest::READABLE).map_err(|e| dds("poll", e))?;
-    }
     let period = Duration::from_secs_f64(params.diagnostics_period);
     let mut next_report = Instant::now() + period;
     let mut events = Events::with_capacity(8);
@@ -212,22 +252,22 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
             }
         }
         // Readiness is edge-triggered: take everything there is after every wake-up.
-        if let Some(c) = &clock_sub {
+        if let Some(c) = &endpoints.clock {
             while let Ok(Some((msg, _))) = c.take() {
                 clock.set(msg.clock);
             }
         }
         // Odometry first: the clouds that came with it are placed by it.
-        if let Some(o) = &odom_sub {
+        if let Some(o) = &endpoints.odom {
             while let Ok(Some((msg, _))) = o.take() {
                 source.odometry(&msg);
             }
         }
-        input.drain(&input_topic, &mut source, &slot, &stats, &throttle);
+        endpoints.input.drain(&input_topic, &mut source, &slot, &stats, &throttle);
         if Instant::now() >= next_report {
-            let status = stats.status(&status_name, &model, period);
+            let status = stats.status(&status_name, &params.model, period);
             let msg = DiagnosticArray { header: Header { stamp: clock.now(), frame_id: String::new() }, status: vec![status] };
-            if let Err(e) = diagnostics_pub.publish(msg) {
+            if let Err(e) = endpoints.diagnostics.publish(msg) {
                 warn_throttled!(throttle, "diagnostics", WARN_EVERY, "could not publish diagnostics: {e}");
             }
             next_report += period;
