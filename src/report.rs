@@ -92,14 +92,15 @@ pub enum ReportError {
 
 static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 
-fn write_err(path: &Path) -> impl Fn(String) -> ReportError + '_ {
-    move |why| ReportError::Write { path: path.to_path_buf(), why }
+/// The error of writing `path`.
+fn write_error(path: &Path, why: impl std::fmt::Display) -> ReportError {
+    ReportError::Write { path: path.to_path_buf(), why: why.to_string() }
 }
 
 /// Evaluates every entry on `samples` and writes `report.md`, `report.json`, `pr_curves.png`
 /// and `corner_<case>.png` into `out`.
 pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &Path) -> Result<Report, ReportError> {
-    std::fs::create_dir_all(out).map_err(|e| write_err(out)(e.to_string()))?;
+    std::fs::create_dir_all(out).map_err(|e| write_error(out, e))?;
     let mut reports = Vec::new();
     let mut costs: Vec<(Vec<Vec<f32>>, OutputConfig)> = Vec::new();
     for entry in entries {
@@ -115,12 +116,11 @@ pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &P
     let report = Report { models: reports, differences: differences(&metrics, eval.seed) };
     let reports = &report.models;
     let json = out.join("report.json");
-    std::fs::write(&json, serde_json::to_string_pretty(&report).expect("reports serialise"))
-        .map_err(|e| write_err(&json)(e.to_string()))?;
+    std::fs::write(&json, serde_json::to_string_pretty(&report).expect("reports serialise")).map_err(|e| write_error(&json, e))?;
     let md = out.join("report.md");
-    std::fs::write(&md, markdown(&report, samples.len())).map_err(|e| write_err(&md)(e.to_string()))?;
+    std::fs::write(&md, markdown(&report, samples.len())).map_err(|e| write_error(&md, e))?;
     let plot = out.join("pr_curves.png");
-    pr_plot(reports, &plot).map_err(write_err(&plot))?;
+    pr_plot(reports, &plot).map_err(|e| write_error(&plot, e))?;
     for case in CornerCase::ALL {
         let Some(best) = (0..samples.len()).max_by_key(|&i| case_cells(samples[i], case).count()) else { continue };
         if case_cells(samples[best], case).count() == 0 {
@@ -137,7 +137,7 @@ pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &P
             viz::draw_vehicle(p, s.features.spec);
         }
         let png = out.join(format!("corner_{}.png", case.name().replace(' ', "_")));
-        viz::side_by_side(&panels).save(&png).map_err(|e| write_err(&png)(e.to_string()))?;
+        viz::side_by_side(&panels).save(&png).map_err(|e| write_error(&png, e))?;
     }
     Ok(report)
 }

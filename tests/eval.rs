@@ -5,6 +5,7 @@ use irl_costmap::eval::{evaluate, EvalConfig};
 use irl_costmap::mdp::MdpConfig;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::prior::PriorConfig;
+use irl_costmap::report::Report;
 use irl_costmap::sim::{Scene, SimConfig};
 use irl_costmap::train::TrainConfig;
 use std::process::Command;
@@ -124,4 +125,34 @@ fn eval_command_writes_every_named_number() {
     }
     assert!(written["n_demos"].as_u64().unwrap() >= 3);
     assert!(dir.path().join("pics/frame_00.png").is_file());
+}
+
+#[test]
+fn report_and_pool_commands_compare_models_and_pool_seeds() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = SimConfig { scene: Scene::Grass, seed: 6, duration: 16.0, drivers: 3, ..Default::default() };
+    sim.run(&dir.path().join("bags"), &|| {}).unwrap();
+    let (report, pooled) = (dir.path().join("report"), dir.path().join("pooled"));
+    let costmap_train = |args: &[&str]| {
+        let out = Command::new(env!("CARGO_BIN_EXE_costmap_train")).current_dir(dir.path()).args(args).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    };
+    costmap_train(&["report", "--models", "manual", "--split", "all", "--bags", "bags", "--out", "report"]);
+    for file in ["report.md", "report.json", "pr_curves.png", "corner_grass.png"] {
+        assert!(report.join(file).is_file(), "{file}");
+    }
+    // A report pooled with itself: twice the demonstrations, the same means.
+    costmap_train(&["pool", "--reports", "report", "report", "--out", "pooled"]);
+    let read = |path: std::path::PathBuf| -> Report { serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap() };
+    let (one, two) = (read(report.join("report.json")), read(pooled.join("pooled.json")));
+    let (a, b) = (&one.models[0], &two.models[0]);
+    assert_eq!(b.metrics.n_demos, 2 * a.metrics.n_demos);
+    assert!((b.metrics.nll_per_trajectory - a.metrics.nll_per_trajectory).abs() < 1e-3 * a.metrics.nll_per_trajectory);
+    assert!((b.metrics.mhd_m - a.metrics.mhd_m).abs() < 1e-4);
+    assert_eq!(b.metrics.pr_auc, a.metrics.pr_auc);
+    let grass = |r: &irl_costmap::report::ModelReport| r.corner_cases.iter().find(|c| c.case == "grass").unwrap().clone();
+    let (g1, g2) = (grass(a), grass(b));
+    assert!(g1.cells > 0 && g2.cells == 2 * g1.cells);
+    assert_eq!(g2.lethal_share, g1.lethal_share);
+    assert!(pooled.join("pooled.md").is_file());
 }

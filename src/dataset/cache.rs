@@ -236,7 +236,7 @@ impl SampleCache {
         out.write_all(&table_offset.to_le_bytes()).map_err(io(&partial))?;
         out.write_all(&(table.len() as u64).to_le_bytes()).map_err(io(&partial))?;
         out.write_all(MAGIC).map_err(io(&partial))?;
-        out.into_inner().map_err(|e| io(&partial)(e.into_error()))?.sync_all().map_err(io(&partial))?;
+        out.into_inner().map_err(|e| e.into_error()).map_err(io(&partial))?.sync_all().map_err(io(&partial))?;
         std::fs::rename(&partial, path).map_err(io(path))
     }
 
