@@ -5,7 +5,6 @@
 
 use crate::dataset::Sample;
 use crate::demo::rasterize;
-use crate::grid::GridSpec;
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::ModelError;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -240,10 +239,6 @@ pub fn roc_auc(scores: &[f32], labels: &[bool]) -> Option<f32> {
     (pos > 0.0 && neg > 0.0).then(|| ((rank_sum - pos * (pos + 1.0) / 2.0) / (pos * neg)) as f32)
 }
 
-fn cell_center(spec: &GridSpec, k: usize) -> (f32, f32) {
-    spec.cell_center(k / spec.cols, k % spec.cols)
-}
-
 /// A smooth trajectory of `length` metres from the vehicle of the given kind: arcs of random
 /// heading and curvature, the first that qualifies. `None` if none does (or the sample lacks
 /// the ground truth the kind needs).
@@ -355,13 +350,13 @@ fn evaluate_demo(
     let policy = window.mdp.policy(&window.mdp.soft_values(goal));
     let nll = policy.nll(&window.demo)?;
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ (index as u64).wrapping_mul(0x9e37_79b9));
-    let demo_m: Vec<(f32, f32)> = sample.demo.iter().map(|&k| cell_center(&spec, k)).collect();
+    let demo_m: Vec<(f32, f32)> = sample.demo.iter().map(|&k| spec.center_of(k)).collect();
     // MHD: the mean over paths sampled from the policy, from the start to the goal.
     let max_steps = (mdp.svf_steps_per_demo_cell * sample.demo.len() as f32).ceil() as usize;
     let mhd = (0..config.mhd_samples)
         .map(|_| {
             let path: Vec<(f32, f32)> =
-                policy.sample(window.demo[0], max_steps, &mut rng).iter().map(|&k| cell_center(&spec, window.window.global(k))).collect();
+                policy.sample(window.demo[0], max_steps, &mut rng).iter().map(|&k| spec.center_of(window.window.global(k))).collect();
             modified_hausdorff(&path, &demo_m)
         })
         .sum::<f32>()
@@ -393,8 +388,7 @@ fn truth_cells(sample: &Sample, cost: &[f32], demo_radius: f32) -> Vec<TruthCell
     (0..spec.cells())
         .filter(|&k| truth.data[k] >= 0)
         .map(|k| {
-            let (x, y) = cell_center(&spec, k);
-            let distance = x.hypot(y);
+            let distance = spec.distance_from_vehicle(k);
             TruthCell {
                 cost: cost[k],
                 lethal: truth.data[k] == 100,

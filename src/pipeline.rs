@@ -153,8 +153,7 @@ impl OutputConfig {
         let spec = grid.spec;
         let observed = grid.channel(channel::OBSERVED);
         (0..spec.cells()).map(move |k| {
-            let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
-            let distance = x.hypot(y);
+            let distance = spec.distance_from_vehicle(k);
             if observed[k] == 0.0 && distance > self.trust_radius {
                 Cell::Unknown
             } else {

@@ -450,11 +450,7 @@ pub fn demo_levels(
             let s = samples.get(i)?;
             let cost = cost(&s.features)?;
             let spec = s.features.spec;
-            let beyond = |k: usize| {
-                let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
-                x.hypot(y) >= footprint_radius
-            };
-            Ok(s.demo.iter().filter(|&&k| beyond(k)).map(|&k| cost[k]).collect())
+            Ok(s.demo.iter().filter(|&&k| spec.distance_from_vehicle(k) >= footprint_radius).map(|&k| cost[k]).collect())
         })
         .filter(|costs: &Result<Vec<f32>, TrainError>| costs.as_ref().map_or(true, |c| !c.is_empty()))
         .collect::<Result<Vec<Vec<f32>>, TrainError>>()?;

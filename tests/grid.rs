@@ -233,4 +233,8 @@ fn corner_pose_is_the_occupancy_grid_origin() {
     assert_eq!((corner.position.x, corner.position.y), (-25.0, -25.0));
     assert_eq!(GridSpec::default().cell_of(0.0, 0.0), Some((100, 100)), "the vehicle is in the centre cell");
     assert_eq!(GridSpec::default().cell_center(100, 100), (0.125, 0.125));
+    // By row-major index: cell (100, 103) is 0.875 m ahead and 0.125 m to the left.
+    let spec = GridSpec::default();
+    assert_eq!(spec.center_of(100 * 200 + 103), (0.875, 0.125));
+    assert_eq!(spec.distance_from_vehicle(100 * 200 + 103), 0.875f32.hypot(0.125));
 }

@@ -187,8 +187,7 @@ fn observed_share_within_15_m(bag: &Path, skip: usize) -> f32 {
         let spec = grid.spec;
         let plane = grid.channel(channel::OBSERVED);
         for (k, &seen) in plane.iter().enumerate() {
-            let (x, y) = spec.cell_center(k / spec.cols, k % spec.cols);
-            if x * x + y * y <= 15.0 * 15.0 {
+            if spec.distance_from_vehicle(k) <= 15.0 {
                 cells += 1;
                 observed += (seen > 0.0) as usize;
             }

@@ -105,6 +105,17 @@ impl GridSpec {
         let (x0, y0) = self.origin();
         (x0 + (col as f32 + 0.5) * self.resolution, y0 + (row as f32 + 0.5) * self.resolution)
     }
+
+    /// (x, y) of the centre of the cell of row-major index `k`.
+    pub fn center_of(&self, k: usize) -> (f32, f32) {
+        self.cell_center(k / self.cols, k % self.cols)
+    }
+
+    /// How far the centre of cell `k` is from the vehicle (the grid centre), in metres.
+    pub fn distance_from_vehicle(&self, k: usize) -> f32 {
+        let (x, y) = self.center_of(k);
+        x.hypot(y)
+    }
 }
 
 /// Lidar features of one frame: `CHANNELS.len()` planes of `spec.cells()` values, channel-major
