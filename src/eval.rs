@@ -280,13 +280,12 @@ fn negative_trajectory(sample: &Sample, kind: NegativeKind, length: f32, tries: 
 }
 
 /// A cell with ground truth: its cost, whether it is truly lethal, its distance from the
-/// vehicle and whether that is within the demonstration radius, whether it was observed.
+/// vehicle, whether it was observed.
 #[derive(Debug, Clone, Copy)]
 struct TruthCell {
     cost: f32,
     lethal: bool,
     distance: f32,
-    inside: bool,
     observed: bool,
 }
 
@@ -304,9 +303,9 @@ fn quantile(sorted: &[f32], q: f32) -> f32 {
     sorted[((q * (sorted.len() - 1) as f32).round() as usize).min(sorted.len() - 1)]
 }
 
-/// What the node would publish on the observed truth cells within the demonstration radius.
-fn published(cells: &[TruthCell], output: &OutputConfig) -> Option<Published> {
-    let near: Vec<&TruthCell> = cells.iter().filter(|c| c.inside && c.observed).collect();
+/// What the node would publish on the observed truth cells within `demo_radius`.
+fn published(cells: &[TruthCell], output: &OutputConfig, demo_radius: f32) -> Option<Published> {
+    let near: Vec<&TruthCell> = cells.iter().filter(|c| c.distance <= demo_radius && c.observed).collect();
     let (lethal, free): (Vec<&TruthCell>, Vec<&TruthCell>) = near.into_iter().partition(|c| c.lethal);
     if lethal.is_empty() || free.is_empty() {
         return None;
@@ -375,27 +374,23 @@ fn evaluate_demo(
         mhd,
         positive: 1.0 - max_cost(&sample.demo),
         negatives,
-        truth: truth_cells(sample, &cost, config.demo_radius),
+        truth: truth_cells(sample, &cost),
         observed_costs,
     })
 }
 
 /// The cells of `sample` with ground truth (none without), with their `cost`.
-fn truth_cells(sample: &Sample, cost: &[f32], demo_radius: f32) -> Vec<TruthCell> {
+fn truth_cells(sample: &Sample, cost: &[f32]) -> Vec<TruthCell> {
     let Some(truth) = &sample.truth else { return Vec::new() };
     let spec = sample.features.spec;
     let observed = sample.features.channel(crate::grid::channel::OBSERVED);
     (0..spec.cells())
         .filter(|&k| truth.data[k] >= 0)
-        .map(|k| {
-            let distance = spec.distance_from_vehicle(k);
-            TruthCell {
-                cost: cost[k],
-                lethal: truth.data[k] == 100,
-                distance,
-                inside: distance <= demo_radius,
-                observed: observed[k] > 0.0,
-            }
+        .map(|k| TruthCell {
+            cost: cost[k],
+            lethal: truth.data[k] == 100,
+            distance: spec.distance_from_vehicle(k),
+            observed: observed[k] > 0.0,
         })
         .collect()
 }
@@ -449,7 +444,8 @@ pub fn evaluate(
     let classification = classifications(&demos);
     let truth: Vec<TruthCell> = demos.iter().flat_map(|d| d.truth.iter().copied()).collect();
     let auc_where = |inside: bool| {
-        let (scores, labels): (Vec<f32>, Vec<bool>) = truth.iter().filter(|c| c.inside == inside).map(|c| (c.cost, c.lethal)).unzip();
+        let (scores, labels): (Vec<f32>, Vec<bool>) =
+            truth.iter().filter(|c| (c.distance <= config.demo_radius) == inside).map(|c| (c.cost, c.lethal)).unzip();
         (roc_auc(&scores, &labels), scores.len())
     };
     let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(true), auc_where(false));
@@ -468,7 +464,7 @@ pub fn evaluate(
         gt_roc_auc_inside: auc_in,
         gt_roc_auc_outside: auc_out,
         cost_spread,
-        published: published(&truth, &source.output()),
+        published: published(&truth, &source.output(), config.demo_radius),
         n_demos: demos.len(),
         n_collision_trajectories: collision.negatives,
         n_sampled_paths: demos.len() * config.mhd_samples,
@@ -519,7 +515,7 @@ mod tests {
 
     #[test]
     fn published_shares_count_what_the_node_publishes() {
-        let cell = |cost, lethal, distance| TruthCell { cost, lethal, distance, inside: distance <= 15.0, observed: true };
+        let cell = |cost, lethal, distance| TruthCell { cost, lethal, distance, observed: true };
         let cells = [
             cell(0.9, true, 5.0),
             cell(0.2, true, 5.0),
@@ -531,7 +527,7 @@ mod tests {
             cell(0.9, true, 1.0),
         ];
         let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
-        let p = published(&cells, &output).unwrap();
+        let p = published(&cells, &output, 15.0).unwrap();
         assert_eq!((p.truly_lethal_cells, p.truly_free_cells), (3, 3), "the cell beyond the radius is left out");
         assert_eq!((p.lethal_of_truly_lethal, p.lethal_of_truly_free), (1.0 / 3.0, 1.0 / 3.0));
         // Free cells publish 0, round(98 * 0.2 / 0.4) = 49 and 100: the median is 49.
