@@ -108,6 +108,26 @@ impl Default for OutputConfig {
     }
 }
 
+impl OutputConfig {
+    /// The first setting out of its range, by its parameter name, and why: checked at start
+    /// and on every change while the node runs.
+    pub fn validate(&self) -> Result<(), (&'static str, String)> {
+        if !(self.threshold > 0.0 && self.threshold <= 1.0) {
+            return Err(("threshold", format!("{}: must be in (0, 1]", self.threshold)));
+        }
+        if !(self.free_level >= 0.0 && self.free_level < self.threshold) {
+            return Err(("free_level", format!("{}: must be in [0, threshold {})", self.free_level, self.threshold)));
+        }
+        if !(self.trust_radius >= 0.0 && self.trust_radius.is_finite()) {
+            return Err(("trust_radius", format!("{} m: must be a non-negative number", self.trust_radius)));
+        }
+        if !(self.footprint_radius >= 0.0 && self.footprint_radius.is_finite()) {
+            return Err(("footprint_radius", format!("{} m: must be a non-negative number", self.footprint_radius)));
+        }
+        Ok(())
+    }
+}
+
 /// What each output cell is, before it is encoded for a message type.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Cell {

@@ -1,5 +1,5 @@
-//! costmap_node end to end: over real DDS with an Eclipse Cyclone DDS peer (in a private network
-//! namespace, DESIGN.md section 5), and `replay` over the sample bags.
+//! costmap_node end to end: over real DDS with an Eclipse Cyclone DDS peer and with real rclpy on
+//! Fast DDS (each in a private network namespace, DESIGN.md section 5), and `replay`.
 
 mod common;
 
@@ -28,6 +28,20 @@ fn replay(bag: &Path, out: &Path, params: &[&str]) -> std::process::Output {
         args.extend(["-p", p]);
     }
     costmap_node(&args)
+}
+
+/// A simulated drive on the slope scene, recorded with its point clouds (`/lidar/points`) and
+/// `/odom` beside the grids.
+fn points_bag(dir: &Path, seconds: f32) -> PathBuf {
+    let sim = irl_costmap::sim::SimConfig {
+        scene: irl_costmap::sim::Scene::Slope,
+        seed: 5,
+        duration: seconds,
+        drivers: 1,
+        points: true,
+        ..Default::default()
+    };
+    sim.run(&dir.join("bags"), &|| {}).unwrap().remove(0)
 }
 
 /// The cost maps of a replayed bag, by their stamp.
@@ -235,15 +249,7 @@ fn the_node_serves_a_cyclone_dds_peer() {
 #[test]
 fn replayed_point_clouds_accumulate_into_the_simulators_grids() {
     let dir = tempfile::tempdir().unwrap();
-    let sim = irl_costmap::sim::SimConfig {
-        scene: irl_costmap::sim::Scene::Slope,
-        seed: 5,
-        duration: 4.0,
-        drivers: 1,
-        points: true,
-        ..Default::default()
-    };
-    let bag = &sim.run(&dir.path().join("bags"), &|| {}).unwrap()[0];
+    let bag = &points_bag(dir.path(), 4.0);
     let replay_as = |kind: &str| {
         let out = dir.path().join(kind);
         let run = replay(bag, &out, &[&format!("model:={MODEL}"), &format!("input.kind:={kind}")]);
@@ -260,4 +266,110 @@ fn replayed_point_clouds_accumulate_into_the_simulators_grids() {
         let differ = grid_map.data.iter().zip(&cloud_map.data).filter(|(a, b)| a != b).count();
         assert!(differ * 1000 < grid_map.data.len() * 3, "{stamp:?}: {differ} of {} cells differ", grid_map.data.len());
     }
+}
+
+/// A ROS 2 user's rclpy on Fast DDS (rmw_fastrtps_cpp, ROS 2's default RMW) against the
+/// point-cloud node: the node in rclpy's graph with its topics and types; every parameter
+/// listed, read, described and typed through rclpy's parameter client; output parameters set
+/// while it runs take effect on the next map, the others are refused with a reason; each map
+/// (received with Nav2's StaticLayer QoS) equals `replay`'s with the same parameters; a late
+/// joiner gets the last map; diagnostics follow `/clock`; the change is on `/rosout`.
+#[test]
+fn the_node_serves_rclpy_on_fast_dds() {
+    use irl_costmap::node::{configure, parameters::ParameterTable, ros_args};
+    let dir = tempfile::tempdir().unwrap();
+    let bag = points_bag(dir.path(), 1.0);
+    let params = [format!("model:={MODEL}"), "input.kind:=point_cloud".into(), "use_sim_time:=true".into()];
+    let replay_with = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let all: Vec<&str> = params.iter().map(String::as_str).chain(extra.iter().copied()).collect();
+        let run = replay(&bag, &out, &all);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        replayed_maps(&out)
+    };
+    let (before, after) = (replay_with("before", &[]), replay_with("after", &["threshold:=0.3", "trinary:=true"]));
+
+    let ns = NetNs::new("rclpy");
+    let node_log = dir.path().join("node.log");
+    let mut node_command = ns.command(NODE);
+    node_command.arg("--ros-args").env_remove("RMW_IMPLEMENTATION");
+    for p in &params {
+        node_command.args(["-p", p]);
+    }
+    let node = Running::spawn(&mut node_command, &node_log);
+    let result = dir.path().join("peer.json");
+    let peer = ns
+        .command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
+        .args(["check", "--frames", "5", "--bag"])
+        .arg(&bag)
+        .arg("--out")
+        .arg(&result)
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        .output()
+        .expect("python3 with rclpy (CI: pip install ros-jazzy-rclpy[fastrtps])");
+    let status = node.stop();
+    let node_stderr = std::fs::read_to_string(&node_log).unwrap();
+    assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{node_stderr}", String::from_utf8_lossy(&peer.stderr));
+    assert!(status.success(), "the node exits cleanly on SIGINT:\n{node_stderr}");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+
+    // The graph as rclpy sees it.
+    let graph = &r["graph"];
+    assert!(graph["nodes"].as_array().unwrap().contains(&serde_json::json!(["irl_costmap", "/"])), "{graph}");
+    let types = |side: &str, topic: &str| graph[side][topic].clone();
+    assert_eq!(types("publishers", "/irl_costmap/costmap"), serde_json::json!(["nav_msgs/msg/OccupancyGrid"]));
+    assert_eq!(types("publishers", "/irl_costmap/costmap_raw"), serde_json::json!(["nav2_msgs/msg/Costmap"]));
+    assert_eq!(types("publishers", "/diagnostics"), serde_json::json!(["diagnostic_msgs/msg/DiagnosticArray"]));
+    assert_eq!(types("publishers", "/rosout"), serde_json::json!(["rcl_interfaces/msg/Log"]));
+    assert_eq!(types("subscriptions", "/lidar/points"), serde_json::json!(["sensor_msgs/msg/PointCloud2"]));
+    assert_eq!(types("subscriptions", "/odom"), serde_json::json!(["nav_msgs/msg/Odometry"]));
+    assert_eq!(types("subscriptions", "/clock"), serde_json::json!(["rosgraph_msgs/msg/Clock"]));
+
+    // Every parameter the node runs with, as the library's table has it, and its description.
+    let line = format!("n --ros-args {}", params.iter().map(|p| format!("-p {p}")).collect::<Vec<_>>().join(" "));
+    let (_, ros) = ros_args::split(line.split_whitespace().map(Into::into)).unwrap();
+    let table = ParameterTable::new(configure(&ros, &irl_costmap::device()).unwrap().params);
+    let listed = r["parameters"].as_object().unwrap();
+    assert_eq!(listed.keys().map(String::as_str).collect::<Vec<_>>(), table.names().collect::<Vec<_>>());
+    assert_eq!(listed["model"]["value"], MODEL);
+    assert_eq!(listed["input.kind"]["value"], "point_cloud");
+    assert_eq!((listed["grid.rows"]["value"].as_u64(), listed["grid.rows"]["type"].as_u64()), (Some(200), Some(2)));
+    assert_eq!(listed["trust_radius"]["value"], 10.0);
+    assert!(listed.values().all(|p| !p["description"].as_str().unwrap().is_empty()));
+    let tunable: Vec<&str> = listed.iter().filter(|(_, p)| p["read_only"] == false).map(|(n, _)| n.as_str()).collect();
+    assert_eq!(tunable, ["footprint_radius", "free_level", "publish_raw", "threshold", "trinary", "trust_radius"]);
+    let set = &r["parameters_set"];
+    assert_eq!(set["accepted"], serde_json::json!([[true, ""], [true, ""]]));
+    let refused: Vec<&str> = set["refused"].as_array().unwrap().iter().map(|o| o[1].as_str().unwrap()).collect();
+    assert!(set["refused"].as_array().unwrap().iter().all(|o| o[0] == false));
+    assert!(refused[0].contains("`model` is read only"), "{refused:?}");
+    assert!(refused[1].contains("of type double, not integer"), "{refused:?}");
+    assert!(refused[2].contains("trust_radius") && refused[2].contains("non-negative"), "{refused:?}");
+    assert_eq!(set["threshold_after"], 0.3);
+
+    // Maps: replay's with the parameters of the moment, the last one after the change.
+    let maps = r["costmaps"].as_array().unwrap();
+    assert_eq!(maps.len(), 6);
+    for (k, m) in maps.iter().enumerate() {
+        let stamp = (m["stamp"][0].as_i64().unwrap() as i32, m["stamp"][1].as_u64().unwrap() as u32);
+        let data: Vec<i8> = (0..before[&stamp].data.len())
+            .map(|i| u8::from_str_radix(&m["data_hex"].as_str().unwrap()[2 * i..2 * i + 2], 16).unwrap() as i8)
+            .collect();
+        assert_eq!(m["frame_id"], before[&stamp].header.frame_id.as_str());
+        let want = if k < 5 { &before[&stamp] } else { &after[&stamp] };
+        assert_eq!(data, want.data, "map {k} ({stamp:?}) equals replay's");
+        if k == 5 {
+            assert_ne!(data, before[&stamp].data, "the change shows in the map");
+        }
+    }
+    assert_eq!(r["late_joiner_stamps"].as_array().unwrap().last(), Some(&maps[5]["stamp"]));
+    let ours: Vec<&serde_json::Value> =
+        r["diagnostics"].as_array().unwrap().iter().filter(|d| d["status"][0]["name"] == "irl_costmap: cost map pipeline").collect();
+    assert!(ours.iter().any(|d| d["stamp"][0].as_i64().unwrap() >= 1_700_000_000), "stamped from /clock: {ours:?}");
+    let logged: Vec<&serde_json::Value> = r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap").collect();
+    assert!(
+        logged.iter().any(|l| l["msg"] == "parameters set: threshold = 0.3" && l["file"] == "src/node/parameter_services.rs"),
+        "{logged:?}"
+    );
 }

@@ -5,6 +5,8 @@
 //! a slow model never blocks DDS and nothing queues without bound.
 
 use super::log::{warn_throttled, RosClock, RosLog, Throttle};
+use super::parameter_services::{service_mapping, ParameterServices};
+use super::parameters::{ParameterTable, Tunables};
 use super::ros_args::LogLevel;
 use super::{
     Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC, ODOM_TOPIC,
@@ -24,7 +26,7 @@ use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use serde::de::DeserializeOwned;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
 #[derive(Debug, thiserror::Error)]
@@ -37,6 +39,8 @@ pub enum NodeError {
     Names(#[from] super::ros_args::RosArgsError),
     #[error("the inference thread ended ({0}): no cost maps can be published any more")]
     InferenceEnded(String),
+    #[error("RMW_IMPLEMENTATION `{0}`: this node speaks DDS with rmw_fastrtps_cpp (Fast DDS), rmw_cyclonedds_cpp and rmw_connextdds")]
+    Rmw(String),
 }
 
 /// Why a thread that should run until shutdown has ended: its panic message, if it panicked.
@@ -51,7 +55,7 @@ fn why_it_ended(thread: std::thread::JoinHandle<()>) -> String {
     }
 }
 
-fn dds(what: impl Into<String>, why: impl std::fmt::Display) -> NodeError {
+pub(super) fn dds(what: impl Into<String>, why: impl std::fmt::Display) -> NodeError {
     NodeError::Dds { what: what.into(), why: why.to_string() }
 }
 
@@ -83,6 +87,7 @@ const DIAGNOSTICS: QosProfile = QosProfile { history: History::KeepLast { depth:
 const INPUT: Token = Token(0);
 const CLOCK: Token = Token(1);
 const ODOM: Token = Token(2);
+const PARAMETERS: Token = Token(3);
 /// How often a warning of one kind may be logged.
 const WARN_EVERY: Duration = Duration::from_secs(5);
 
@@ -112,7 +117,8 @@ fn subscription<M: RosMessage + 'static>(node: &mut Node, name: &str, qos: QosPr
 struct Endpoints {
     costmap_topic: String,
     costmap: Publisher<OccupancyGrid>,
-    raw: Option<Publisher<Costmap>>,
+    /// Always there, as Nav2's `costmap_raw`: `publish_raw` may be set while the node runs.
+    raw: Publisher<Costmap>,
     diagnostics: Publisher<DiagnosticArray>,
     input: InputSubscription,
     clock: Option<Subscription<Clock>>,
@@ -129,10 +135,7 @@ impl Endpoints {
     ) -> Result<Endpoints, NodeError> {
         let costmap_topic = names.resolve(COSTMAP_TOPIC)?;
         let costmap = publisher::<OccupancyGrid>(node, &costmap_topic, LATCHED)?;
-        let raw = match params.publish_raw {
-            true => Some(publisher::<Costmap>(node, &names.resolve(COSTMAP_RAW_TOPIC)?, LATCHED)?),
-            false => None,
-        };
+        let raw = publisher::<Costmap>(node, &names.resolve(COSTMAP_RAW_TOPIC)?, LATCHED)?;
         let diagnostics = publisher::<DiagnosticArray>(node, &names.resolve(DIAGNOSTICS_TOPIC)?, DIAGNOSTICS)?;
         let input = match params.input.kind {
             InputKind::GridMap => InputSubscription::GridMap(subscription(node, input_topic, SENSOR)?),
@@ -185,7 +188,7 @@ fn start_message(
         if endpoints.odom.is_some() { format!(" placed by {}", endpoints.odom_topic) } else { String::new() },
         source.accumulation().window,
         endpoints.costmap_topic,
-        if endpoints.raw.is_some() { " and its nav2_msgs/Costmap" } else { "" },
+        if params.publish_raw { " and its nav2_msgs/Costmap" } else { "" },
         if params.use_sim_time { "; sim time from /clock" } else { "" },
     )
 }
@@ -195,10 +198,10 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let input_topic = configured.input_topic()?;
     let Configured { names, params, mut source, mapper, files_without_section } = configured;
     let fq_name = names.fully_qualified();
+    let mapping = service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref())?;
     let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| dds("DDS participant", e))?;
-    // Parameter services are off: ros2-client serves them with the Enhanced service mapping,
-    // which rclpy on Cyclone DDS cannot call (DESIGN.md section 5); parameters come from the
-    // command line and params files.
+    // ros2-client's own parameter services have a fixed service mapping and no descriptions
+    // or read-only parameters: the node serves its own (parameter_services.rs).
     let options = NodeOptions::new().enable_rosout(true).start_parameter_services(false);
     let node_name = NodeName::new(&names.namespace, &names.name).map_err(|e| dds(format!("node name {fq_name}"), format!("{e:?}")))?;
     let mut node = context.new_node(node_name, options).map_err(|e| dds(format!("node {fq_name}"), format!("{e:?}")))?;
@@ -209,9 +212,12 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         log::warn!("params file {} has no section for {fq_name} or /**", file.display());
     }
     let mut endpoints = Endpoints::create(&mut node, &names, &params, &input_topic)?;
+    let mut services = ParameterServices::create(&mut node, &fq_name, mapping)?;
+    let mut table = ParameterTable::new(params.clone());
     log::info!("{}", start_message(&params, &source, &mapper, &input_topic, &endpoints));
     let mut poll = Poll::new().map_err(|e| dds("poll", e))?;
     endpoints.register(&poll)?;
+    services.register(poll.registry(), PARAMETERS).map_err(|e| dds("poll", e))?;
 
     let spinner = node.spinner().map_err(|e| dds("spinner", e))?;
     let spin_thread = std::thread::Builder::new()
@@ -221,12 +227,13 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
 
     let slot = Arc::new(LatestSlot::<Frame>::default());
     let stats = Arc::new(PipelineStats::default());
+    let tunables = Arc::new(Mutex::new(table.tunables()));
     let inference = {
-        let (slot, stats, throttle) = (slot.clone(), stats.clone(), throttle.clone());
-        let (costmap, raw) = (endpoints.costmap, endpoints.raw.take());
+        let (slot, stats, throttle, tunables) = (slot.clone(), stats.clone(), throttle.clone(), tunables.clone());
+        let publishers = (endpoints.costmap, endpoints.raw);
         std::thread::Builder::new()
             .name("inference".into())
-            .spawn(move || infer(mapper, &slot, &stats, &throttle, costmap, raw))
+            .spawn(move || infer(mapper, &tunables, &slot, &stats, &throttle, publishers))
             .map_err(|e| dds("inference thread", e))?
     };
 
@@ -264,6 +271,9 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
             }
         }
         endpoints.input.drain(&input_topic, &mut source, &slot, &stats, &throttle);
+        if let Some(changed) = services.serve(&mut table, &throttle) {
+            *tunables.lock().unwrap_or_else(PoisonError::into_inner) = changed;
+        }
         if Instant::now() >= next_report {
             let status = stats.status(&status_name, &params.model, period);
             let msg = DiagnosticArray { header: Header { stamp: clock.now(), frame_id: String::new() }, status: vec![status] };
@@ -347,23 +357,26 @@ fn drain<M: DeserializeOwned + 'static>(
     }
 }
 
-/// The inference thread: frames from the slot through the pipeline to the publishers.
+/// The inference thread: frames from the slot through the pipeline to the publishers, with
+/// the output settings of the moment.
 fn infer(
-    mapper: CostMapper,
+    mut mapper: CostMapper,
+    tunables: &Mutex<Tunables>,
     slot: &LatestSlot<Frame>,
     stats: &PipelineStats,
     throttle: &Throttle,
-    costmap: Publisher<OccupancyGrid>,
-    raw: Option<Publisher<Costmap>>,
+    (costmap, raw): (Publisher<OccupancyGrid>, Publisher<Costmap>),
 ) {
     while let Some(frame) = slot.take() {
+        let now = *tunables.lock().unwrap_or_else(PoisonError::into_inner);
+        (mapper.output, mapper.publish_raw) = (now.output, now.publish_raw);
         match mapper.process(&frame.features) {
             Ok(out) => {
                 if let Err(e) = costmap.publish(out.costmap) {
                     warn_throttled!(throttle, "publish", WARN_EVERY, "could not publish the cost map: {e}");
                 }
-                if let (Some(p), Some(m)) = (&raw, out.raw) {
-                    if let Err(e) = p.publish(m) {
+                if let Some(m) = out.raw {
+                    if let Err(e) = raw.publish(m) {
                         warn_throttled!(throttle, "publish_raw", WARN_EVERY, "could not publish the raw cost map: {e}");
                     }
                 }

@@ -7,6 +7,8 @@
 pub mod dds;
 mod latest;
 mod log;
+mod parameter_services;
+pub mod parameters;
 pub mod replay;
 pub mod ros_args;
 mod stats;
@@ -133,6 +135,8 @@ pub enum StartError {
 #[derive(Debug)]
 pub struct Configured {
     pub names: NodeNames,
+    /// Every parameter as the node runs with it (the model file's threshold, free level, grid
+    /// and window filled in).
     pub params: NodeParams,
     /// Input messages -> features (stateful: point clouds accumulate).
     pub source: FeatureSource,
@@ -161,20 +165,16 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     if !(params.diagnostics_period > 0.0 && params.diagnostics_period.is_finite()) {
         return invalid("diagnostics_period", format!("{} s: must be a positive number", params.diagnostics_period));
     }
-    if !(params.trust_radius >= 0.0) {
-        return invalid("trust_radius", format!("{} m: must not be negative", params.trust_radius));
-    }
-    if !(params.footprint_radius >= 0.0) {
-        return invalid("footprint_radius", format!("{} m: must not be negative", params.footprint_radius));
-    }
     let cost = CostFunction::load(&params.model, params.prior, device)?;
-    let threshold = params.threshold.unwrap_or(cost.threshold());
-    if !(threshold > 0.0 && threshold <= 1.0) {
-        return invalid("threshold", format!("{threshold}: must be in (0, 1]"));
-    }
-    let free_level = params.free_level.unwrap_or(cost.free_level());
-    if !(free_level >= 0.0 && free_level < threshold) {
-        return invalid("free_level", format!("{free_level}: must be in [0, threshold {threshold})"));
+    let output = OutputConfig {
+        threshold: params.threshold.unwrap_or(cost.threshold()),
+        free_level: params.free_level.unwrap_or(cost.free_level()),
+        trinary: params.trinary,
+        trust_radius: params.trust_radius,
+        footprint_radius: params.footprint_radius,
+    };
+    if let Err((name, why)) = output.validate() {
+        return invalid(name, why);
     }
     if !(params.input.odom_tolerance >= 0.0 && params.input.odom_tolerance.is_finite()) {
         return invalid("input.odom_tolerance", format!("{} s: must be a non-negative number", params.input.odom_tolerance));
@@ -200,15 +200,16 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
             format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution),
         );
     }
-    let output = OutputConfig {
-        threshold,
-        free_level,
-        trinary: params.trinary,
-        trust_radius: params.trust_radius,
-        footprint_radius: params.footprint_radius,
-    };
     let source = FeatureSource::new(grid, accumulation, params.input.ground_z, params.input.odom_tolerance);
     let mapper = CostMapper { cost, output, publish_raw: params.publish_raw };
+    // What the node runs with, the model file's values filled in: what its parameter services show.
+    let params = NodeParams {
+        threshold: Some(output.threshold),
+        free_level: Some(output.free_level),
+        grid: Some(grid),
+        input: InputParams { accumulation: Some(accumulation), ..params.input },
+        ..params
+    };
     Ok(Configured { names, params, source, mapper, files_without_section })
 }
 

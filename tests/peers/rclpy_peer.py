@@ -1,0 +1,170 @@
+"""A ROS 2 user's rclpy script against costmap_node, on the RMW that ROS 2 installs by default
+(Fast DDS, rmw_fastrtps_cpp), for tests/node.rs. Run it only inside a private network namespace.
+
+  rclpy_peer.py check --bag BAG --frames N --out JSON
+
+Replays BAG's point clouds (with its /odom, and /clock from their stamps) to the node in the
+order they were recorded, waiting for each cost map; looks at the node as a ROS 2 user does
+(the graph, its topics and types, its parameters through rclpy's parameter client); sets
+threshold and trinary, then sends one more frame; records what a late joiner gets, and
+/diagnostics and /rosout. Messages are rclpy's own types, decoded from the bag's CDR bytes by
+rclpy's serialization.
+"""
+
+import argparse
+import json
+import time
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rcl_interfaces.msg import Log
+from rclpy.parameter import Parameter, parameter_value_to_python
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rosbags.rosbag2 import Reader
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import PointCloud2
+
+NODE = "irl_costmap"
+# Nav2's StaticLayer subscribes to a map so: reliable, transient local, the last one.
+STATIC_LAYER = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+TIMEOUT = 20.0
+
+
+class Peer:
+    def __init__(self):
+        self.node = rclpy.create_node("rclpy_peer")
+        self.maps, self.late_maps, self.diagnostics, self.rosout = [], [], [], []
+        self.node.create_subscription(OccupancyGrid, f"/{NODE}/costmap", self.maps.append, STATIC_LAYER)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
+        self.node.create_subscription(Log, "/rosout", self.rosout.append, 100)
+        self.points = self.node.create_publisher(PointCloud2, "/lidar/points", 10)
+        self.odom = self.node.create_publisher(Odometry, "/odom", 100)
+        self.clock = self.node.create_publisher(Clock, "/clock", 10)
+
+    def spin_until(self, done, what, timeout=TIMEOUT):
+        end = time.time() + timeout
+        while not done():
+            if time.time() > end:
+                raise SystemExit(f"timed out after {timeout} s waiting for {what}")
+            rclpy.spin_once(self.node, timeout_sec=0.05)
+
+    def result(self, future, what):
+        self.spin_until(future.done, what)
+        return future.result()
+
+    def wait_for_map(self, maps, stamp):
+        self.spin_until(lambda: any(stamp_of(m.header.stamp) == stamp for m in maps), f"the cost map stamped {stamp}")
+        return next(m for m in maps if stamp_of(m.header.stamp) == stamp)
+
+
+def stamp_of(t):
+    return [t.sec, t.nanosec]
+
+
+def map_record(m):
+    return {"stamp": stamp_of(m.header.stamp), "frame_id": m.header.frame_id, "width": m.info.width,
+            "height": m.info.height, "resolution": m.info.resolution,
+            "data_hex": bytes(v & 0xFF for v in m.data).hex()}
+
+
+def recorded(bag):
+    """The bag's /odom and /lidar/points as rclpy messages, in recording order."""
+    types = {"/odom": Odometry, "/lidar/points": PointCloud2}
+    with Reader(bag) as reader:
+        conns = [c for c in reader.connections if c.topic in types]
+        return [(c.topic, deserialize_message(bytes(raw), types[c.topic])) for c, _, raw in reader.messages(connections=conns)]
+
+
+def check(args):
+    rclpy.init()
+    peer = Peer()
+    node = peer.node
+    peer.spin_until(lambda: (NODE, "/") in node.get_node_names_and_namespaces(), f"{NODE} in the graph")
+    peer.spin_until(lambda: peer.points.get_subscription_count() > 0 and peer.odom.get_subscription_count() > 0,
+                    "the node's subscriptions to /lidar/points and /odom")
+    time.sleep(0.5)  # the node's (best-effort) readers learn of our writers too
+    graph = {
+        "nodes": [list(n) for n in node.get_node_names_and_namespaces()],
+        "topics": {name: types for name, types in node.get_topic_names_and_types()},
+        "publishers": {name: types for name, types in node.get_publisher_names_and_types_by_node(NODE, "/")},
+        "subscriptions": {name: types for name, types in node.get_subscriber_names_and_types_by_node(NODE, "/")},
+    }
+
+    params = AsyncParameterClient(node, NODE)
+    peer.spin_until(lambda: params.services_are_ready(), "the node's parameter services")
+    names = sorted(peer.result(params.list_parameters(), "list_parameters").result.names)
+    values = peer.result(params.get_parameters(names), "get_parameters").values
+    descriptors = peer.result(params.describe_parameters(names), "describe_parameters").descriptors
+    types = peer.result(params.get_parameter_types(names), "get_parameter_types").types
+    parameters = {
+        n: {"value": parameter_value_to_python(v), "type": t, "description": d.description, "read_only": d.read_only}
+        for n, v, d, t in zip(names, values, descriptors, types)
+    }
+
+    messages = recorded(args.bag)
+    clouds = [m for topic, m in messages if topic == "/lidar/points"]
+    if len(clouds) <= args.frames:
+        raise SystemExit(f"{args.bag}: {len(clouds)} point clouds, need more than {args.frames}")
+    received, sent = [], 0
+    for topic, msg in messages:
+        if topic == "/odom":
+            peer.odom.publish(msg)
+            continue
+        if sent == args.frames:
+            # The output parameters change while the node runs: on the next map.
+            sets = [Parameter("threshold", value=0.3), Parameter("trinary", value=True)]
+            outcome = peer.result(params.set_parameters(sets), "set_parameters").results
+            refused = peer.result(params.set_parameters([Parameter("model", value="manual"),
+                                                         Parameter("threshold", value=1),
+                                                         Parameter("trust_radius", value=-1.0)]), "set_parameters").results
+            parameters_set = {"accepted": [[r.successful, r.reason] for r in outcome],
+                              "refused": [[r.successful, r.reason] for r in refused],
+                              "threshold_after": parameter_value_to_python(
+                                  peer.result(params.get_parameters(["threshold"]), "get_parameters").values[0])}
+        peer.clock.publish(Clock(clock=msg.header.stamp))
+        peer.points.publish(msg)
+        received.append(map_record(peer.wait_for_map(peer.maps, stamp_of(msg.header.stamp))))
+        sent += 1
+        if sent == args.frames + 1:
+            break
+
+    # A subscriber that joins now gets the last map.
+    node.create_subscription(OccupancyGrid, f"/{NODE}/costmap", peer.late_maps.append, STATIC_LAYER)
+    last = received[-1]["stamp"]
+    peer.wait_for_map(peer.late_maps, last)
+    # Diagnostics stamped from our /clock, and the parameter change on /rosout.
+    peer.spin_until(lambda: any(d.header.stamp.sec > 0 for d in peer.diagnostics), "diagnostics stamped from /clock")
+    peer.spin_until(lambda: any("parameters set" in l.msg for l in peer.rosout), "the parameter change on /rosout")
+    with open(args.out, "w") as f:
+        json.dump({
+            "graph": graph,
+            "parameters": parameters,
+            "parameters_set": parameters_set,
+            "costmaps": received,
+            "late_joiner_stamps": [stamp_of(m.header.stamp) for m in peer.late_maps],
+            "clock_stamps": [stamp_of(c.header.stamp) for c in clouds[: args.frames + 1]],
+            "diagnostics": [{"stamp": stamp_of(d.header.stamp), "status": [
+                {"name": s.name, "level": int.from_bytes(s.level, "little") if isinstance(s.level, bytes) else s.level,
+                 "values": {kv.key: kv.value for kv in s.values}} for s in d.status]} for d in peer.diagnostics],
+            "rosout": [{"name": l.name, "level": l.level, "msg": l.msg, "file": l.file, "line": l.line} for l in peer.rosout],
+        }, f)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True)
+    c = sub.add_parser("check")
+    c.add_argument("--bag", required=True)
+    c.add_argument("--frames", type=int, default=5)
+    c.add_argument("--out", required=True)
+    args = p.parse_args()
+    {"check": check}[args.command](args)
+
+
+if __name__ == "__main__":
+    main()
