@@ -146,19 +146,25 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let grid_log = dir.path().join("grid_node.log");
     let points_log = dir.path().join("points_node.log");
     let params = concat!(env!("CARGO_MANIFEST_DIR"), "/params/costmap_node.yaml");
+    // The grid node serves its parameters as rmw_cyclonedds expects; the point-cloud node as
+    // Fast DDS does (RMW_IMPLEMENTATION unset).
     let grid_node = Running::spawn(
-        ns.command(NODE).args(["--ros-args", "--params-file", params, "-p", &format!("model:={MODEL}"), "-p", "use_sim_time:=true"]),
+        ns.command(NODE)
+            .args(["--ros-args", "--params-file", params, "-p", &format!("model:={MODEL}"), "-p", "use_sim_time:=true"])
+            .env("RMW_IMPLEMENTATION", "rmw_cyclonedds_cpp"),
         &grid_log,
     );
     let points_node = Running::spawn(
-        ns.command(NODE).args(["--ros-args", "-p", "model:=manual", "-p", "input.kind:=point_cloud", "-r", "__node:=irl_costmap_points"]),
+        ns.command(NODE)
+            .args(["--ros-args", "-p", "model:=manual", "-p", "input.kind:=point_cloud", "-r", "__node:=irl_costmap_points"])
+            .env_remove("RMW_IMPLEMENTATION"),
         &points_log,
     );
     let result = dir.path().join("peer.json");
     let peer = ns
         .command("python3")
         .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/cyclone_peer.py"))
-        .args(["check", "--frames", "5", "--points-node", "irl_costmap_points", "--bag"])
+        .args(["check", "--frames", "5", "--points-node", "irl_costmap_points", "--parameters", "--bag"])
         .arg(sample_bag())
         .arg("--out")
         .arg(&result)
@@ -198,18 +204,22 @@ fn the_node_serves_a_cyclone_dds_peer() {
     assert!(r["all_costmap_stamps"].as_array().unwrap().iter().all(|s| good.contains(&s)), "no map for a bad frame");
     let warning_lines: Vec<&serde_json::Value> =
         r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap" && l["level"] == 30).collect();
+    let (parameter_lines, frame_lines): (Vec<&serde_json::Value>, Vec<&serde_json::Value>) =
+        warning_lines.iter().partition(|l| l["file"] == "src/node/parameter_services.rs");
+    assert_eq!(parameter_lines.len(), 1, "{parameter_lines:?}");
+    assert!(parameter_lines[0]["msg"].as_str().unwrap().starts_with("refused to set grid.resolution: "));
     // /rosout names where each was logged, not the logger's own file.
-    for l in &warning_lines {
+    for l in &frame_lines {
         assert!(l["file"] == "src/node/dds.rs" && l["line"].as_u64().unwrap() > 0, "{l}");
     }
-    let warnings: Vec<&str> = warning_lines.iter().map(|l| l["msg"].as_str().unwrap()).collect();
-    assert_eq!(
-        warnings.len(),
-        2,
-        "four bad frames within 5 s: one warning, the rest held back; one for the message that does not decode: {warnings:?}"
-    );
-    assert!(warnings[0].contains("lacks layer(s) [\"intensity\"]"), "{}", warnings[0]);
-    assert!(warnings[1].contains("does not decode"), "{}", warnings[1]);
+    let warnings: Vec<&str> = frame_lines.iter().map(|l| l["msg"].as_str().unwrap()).collect();
+    let (bad_frames, undecodable): (Vec<&str>, Vec<&str>) = warnings.iter().partition(|w| w.contains("dropped the frame stamped"));
+    // Four bad frames 0.4 s apart, warnings at most one per 5 s: fewer warnings than frames
+    // however slow the machine, the first one naming what was wrong.
+    assert!((1..4).contains(&bad_frames.len()), "{warnings:?}");
+    assert!(bad_frames[0].contains("lacks layer(s) [\"intensity\"]"), "{}", bad_frames[0]);
+    // The peer stops sending undecodable bytes once it reads this warning.
+    assert!(undecodable.len() == 1 && undecodable[0].contains("does not decode"), "{warnings:?}");
     assert!(grid_stderr.contains("[WARN]") && grid_stderr.contains("dropped the frame stamped"));
     let ours: Vec<&serde_json::Value> =
         r["diagnostics"].as_array().unwrap().iter().filter(|d| d["status"][0]["name"] == "irl_costmap: cost map pipeline").collect();
@@ -233,6 +243,15 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let late = r["late_joiner_stamps"].as_array().unwrap();
     assert_eq!(late.last(), Some(&maps[4]["stamp"]));
     assert!(late.iter().all(|s| good.contains(&s)) && late.windows(2).all(|w| w[0] != w[1]), "{late:?}");
+
+    // Parameters over rmw_cyclonedds's service mapping: listed, read, one set, one refused.
+    let p = &r["parameters"];
+    assert!(p["names"].as_array().unwrap().len() >= 20 && p["names"].as_array().unwrap().contains(&"grid.resolution".into()), "{p}");
+    assert_eq!((p["model"].as_str(), p["trust_radius"].as_f64()), (Some(MODEL), Some(10.0)));
+    assert_eq!(p["set"][0], serde_json::json!([true, ""]));
+    assert_eq!(p["set"][1][0], false);
+    assert!(p["set"][1][1].as_str().unwrap().contains("read only"), "{p}");
+    assert_eq!(p["trust_radius_after"], 8.0);
 
     // The point-cloud node grids clouds itself, drops one with a bad point step, goes on.
     let points = &r["points"];

@@ -1,9 +1,10 @@
 """A ROS 2 peer on Eclipse Cyclone DDS (the DDS under rclpy), for testing and benchmarking
 costmap_node over real DDS. Run it only inside a private network namespace.
 
-  cyclone_peer.py check --bag BAG --frames N --out JSON [--points-node NAME]
+  cyclone_peer.py check --bag BAG --frames N --out JSON [--points-node NAME] [--parameters]
       publishes GridMap frames from BAG (and bad ones between them), /clock, and point clouds
-      to a second node; records every cost map, diagnostics, /rosout and a late joiner's map.
+      to a second node; calls the parameter services as rmw_cyclonedds does; records every
+      cost map, diagnostics, /rosout and a late joiner's map.
   cyclone_peer.py bench --bag BAG --rate HZ --seconds S --out JSON
       publishes frames at HZ and records the latency from publish to cost map received.
 
@@ -246,6 +247,97 @@ class TruncatedGridMap(IdlStruct, typename=ros_type("grid_map_msgs", "GridMap"))
     header: Header
 
 
+# Parameter services as rmw_cyclonedds carries them: a request and a reply topic, each sample
+# led by the client's id and a sequence number (its cdds_request_header_t) that the reply echoes.
+def srv_type(name, part):
+    return f"rcl_interfaces::srv::dds_::{name}_{part}_"
+
+
+@dataclass
+@annotate.final
+class ParameterValue(IdlStruct, typename=ros_type("rcl_interfaces", "ParameterValue")):
+    type: types.uint8
+    bool_value: bool
+    integer_value: types.int64
+    double_value: types.float64
+    string_value: str
+    byte_array_value: types.sequence[types.uint8]
+    bool_array_value: types.sequence[bool]
+    integer_array_value: types.sequence[types.int64]
+    double_array_value: types.sequence[types.float64]
+    string_array_value: types.sequence[str]
+
+
+@dataclass
+@annotate.final
+class Parameter(IdlStruct, typename=ros_type("rcl_interfaces", "Parameter")):
+    name: str
+    value: ParameterValue
+
+
+@dataclass
+@annotate.final
+class SetParametersResult(IdlStruct, typename=ros_type("rcl_interfaces", "SetParametersResult")):
+    successful: bool
+    reason: str
+
+
+@dataclass
+@annotate.final
+class ListParametersResult(IdlStruct, typename=ros_type("rcl_interfaces", "ListParametersResult")):
+    names: types.sequence[str]
+    prefixes: types.sequence[str]
+
+
+@dataclass
+@annotate.final
+class ListParametersRequest(IdlStruct, typename=srv_type("ListParameters", "Request")):
+    client_guid: types.uint64
+    seq: types.int64
+    prefixes: types.sequence[str]
+    depth: types.uint64
+
+
+@dataclass
+@annotate.final
+class ListParametersResponse(IdlStruct, typename=srv_type("ListParameters", "Response")):
+    client_guid: types.uint64
+    seq: types.int64
+    result: ListParametersResult
+
+
+@dataclass
+@annotate.final
+class GetParametersRequest(IdlStruct, typename=srv_type("GetParameters", "Request")):
+    client_guid: types.uint64
+    seq: types.int64
+    names: types.sequence[str]
+
+
+@dataclass
+@annotate.final
+class GetParametersResponse(IdlStruct, typename=srv_type("GetParameters", "Response")):
+    client_guid: types.uint64
+    seq: types.int64
+    values: types.sequence[ParameterValue]
+
+
+@dataclass
+@annotate.final
+class SetParametersRequest(IdlStruct, typename=srv_type("SetParameters", "Request")):
+    client_guid: types.uint64
+    seq: types.int64
+    parameters: types.sequence[Parameter]
+
+
+@dataclass
+@annotate.final
+class SetParametersResponse(IdlStruct, typename=srv_type("SetParameters", "Response")):
+    client_guid: types.uint64
+    seq: types.int64
+    results: types.sequence[SetParametersResult]
+
+
 RELIABLE = Policy.Reliability.Reliable(max_blocking_time=duration(seconds=1))
 LATCHED_READER = Qos(RELIABLE, Policy.Durability.TransientLocal, Policy.History.KeepLast(500))
 VOLATILE_READER = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(500))
@@ -387,6 +479,39 @@ def odometry(stamp_sec):
                     twist=TwistWithCovariance(twist=Twist(linear=zero, angular=zero), covariance=[0.0] * 36))
 
 
+def double(v):
+    return ParameterValue(type=3, bool_value=False, integer_value=0, double_value=v, string_value="", byte_array_value=[],
+                          bool_array_value=[], integer_array_value=[], double_array_value=[], string_array_value=[])
+
+
+def call(dp, service, request_type, response_type, request, seq, timeout=10.0):
+    """One call of the node's `service` as an rmw_cyclonedds client makes it; the reply must echo
+    the request's header."""
+    client_guid = 0x1122334455667788
+    replies = Collector(DataReader(dp, Topic(dp, f"rr/irl_costmap/{service}Reply", response_type), qos=VOLATILE_READER), is_sample)
+    writer = DataWriter(dp, Topic(dp, f"rq/irl_costmap/{service}Request", request_type), qos=WRITER)
+    wait_matched(writer, f"rq/irl_costmap/{service}Request")
+    end = time.time() + timeout
+    while time.time() < end:
+        writer.write(request_type(client_guid=client_guid, seq=seq, **request))
+        reply, _ = replies.wait(lambda r: r.seq == seq, 1.0)
+        if reply is not None:
+            if reply.client_guid != client_guid:
+                sys.exit(f"{service}: the reply names client {reply.client_guid:#x}, not {client_guid:#x}")
+            return reply
+    sys.exit(f"{service}: no reply within {timeout} s")
+
+
+def parameters(dp):
+    listed = call(dp, "list_parameters", ListParametersRequest, ListParametersResponse, {"prefixes": [], "depth": 0}, seq=1)
+    got = call(dp, "get_parameters", GetParametersRequest, GetParametersResponse, {"names": ["model", "trust_radius"]}, seq=2)
+    sets = [Parameter(name="trust_radius", value=double(8.0)), Parameter(name="grid.resolution", value=double(0.5))]
+    set_ = call(dp, "set_parameters", SetParametersRequest, SetParametersResponse, {"parameters": sets}, seq=3)
+    after = call(dp, "get_parameters", GetParametersRequest, GetParametersResponse, {"names": ["trust_radius"]}, seq=4)
+    return {"names": list(listed.result.names), "model": got.values[0].string_value, "trust_radius": got.values[1].double_value,
+            "set": [[r.successful, r.reason] for r in set_.results], "trust_radius_after": after.values[0].double_value}
+
+
 def check(args):
     dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
     costmaps = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
@@ -458,10 +583,21 @@ def check(args):
         points = {"first": costmap_record(first), "after_bad": costmap_record(after),
                   "stamps": [stamp_of(s.header.stamp) for s in points_maps.samples]}
 
+    # The parameter services, with the node's RMW_IMPLEMENTATION=rmw_cyclonedds_cpp.
+    params = parameters(dp) if args.parameters else None
+
     # A subscriber that joins now still gets the last map (transient local, depth 1).
     late = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
     late_map, _ = late.wait(lambda s: True, 10.0)
-    time.sleep(2.5)  # two more diagnostics periods under sim time
+    # Until the node reports every map, and twice under sim time (bounded, not a fixed sleep).
+    ours = lambda d: [s for s in d.status if s.name == "irl_costmap: cost map pipeline"]
+    reported = lambda d: any(kv.key == "maps_published_total" and kv.value == str(len(frames)) for s in ours(d) for kv in s.values)
+    if diagnostics.wait(reported, 20.0)[0] is None:
+        sys.exit(f"no diagnostics reporting {len(frames)} maps within 20 s")
+    sim_stamped = lambda: sum(1 for d in diagnostics.samples if ours(d) and d.header.stamp.sec >= 1000)
+    end = time.time() + 20.0
+    while sim_stamped() < 2 and time.time() < end:
+        time.sleep(0.1)
     clock_stop.set()
     result = {
         "costmaps": received,
@@ -481,6 +617,7 @@ def check(args):
             for r in rosout.samples
         ],
         "points": points,
+        "parameters": params,
     }
     with open(args.out, "w") as f:
         json.dump(result, f)
@@ -536,6 +673,7 @@ def main():
     c.add_argument("--frames", type=int, default=5)
     c.add_argument("--out", required=True)
     c.add_argument("--points-node")
+    c.add_argument("--parameters", action="store_true", help="call the node's parameter services (rmw_cyclonedds's mapping)")
     b = sub.add_parser("bench")
     b.add_argument("--bag", required=True)
     b.add_argument("--rate", type=float, default=10.0)
