@@ -320,7 +320,7 @@ fn the_node_serves_rclpy_on_fast_dds() {
     let peer = ns
         .command("python3")
         .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
-        .args(["check", "--frames", "5", "--bag"])
+        .args(["--frames", "5", "--bag"])
         .arg(&bag)
         .arg("--out")
         .arg(&result)

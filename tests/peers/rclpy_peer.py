@@ -1,7 +1,7 @@
 """A ROS 2 user's rclpy script against costmap_node, on the RMW that ROS 2 installs by default
 (Fast DDS, rmw_fastrtps_cpp), for tests/node.rs. Run it only inside a private network namespace.
 
-  rclpy_peer.py check --bag BAG --frames N --out JSON
+  rclpy_peer.py --bag BAG --frames N --out JSON
 
 Replays BAG's point clouds (with its /odom, and /clock from their stamps) to the node in the
 order they were recorded, waiting for each cost map; looks at the node as a ROS 2 user does
@@ -157,13 +157,10 @@ def check(args):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    sub = p.add_subparsers(dest="command", required=True)
-    c = sub.add_parser("check")
-    c.add_argument("--bag", required=True)
-    c.add_argument("--frames", type=int, default=5)
-    c.add_argument("--out", required=True)
-    args = p.parse_args()
-    {"check": check}[args.command](args)
+    p.add_argument("--bag", required=True, help="a drive recorded with its point clouds (costmap_sim --points)")
+    p.add_argument("--frames", type=int, default=5, help="frames before the parameters change")
+    p.add_argument("--out", required=True, help="JSON of what was seen")
+    check(p.parse_args())
 
 
 if __name__ == "__main__":
