@@ -11,9 +11,11 @@ costmap_train:
     batch_size: 4           # demonstrations per step
     patience: 4             # MEDIRL epochs without a better validation NLL before stopping
     seed: 0                 # initialisation and shuffling
-    threshold_recall: 0.95  # the model file's lethal threshold is set just above the costliest cell of
+    threshold_recall: 0.85  # the model file's lethal threshold is set just above the costliest cell of
                             # this share of the training demonstrations (the node's lethal = costlier
-                            # than nearly all the drivers drove over)
+                            # than what most drivers drove over); 0.85 chosen on the validation drives
+                            # of three seeds (README, Learning the cost map); 0.95 published half as many
+                            # truly lethal cells lethal
     # threshold: 0.5        # a fixed lethal threshold instead
     net:                    # the MS-FCN
       in_channels: 8        # the lidar feature channels

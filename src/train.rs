@@ -106,7 +106,7 @@ impl Default for TrainConfig {
             patience: 4,
             seed: 0,
             threshold: None,
-            threshold_recall: 0.95,
+            threshold_recall: 0.85,
             net: MsFcnConfig::default(),
             mdp: MdpConfig::default(),
             prior: PriorConfig::default(),
@@ -334,10 +334,7 @@ pub fn train(
         model.header.training.epochs = state.medirl_done;
         model.header.training.best_val_nll = state.best_val_nll;
         if best {
-            // Calibrated beyond the footprint the node leaves out by default.
-            let levels = demo_levels(|g| model.cost(g), train, config.threshold_recall, OutputConfig::default().footprint_radius)?;
-            model.header.threshold = config.threshold.unwrap_or(levels.threshold);
-            model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
+            calibrate(&mut model, train, config)?;
             model.save(out)?;
         }
         let report = EpochReport {
@@ -432,6 +429,18 @@ pub struct DemoLevels {
     /// The median cost of the cells the demonstrations drive over: ground as free as the
     /// drivers chose, published as 0.
     pub free_level: f32,
+}
+
+/// Sets a model's lethal threshold (or `config.threshold`) and free level from the
+/// demonstrations of `samples`, calibrated beyond the footprint the node leaves out by default;
+/// records the recall. Training does so at every best epoch; `costmap_train calibrate` does it
+/// for a trained model with another recall or other demonstrations.
+pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainConfig) -> Result<DemoLevels, TrainError> {
+    let levels = demo_levels(|g| model.cost(g), samples, config.threshold_recall, OutputConfig::default().footprint_radius)?;
+    model.header.threshold = config.threshold.unwrap_or(levels.threshold);
+    model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
+    model.header.training.threshold_recall = Some(config.threshold_recall).filter(|_| config.threshold.is_none());
+    Ok(levels)
 }
 
 /// The lethal threshold and the free level of a model's `cost` on the demonstrations of

@@ -65,3 +65,43 @@ fn bags_frame_draws_a_frame_and_names_a_missing_one() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("city_s7_d00 has no input frame #100000"), "{err}");
 }
+
+#[test]
+fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
+    use irl_costmap::model::{read_header, CostModel};
+    let dir = tempfile::tempdir().unwrap();
+    let root = env!("CARGO_MANIFEST_DIR");
+    let sim = irl_costmap::sim::SimConfig { seed: 3, duration: 12.0, drivers: 3, ..Default::default() };
+    let bags = sim.run(&dir.path().join("bags"), &|| {}).unwrap();
+    let model = dir.path().join("model.safetensors");
+    std::fs::copy(format!("{root}/models/city_pretrained.safetensors"), &model).unwrap();
+    let calibrate = |recall: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
+            .args(["calibrate", "--recall", recall, "--model"])
+            .arg(&model)
+            .arg("--bags")
+            .arg(dir.path().join("bags"))
+            .output()
+            .unwrap();
+        (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr))
+    };
+    let device = irl_costmap::device();
+    let frame = irl_costmap::dataset::DatasetConfig::default().frame(&bags[0], 50).unwrap().unwrap().features;
+    let cost_before = CostModel::load(&model, &device).unwrap().cost(&frame).unwrap();
+
+    let (ok, said) = calibrate("1.0");
+    assert!(ok, "{said}");
+    let all = read_header(&model).unwrap();
+    assert!(said.contains(&format!("lethal threshold 0.18584484 -> {}", all.threshold)), "{said}");
+    let (ok, said) = calibrate("0.5");
+    assert!(ok, "{said}");
+    let half = read_header(&model).unwrap();
+    assert!(half.threshold < all.threshold, "above half the demonstrations' maxima is below all of them: {half:?}");
+    assert_eq!((all.training.threshold_recall, half.training.threshold_recall), (Some(1.0), Some(0.5)));
+    // The free level is the median demonstration cell's cost, kept below the threshold.
+    assert!(half.free_level <= all.free_level && half.free_level < half.threshold, "{half:?}");
+    assert_eq!(CostModel::load(&model, &device).unwrap().cost(&frame).unwrap(), cost_before, "weights unchanged");
+
+    let (ok, said) = calibrate("1.5");
+    assert!(!ok && said.contains("threshold_recall 1.5 must be in (0, 1]"), "{said}");
+}

@@ -107,18 +107,23 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     let model = CostModel::load(&dir.path().join("pretrained.safetensors"), &irl_costmap::device()).unwrap();
     assert_eq!(model.header.training.mode, "pretrained");
     assert_eq!(model.header.training.best_val_nll, Some(pretrained.best_val_nll));
-    // The lethal threshold is calibrated: at least 95 % of the training demonstrations lie
-    // wholly below it, and it sits just above the costliest cell of the last of them.
+    // The lethal threshold is calibrated: at least `threshold_recall` of the training
+    // demonstrations lie wholly below it beyond the node's footprint (never lethal), and it sits
+    // just above the costliest such cell of the last of them.
     let (_, split, _) = split();
+    let footprint = irl_costmap::pipeline::OutputConfig::default().footprint_radius;
     let worst: Vec<f32> = Split::samples(&split.train)
         .map(|s| {
             let cost = model.cost(&s.features).unwrap();
-            s.demo.iter().map(|&k| cost[k]).fold(0.0, f32::max)
+            let beyond = s.demo.iter().filter(|&&k| s.features.spec.distance_from_vehicle(k) >= footprint);
+            beyond.map(|&k| cost[k]).fold(0.0, f32::max)
         })
         .collect();
     let t = model.header.threshold;
     let below = worst.iter().filter(|&&w| w < t).count();
-    assert!(below as f32 >= 0.95 * worst.len() as f32, "{below} of {} demonstrations below {t}", worst.len());
+    let recall = model.header.training.threshold_recall.unwrap();
+    assert_eq!(recall, TrainConfig::default().threshold_recall);
+    assert!(below as f32 >= recall * worst.len() as f32, "{below} of {} demonstrations below {t}", worst.len());
     assert!(worst.iter().any(|&w| w < t && w.next_up() >= t), "threshold {t} is just above a demonstration's costliest cell");
 }
 

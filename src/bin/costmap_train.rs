@@ -28,6 +28,10 @@ enum Command {
     /// trajectory classification (PR AUC, precision at 90 % recall) and, with ground truth,
     /// per-cell ROC AUC; the numbers as JSON.
     Eval(EvalArgs),
+    /// Set a trained model's lethal threshold and free level again from the demonstrations of
+    /// the training drives of BAGS (split as training splits them), e.g. with another
+    /// `--recall`; the model file is rewritten, its weights unchanged.
+    Calibrate(CalibrateArgs),
     /// Compare models on the same held-out samples: the paper's table (Markdown and JSON) with
     /// paired bootstrap intervals, the PR curves of all models on one plot, and the corner cases
     /// (pictures, mean costs, shares published lethal).
@@ -172,6 +176,45 @@ impl EvalData {
         };
         Ok((config, prior, drives))
     }
+}
+
+#[derive(clap::Args)]
+struct CalibrateArgs {
+    /// The model file (rewritten).
+    #[arg(long)]
+    model: PathBuf,
+    /// The bags the model was trained on, or folders of them.
+    #[arg(long, num_args = 1.., required = true)]
+    bags: Vec<PathBuf>,
+    /// The share of the training demonstrations the threshold lies above (`threshold_recall`).
+    #[arg(long)]
+    recall: Option<f32>,
+    /// Training parameters (dataset, split, threshold_recall).
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
+    params: PathBuf,
+}
+
+fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
+    let mut config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
+    set_from_flag(&mut config.threshold_recall, args.recall);
+    config.validate()?;
+    let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
+    let before = (model.header.threshold, model.header.free_level);
+    let train_bags = config.dataset.split_by_drive(DatasetConfig::find_bags(&args.bags)?, |b| b.as_path())?.train;
+    let train = load_drives(&config.dataset, &train_bags)?;
+    irl_costmap::train::calibrate(&mut model, &train, &config)?;
+    model.save(&args.model)?;
+    println!(
+        "{}: lethal threshold {} -> {}, free level {} -> {} (recall {}, {} training drives)",
+        args.model.display(),
+        before.0,
+        model.header.threshold,
+        before.1,
+        model.header.free_level,
+        config.threshold_recall,
+        train.len()
+    );
+    Ok(())
 }
 
 #[derive(clap::Args)]
@@ -410,6 +453,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Train(args) => run_train(args)?,
         Command::Eval(args) => run_eval(args)?,
+        Command::Calibrate(args) => run_calibrate(args)?,
         Command::Report(args) => run_report(args)?,
         Command::Pool { reports, out } => {
             irl_costmap::report::pool(&reports, &out)?;

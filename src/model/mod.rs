@@ -271,6 +271,10 @@ pub struct TrainingRecord {
     pub epochs: usize,
     pub best_val_nll: Option<f32>,
     pub seed: u64,
+    /// The share of the training demonstrations the lethal threshold lies above
+    /// (`threshold_recall`); absent for a fixed threshold and in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threshold_recall: Option<f32>,
 }
 
 /// Version 2: accumulated grids (the `recency` channel, `accumulation`) and a `free_level`.
