@@ -24,7 +24,7 @@ irl_costmap:
     # gridded on it. Absent: the model file's grid (200 x 200 at 0.25 m for `manual`).
     # grid: {rows: 200, cols: 200, resolution: 0.25}
     # Cost at and above which a cell is lethal (100). Absent: the model file's (costmap_train
-    # calibrates it on the training demonstrations: 0.133 for the shipped model), or 1 for
+    # calibrates it on the training demonstrations: 0.141 for the shipped model), or 1 for
     # `manual` (its obstacles; its unobserved cells, 0.5, are then graded 49).
     # threshold: 0.5
     # Cost at and below which a cell is free (0); graded values 0..98 spread from here to the

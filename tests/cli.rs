@@ -89,10 +89,11 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
     let frame = irl_costmap::dataset::DatasetConfig::default().frame(&bags[0], 50).unwrap().unwrap().features;
     let cost_before = CostModel::load(&model, &device).unwrap().cost(&frame).unwrap();
 
+    let shipped = read_header(&model).unwrap();
     let (ok, said) = calibrate("1.0");
     assert!(ok, "{said}");
     let all = read_header(&model).unwrap();
-    assert!(said.contains(&format!("lethal threshold 0.18584484 -> {}", all.threshold)), "{said}");
+    assert!(said.contains(&format!("lethal threshold {} -> {}", shipped.threshold, all.threshold)), "{said}");
     let (ok, said) = calibrate("0.5");
     assert!(ok, "{said}");
     let half = read_header(&model).unwrap();
