@@ -435,12 +435,12 @@ pub struct DemoLevels {
 /// demonstrations of `samples`, calibrated beyond the footprint the node leaves out by default;
 /// records the recall. Training does so at every best epoch; `costmap_train calibrate` does it
 /// for a trained model with another recall or other demonstrations.
-pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainConfig) -> Result<DemoLevels, TrainError> {
+pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainConfig) -> Result<(), TrainError> {
     let levels = demo_levels(|g| model.cost(g), samples, config.threshold_recall, OutputConfig::default().footprint_radius)?;
     model.header.threshold = config.threshold.unwrap_or(levels.threshold);
     model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
     model.header.training.threshold_recall = Some(config.threshold_recall).filter(|_| config.threshold.is_none());
-    Ok(levels)
+    Ok(())
 }
 
 /// The lethal threshold and the free level of a model's `cost` on the demonstrations of

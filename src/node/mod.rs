@@ -116,6 +116,20 @@ impl Default for NodeParams {
     }
 }
 
+impl NodeParams {
+    /// The output settings these parameters give, `model_threshold` and `model_free_level`
+    /// (the model file's) where `threshold` and `free_level` are unset.
+    pub fn output(&self, model_threshold: f32, model_free_level: f32) -> OutputConfig {
+        OutputConfig {
+            threshold: self.threshold.unwrap_or(model_threshold),
+            free_level: self.free_level.unwrap_or(model_free_level),
+            trinary: self.trinary,
+            trust_radius: self.trust_radius,
+            footprint_radius: self.footprint_radius,
+        }
+    }
+}
+
 /// Why the node cannot start.
 #[derive(Debug, thiserror::Error)]
 pub enum StartError {
@@ -166,13 +180,7 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
         return invalid("diagnostics_period", format!("{} s: must be a positive number", params.diagnostics_period));
     }
     let cost = CostFunction::load(&params.model, params.prior, device)?;
-    let output = OutputConfig {
-        threshold: params.threshold.unwrap_or(cost.threshold()),
-        free_level: params.free_level.unwrap_or(cost.free_level()),
-        trinary: params.trinary,
-        trust_radius: params.trust_radius,
-        footprint_radius: params.footprint_radius,
-    };
+    let output = params.output(cost.threshold(), cost.free_level());
     if let Err((name, why)) = output.validate() {
         return invalid(name, why);
     }

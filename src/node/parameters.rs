@@ -26,14 +26,7 @@ impl Tunables {
     /// [`super::configure`] has filled them in) is [`OutputConfig`]'s default.
     fn of(params: &NodeParams) -> Tunables {
         let unset = OutputConfig::default();
-        let output = OutputConfig {
-            threshold: params.threshold.unwrap_or(unset.threshold),
-            free_level: params.free_level.unwrap_or(unset.free_level),
-            trinary: params.trinary,
-            trust_radius: params.trust_radius,
-            footprint_radius: params.footprint_radius,
-        };
-        Tunables { output, publish_raw: params.publish_raw }
+        Tunables { output: params.output(unset.threshold, unset.free_level), publish_raw: params.publish_raw }
     }
 }
 
