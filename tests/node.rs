@@ -200,7 +200,8 @@ fn the_node_serves_a_cyclone_dds_peer() {
         assert_eq!(data, want.data, "DDS map of {stamp:?} equals replay's");
     }
     // The bad frames between them produced no maps, one throttled warning, and counts.
-    let good: Vec<&serde_json::Value> = maps.iter().map(|m| &m["stamp"]).collect();
+    let raw = &r["raw"];
+    let good: Vec<&serde_json::Value> = maps.iter().chain([&raw["costmap"]]).map(|m| &m["stamp"]).collect();
     assert!(r["all_costmap_stamps"].as_array().unwrap().iter().all(|s| good.contains(&s)), "no map for a bad frame");
     let warning_lines: Vec<&serde_json::Value> =
         r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap" && l["level"] == 30).collect();
@@ -228,7 +229,7 @@ fn the_node_serves_a_cyclone_dds_peer() {
     // logged them (a best-effort reader may miss the first from a writer it does not know yet).
     let bad: u64 = last["bad_frames_total"].as_str().unwrap().parse().unwrap();
     assert!((5..=4 + r["truncated_sent"].as_u64().unwrap()).contains(&bad), "{last}");
-    assert_eq!(last["maps_published_total"], "5");
+    assert_eq!(last["maps_published_total"], "6");
     assert_eq!(last["model"], MODEL);
     // Sim time: with use_sim_time the diagnostics are stamped from the peer's /clock.
     let clock_last = r["clock_range"][1][0].as_i64().unwrap();
@@ -241,7 +242,7 @@ fn the_node_serves_a_cyclone_dds_peer() {
     // prunes acknowledged samples from a writer's history every 6 s, so a joiner within 6 s
     // may first get the maps before it, in order.)
     let late = r["late_joiner_stamps"].as_array().unwrap();
-    assert_eq!(late.last(), Some(&maps[4]["stamp"]));
+    assert_eq!(late.last(), Some(&raw["costmap"]["stamp"]));
     assert!(late.iter().all(|s| good.contains(&s)) && late.windows(2).all(|w| w[0] != w[1]), "{late:?}");
 
     // Parameters over rmw_cyclonedds's service mapping: listed, read, one set, one refused.
@@ -252,6 +253,27 @@ fn the_node_serves_a_cyclone_dds_peer() {
     assert_eq!(p["set"][1][0], false);
     assert!(p["set"][1][1].as_str().unwrap().contains("read only"), "{p}");
     assert_eq!(p["trust_radius_after"], 8.0);
+    // publish_raw set while the node runs: the next frame's nav2_msgs/Costmap comes beside its
+    // OccupancyGrid, cell for cell the same map on Nav2's scale (254 lethal, 255 unknown).
+    assert_eq!(raw["set"][0], serde_json::json!([true, ""]));
+    let bytes = |m: &serde_json::Value| -> Vec<u8> {
+        let hex = m["data_hex"].as_str().unwrap();
+        (0..hex.len() / 2).map(|k| u8::from_str_radix(&hex[2 * k..2 * k + 2], 16).unwrap()).collect()
+    };
+    let (occupancy, nav2) = (bytes(&raw["costmap"]), bytes(&raw["raw"]));
+    assert_eq!(
+        (&raw["raw"]["stamp"], &raw["raw"]["layer"], &raw["raw"]["size"]),
+        (&raw["costmap"]["stamp"], &"irl_costmap".into(), &serde_json::json!([200, 200]))
+    );
+    assert_eq!(nav2.len(), occupancy.len());
+    for (&o, &n) in occupancy.iter().zip(&nav2) {
+        match o as i8 {
+            100 => assert_eq!(n, 254),
+            -1 => assert_eq!(n, 255),
+            v => assert!((n as f32 / 252.0 - v as f32 / 98.0).abs() <= 0.5 / 252.0 + 0.5 / 98.0 + 1e-6, "{v} published {n} raw"),
+        }
+    }
+    assert!(occupancy.iter().any(|&o| o as i8 == 100) && occupancy.iter().any(|&o| (1..98).contains(&(o as i8))));
 
     // The point-cloud node grids clouds itself, drops one with a bad point step, goes on.
     let points = &r["points"];

@@ -139,6 +139,26 @@ class OccupancyGrid(IdlStruct, typename=ros_type("nav_msgs", "OccupancyGrid")):
 
 @dataclass
 @annotate.final
+class CostmapMetaData(IdlStruct, typename=ros_type("nav2_msgs", "CostmapMetaData")):
+    map_load_time: Time
+    update_time: Time
+    layer: str
+    resolution: types.float32
+    size_x: types.uint32
+    size_y: types.uint32
+    origin: Pose
+
+
+@dataclass
+@annotate.final
+class Costmap(IdlStruct, typename=ros_type("nav2_msgs", "Costmap")):
+    header: Header
+    metadata: CostmapMetaData
+    data: types.sequence[types.uint8]
+
+
+@dataclass
+@annotate.final
 class PoseWithCovariance(IdlStruct, typename=ros_type("geometry_msgs", "PoseWithCovariance")):
     pose: Pose
     covariance: types.array[types.float64, 36]
@@ -479,9 +499,18 @@ def odometry(stamp_sec):
                     twist=TwistWithCovariance(twist=Twist(linear=zero, angular=zero), covariance=[0.0] * 36))
 
 
+def value(type, **v):
+    empty = dict(bool_value=False, integer_value=0, double_value=0.0, string_value="", byte_array_value=[], bool_array_value=[],
+                 integer_array_value=[], double_array_value=[], string_array_value=[])
+    return ParameterValue(type=type, **{**empty, **v})
+
+
 def double(v):
-    return ParameterValue(type=3, bool_value=False, integer_value=0, double_value=v, string_value="", byte_array_value=[],
-                          bool_array_value=[], integer_array_value=[], double_array_value=[], string_array_value=[])
+    return value(3, double_value=v)
+
+
+def boolean(v):
+    return value(1, bool_value=v)
 
 
 def call(dp, service, request_type, response_type, request, seq, timeout=10.0):
@@ -510,6 +539,22 @@ def parameters(dp):
     after = call(dp, "get_parameters", GetParametersRequest, GetParametersResponse, {"names": ["trust_radius"]}, seq=4)
     return {"names": list(listed.result.names), "model": got.values[0].string_value, "trust_radius": got.values[1].double_value,
             "set": [[r.successful, r.reason] for r in set_.results], "trust_radius_after": after.values[0].double_value}
+
+
+def raw_switched_on(dp, grid_writer, costmaps, frame):
+    """Sets `publish_raw` while the node runs, then sends `frame` again under a new stamp: its
+    nav2_msgs/Costmap must come on ~/costmap_raw beside its OccupancyGrid."""
+    raws = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap_raw", Costmap), qos=LATCHED_READER), is_sample)
+    set_ = call(dp, "set_parameters", SetParametersRequest, SetParametersResponse,
+                {"parameters": [Parameter(name="publish_raw", value=boolean(True))]}, seq=5)
+    frame = copy.deepcopy(frame)
+    frame.header.stamp = Time(sec=frame.header.stamp.sec + 1000, nanosec=frame.header.stamp.nanosec)
+    stamp = stamp_of(frame.header.stamp)
+    occupancy, _ = publish_until(grid_writer, frame, costmaps, stamp)
+    raw, _ = raws.wait(lambda s: stamp_of(s.header.stamp) == stamp, 10.0)
+    return {"set": [[r.successful, r.reason] for r in set_.results], "costmap": costmap_record(occupancy),
+            "raw": None if raw is None else {"stamp": stamp_of(raw.header.stamp), "layer": raw.metadata.layer,
+                                             "size": [raw.metadata.size_x, raw.metadata.size_y], "data_hex": bytes(raw.data).hex()}}
 
 
 def check(args):
@@ -585,15 +630,17 @@ def check(args):
 
     # The parameter services, with the node's RMW_IMPLEMENTATION=rmw_cyclonedds_cpp.
     params = parameters(dp) if args.parameters else None
+    raw = raw_switched_on(dp, grid_writer, costmaps, frames[-1]) if args.parameters else None
 
     # A subscriber that joins now still gets the last map (transient local, depth 1).
     late = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
     late_map, _ = late.wait(lambda s: True, 10.0)
     # Until the node reports every map, and twice under sim time (bounded, not a fixed sleep).
     ours = lambda d: [s for s in d.status if s.name == "irl_costmap: cost map pipeline"]
-    reported = lambda d: any(kv.key == "maps_published_total" and kv.value == str(len(frames)) for s in ours(d) for kv in s.values)
+    maps_sent = len(frames) + (raw is not None)
+    reported = lambda d: any(kv.key == "maps_published_total" and kv.value == str(maps_sent) for s in ours(d) for kv in s.values)
     if diagnostics.wait(reported, 20.0)[0] is None:
-        sys.exit(f"no diagnostics reporting {len(frames)} maps within 20 s")
+        sys.exit(f"no diagnostics reporting {maps_sent} maps within 20 s")
     sim_stamped = lambda: sum(1 for d in diagnostics.samples if ours(d) and d.header.stamp.sec >= 1000)
     end = time.time() + 20.0
     while sim_stamped() < 2 and time.time() < end:
@@ -618,6 +665,7 @@ def check(args):
         ],
         "points": points,
         "parameters": params,
+        "raw": raw,
     }
     with open(args.out, "w") as f:
         json.dump(result, f)
