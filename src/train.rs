@@ -436,7 +436,8 @@ pub struct DemoLevels {
 /// records the recall. Training does so at every best epoch; `costmap_train calibrate` does it
 /// for a trained model with another recall or other demonstrations.
 pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainConfig) -> Result<(), TrainError> {
-    let levels = demo_levels(|g| model.cost(g), samples, config.threshold_recall, OutputConfig::default().footprint_radius)?;
+    let cost = |grid: &FeatureGrid, window: &Window| model.cost_in(grid, window);
+    let levels = demo_levels(cost, samples, config.threshold_recall, OutputConfig::default().footprint_radius)?;
     model.header.threshold = config.threshold.unwrap_or(levels.threshold);
     model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
     model.header.training.threshold_recall = Some(config.threshold_recall).filter(|_| config.threshold.is_none());
@@ -445,9 +446,11 @@ pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainC
 
 /// The lethal threshold and the free level of a model's `cost` on the demonstrations of
 /// `samples`, over their cells beyond `footprint_radius` of the vehicle (the node never
-/// publishes the cells within it lethal; see [`OutputConfig::footprint_radius`]).
+/// publishes the cells within it lethal; see [`OutputConfig::footprint_radius`]). `cost(grid,
+/// window)` gives the costs of a window of the grid (row-major): each demonstration's bounding
+/// box, all that is read, so that the network need not run on the whole grid.
 pub fn demo_levels(
-    cost: impl Fn(&FeatureGrid) -> Result<Vec<f32>, ModelError>,
+    cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError>,
     samples: &dyn SampleSet,
     recall: f32,
     footprint_radius: f32,
@@ -457,9 +460,10 @@ pub fn demo_levels(
         .step_by(every)
         .map(|i| {
             let s = samples.get(i)?;
-            let cost = cost(&s.features)?;
             let spec = s.features.spec;
-            Ok(s.demo.iter().filter(|&&k| spec.distance_from_vehicle(k) >= footprint_radius).map(|&k| cost[k]).collect())
+            let window = Window::around(&s.demo, spec.rows, spec.cols, 0);
+            let cost = cost(&s.features, &window)?;
+            Ok(s.demo.iter().filter(|&&k| spec.distance_from_vehicle(k) >= footprint_radius).map(|&k| cost[window.local(k)]).collect())
         })
         .filter(|costs: &Result<Vec<f32>, TrainError>| costs.as_ref().map_or(true, |c| !c.is_empty()))
         .collect::<Result<Vec<Vec<f32>>, TrainError>>()?;
@@ -629,12 +633,12 @@ mod tests {
             corner_cases: None,
         };
         let drives = vec![Drive { bag: "b".into(), samples: vec![sample], skipped_short: 0, frames: 1 }];
-        let cost = |_: &FeatureGrid| {
+        let cost = |_: &FeatureGrid, window: &Window| {
             let mut c = vec![0.0; spec.cells()];
             for (k, v) in demo.iter().zip([0.9, 0.8, 0.2, 0.25, 0.3]) {
                 c[*k] = v;
             }
-            Ok(c)
+            Ok(window.crop(&c))
         };
         // Within 1.5 m (the first two cells) the costs are left out.
         let levels = demo_levels(cost, &drives, 1.0, 1.5).unwrap();

@@ -380,14 +380,16 @@ impl CostModel {
 
     /// Reads a model file onto `device`, checking that it is ours and made for our channels.
     pub fn load(path: &Path, device: &Device) -> Result<CostModel, ModelError> {
-        let header = read_header(path)?;
+        // Read once: the header and the weights come from the same bytes.
+        let bytes = read_file(path)?;
+        let header = header_of(path, &bytes)?;
         let expected: Vec<String> = CHANNELS.iter().map(|c| c.to_string()).collect();
         if header.channels != expected {
             return Err(ModelError::Channels { path: path.into(), found: header.channels, expected });
         }
         header.check().map_err(|why| ModelError::Header { path: path.into(), why })?;
         let mut model = CostModel::new(header, device);
-        let mut store = SafetensorsStore::from_file(path);
+        let mut store = SafetensorsStore::from_bytes(Some(bytes));
         let applied = model.net.load_from(&mut store).map_err(|e| ModelError::Weights { path: path.into(), why: e.to_string() })?;
         if !applied.missing.is_empty() || !applied.errors.is_empty() {
             return Err(ModelError::Weights {
@@ -403,9 +405,17 @@ impl CostModel {
 /// checked the file whole (header, tensor offsets, and that the tensors fill the file: a file
 /// cut short fails here, not at first use).
 pub fn read_header(path: &Path) -> Result<ModelHeader, ModelError> {
+    header_of(path, &read_file(path)?)
+}
+
+fn read_file(path: &Path) -> Result<Vec<u8>, ModelError> {
+    std::fs::read(path).map_err(|source| ModelError::Io { path: path.into(), source })
+}
+
+/// [`read_header`] of a file's bytes.
+fn header_of(path: &Path, bytes: &[u8]) -> Result<ModelHeader, ModelError> {
     let not = |why: String| ModelError::NotAModel { path: path.into(), why };
-    let bytes = std::fs::read(path).map_err(|source| ModelError::Io { path: path.into(), source })?;
-    let (_, metadata) = safetensors::SafeTensors::read_metadata(&bytes).map_err(|e| match e {
+    let (_, metadata) = safetensors::SafeTensors::read_metadata(bytes).map_err(|e| match e {
         safetensors::SafeTensorError::MetadataIncompleteBuffer => {
             not(format!("truncated or padded: {} bytes are not what its header describes", bytes.len()))
         }
