@@ -54,6 +54,12 @@ fn replayed_maps(out: &Path) -> BTreeMap<(i32, u32), OccupancyGrid> {
         .collect()
 }
 
+/// The cells of a map a peer recorded (its `data_hex`), as bytes.
+fn map_bytes(record: &serde_json::Value) -> Vec<u8> {
+    let hex = record["data_hex"].as_str().unwrap();
+    (0..hex.len() / 2).map(|k| u8::from_str_radix(&hex[2 * k..2 * k + 2], 16).unwrap()).collect()
+}
+
 #[test]
 fn replay_writes_the_input_and_its_cost_maps_with_the_input_stamps() {
     let dir = tempfile::tempdir().unwrap();
@@ -194,9 +200,7 @@ fn the_node_serves_a_cyclone_dds_peer() {
             (m["origin"][0].as_f64(), m["origin"][1].as_f64()),
             (Some(want.info.origin.position.x), Some(want.info.origin.position.y))
         );
-        let data: Vec<i8> = (0..want.data.len())
-            .map(|k| u8::from_str_radix(&m["data_hex"].as_str().unwrap()[2 * k..2 * k + 2], 16).unwrap() as i8)
-            .collect();
+        let data: Vec<i8> = map_bytes(m).into_iter().map(|b| b as i8).collect();
         assert_eq!(data, want.data, "DDS map of {stamp:?} equals replay's");
     }
     // The bad frames between them produced no maps, one throttled warning, and counts.
@@ -256,11 +260,7 @@ fn the_node_serves_a_cyclone_dds_peer() {
     // publish_raw set while the node runs: the next frame's nav2_msgs/Costmap comes beside its
     // OccupancyGrid, cell for cell the same map on Nav2's scale (254 lethal, 255 unknown).
     assert_eq!(raw["set"][0], serde_json::json!([true, ""]));
-    let bytes = |m: &serde_json::Value| -> Vec<u8> {
-        let hex = m["data_hex"].as_str().unwrap();
-        (0..hex.len() / 2).map(|k| u8::from_str_radix(&hex[2 * k..2 * k + 2], 16).unwrap()).collect()
-    };
-    let (occupancy, nav2) = (bytes(&raw["costmap"]), bytes(&raw["raw"]));
+    let (occupancy, nav2) = (map_bytes(&raw["costmap"]), map_bytes(&raw["raw"]));
     assert_eq!(
         (&raw["raw"]["stamp"], &raw["raw"]["layer"], &raw["raw"]["size"]),
         (&raw["costmap"]["stamp"], &"irl_costmap".into(), &serde_json::json!([200, 200]))
@@ -394,9 +394,7 @@ fn the_node_serves_rclpy_on_fast_dds() {
     assert_eq!(maps.len(), 6);
     for (k, m) in maps.iter().enumerate() {
         let stamp = (m["stamp"][0].as_i64().unwrap() as i32, m["stamp"][1].as_u64().unwrap() as u32);
-        let data: Vec<i8> = (0..before[&stamp].data.len())
-            .map(|i| u8::from_str_radix(&m["data_hex"].as_str().unwrap()[2 * i..2 * i + 2], 16).unwrap() as i8)
-            .collect();
+        let data: Vec<i8> = map_bytes(m).into_iter().map(|b| b as i8).collect();
         assert_eq!(m["frame_id"], before[&stamp].header.frame_id.as_str());
         let want = if k < 5 { &before[&stamp] } else { &after[&stamp] };
         assert_eq!(data, want.data, "map {k} ({stamp:?}) equals replay's");

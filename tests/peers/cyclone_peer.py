@@ -531,6 +531,10 @@ def call(dp, service, request_type, response_type, request, seq, timeout=10.0):
     sys.exit(f"{service}: no reply within {timeout} s")
 
 
+def outcomes(set_response):
+    return [[r.successful, r.reason] for r in set_response.results]
+
+
 def parameters(dp):
     listed = call(dp, "list_parameters", ListParametersRequest, ListParametersResponse, {"prefixes": [], "depth": 0}, seq=1)
     got = call(dp, "get_parameters", GetParametersRequest, GetParametersResponse, {"names": ["model", "trust_radius"]}, seq=2)
@@ -538,7 +542,7 @@ def parameters(dp):
     set_ = call(dp, "set_parameters", SetParametersRequest, SetParametersResponse, {"parameters": sets}, seq=3)
     after = call(dp, "get_parameters", GetParametersRequest, GetParametersResponse, {"names": ["trust_radius"]}, seq=4)
     return {"names": list(listed.result.names), "model": got.values[0].string_value, "trust_radius": got.values[1].double_value,
-            "set": [[r.successful, r.reason] for r in set_.results], "trust_radius_after": after.values[0].double_value}
+            "set": outcomes(set_), "trust_radius_after": after.values[0].double_value}
 
 
 def raw_switched_on(dp, grid_writer, costmaps, frame):
@@ -552,7 +556,7 @@ def raw_switched_on(dp, grid_writer, costmaps, frame):
     stamp = stamp_of(frame.header.stamp)
     occupancy, _ = publish_until(grid_writer, frame, costmaps, stamp)
     raw, _ = raws.wait(lambda s: stamp_of(s.header.stamp) == stamp, 10.0)
-    return {"set": [[r.successful, r.reason] for r in set_.results], "costmap": costmap_record(occupancy),
+    return {"set": outcomes(set_), "costmap": costmap_record(occupancy),
             "raw": None if raw is None else {"stamp": stamp_of(raw.header.stamp), "layer": raw.metadata.layer,
                                              "size": [raw.metadata.size_x, raw.metadata.size_y], "data_hex": bytes(raw.data).hex()}}
 
