@@ -7,7 +7,7 @@
 # every cell, and over observed cells only) and the supervised oracle (regression to the ground
 # truth: what the features allow, never shipped), evaluated side by side; then the seeds pooled
 # (paired bootstrap intervals over all their held-out demonstrations).
-# About 70 minutes on 2 cores. Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
+# 62 minutes on 2 cores after the build (measured, 21 a seed). Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bin costmap_sim --bin costmap_train
