@@ -388,6 +388,13 @@ fn the_node_serves_rclpy_on_fast_dds() {
     assert!(refused[1].contains("of type double, not integer"), "{refused:?}");
     assert!(refused[2].contains("trust_radius") && refused[2].contains("non-negative"), "{refused:?}");
     assert_eq!(set["threshold_after"], 0.3);
+    // Each accepted change is announced on /parameter_events, stamped from the /clock of the
+    // five frames before it; the refused ones are not.
+    let events = r["parameter_events"].as_array().unwrap();
+    let changed: Vec<&serde_json::Value> = events.iter().map(|e| &e["changed"]).collect();
+    assert_eq!(changed, [&serde_json::json!([["threshold", 0.3]]), &serde_json::json!([["trinary", true]])], "{events:?}");
+    let clock_stamps = &r["clock_stamps"].as_array().unwrap()[..5];
+    assert!(events.iter().all(|e| clock_stamps.contains(&e["stamp"]) && e["new"] == 0 && e["deleted"] == 0), "{events:?}");
 
     // Maps: replay's with the parameters of the moment, the last one after the change.
     let maps = r["costmaps"].as_array().unwrap();

@@ -271,7 +271,7 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
             }
         }
         endpoints.input.drain(&input_topic, &mut source, &slot, &stats, &throttle);
-        if let Some(changed) = services.serve(&mut table, &throttle) {
+        if let Some(changed) = services.serve(&mut table, &throttle, clock.now()) {
             *tunables.lock().unwrap_or_else(PoisonError::into_inner) = changed;
         }
         if Instant::now() >= next_report {

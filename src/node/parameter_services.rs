@@ -1,6 +1,8 @@
 //! The ROS 2 parameter services over DDS (`~/list_parameters`, `~/get_parameters`,
 //! `~/get_parameter_types`, `~/describe_parameters`, `~/set_parameters`,
-//! `~/set_parameters_atomically`), answered from a [`ParameterTable`].
+//! `~/set_parameters_atomically`), answered from a [`ParameterTable`], and each change
+//! announced on `/parameter_events` as rclcpp does (what `ros2 param` tools and
+//! `ParameterEventHandler`s listen to).
 //!
 //! A DDS service is a request and a reply topic; how a reply names its request differs by
 //! vendor (ros2-client's service mappings): Fast DDS (and Connext) carry the request's identity
@@ -11,12 +13,13 @@
 use super::dds::{dds, NodeError};
 use super::log::{warn_throttled, Throttle};
 use super::parameters::{ParameterTable, Tunables};
+use crate::msgs::builtin_interfaces::Time;
 use ros2_client::dds::rustdds::mio1::{Interest, Registry, Token};
 use ros2_client::parameters::raw;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::rcl_interfaces::*;
 use ros2_client::service::{Server, ServiceMapping};
-use ros2_client::{Message, Name, Node, Parameter, ParameterValue, QosProfile, ServiceTypeName};
+use ros2_client::{Message, MessageTypeName, Name, Node, Parameter, ParameterValue, Publisher, QosProfile, ServiceTypeName};
 use std::time::Duration;
 
 /// rclcpp's services QoS: reliable, volatile, the last 10.
@@ -26,6 +29,9 @@ const SERVICES: QosProfile = QosProfile {
     history: History::KeepLast { depth: 10 },
     ..QosProfile::publisher_default()
 };
+
+/// rclcpp's parameter events QoS: reliable, volatile, the last 1000.
+const PARAMETER_EVENTS: QosProfile = QosProfile { history: History::KeepLast { depth: 1000 }, ..SERVICES };
 
 const WARN_EVERY: Duration = Duration::from_secs(5);
 
@@ -38,8 +44,10 @@ pub fn service_mapping(rmw: Option<&str>) -> Result<ServiceMapping, NodeError> {
     }
 }
 
-/// The six parameter servers of one node.
+/// The six parameter servers of one node and its `/parameter_events` publisher.
 pub struct ParameterServices {
+    fq_name: String,
+    events: Publisher<raw::ParameterEvent>,
     list: Server<ListParametersRequest, ListParametersResponse>,
     get: Server<GetParametersRequest, GetParametersResponse>,
     types: Server<GetParameterTypesRequest, GetParameterTypesResponse>,
@@ -62,7 +70,13 @@ fn server<Req: Message + Clone + 'static, Resp: Message + 'static>(
 
 impl ParameterServices {
     pub fn create(node: &mut Node, fq_name: &str, mapping: ServiceMapping) -> Result<ParameterServices, NodeError> {
+        let events_name = Name::parse("/parameter_events").map_err(|e| dds("topic /parameter_events", format!("{e:?}")))?;
+        let events_topic = node
+            .create_topic(&events_name, MessageTypeName::new("rcl_interfaces", "ParameterEvent"), &PARAMETER_EVENTS)
+            .map_err(|e| dds("topic /parameter_events", e))?;
         Ok(ParameterServices {
+            fq_name: fq_name.into(),
+            events: node.create_publisher(&events_topic, Some(PARAMETER_EVENTS)).map_err(|e| dds("publisher on /parameter_events", e))?,
             list: server(node, mapping, fq_name, "list_parameters", "ListParameters")?,
             get: server(node, mapping, fq_name, "get_parameters", "GetParameters")?,
             types: server(node, mapping, fq_name, "get_parameter_types", "GetParameterTypes")?,
@@ -82,36 +96,49 @@ impl ParameterServices {
         registry.register(&mut self.set_atomically, token, Interest::READABLE)
     }
 
-    /// Answers every waiting request. Returns the settings if a request changed them.
-    pub fn serve(&self, table: &mut ParameterTable, throttle: &Throttle) -> Option<Tunables> {
+    /// Answers every waiting request; a change is published as a `ParameterEvent` stamped
+    /// `now`. Returns the settings if a request changed them.
+    pub fn serve(&self, table: &mut ParameterTable, throttle: &Throttle, now: Time) -> Option<Tunables> {
         answer(&self.list, throttle, |r| ListParametersResponse { result: table.list(&r.prefixes, r.depth) });
         answer(&self.get, throttle, |r| GetParametersResponse { values: table.get(&r.names) });
         answer(&self.types, throttle, |r| GetParameterTypesResponse { values: table.types(&r.names) });
         answer(&self.describe, throttle, |r| DescribeParametersResponse { values: table.describe(&r.names) });
         let mut changed = None;
-        // One by one, each with its own result (rclcpp's SetParameters).
+        // One by one, each with its own result and event (rclcpp's SetParameters).
         answer(&self.set, throttle, |r| SetParametersResponse {
-            results: r.parameter.into_iter().map(|p| outcome(set(table, vec![p.into()]), &mut changed)).collect(),
+            results: r.parameter.into_iter().map(|p| outcome(self.set(table, vec![p.into()], now, throttle), &mut changed)).collect(),
         });
         answer(&self.set_atomically, throttle, |r| SetParametersAtomicallyResponse {
-            result: outcome(set(table, r.parameter.into_iter().map(Parameter::from).collect()), &mut changed),
+            result: outcome(self.set(table, r.parameter.into_iter().map(Parameter::from).collect(), now, throttle), &mut changed),
         });
         changed
     }
-}
 
-/// Sets `changes` and logs what happened.
-fn set(table: &mut ParameterTable, changes: Vec<Parameter>) -> Result<Tunables, String> {
-    let names: Vec<&str> = changes.iter().map(|p| p.name.as_str()).collect();
-    let result = table.set(&changes);
-    match &result {
-        Ok(_) => log::info!(
-            "parameters set: {}",
-            changes.iter().map(|p| format!("{} = {}", p.name, shown(&p.value))).collect::<Vec<_>>().join(", ")
-        ),
-        Err(why) => log::warn!("refused to set {}: {why}", names.join(", ")),
+    /// Sets `changes`, logs what happened and publishes what changed.
+    fn set(&self, table: &mut ParameterTable, changes: Vec<Parameter>, now: Time, throttle: &Throttle) -> Result<Tunables, String> {
+        let names: Vec<&str> = changes.iter().map(|p| p.name.as_str()).collect();
+        let result = table.set(&changes);
+        match &result {
+            Ok(_) => {
+                log::info!(
+                    "parameters set: {}",
+                    changes.iter().map(|p| format!("{} = {}", p.name, shown(&p.value))).collect::<Vec<_>>().join(", ")
+                );
+                let event = raw::ParameterEvent {
+                    stamp: ros2_client::builtin_interfaces::Time::from_nanos(now.as_nanos() as i64),
+                    node: self.fq_name.clone(),
+                    new_parameters: Vec::new(),
+                    changed_parameters: changes.into_iter().map(raw::Parameter::from).collect(),
+                    deleted_parameters: Vec::new(),
+                };
+                if let Err(e) = self.events.publish(event) {
+                    warn_throttled!(throttle, "parameter_events", WARN_EVERY, "could not publish a parameter event: {e:?}");
+                }
+            }
+            Err(why) => log::warn!("refused to set {}: {why}", names.join(", ")),
+        }
+        result
     }
-    result
 }
 
 /// A value as `ros2 param get` prints it.

@@ -6,8 +6,8 @@
 Replays BAG's point clouds (with its /odom, and /clock from their stamps) to the node in the
 order they were recorded, waiting for each cost map; looks at the node as a ROS 2 user does
 (the graph, its topics and types, its parameters through rclpy's parameter client); sets
-threshold and trinary, then sends one more frame; records what a late joiner gets, and
-/diagnostics and /rosout. Messages are rclpy's own types, decoded from the bag's CDR bytes by
+threshold and trinary, then sends one more frame; records what a late joiner gets,
+/diagnostics, /rosout and the node's /parameter_events. Messages are rclpy's own types, decoded from the bag's CDR bytes by
 rclpy's serialization.
 """
 
@@ -18,10 +18,10 @@ import time
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from nav_msgs.msg import OccupancyGrid, Odometry
-from rcl_interfaces.msg import Log
+from rcl_interfaces.msg import Log, ParameterEvent
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_parameter_events
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
@@ -36,10 +36,12 @@ TIMEOUT = 20.0
 class Peer:
     def __init__(self):
         self.node = rclpy.create_node("rclpy_peer")
-        self.maps, self.late_maps, self.diagnostics, self.rosout = [], [], [], []
+        self.maps, self.late_maps, self.diagnostics, self.rosout, self.parameter_events = [], [], [], [], []
         self.node.create_subscription(OccupancyGrid, f"/{NODE}/costmap", self.maps.append, STATIC_LAYER)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
         self.node.create_subscription(Log, "/rosout", self.rosout.append, 100)
+        self.node.create_subscription(ParameterEvent, "/parameter_events", self.parameter_events.append,
+                                      qos_profile_parameter_events)
         self.points = self.node.create_publisher(PointCloud2, "/lidar/points", 10)
         self.odom = self.node.create_publisher(Odometry, "/odom", 100)
         self.clock = self.node.create_publisher(Clock, "/clock", 10)
@@ -138,6 +140,8 @@ def check(args):
     # Diagnostics stamped from our /clock, and the parameter change on /rosout.
     peer.spin_until(lambda: any(d.header.stamp.sec > 0 for d in peer.diagnostics), "diagnostics stamped from /clock")
     peer.spin_until(lambda: any("parameters set" in l.msg for l in peer.rosout), "the parameter change on /rosout")
+    ours = lambda: [e for e in peer.parameter_events if e.node == f"/{NODE}"]
+    peer.spin_until(lambda: len(ours()) >= 2, "the node's two parameter events")
     with open(args.out, "w") as f:
         json.dump({
             "graph": graph,
@@ -149,6 +153,9 @@ def check(args):
             "diagnostics": [{"stamp": stamp_of(d.header.stamp), "status": [
                 {"name": s.name, "level": int.from_bytes(s.level, "little") if isinstance(s.level, bytes) else s.level,
                  "values": {kv.key: kv.value for kv in s.values}} for s in d.status]} for d in peer.diagnostics],
+            "parameter_events": [{"stamp": stamp_of(e.stamp),
+                                  "changed": [[p.name, parameter_value_to_python(p.value)] for p in e.changed_parameters],
+                                  "new": len(e.new_parameters), "deleted": len(e.deleted_parameters)} for e in ours()],
             "rosout": [{"name": l.name, "level": l.level, "msg": l.msg, "file": l.file, "line": l.line} for l in peer.rosout],
         }, f)
     node.destroy_node()
