@@ -226,6 +226,21 @@ fn too_few_drives_cannot_be_split() {
 }
 
 #[test]
+fn validation_drives_of_other_places_replace_the_validation_share() {
+    let config = DatasetConfig::default();
+    let bags: Vec<PathBuf> = (0..10).map(|i| PathBuf::from(format!("/drives/city_d{i:02}"))).collect();
+    let val_bags = vec![PathBuf::from("/other/grass_d00"), PathBuf::from("/other/slope_d00")];
+    let split = config.split_by_drive(bags.clone(), |b| b.as_path()).unwrap();
+    let other = config.split_validating_on(bags.clone(), val_bags.clone()).unwrap();
+    assert_eq!(other.val, val_bags);
+    assert_eq!(other.test, split.test, "the test drives stay held out");
+    assert_eq!(other.train, [split.train, split.val].concat(), "the validation share trains");
+    let err = config.split_validating_on(bags.clone(), vec![bags[3].clone()]).unwrap_err();
+    assert!(matches!(err, DatasetError::ValidationOverlap(ref b) if *b == bags[3]), "{err}");
+    assert!(err.to_string().contains("/drives/city_d03 is both a validation drive"), "{err}");
+}
+
+#[test]
 fn training_resumes_from_its_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("resumed.safetensors");

@@ -94,6 +94,11 @@ struct TrainArgs {
     /// Bags, or folders of bags; each bag is one drive (splits never cut a drive).
     #[arg(long, num_args = 1.., required = true)]
     bags: Vec<PathBuf>,
+    /// Validation drives (bags or folders) instead of BAGS' validation share, which then
+    /// trains: e.g. drives of other places, so that early stopping and the best epoch are
+    /// judged where the model was not trained. BAGS' test share stays held out.
+    #[arg(long, num_args = 1..)]
+    val_bags: Vec<PathBuf>,
     /// The model file to write (SafeTensors); its checkpoint goes beside it.
     #[arg(long)]
     out: PathBuf,
@@ -394,7 +399,11 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
 
     let bags = DatasetConfig::find_bags(&args.bags)?;
     let n_bags = bags.len();
-    let Split { train: train_bags, val: val_bags, test: test_bags } = config.dataset.split_by_drive(bags, |b| b.as_path())?;
+    let Split { train: train_bags, val: val_bags, test: test_bags } = if args.val_bags.is_empty() {
+        config.dataset.split_by_drive(bags, |b| b.as_path())?
+    } else {
+        config.dataset.split_validating_on(bags, DatasetConfig::find_bags(&args.val_bags)?)?
+    };
     let names: Vec<String> = test_bags.iter().map(|b| b.display().to_string()).collect();
     let device = irl_costmap::device().autodiff();
     let mut bars = Bars { bar: None, losses: (0.0, 0) };

@@ -90,6 +90,8 @@ pub enum DatasetError {
     TooFewDrives(usize),
     #[error("no bags given")]
     NoBags,
+    #[error("{0} is both a validation drive and one of the drives to split: a drive validates only what it did not train")]
+    ValidationOverlap(PathBuf),
     #[error("{bag}: {topic} message #{index}: a feature value of {value} is out of the sample cache's f16 range (|v| < 65504)")]
     OutOfRange { bag: PathBuf, topic: String, index: u64, value: f32 },
     #[error("{path}: {why}")]
@@ -403,5 +405,21 @@ impl DatasetConfig {
         let test = drives.split_off(n - n_test);
         let val = drives.split_off(n - n_test - n_val);
         Ok(Split { train: drives, val, test })
+    }
+
+    /// The split of `bags` by [`DatasetConfig::split_by_drive`], but validated on `val_bags`
+    /// (e.g. drives of other places, so that early stopping judges the model where it was not
+    /// trained): the validation share of `bags` trains instead, the test share stays held out.
+    pub fn split_validating_on(&self, bags: Vec<PathBuf>, val_bags: Vec<PathBuf>) -> Result<Split<PathBuf>, DatasetError> {
+        let mut split = self.split_by_drive(bags, |b| b.as_path())?;
+        let same_file = |b: &Path| b.canonicalize().unwrap_or_else(|_| b.to_path_buf());
+        let split_bags: std::collections::HashSet<PathBuf> =
+            split.train.iter().chain(&split.val).chain(&split.test).map(|b| same_file(b)).collect();
+        if let Some(both) = val_bags.iter().find(|b| split_bags.contains(&same_file(b))) {
+            return Err(DatasetError::ValidationOverlap(both.clone()));
+        }
+        split.train.append(&mut split.val);
+        split.val = val_bags;
+        Ok(split)
     }
 }
