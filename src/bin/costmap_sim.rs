@@ -64,6 +64,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     for bag in &bags {
         println!("{}", bag.display());
     }
-    eprintln!("{total} frames from {} drivers in {secs:.1} s ({:.1} frames/s)", bags.len(), total as f64 / secs);
+    let drivers = if bags.len() == 1 { "driver" } else { "drivers" };
+    eprintln!("{total} frames from {} {drivers} in {secs:.1} s ({:.1} frames/s)", bags.len(), total as f64 / secs);
     Ok(())
 }
