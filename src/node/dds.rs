@@ -98,7 +98,16 @@ struct Frame {
 }
 
 fn topic<M: RosMessage>(node: &Node, name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
-    let (pkg, ty) = M::type_parts();
+    typed_topic(node, name, M::type_parts(), qos)
+}
+
+/// The topic `name` of the message type (`pkg`, `Type`), also for types that are not our own.
+pub(super) fn typed_topic(
+    node: &Node,
+    name: &str,
+    (pkg, ty): (&str, &str),
+    qos: &QosProfile,
+) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
     let ros_name = Name::parse(name).map_err(|e| dds(format!("topic {name}"), format!("{e:?}")))?;
     node.create_topic(&ros_name, MessageTypeName::new(pkg, ty), qos).map_err(|e| dds(format!("topic {name}"), e))
 }

@@ -10,7 +10,7 @@
 //! (`Cyclone`). A server speaks one of them, so the node picks it from `RMW_IMPLEMENTATION`,
 //! the variable a ROS 2 system sets for all its nodes (unset: Fast DDS, ROS 2's default).
 
-use super::dds::{dds, NodeError};
+use super::dds::{dds, typed_topic, NodeError};
 use super::log::{warn_throttled, Throttle};
 use super::parameters::{ParameterTable, Tunables};
 use crate::msgs::builtin_interfaces::Time;
@@ -19,7 +19,7 @@ use ros2_client::parameters::raw;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::rcl_interfaces::*;
 use ros2_client::service::{Server, ServiceMapping};
-use ros2_client::{Message, MessageTypeName, Name, Node, Parameter, ParameterValue, Publisher, QosProfile, ServiceTypeName};
+use ros2_client::{Message, Name, Node, Parameter, ParameterValue, Publisher, QosProfile, ServiceTypeName};
 use std::time::Duration;
 
 /// rclcpp's services QoS: reliable, volatile, the last 10.
@@ -70,10 +70,7 @@ fn server<Req: Message + Clone + 'static, Resp: Message + 'static>(
 
 impl ParameterServices {
     pub fn create(node: &mut Node, fq_name: &str, mapping: ServiceMapping) -> Result<ParameterServices, NodeError> {
-        let events_name = Name::parse("/parameter_events").map_err(|e| dds("topic /parameter_events", format!("{e:?}")))?;
-        let events_topic = node
-            .create_topic(&events_name, MessageTypeName::new("rcl_interfaces", "ParameterEvent"), &PARAMETER_EVENTS)
-            .map_err(|e| dds("topic /parameter_events", e))?;
+        let events_topic = typed_topic(node, "/parameter_events", ("rcl_interfaces", "ParameterEvent"), &PARAMETER_EVENTS)?;
         Ok(ParameterServices {
             fq_name: fq_name.into(),
             events: node.create_publisher(&events_topic, Some(PARAMETER_EVENTS)).map_err(|e| dds("publisher on /parameter_events", e))?,
@@ -125,7 +122,7 @@ impl ParameterServices {
                     changes.iter().map(|p| format!("{} = {}", p.name, shown(&p.value))).collect::<Vec<_>>().join(", ")
                 );
                 let event = raw::ParameterEvent {
-                    stamp: ros2_client::builtin_interfaces::Time::from_nanos(now.as_nanos() as i64),
+                    stamp: ros2_client::builtin_interfaces::Time::new(now.sec, now.nanosec),
                     node: self.fq_name.clone(),
                     new_parameters: Vec::new(),
                     changed_parameters: changes.into_iter().map(raw::Parameter::from).collect(),

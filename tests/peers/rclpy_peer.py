@@ -7,8 +7,8 @@ Replays BAG's point clouds (with its /odom, and /clock from their stamps) to the
 order they were recorded, waiting for each cost map; looks at the node as a ROS 2 user does
 (the graph, its topics and types, its parameters through rclpy's parameter client); sets
 threshold and trinary, then sends one more frame; records what a late joiner gets,
-/diagnostics, /rosout and the node's /parameter_events. Messages are rclpy's own types, decoded from the bag's CDR bytes by
-rclpy's serialization.
+/diagnostics, /rosout and the node's /parameter_events. Messages are rclpy's own types, decoded
+from the bag's CDR bytes by rclpy's serialization.
 """
 
 import argparse
