@@ -9,7 +9,8 @@
 //! - the weight gradient dW[co][ci][ky][kx] = sum over pixels of dz[co] x in[ci] shifted by
 //!   the tap: per output row, the row's dz is laid out pixel-major (one vector over 16 output
 //!   channels per pixel) and 16 taps at a time accumulate broadcast input x that vector in
-//!   registers, the same shape as the forward kernel; rows run in parallel;
+//!   registers, the same shape as the forward kernel; bands of rows run in parallel and
+//!   their sums are added in order;
 //! - max pooling sends each gradient to the input that was the maximum, bilinear upsampling
 //!   sends it back with the weights it read with.
 
@@ -21,6 +22,12 @@ use rayon::prelude::*;
 
 /// Taps whose weight gradients one pass over a row accumulates in registers.
 const GROUP: usize = 16;
+
+/// Rows per band of the weight gradient's parallel sum. Fixed, so that the partial sums and
+/// the order they are added in, and so a training run's weights, are the same whatever the
+/// thread count and scheduling (a work-stealing fold made two runs of one command part after a
+/// few epochs).
+const BAND: usize = 32;
 
 /// dL/dweight (`[cout][cin][ky][kx]`, as burn holds the weight) and dL/dbias of one
 /// convolution.
@@ -181,43 +188,47 @@ fn weight_gradient(inputs: &[&Maps], dz: &Maps, k: usize, grad: &mut ConvGradien
     let blocks = cout.div_ceil(BLOCK);
     let taps = cin * kk;
     debug_assert_eq!(grad.weight.len(), cout * taps);
-    let zero = || (vec![[0.0f32; BLOCK]; blocks * taps], vec![[0.0f32; BLOCK]; blocks]);
-    let (w, b) = (0..rows)
-        .into_par_iter()
-        .fold(zero, |(mut w, mut b), y| {
-            // Per tap (input channel, ky, kx), the input row it reads, from column 0 on.
-            let sources: Vec<&[f32]> = inputs
-                .iter()
-                .flat_map(|m| (0..m.channels).map(move |c| (m, c)))
-                .flat_map(|(m, c)| (0..k).map(move |ky| (m, m.row(y as isize + ky as isize - pad as isize, c))))
-                .flat_map(|(m, row)| (0..k).map(move |kx| &row[m.margin - pad + kx..m.margin - pad + kx + cols]))
-                .collect();
-            let mut dz_t = vec![[0.0f32; BLOCK]; cols];
-            for block in 0..blocks {
-                for j in 0..BLOCK {
-                    let co = block * BLOCK + j;
-                    if co < cout {
-                        let row = &dz.row(y as isize, co)[dz.margin..dz.margin + cols];
-                        dz_t.iter_mut().zip(row).for_each(|(px, &v)| px[j] = v);
-                    } else {
-                        dz_t.iter_mut().for_each(|px| px[j] = 0.0);
-                    }
-                }
-                for (g, chunk) in sources.chunks(GROUP).enumerate() {
-                    let at = block * taps + g * GROUP;
-                    weight_gradient_row(&dz_t, chunk, &mut w[at..at + chunk.len()]);
-                }
-                for px in &dz_t {
-                    b[block].iter_mut().zip(px).for_each(|(b, v)| *b += v);
+    type Sums = (Vec<[f32; BLOCK]>, Vec<[f32; BLOCK]>);
+    let zero = || -> Sums { (vec![[0.0f32; BLOCK]; blocks * taps], vec![[0.0f32; BLOCK]; blocks]) };
+    let add_row = |(mut w, mut b): Sums, y: usize| -> Sums {
+        // Per tap (input channel, ky, kx), the input row it reads, from column 0 on.
+        let sources: Vec<&[f32]> = inputs
+            .iter()
+            .flat_map(|m| (0..m.channels).map(move |c| (m, c)))
+            .flat_map(|(m, c)| (0..k).map(move |ky| (m, m.row(y as isize + ky as isize - pad as isize, c))))
+            .flat_map(|(m, row)| (0..k).map(move |kx| &row[m.margin - pad + kx..m.margin - pad + kx + cols]))
+            .collect();
+        let mut dz_t = vec![[0.0f32; BLOCK]; cols];
+        for block in 0..blocks {
+            for j in 0..BLOCK {
+                let co = block * BLOCK + j;
+                if co < cout {
+                    let row = &dz.row(y as isize, co)[dz.margin..dz.margin + cols];
+                    dz_t.iter_mut().zip(row).for_each(|(px, &v)| px[j] = v);
+                } else {
+                    dz_t.iter_mut().for_each(|px| px[j] = 0.0);
                 }
             }
-            (w, b)
-        })
-        .reduce(zero, |(mut w, mut b), (w2, b2)| {
+            for (g, chunk) in sources.chunks(GROUP).enumerate() {
+                let at = block * taps + g * GROUP;
+                weight_gradient_row(&dz_t, chunk, &mut w[at..at + chunk.len()]);
+            }
+            for px in &dz_t {
+                b[block].iter_mut().zip(px).for_each(|(b, v)| *b += v);
+            }
+        }
+        (w, b)
+    };
+    let bands: Vec<Sums> =
+        (0..rows.div_ceil(BAND)).into_par_iter().map(|band| (band * BAND..rows.min((band + 1) * BAND)).fold(zero(), add_row)).collect();
+    let (w, b) = bands
+        .into_iter()
+        .reduce(|(mut w, mut b), (w2, b2)| {
             w.iter_mut().flatten().zip(w2.iter().flatten()).for_each(|(a, v)| *a += v);
             b.iter_mut().flatten().zip(b2.iter().flatten()).for_each(|(a, v)| *a += v);
             (w, b)
-        });
+        })
+        .unwrap_or_else(zero);
     for co in 0..cout {
         let (block, j) = (co / BLOCK, co % BLOCK);
         grad.bias[co] += b[block][j];
@@ -355,6 +366,33 @@ mod tests {
                 let (dw, db) = (worst_relative(&a.weight, &b.weight), worst_relative(&a.bias, &b.bias));
                 assert!(dw < 1e-4 && db < 1e-4, "{activation:?}: weight gradients off by {dw:e}, bias by {db:e}");
             }
+        }
+    }
+
+    /// The gradients are the same to the bit whatever the thread count, so that one training
+    /// command repeats its run exactly.
+    #[test]
+    fn gradients_do_not_depend_on_the_thread_count() {
+        let device = crate::device();
+        device.seed(7);
+        let cpu = CpuNet::new(&MsFcnConfig::default().init(&device));
+        let (rows, cols) = (90, 70);
+        let input: Vec<f32> = Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device)
+            .into_data()
+            .try_to_vec()
+            .unwrap();
+        let dcost: Vec<f32> = (0..rows * cols).map(|k| ((k * 7919) % 13) as f32 - 6.0).collect();
+        let pass = cpu.forward_pass(&input, rows, cols);
+        let on_threads = |n| {
+            rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(|| {
+                let mut grads = NetGradients::zeros(&cpu);
+                cpu.backward(&pass, &dcost, &mut grads);
+                grads
+            })
+        };
+        let one = on_threads(1);
+        for n in [2, 3, 8] {
+            assert!(on_threads(n) == one, "the gradients on {n} threads differ from one thread's");
         }
     }
 
