@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # The paper's comparison on simulator data, on three simulator seeds. Per seed s: thirteen 50 s
 # city drives (13 drivers) and three 50 s drives of each corner-case scene of seed s+2 to train
-# and validate on (the trainer splits the 28 drives); evaluated on scenes of seeds never trained
-# on: three 50 s city drives of seed s+3 and two 20 s drives of each corner-case scene of seed
-# s+1. Models: the manual prior, a scratch model, a pretrained model (the prior regression over
-# every cell, and over observed cells only) and the supervised oracle (regression to the ground
-# truth: what the features allow, never shipped), evaluated side by side; then the seeds pooled
-# (paired bootstrap intervals over all their held-out demonstrations).
-# 62 minutes on 2 cores after the build (measured, 21 a seed). Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
+# on (the trainer keeps their test share out); validation (early stopping, calibration) on
+# places never trained on: two 50 s city drives of seed s+4 and one 50 s drive of each
+# corner-case scene of seed s+5 (`--val-bags`); evaluated on scenes of seeds never trained or
+# validated on: three 50 s city drives of seed s+3 and two 20 s drives of each corner-case scene
+# of seed s+1. Models: the manual prior, a scratch model, a pretrained model (the prior
+# regression, then MEDIRL) and the supervised oracle (regression to the ground truth: what the
+# features allow, never shipped), at most 24 epochs (early stopping, patience 4), evaluated side
+# by side; then the seeds pooled (paired bootstrap intervals over all their held-out
+# demonstrations).
+# MINUTES on 2 cores after the build (measured). Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bin costmap_sim --bin costmap_train
@@ -18,19 +21,19 @@ start=$(date +%s)
 for seed in 11 21 31; do
   s=$out/s$seed
   $bin/costmap_sim --scene city --seed $seed --duration 50 --drivers 13 --out $s/train
+  $bin/costmap_sim --scene city --seed $((seed + 4)) --duration 50 --drivers 2 --out $s/val
   $bin/costmap_sim --scene city --seed $((seed + 3)) --duration 50 --drivers 3 --out $s/city
   for scene in stairs bollards grass underpass slope; do
     $bin/costmap_sim --scene $scene --seed $((seed + 2)) --duration 50 --drivers 3 --out $s/train
+    $bin/costmap_sim --scene $scene --seed $((seed + 5)) --duration 50 --drivers 1 --out $s/val
     $bin/costmap_sim --scene $scene --seed $((seed + 1)) --duration 20 --drivers 2 --out $s/corners
   done
   # One sample cache for the seed's models (the oracle reads the bags: the caches hold no truth).
   for mode in scratch pretrained supervised; do
-    $bin/costmap_train train --mode $mode --bags $s/train --cache $s/samples --out $s/$mode.safetensors --epochs 12 --pretrain-epochs 3 --seed $seed
+    $bin/costmap_train train --mode $mode --bags $s/train --val-bags $s/val --cache $s/samples --out $s/$mode.safetensors \
+      --epochs 24 --pretrain-epochs 3 --seed $seed
   done
-  # The prior regression over observed cells only (DESIGN.md section 3: chosen by validation).
-  $bin/costmap_train train --mode pretrained --pretrain-cells observed --bags $s/train --cache $s/samples \
-    --out $s/pretrained_observed.safetensors --epochs 12 --pretrain-epochs 3 --seed $seed
-  models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/pretrained_observed.safetensors,$s/supervised.safetensors
+  models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors
   $bin/costmap_train report --split all --models $models --bags $s/city --out $s/report_city
   $bin/costmap_train report --split all --models $models --bags $s/corners --out $s/report_corners
   echo "seed $seed done at $(( $(date +%s) - start )) s"
