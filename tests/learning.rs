@@ -152,6 +152,12 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     };
     let before = model.cost(grid).unwrap();
     model.save(&path).unwrap();
+    // The same model, the same bytes (burn-store keeps its metadata in a map of no fixed order).
+    let first = std::fs::read(&path).unwrap();
+    for _ in 0..4 {
+        model.save(&path).unwrap();
+        assert!(std::fs::read(&path).unwrap() == first, "saving the model again wrote other bytes");
+    }
     let loaded = CostModel::load(&path, &device).unwrap();
     assert_eq!(loaded.header, model.header);
     let after = loaded.cost(grid).unwrap();

@@ -31,6 +31,7 @@ use burn::store::{ModuleSnapshot, SafetensorsStore};
 use burn::tensor::activation::{relu, sigmoid};
 use burn::tensor::{Device, Tensor, TensorData};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Cells around a cell beyond which no input changes its cost, plus one: the receptive field
@@ -371,11 +372,15 @@ impl CostModel {
         Ok(input.chunks(grid.spec.cells()).flat_map(|channel| window.crop(channel)).collect())
     }
 
-    /// Writes the model file.
+    /// Writes the model file: the same model gives the same bytes.
     pub fn save(&self, path: &Path) -> Result<(), ModelError> {
         let header = serde_json::to_string(&self.header).expect("headers serialise");
-        let mut store = SafetensorsStore::from_file(path).metadata(METADATA_KEY, header).overwrite(true);
-        self.net.save_into(&mut store).map_err(|e| ModelError::Weights { path: path.into(), why: e.to_string() })
+        let weights = |e: &dyn std::fmt::Display| ModelError::Weights { path: path.into(), why: e.to_string() };
+        let mut store = SafetensorsStore::from_bytes(None).metadata(METADATA_KEY, header);
+        self.net.save_into(&mut store).map_err(|e| weights(&e))?;
+        let bytes = store.get_bytes().map_err(|e| weights(&e))?;
+        let file = with_sorted_header(&bytes).map_err(|e| weights(&e))?;
+        std::fs::write(path, file).map_err(|source| ModelError::Io { path: path.into(), source })
     }
 
     /// Reads a model file onto `device`, checking that it is ours and made for our channels.
@@ -399,6 +404,24 @@ impl CostModel {
         }
         Ok(model)
     }
+}
+
+/// A SafeTensors file (as burn-store writes it) with its JSON header's keys sorted, so that
+/// its bytes do not depend on the order of burn-store's metadata map (a `HashMap`); the tensor
+/// data and their offsets are unchanged.
+fn with_sorted_header(file: &[u8]) -> Result<Vec<u8>, String> {
+    let len = file.get(..8).map(|b| u64::from_le_bytes(b.try_into().expect("8 bytes")) as usize);
+    let (text, data) = len.and_then(|len| Some((file.get(8..8 + len)?, &file[8 + len..]))).ok_or("a SafeTensors file cut short")?;
+    let header: BTreeMap<String, serde_json::Value> = serde_json::from_slice(text).map_err(|e| e.to_string())?;
+    let sorted = |v: serde_json::Value| match v {
+        serde_json::Value::Object(map) => serde_json::Value::from_iter(map.into_iter().collect::<BTreeMap<_, _>>()),
+        v => v,
+    };
+    let header: BTreeMap<String, serde_json::Value> = header.into_iter().map(|(k, v)| (k, sorted(v))).collect();
+    let mut text = serde_json::to_vec(&header).map_err(|e| e.to_string())?;
+    // SafeTensors pads its header with spaces to a multiple of 8 bytes.
+    text.resize(text.len().next_multiple_of(8), b' ');
+    Ok([&(text.len() as u64).to_le_bytes()[..], &text, data].concat())
 }
 
 /// The [`ModelHeader`] in a SafeTensors file's metadata, after the `safetensors` crate has
