@@ -5,6 +5,7 @@
 
 use crate::dataset::Sample;
 use crate::demo::rasterize;
+use crate::grid::distance_transform;
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::ModelError;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -98,6 +99,28 @@ pub struct Published {
     pub median_of_truly_free: f32,
 }
 
+/// Where the truly free cells' clearance bands start (m to the nearest truly lethal cell); each
+/// band runs to the next start, the last one without end.
+pub const CLEARANCE_BANDS_M: [f32; 5] = [0.0, 0.5, 1.0, 2.0, 4.0];
+
+/// The clearance (m) from which a truly free cell counts for
+/// [`EvalReport::gt_roc_auc_inside_clear`].
+pub const CLEAR_OF_LETHAL_M: f32 = 1.0;
+
+/// The truly free observed cells within the demonstration radius whose clearance (distance to
+/// the nearest truly lethal cell) lies in one band: the margins drivers keep from obstacles are
+/// free in the truth but costly to a driver, so this shows where a model's ranking against the
+/// truth and the drivers' preferences part.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ClearanceBand {
+    /// The band's start (m); it ends at the next band's.
+    pub from_m: f32,
+    pub cells: usize,
+    pub mean_cost: f32,
+    /// Share of the band's cells published lethal.
+    pub lethal_share: f32,
+}
+
 /// Every number of an evaluation, with its sample counts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvalReport {
@@ -110,6 +133,15 @@ pub struct EvalReport {
     pub precision_at_90_recall: f32,
     pub gt_roc_auc_inside: Option<f32>,
     pub gt_roc_auc_outside: Option<f32>,
+    /// The ground-truth ROC AUC inside with the truly free cells closer than
+    /// [`CLEAR_OF_LETHAL_M`] to a truly lethal one left out: the ranking beyond obstacles'
+    /// margins.
+    #[serde(default)]
+    pub gt_roc_auc_inside_clear: Option<f32>,
+    /// The truly free observed cells within the demonstration radius by clearance
+    /// ([`CLEARANCE_BANDS_M`]; bands without cells left out).
+    #[serde(default)]
+    pub free_by_clearance: Vec<ClearanceBand>,
     pub cost_spread: Option<Spread>,
     pub published: Option<Published>,
     pub n_demos: usize,
@@ -287,6 +319,8 @@ struct TruthCell {
     lethal: bool,
     distance: f32,
     observed: bool,
+    /// Distance (m) to the nearest truly lethal cell.
+    clearance: f32,
 }
 
 /// The median of `values` (NaN if empty).
@@ -303,6 +337,11 @@ fn quantile(sorted: &[f32], q: f32) -> f32 {
     sorted[((q * (sorted.len() - 1) as f32).round() as usize).min(sorted.len() - 1)]
 }
 
+/// The share of `cells` the node would publish lethal.
+fn lethal_share(cells: &[&TruthCell], output: &OutputConfig) -> f32 {
+    cells.iter().filter(|c| output.observed_value(c.cost, c.distance) == 100).count() as f32 / cells.len() as f32
+}
+
 /// What the node would publish on the observed truth cells within `demo_radius`.
 fn published(cells: &[TruthCell], output: &OutputConfig, demo_radius: f32) -> Option<Published> {
     let near: Vec<&TruthCell> = cells.iter().filter(|c| c.distance <= demo_radius && c.observed).collect();
@@ -310,9 +349,7 @@ fn published(cells: &[TruthCell], output: &OutputConfig, demo_radius: f32) -> Op
     if lethal.is_empty() || free.is_empty() {
         return None;
     }
-    let share = |cells: &[&TruthCell]| {
-        cells.iter().filter(|c| output.observed_value(c.cost, c.distance) == 100).count() as f32 / cells.len() as f32
-    };
+    let share = |cells: &[&TruthCell]| lethal_share(cells, output);
     Some(Published {
         truly_lethal_cells: lethal.len(),
         truly_free_cells: free.len(),
@@ -320,6 +357,26 @@ fn published(cells: &[TruthCell], output: &OutputConfig, demo_radius: f32) -> Op
         lethal_of_truly_free: share(&free),
         median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost, c.distance) as f32).collect()),
     })
+}
+
+/// The truly free observed cells within `demo_radius` by clearance band.
+fn free_by_clearance(cells: &[TruthCell], output: &OutputConfig, demo_radius: f32) -> Vec<ClearanceBand> {
+    let free: Vec<&TruthCell> = cells.iter().filter(|c| c.distance <= demo_radius && c.observed && !c.lethal).collect();
+    CLEARANCE_BANDS_M
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &from_m)| {
+            let to = CLEARANCE_BANDS_M.get(i + 1);
+            let band: Vec<&TruthCell> =
+                free.iter().copied().filter(|c| c.clearance >= from_m && to.is_none_or(|&to| c.clearance < to)).collect();
+            (!band.is_empty()).then(|| ClearanceBand {
+                from_m,
+                cells: band.len(),
+                mean_cost: band.iter().map(|c| c.cost).sum::<f32>() / band.len() as f32,
+                lethal_share: lethal_share(&band, output),
+            })
+        })
+        .collect()
 }
 
 /// One demonstration's numbers.
@@ -384,13 +441,16 @@ fn truth_cells(sample: &Sample, cost: &[f32]) -> Vec<TruthCell> {
     let Some(truth) = &sample.truth else { return Vec::new() };
     let spec = sample.features.spec;
     let observed = sample.features.channel(crate::grid::channel::OBSERVED);
+    let lethal: Vec<bool> = truth.data.iter().map(|&t| t == 100).collect();
+    let clearance = distance_transform(&lethal, spec.rows, spec.cols);
     (0..spec.cells())
         .filter(|&k| truth.data[k] >= 0)
         .map(|k| TruthCell {
             cost: cost[k],
-            lethal: truth.data[k] == 100,
+            lethal: lethal[k],
             distance: spec.distance_from_vehicle(k),
             observed: observed[k] > 0.0,
+            clearance: clearance[k] * spec.resolution,
         })
         .collect()
 }
@@ -443,12 +503,13 @@ pub fn evaluate(
     let n = demos.len() as f32;
     let classification = classifications(&demos);
     let truth: Vec<TruthCell> = demos.iter().flat_map(|d| d.truth.iter().copied()).collect();
-    let auc_where = |inside: bool| {
-        let (scores, labels): (Vec<f32>, Vec<bool>) =
-            truth.iter().filter(|c| (c.distance <= config.demo_radius) == inside).map(|c| (c.cost, c.lethal)).unzip();
+    let auc_where = |keep: &dyn Fn(&TruthCell) -> bool| {
+        let (scores, labels): (Vec<f32>, Vec<bool>) = truth.iter().filter(|c| keep(c)).map(|c| (c.cost, c.lethal)).unzip();
         (roc_auc(&scores, &labels), scores.len())
     };
-    let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(true), auc_where(false));
+    let inside = |c: &TruthCell| c.distance <= config.demo_radius;
+    let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(&inside), auc_where(&|c| !inside(c)));
+    let (auc_in_clear, _) = auc_where(&|c| inside(c) && (c.lethal || c.clearance >= CLEAR_OF_LETHAL_M));
     let mut observed_costs: Vec<f32> = demos.iter().flat_map(|d| d.observed_costs.iter().copied()).collect();
     observed_costs.sort_by(f32::total_cmp);
     let cost_spread =
@@ -463,6 +524,8 @@ pub fn evaluate(
         precision_at_90_recall: collision.precision_at_90_recall,
         gt_roc_auc_inside: auc_in,
         gt_roc_auc_outside: auc_out,
+        gt_roc_auc_inside_clear: auc_in_clear,
+        free_by_clearance: free_by_clearance(&truth, &source.output(), config.demo_radius),
         cost_spread,
         published: published(&truth, &source.output(), config.demo_radius),
         n_demos: demos.len(),
@@ -515,7 +578,7 @@ mod tests {
 
     #[test]
     fn published_shares_count_what_the_node_publishes() {
-        let cell = |cost, lethal, distance| TruthCell { cost, lethal, distance, observed: true };
+        let cell = |cost, lethal, distance| TruthCell { cost, lethal, distance, observed: true, clearance: 3.0 };
         let cells = [
             cell(0.9, true, 5.0),
             cell(0.2, true, 5.0),
@@ -532,6 +595,27 @@ mod tests {
         assert_eq!((p.lethal_of_truly_lethal, p.lethal_of_truly_free), (1.0 / 3.0, 1.0 / 3.0));
         // Free cells publish 0, round(98 * 0.2 / 0.4) = 49 and 100: the median is 49.
         assert_eq!(p.median_of_truly_free, 49.0);
+    }
+
+    #[test]
+    fn free_cells_are_banded_by_their_clearance() {
+        let cell = |cost, lethal, clearance, distance| TruthCell { cost, lethal, distance, observed: true, clearance };
+        let cells = [
+            cell(0.9, true, 0.0, 5.0),
+            cell(0.8, false, 0.25, 5.0),
+            cell(0.4, false, 0.35, 5.0),
+            cell(0.2, false, 1.5, 5.0),
+            cell(0.1, false, f32::INFINITY, 5.0),
+            // Beyond the radius, and unobserved: left out.
+            cell(0.9, false, 0.25, 20.0),
+            TruthCell { observed: false, ..cell(0.9, false, 0.25, 5.0) },
+        ];
+        let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
+        let bands = free_by_clearance(&cells, &output, 15.0);
+        let got: Vec<(f32, usize)> = bands.iter().map(|b| (b.from_m, b.cells)).collect();
+        assert_eq!(got, [(0.0, 2), (1.0, 1), (4.0, 1)], "empty bands are left out, no lethal cell counts");
+        assert!((bands[0].mean_cost - 0.6).abs() < 1e-6);
+        assert_eq!((bands[0].lethal_share, bands[1].lethal_share), (0.5, 0.0));
     }
 
     #[test]

@@ -5,7 +5,10 @@
 //! published lethal and the mean published value.
 
 use crate::dataset::Sample;
-use crate::eval::{evaluate, paired_bootstrap, EvalConfig, EvalError, EvalReport, Interval, Published, Spread};
+use crate::eval::{
+    evaluate, paired_bootstrap, ClearanceBand, EvalConfig, EvalError, EvalReport, Interval, Published, Spread, CLEARANCE_BANDS_M,
+    CLEAR_OF_LETHAL_M,
+};
 use crate::mdp::MdpConfig;
 use crate::pipeline::{CostFunction, OutputConfig};
 use crate::topics::CornerCase;
@@ -232,6 +235,7 @@ fn markdown(report: &Report, samples: usize) -> String {
         }
         md.push('\n');
     }
+    clearance_table(&mut md, reports);
     let _ = write!(md, "| corner case (observed cells) | truth |");
     for r in reports {
         let _ = write!(md, " {}: mean cost, lethal, mean value |", r.metrics.model);
@@ -253,6 +257,31 @@ fn markdown(report: &Report, samples: usize) -> String {
         md.push('\n');
     }
     md
+}
+
+/// The truly free cells by clearance, per model: mean cost and share published lethal per band,
+/// and the ground-truth ROC AUC beyond the margins.
+fn clearance_table(md: &mut String, reports: &[ModelReport]) {
+    let with: Vec<&EvalReport> = reports.iter().map(|r| &r.metrics).filter(|m| !m.free_by_clearance.is_empty()).collect();
+    let Some(first) = with.first() else { return };
+    let band = |b: &ClearanceBand| {
+        let to = CLEARANCE_BANDS_M.iter().find(|&&v| v > b.from_m).map_or("+".into(), |to| format!("-{to}"));
+        format!("{}{to} m ({} cells)", b.from_m, b.cells)
+    };
+    let _ = write!(md, "| truly free cells by clearance to a truly lethal one: mean cost, published lethal |");
+    for b in &first.free_by_clearance {
+        let _ = write!(md, " {} |", band(b));
+    }
+    let _ = writeln!(md, " GT ROC AUC inside, free cells {CLEAR_OF_LETHAL_M} m or more clear |");
+    let _ = writeln!(md, "|---|{}---|", "---|".repeat(first.free_by_clearance.len()));
+    for m in with {
+        let _ = write!(md, "| {} |", m.model);
+        for b in &m.free_by_clearance {
+            let _ = write!(md, " {:.3}, {:.0} % |", b.mean_cost, 100.0 * b.lethal_share);
+        }
+        let _ = writeln!(md, " {} |", m.gt_roc_auc_inside_clear.map_or("n/a".into(), |v| format!("{v:.3}")));
+    }
+    md.push('\n');
 }
 
 /// Why reports cannot be pooled.
@@ -318,6 +347,8 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     metrics.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.precision_at_90_recall).collect());
     metrics.gt_roc_auc_inside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside).collect());
     metrics.gt_roc_auc_outside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_outside).collect());
+    metrics.gt_roc_auc_inside_clear = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_clear).collect());
+    metrics.free_by_clearance = pool_clearance(all);
     for (k, c) in metrics.classification.iter_mut().enumerate() {
         c.pr_auc = mean(all.iter().map(|r| r.metrics.classification[k].pr_auc).collect());
         c.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.classification[k].precision_at_90_recall).collect());
@@ -338,6 +369,21 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
         median_of_truly_free: mean(p.iter().map(|p| p.median_of_truly_free).collect()),
     });
     metrics
+}
+
+/// One model's clearance bands over the seeds, each number weighted by the seed's cells (a band
+/// counts where every seed has it; none when a report predates them).
+fn pool_clearance(all: &[&ModelReport]) -> Vec<ClearanceBand> {
+    CLEARANCE_BANDS_M
+        .iter()
+        .filter_map(|&from_m| {
+            let parts: Vec<ClearanceBand> =
+                all.iter().map(|r| r.metrics.free_by_clearance.iter().find(|b| b.from_m == from_m).copied()).collect::<Option<_>>()?;
+            let cells: usize = parts.iter().map(|b| b.cells).sum();
+            let weighted = |f: fn(&ClearanceBand) -> f32| parts.iter().map(|b| f(b) * b.cells as f32).sum::<f32>() / cells as f32;
+            Some(ClearanceBand { from_m, cells, mean_cost: weighted(|b| b.mean_cost), lethal_share: weighted(|b| b.lethal_share) })
+        })
+        .collect()
 }
 
 /// One model's corner cases over the seeds, each number weighted by the seed's cells.

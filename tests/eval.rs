@@ -77,6 +77,17 @@ fn eval_nll_of_the_manual_model_equals_the_definition() {
     assert!((report.nll_per_trajectory - mean(&report.demo_nll)).abs() < 1e-4, "the mean of the demonstrations' NLL");
     assert!((report.mhd_m - mean(&report.demo_mhd)).abs() < 1e-5, "the mean of the demonstrations' MHD");
     assert!(report.gt_roc_auc_inside.is_some() && report.n_gt_cells_inside > 1000);
+    // The prior inflates what it sees by 0.6 m: free cells at an obstacle's edge cost it most,
+    // and leaving them out ranks the rest better.
+    let bands = &report.free_by_clearance;
+    assert_eq!(bands.first().map(|b| b.from_m), Some(0.0));
+    assert!(bands[0].mean_cost > 0.5 && bands.last().unwrap().mean_cost < 0.1, "{bands:?}");
+    assert!(
+        report.gt_roc_auc_inside_clear > report.gt_roc_auc_inside,
+        "{:?} {:?}",
+        report.gt_roc_auc_inside_clear,
+        report.gt_roc_auc_inside
+    );
 }
 
 #[test]
@@ -117,6 +128,8 @@ fn eval_command_writes_every_named_number() {
         "precision_at_90_recall",
         "gt_roc_auc_inside",
         "gt_roc_auc_outside",
+        "gt_roc_auc_inside_clear",
+        "free_by_clearance",
         "n_demos",
         "n_collision_trajectories",
         "published",
@@ -154,5 +167,12 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     let (g1, g2) = (grass(a), grass(b));
     assert!(g1.cells > 0 && g2.cells == 2 * g1.cells);
     assert_eq!(g2.lethal_share, g1.lethal_share);
-    assert!(pooled.join("pooled.md").is_file());
+    let (c1, c2) = (&a.metrics.free_by_clearance, &b.metrics.free_by_clearance);
+    assert!(!c1.is_empty() && c1.len() == c2.len());
+    for (x, y) in c1.iter().zip(c2) {
+        assert!(y.cells == 2 * x.cells && (y.mean_cost - x.mean_cost).abs() < 1e-5 && (y.lethal_share - x.lethal_share).abs() < 1e-6);
+    }
+    assert_eq!(b.metrics.gt_roc_auc_inside_clear, a.metrics.gt_roc_auc_inside_clear);
+    let md = std::fs::read_to_string(pooled.join("pooled.md")).unwrap();
+    assert!(md.contains("| truly free cells by clearance") && md.contains("| manual | "), "{md}");
 }

@@ -5,7 +5,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
 use irl_costmap::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache, Split};
-use irl_costmap::eval::EvalConfig;
+use irl_costmap::eval::{EvalConfig, CLEAR_OF_LETHAL_M};
 use irl_costmap::params::set_from_flag;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::train::{EpochReport, Mode, PretrainCells, Progress, TrainConfig};
@@ -325,7 +325,7 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     }
     let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
     println!(
-        "{name}: {} demos; NLL {:.2} per trajectory ({:.3} per step), MHD {:.2} m, PR AUC {:.3}, precision@90%recall {:.3} ({} collision trajectories), GT ROC AUC inside {} / outside {} -> {}",
+        "{name}: {} demos; NLL {:.2} per trajectory ({:.3} per step), MHD {:.2} m, PR AUC {:.3}, precision@90%recall {:.3} ({} collision trajectories), GT ROC AUC inside {} ({} with the free cells under {CLEAR_OF_LETHAL_M} m from lethal left out) / outside {} -> {}",
         report.n_demos,
         report.nll_per_trajectory,
         report.nll_per_step,
@@ -334,6 +334,7 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
         report.precision_at_90_recall,
         report.n_collision_trajectories,
         opt(report.gt_roc_auc_inside),
+        opt(report.gt_roc_auc_inside_clear),
         opt(report.gt_roc_auc_outside),
         args.json.display()
     );
