@@ -138,6 +138,9 @@ pub struct EvalReport {
     /// margins.
     #[serde(default)]
     pub gt_roc_auc_inside_clear: Option<f32>,
+    /// The ground-truth ROC AUC over the observed cells inside only: what the lidar saw.
+    #[serde(default)]
+    pub gt_roc_auc_inside_observed: Option<f32>,
     /// The truly free observed cells within the demonstration radius by clearance
     /// ([`CLEARANCE_BANDS_M`]; bands without cells left out).
     #[serde(default)]
@@ -510,6 +513,7 @@ pub fn evaluate(
     let inside = |c: &TruthCell| c.distance <= config.demo_radius;
     let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(&inside), auc_where(&|c| !inside(c)));
     let (auc_in_clear, _) = auc_where(&|c| inside(c) && (c.lethal || c.clearance >= CLEAR_OF_LETHAL_M));
+    let (auc_in_observed, _) = auc_where(&|c| inside(c) && c.observed);
     let mut observed_costs: Vec<f32> = demos.iter().flat_map(|d| d.observed_costs.iter().copied()).collect();
     observed_costs.sort_by(f32::total_cmp);
     let cost_spread =
@@ -525,6 +529,7 @@ pub fn evaluate(
         gt_roc_auc_inside: auc_in,
         gt_roc_auc_outside: auc_out,
         gt_roc_auc_inside_clear: auc_in_clear,
+        gt_roc_auc_inside_observed: auc_in_observed,
         free_by_clearance: free_by_clearance(&truth, &source.output(), config.demo_radius),
         cost_spread,
         published: published(&truth, &source.output(), config.demo_radius),

@@ -272,14 +272,15 @@ fn clearance_table(md: &mut String, reports: &[ModelReport]) {
     for b in &first.free_by_clearance {
         let _ = write!(md, " {} |", band(b));
     }
-    let _ = writeln!(md, " GT ROC AUC inside, free cells {CLEAR_OF_LETHAL_M} m or more clear |");
+    let _ = writeln!(md, " GT ROC AUC inside: free cells {CLEAR_OF_LETHAL_M} m or more clear / observed cells |");
     let _ = writeln!(md, "|---|{}---|", "---|".repeat(first.free_by_clearance.len()));
     for m in with {
         let _ = write!(md, "| {} |", m.model);
         for b in &m.free_by_clearance {
             let _ = write!(md, " {:.3}, {:.0} % |", b.mean_cost, 100.0 * b.lethal_share);
         }
-        let _ = writeln!(md, " {} |", m.gt_roc_auc_inside_clear.map_or("n/a".into(), |v| format!("{v:.3}")));
+        let auc = |v: Option<f32>| v.map_or("n/a".into(), |v| format!("{v:.3}"));
+        let _ = writeln!(md, " {} / {} |", auc(m.gt_roc_auc_inside_clear), auc(m.gt_roc_auc_inside_observed));
     }
     md.push('\n');
 }
@@ -348,6 +349,7 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     metrics.gt_roc_auc_inside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside).collect());
     metrics.gt_roc_auc_outside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_outside).collect());
     metrics.gt_roc_auc_inside_clear = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_clear).collect());
+    metrics.gt_roc_auc_inside_observed = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_observed).collect());
     metrics.free_by_clearance = pool_clearance(all);
     for (k, c) in metrics.classification.iter_mut().enumerate() {
         c.pr_auc = mean(all.iter().map(|r| r.metrics.classification[k].pr_auc).collect());

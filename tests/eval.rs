@@ -129,6 +129,7 @@ fn eval_command_writes_every_named_number() {
         "gt_roc_auc_inside",
         "gt_roc_auc_outside",
         "gt_roc_auc_inside_clear",
+        "gt_roc_auc_inside_observed",
         "free_by_clearance",
         "n_demos",
         "n_collision_trajectories",
@@ -173,6 +174,8 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
         assert!(y.cells == 2 * x.cells && (y.mean_cost - x.mean_cost).abs() < 1e-5 && (y.lethal_share - x.lethal_share).abs() < 1e-6);
     }
     assert_eq!(b.metrics.gt_roc_auc_inside_clear, a.metrics.gt_roc_auc_inside_clear);
+    assert!(a.metrics.gt_roc_auc_inside_observed.is_some());
+    assert_eq!(b.metrics.gt_roc_auc_inside_observed, a.metrics.gt_roc_auc_inside_observed);
     let md = std::fs::read_to_string(pooled.join("pooled.md")).unwrap();
     assert!(md.contains("| truly free cells by clearance") && md.contains("| manual | "), "{md}");
 }
