@@ -10,7 +10,8 @@
 # features allow, never shipped), at most 24 epochs (early stopping, patience 4), evaluated side
 # by side; then the seeds pooled (paired bootstrap intervals over all their held-out
 # demonstrations).
-# MINUTES on 2 cores after the build (measured). Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
+# 115 minutes on 2 cores after the build (measured, the last seed beside other work; a seed alone 34.5 min).
+# Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bin costmap_sim --bin costmap_train
