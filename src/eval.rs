@@ -345,10 +345,14 @@ fn lethal_share(cells: &[&TruthCell], output: &OutputConfig) -> f32 {
     cells.iter().filter(|c| output.observed_value(c.cost, c.distance) == 100).count() as f32 / cells.len() as f32
 }
 
-/// What the node would publish on the observed truth cells within `demo_radius`.
-fn published(cells: &[TruthCell], output: &OutputConfig, demo_radius: f32) -> Option<Published> {
-    let near: Vec<&TruthCell> = cells.iter().filter(|c| c.distance <= demo_radius && c.observed).collect();
-    let (lethal, free): (Vec<&TruthCell>, Vec<&TruthCell>) = near.into_iter().partition(|c| c.lethal);
+/// The observed truth cells within `demo_radius`, truly lethal and truly free: the cells what
+/// the node publishes is judged on.
+fn near_observed(cells: &[TruthCell], demo_radius: f32) -> (Vec<&TruthCell>, Vec<&TruthCell>) {
+    cells.iter().filter(|c| c.distance <= demo_radius && c.observed).partition(|c| c.lethal)
+}
+
+/// What the node would publish on the truly `lethal` and truly `free` cells.
+fn published(lethal: &[&TruthCell], free: &[&TruthCell], output: &OutputConfig) -> Option<Published> {
     if lethal.is_empty() || free.is_empty() {
         return None;
     }
@@ -356,22 +360,26 @@ fn published(cells: &[TruthCell], output: &OutputConfig, demo_radius: f32) -> Op
     Some(Published {
         truly_lethal_cells: lethal.len(),
         truly_free_cells: free.len(),
-        lethal_of_truly_lethal: share(&lethal),
-        lethal_of_truly_free: share(&free),
+        lethal_of_truly_lethal: share(lethal),
+        lethal_of_truly_free: share(free),
         median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost, c.distance) as f32).collect()),
     })
 }
 
-/// The truly free observed cells within `demo_radius` by clearance band.
-fn free_by_clearance(cells: &[TruthCell], output: &OutputConfig, demo_radius: f32) -> Vec<ClearanceBand> {
-    let free: Vec<&TruthCell> = cells.iter().filter(|c| c.distance <= demo_radius && c.observed && !c.lethal).collect();
+/// Where the clearance band starting at `from_m` ends: the next band's start (none for the
+/// last).
+pub fn clearance_band_end(from_m: f32) -> Option<f32> {
+    CLEARANCE_BANDS_M.iter().copied().find(|&start| start > from_m)
+}
+
+/// The truly `free` cells by clearance band.
+fn free_by_clearance(free: &[&TruthCell], output: &OutputConfig) -> Vec<ClearanceBand> {
     CLEARANCE_BANDS_M
         .iter()
-        .enumerate()
-        .filter_map(|(i, &from_m)| {
-            let to = CLEARANCE_BANDS_M.get(i + 1);
+        .filter_map(|&from_m| {
+            let to = clearance_band_end(from_m);
             let band: Vec<&TruthCell> =
-                free.iter().copied().filter(|c| c.clearance >= from_m && to.is_none_or(|&to| c.clearance < to)).collect();
+                free.iter().copied().filter(|c| c.clearance >= from_m && to.is_none_or(|to| c.clearance < to)).collect();
             (!band.is_empty()).then(|| ClearanceBand {
                 from_m,
                 cells: band.len(),
@@ -514,6 +522,8 @@ pub fn evaluate(
     let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(&inside), auc_where(&|c| !inside(c)));
     let (auc_in_clear, _) = auc_where(&|c| inside(c) && (c.lethal || c.clearance >= CLEAR_OF_LETHAL_M));
     let (auc_in_observed, _) = auc_where(&|c| inside(c) && c.observed);
+    let output = source.output();
+    let (near_lethal, near_free) = near_observed(&truth, config.demo_radius);
     let mut observed_costs: Vec<f32> = demos.iter().flat_map(|d| d.observed_costs.iter().copied()).collect();
     observed_costs.sort_by(f32::total_cmp);
     let cost_spread =
@@ -530,9 +540,9 @@ pub fn evaluate(
         gt_roc_auc_outside: auc_out,
         gt_roc_auc_inside_clear: auc_in_clear,
         gt_roc_auc_inside_observed: auc_in_observed,
-        free_by_clearance: free_by_clearance(&truth, &source.output(), config.demo_radius),
+        free_by_clearance: free_by_clearance(&near_free, &output),
         cost_spread,
-        published: published(&truth, &source.output(), config.demo_radius),
+        published: published(&near_lethal, &near_free, &output),
         n_demos: demos.len(),
         n_collision_trajectories: collision.negatives,
         n_sampled_paths: demos.len() * config.mhd_samples,
@@ -595,7 +605,8 @@ mod tests {
             cell(0.9, true, 1.0),
         ];
         let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
-        let p = published(&cells, &output, 15.0).unwrap();
+        let (lethal, free) = near_observed(&cells, 15.0);
+        let p = published(&lethal, &free, &output).unwrap();
         assert_eq!((p.truly_lethal_cells, p.truly_free_cells), (3, 3), "the cell beyond the radius is left out");
         assert_eq!((p.lethal_of_truly_lethal, p.lethal_of_truly_free), (1.0 / 3.0, 1.0 / 3.0));
         // Free cells publish 0, round(98 * 0.2 / 0.4) = 49 and 100: the median is 49.
@@ -616,7 +627,7 @@ mod tests {
             TruthCell { observed: false, ..cell(0.9, false, 0.25, 5.0) },
         ];
         let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
-        let bands = free_by_clearance(&cells, &output, 15.0);
+        let bands = free_by_clearance(&near_observed(&cells, 15.0).1, &output);
         let got: Vec<(f32, usize)> = bands.iter().map(|b| (b.from_m, b.cells)).collect();
         assert_eq!(got, [(0.0, 2), (1.0, 1), (4.0, 1)], "empty bands are left out, no lethal cell counts");
         assert!((bands[0].mean_cost - 0.6).abs() < 1e-6);

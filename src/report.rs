@@ -6,8 +6,8 @@
 
 use crate::dataset::Sample;
 use crate::eval::{
-    evaluate, paired_bootstrap, ClearanceBand, EvalConfig, EvalError, EvalReport, Interval, Published, Spread, CLEARANCE_BANDS_M,
-    CLEAR_OF_LETHAL_M,
+    clearance_band_end, evaluate, paired_bootstrap, ClearanceBand, EvalConfig, EvalError, EvalReport, Interval, Published, Spread,
+    CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M,
 };
 use crate::mdp::MdpConfig;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -265,7 +265,7 @@ fn clearance_table(md: &mut String, reports: &[ModelReport]) {
     let with: Vec<&EvalReport> = reports.iter().map(|r| &r.metrics).filter(|m| !m.free_by_clearance.is_empty()).collect();
     let Some(first) = with.first() else { return };
     let band = |b: &ClearanceBand| {
-        let to = CLEARANCE_BANDS_M.iter().find(|&&v| v > b.from_m).map_or("+".into(), |to| format!("-{to}"));
+        let to = clearance_band_end(b.from_m).map_or("+".into(), |to| format!("-{to}"));
         format!("{}{to} m ({} cells)", b.from_m, b.cells)
     };
     let _ = write!(md, "| truly free cells by clearance to a truly lethal one: mean cost, published lethal |");
