@@ -121,6 +121,17 @@ pub struct ClearanceBand {
     pub lethal_share: f32,
 }
 
+/// The truth cells within the demonstration radius of one kind (truly lethal or free) that the
+/// lidar saw, or did not: how many, and their mean cost. An unobserved cell's input is empty, so
+/// only its context can rank it; this shows how much of the ranking is left to context.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CellGroup {
+    pub lethal: bool,
+    pub observed: bool,
+    pub cells: usize,
+    pub mean_cost: f32,
+}
+
 /// Every number of an evaluation, with its sample counts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvalReport {
@@ -141,6 +152,13 @@ pub struct EvalReport {
     /// The ground-truth ROC AUC over the observed cells inside only: what the lidar saw.
     #[serde(default)]
     pub gt_roc_auc_inside_observed: Option<f32>,
+    /// The ground-truth ROC AUC over the unobserved cells inside only: what context ranks.
+    #[serde(default)]
+    pub gt_roc_auc_inside_unobserved: Option<f32>,
+    /// The truth cells inside, lethal and free, observed and not (in that order; groups
+    /// without cells left out).
+    #[serde(default)]
+    pub inside_by_observation: Vec<CellGroup>,
     /// The truly free observed cells within the demonstration radius by clearance
     /// ([`CLEARANCE_BANDS_M`]; bands without cells left out).
     #[serde(default)]
@@ -351,6 +369,18 @@ fn near_observed(cells: &[TruthCell], demo_radius: f32) -> (Vec<&TruthCell>, Vec
     cells.iter().filter(|c| c.distance <= demo_radius && c.observed).partition(|c| c.lethal)
 }
 
+/// The cells within `demo_radius` by truth and observation ([`EvalReport::inside_by_observation`]).
+fn by_observation(cells: &[TruthCell], demo_radius: f32) -> Vec<CellGroup> {
+    [(true, true), (true, false), (false, true), (false, false)]
+        .into_iter()
+        .filter_map(|(lethal, observed)| {
+            let costs = cells.iter().filter(|c| c.distance <= demo_radius && c.lethal == lethal && c.observed == observed);
+            let (n, sum) = costs.fold((0usize, 0.0f64), |(n, sum), c| (n + 1, sum + c.cost as f64));
+            (n > 0).then(|| CellGroup { lethal, observed, cells: n, mean_cost: (sum / n as f64) as f32 })
+        })
+        .collect()
+}
+
 /// What the node would publish on the truly `lethal` and truly `free` cells.
 fn published(lethal: &[&TruthCell], free: &[&TruthCell], output: &OutputConfig) -> Option<Published> {
     if lethal.is_empty() || free.is_empty() {
@@ -522,6 +552,7 @@ pub fn evaluate(
     let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(&inside), auc_where(&|c| !inside(c)));
     let (auc_in_clear, _) = auc_where(&|c| inside(c) && (c.lethal || c.clearance >= CLEAR_OF_LETHAL_M));
     let (auc_in_observed, _) = auc_where(&|c| inside(c) && c.observed);
+    let (auc_in_unobserved, _) = auc_where(&|c| inside(c) && !c.observed);
     let output = source.output();
     let (near_lethal, near_free) = near_observed(&truth, config.demo_radius);
     let mut observed_costs: Vec<f32> = demos.iter().flat_map(|d| d.observed_costs.iter().copied()).collect();
@@ -540,6 +571,8 @@ pub fn evaluate(
         gt_roc_auc_outside: auc_out,
         gt_roc_auc_inside_clear: auc_in_clear,
         gt_roc_auc_inside_observed: auc_in_observed,
+        gt_roc_auc_inside_unobserved: auc_in_unobserved,
+        inside_by_observation: by_observation(&truth, config.demo_radius),
         free_by_clearance: free_by_clearance(&near_free, &output),
         cost_spread,
         published: published(&near_lethal, &near_free, &output),
@@ -632,6 +665,24 @@ mod tests {
         assert_eq!(got, [(0.0, 2), (1.0, 1), (4.0, 1)], "empty bands are left out, no lethal cell counts");
         assert!((bands[0].mean_cost - 0.6).abs() < 1e-6);
         assert_eq!((bands[0].lethal_share, bands[1].lethal_share), (0.5, 0.0));
+    }
+
+    #[test]
+    fn cells_inside_are_grouped_by_truth_and_observation() {
+        let cell = |cost, lethal, observed, distance| TruthCell { cost, lethal, distance, observed, clearance: 0.0 };
+        let cells = [
+            cell(0.9, true, true, 5.0),
+            cell(0.7, true, true, 5.0),
+            cell(0.2, true, false, 5.0),
+            cell(0.1, false, false, 5.0),
+            cell(0.3, false, false, 5.0),
+            // Beyond the radius: left out.
+            cell(0.0, true, false, 20.0),
+        ];
+        let got: Vec<(bool, bool, usize)> = by_observation(&cells, 15.0).iter().map(|g| (g.lethal, g.observed, g.cells)).collect();
+        assert_eq!(got, [(true, true, 2), (true, false, 1), (false, false, 2)], "no free observed cell: that group is left out");
+        let mean: Vec<f32> = by_observation(&cells, 15.0).iter().map(|g| g.mean_cost).collect();
+        assert!(mean.iter().zip([0.8, 0.2, 0.2]).all(|(m, want)| (m - want).abs() < 1e-6), "{mean:?}");
     }
 
     #[test]

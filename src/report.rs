@@ -6,8 +6,8 @@
 
 use crate::dataset::Sample;
 use crate::eval::{
-    clearance_band_end, evaluate, paired_bootstrap, ClearanceBand, EvalConfig, EvalError, EvalReport, Interval, Published, Spread,
-    CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M,
+    clearance_band_end, evaluate, paired_bootstrap, CellGroup, ClearanceBand, EvalConfig, EvalError, EvalReport, Interval, Published,
+    Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M,
 };
 use crate::mdp::MdpConfig;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -236,6 +236,7 @@ fn markdown(report: &Report, samples: usize) -> String {
         md.push('\n');
     }
     clearance_table(&mut md, reports);
+    observation_table(&mut md, reports);
     let _ = write!(md, "| corner case (observed cells) | truth |");
     for r in reports {
         let _ = write!(md, " {}: mean cost, lethal, mean value |", r.metrics.model);
@@ -281,6 +282,34 @@ fn clearance_table(md: &mut String, reports: &[ModelReport]) {
         }
         let auc = |v: Option<f32>| v.map_or("n/a".into(), |v| format!("{v:.3}"));
         let _ = writeln!(md, " {} / {} |", auc(m.gt_roc_auc_inside_clear), auc(m.gt_roc_auc_inside_observed));
+    }
+    md.push('\n');
+}
+
+/// The truth cells inside by whether the lidar saw them, per model: the mean cost of each group
+/// and the ground-truth ROC AUC over the unobserved cells (what context alone ranks).
+fn observation_table(md: &mut String, reports: &[ModelReport]) {
+    let with: Vec<&EvalReport> = reports.iter().map(|r| &r.metrics).filter(|m| !m.inside_by_observation.is_empty()).collect();
+    let Some(first) = with.first() else { return };
+    const GROUPS: [(bool, bool); 4] = [(true, true), (true, false), (false, true), (false, false)];
+    let group = |m: &EvalReport, (lethal, observed): (bool, bool)| {
+        m.inside_by_observation.iter().find(|g| g.lethal == lethal && g.observed == observed).copied()
+    };
+    let _ = write!(md, "| truth cells inside the demonstration radius: mean cost |");
+    for (lethal, observed) in GROUPS {
+        let of_kind: usize = first.inside_by_observation.iter().filter(|g| g.lethal == lethal).map(|g| g.cells).sum();
+        let cells = group(first, (lethal, observed)).map_or(0, |g| g.cells);
+        let share = 100.0 * cells as f32 / of_kind.max(1) as f32;
+        let (truth, seen) = (if lethal { "lethal" } else { "free" }, if observed { "observed" } else { "unobserved" });
+        let _ = write!(md, " {truth}, {seen} ({cells} cells, {share:.0} % of {truth}) |");
+    }
+    let _ = writeln!(md, " GT ROC AUC inside, unobserved cells |\n|---|---|---|---|---|---|");
+    for m in with {
+        let _ = write!(md, "| {} |", m.model);
+        for g in GROUPS {
+            let _ = write!(md, " {} |", group(m, g).map_or("n/a".into(), |g| format!("{:.3}", g.mean_cost)));
+        }
+        let _ = writeln!(md, " {} |", m.gt_roc_auc_inside_unobserved.map_or("n/a".into(), |v| format!("{v:.3}")));
     }
     md.push('\n');
 }
@@ -350,7 +379,9 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     metrics.gt_roc_auc_outside = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_outside).collect());
     metrics.gt_roc_auc_inside_clear = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_clear).collect());
     metrics.gt_roc_auc_inside_observed = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_observed).collect());
+    metrics.gt_roc_auc_inside_unobserved = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_unobserved).collect());
     metrics.free_by_clearance = pool_clearance(all);
+    metrics.inside_by_observation = pool_observation(all);
     for (k, c) in metrics.classification.iter_mut().enumerate() {
         c.pr_auc = mean(all.iter().map(|r| r.metrics.classification[k].pr_auc).collect());
         c.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.classification[k].precision_at_90_recall).collect());
@@ -381,11 +412,40 @@ fn pool_clearance(all: &[&ModelReport]) -> Vec<ClearanceBand> {
         .filter_map(|&from_m| {
             let parts: Vec<ClearanceBand> =
                 all.iter().map(|r| r.metrics.free_by_clearance.iter().find(|b| b.from_m == from_m).copied()).collect::<Option<_>>()?;
-            let cells: usize = parts.iter().map(|b| b.cells).sum();
-            let weighted = |f: fn(&ClearanceBand) -> f32| parts.iter().map(|b| f(b) * b.cells as f32).sum::<f32>() / cells as f32;
-            Some(ClearanceBand { from_m, cells, mean_cost: weighted(|b| b.mean_cost), lethal_share: weighted(|b| b.lethal_share) })
+            Some(ClearanceBand {
+                from_m,
+                cells: parts.iter().map(|b| b.cells).sum(),
+                mean_cost: cell_weighted(&parts, |b| b.cells, |b| b.mean_cost),
+                lethal_share: cell_weighted(&parts, |b| b.cells, |b| b.lethal_share),
+            })
         })
         .collect()
+}
+
+/// One model's cells inside by truth and observation over the seeds, the mean costs weighted
+/// by the seed's cells (a group counts where every seed has it).
+fn pool_observation(all: &[&ModelReport]) -> Vec<CellGroup> {
+    all[0]
+        .metrics
+        .inside_by_observation
+        .iter()
+        .filter_map(|first| {
+            let same = |g: &&CellGroup| (g.lethal, g.observed) == (first.lethal, first.observed);
+            let parts: Vec<CellGroup> =
+                all.iter().map(|r| r.metrics.inside_by_observation.iter().find(same).copied()).collect::<Option<_>>()?;
+            Some(CellGroup {
+                cells: parts.iter().map(|g| g.cells).sum(),
+                mean_cost: cell_weighted(&parts, |g| g.cells, |g| g.mean_cost),
+                ..*first
+            })
+        })
+        .collect()
+}
+
+/// The mean of `value` over `parts`, each weighted by its `cells`.
+fn cell_weighted<T>(parts: &[T], cells: impl Fn(&T) -> usize, value: impl Fn(&T) -> f32) -> f32 {
+    let total: usize = parts.iter().map(&cells).sum();
+    parts.iter().map(|p| value(p) * cells(p) as f32).sum::<f32>() / total as f32
 }
 
 /// One model's corner cases over the seeds, each number weighted by the seed's cells.

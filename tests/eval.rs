@@ -88,6 +88,16 @@ fn eval_nll_of_the_manual_model_equals_the_definition() {
         report.gt_roc_auc_inside_clear,
         report.gt_roc_auc_inside
     );
+    // What the prior does not see costs it its unknown cost, or 1 where an inflated obstacle
+    // reaches in: it ranks the unobserved cells worse than the observed ones.
+    let (seen, unseen) = (report.gt_roc_auc_inside_observed.unwrap(), report.gt_roc_auc_inside_unobserved.unwrap());
+    assert!(seen > unseen + 0.1, "observed {seen}, unobserved {unseen}");
+    let groups = &report.inside_by_observation;
+    assert_eq!(groups.len(), 4, "{groups:?}");
+    assert!(groups.iter().filter(|g| !g.observed).all(|g| (0.5..=1.0).contains(&g.mean_cost)), "{groups:?}");
+    let free_seen = groups.iter().find(|g| !g.lethal && g.observed).unwrap();
+    assert!(free_seen.mean_cost < 0.5, "{free_seen:?}");
+    assert_eq!(groups.iter().map(|g| g.cells).sum::<usize>(), report.n_gt_cells_inside);
 }
 
 #[test]
@@ -130,6 +140,8 @@ fn eval_command_writes_every_named_number() {
         "gt_roc_auc_outside",
         "gt_roc_auc_inside_clear",
         "gt_roc_auc_inside_observed",
+        "gt_roc_auc_inside_unobserved",
+        "inside_by_observation",
         "free_by_clearance",
         "n_demos",
         "n_collision_trajectories",
@@ -176,6 +188,13 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     assert_eq!(b.metrics.gt_roc_auc_inside_clear, a.metrics.gt_roc_auc_inside_clear);
     assert!(a.metrics.gt_roc_auc_inside_observed.is_some());
     assert_eq!(b.metrics.gt_roc_auc_inside_observed, a.metrics.gt_roc_auc_inside_observed);
+    assert_eq!(b.metrics.gt_roc_auc_inside_unobserved, a.metrics.gt_roc_auc_inside_unobserved);
+    let (o1, o2) = (&a.metrics.inside_by_observation, &b.metrics.inside_by_observation);
+    assert_eq!(o1.len(), 4, "a drive has lethal and free cells, seen and unseen: {o1:?}");
+    for (x, y) in o1.iter().zip(o2) {
+        assert!(y.cells == 2 * x.cells && (y.mean_cost - x.mean_cost).abs() < 1e-5, "{x:?} {y:?}");
+    }
     let md = std::fs::read_to_string(pooled.join("pooled.md")).unwrap();
     assert!(md.contains("| truly free cells by clearance") && md.contains("| manual | "), "{md}");
+    assert!(md.contains("| truth cells inside the demonstration radius: mean cost |"), "{md}");
 }
