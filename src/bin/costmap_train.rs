@@ -6,10 +6,11 @@ use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
 use irl_costmap::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache, Split};
 use irl_costmap::eval::{EvalConfig, CLEAR_OF_LETHAL_M};
+use irl_costmap::grid::AccumulationConfig;
 use irl_costmap::params::set_from_flag;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::train::{EpochReport, Mode, PretrainCells, Progress, TrainConfig};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -170,17 +171,37 @@ struct EvalData {
 }
 
 impl EvalData {
-    /// The training config, the prior and the drives to evaluate on.
-    fn load(&self) -> anyhow::Result<(TrainConfig, irl_costmap::prior::PriorConfig, Vec<irl_costmap::dataset::Drive>)> {
+    /// The training config, the cost functions of `models` (`manual` or model files; each one
+    /// checked against the data's accumulation before a bag is read) and the drives to
+    /// evaluate on.
+    fn load(&self, models: &[String]) -> anyhow::Result<(TrainConfig, Vec<CostFunction>, Vec<irl_costmap::dataset::Drive>)> {
         let config: TrainConfig = irl_costmap::params::load(&self.params, "costmap_train")?;
         let prior = irl_costmap::params::load(&self.prior, "costmap_train")?;
+        let device = irl_costmap::device();
+        let sources = models
+            .iter()
+            .map(|name| {
+                let source = CostFunction::load(name, prior, &device)?;
+                check_accumulation(name, source.accumulation(config.dataset.accumulation), &config.dataset, &self.params)?;
+                Ok(source)
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
         let drives = load_drives(&config.dataset, &self.bags)?;
         let drives = match self.split {
             SplitChoice::Test => config.dataset.split(drives)?.test,
             SplitChoice::All => drives,
         };
-        Ok((config, prior, drives))
+        Ok((config, sources, drives))
     }
+}
+
+/// Refuses a model trained on grids accumulated over another window than the data's (`config`'s,
+/// read from `params`: what the bags' grids hold, and how their point clouds are accumulated).
+fn check_accumulation(name: &str, trained: AccumulationConfig, config: &DatasetConfig, params: &Path) -> anyhow::Result<()> {
+    config
+        .accumulation
+        .accepts(&trained)
+        .map_err(|why| anyhow::anyhow!("{name}: the bags' grids have {why} (dataset.accumulation in {})", params.display()))
 }
 
 #[derive(clap::Args)]
@@ -204,6 +225,7 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     set_from_flag(&mut config.threshold_recall, args.recall);
     config.validate()?;
     let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
+    check_accumulation(&args.model.display().to_string(), model.header.accumulation, &config.dataset, &args.params)?;
     let before = (model.header.threshold, model.header.free_level);
     let train_bags = config.dataset.split_by_drive(DatasetConfig::find_bags(&args.bags)?, |b| b.as_path())?.train;
     let train = load_drives(&config.dataset, &train_bags)?;
@@ -235,19 +257,18 @@ struct ReportArgs {
 }
 
 fn run_report(args: ReportArgs) -> anyhow::Result<()> {
-    let (config, prior, drives) = args.data.load()?;
+    let (config, sources, drives) = args.data.load(&args.models)?;
     let samples: Vec<&irl_costmap::dataset::Sample> = Split::samples(&drives).collect();
-    let device = irl_costmap::device();
     let entries: Vec<irl_costmap::report::Entry> = args
         .models
         .iter()
-        .map(|name| {
-            let source = CostFunction::load(name, prior, &device)?;
+        .zip(sources)
+        .map(|(name, source)| {
             // A model is named by its file's stem, so that reports of several seeds pool by name.
             let short = std::path::Path::new(name).file_stem().map_or(name.clone(), |s| s.to_string_lossy().into_owned());
-            Ok(irl_costmap::report::Entry { name: short, mdp: irl_costmap::eval::mdp_of(&source, config.mdp), source })
+            irl_costmap::report::Entry { name: short, mdp: irl_costmap::eval::mdp_of(&source, config.mdp), source }
         })
-        .collect::<anyhow::Result<_>>()?;
+        .collect();
     let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
     irl_costmap::report::report(&entries, &samples, &eval, &args.out)?;
     let md = args.out.join("report.md");
@@ -300,11 +321,10 @@ fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<
 }
 
 fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
-    let (config, prior, drives) = args.data.load()?;
-    let samples: Vec<&irl_costmap::dataset::Sample> = Split::samples(&drives).collect();
-    let device = irl_costmap::device();
     let name = args.model.as_ref().map_or("manual".to_string(), |m| m.display().to_string());
-    let source = CostFunction::load(&name, prior, &device)?;
+    let (config, sources, drives) = args.data.load(std::slice::from_ref(&name))?;
+    let source = sources.into_iter().next().expect("one cost function per name");
+    let samples: Vec<&irl_costmap::dataset::Sample> = Split::samples(&drives).collect();
     let mdp = irl_costmap::eval::mdp_of(&source, config.mdp);
     let report = irl_costmap::eval::evaluate(
         &name,
@@ -486,7 +506,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 .map(|m| irl_costmap::model::CostModel::load(&m, &irl_costmap::device()))
                 .transpose()?
                 .map(|m| CostFunction::Model(Box::new(m)));
-            let config = DatasetConfig { demo_length, ..DatasetConfig::default() };
+            // A bag of point clouds is accumulated as the model was trained.
+            let accumulation = model.as_ref().map_or(AccumulationConfig::default(), |m| m.accumulation(AccumulationConfig::default()));
+            let config = DatasetConfig { demo_length, accumulation, ..DatasetConfig::default() };
             let frame = config.frame(&bag, index)?.ok_or_else(|| anyhow::anyhow!("{} has no input frame #{index}", bag.display()))?;
             let features = &frame.features;
             let mut panels = vec![irl_costmap::viz::cost_image(features.spec, &prior.cost(features))];

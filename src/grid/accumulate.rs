@@ -36,10 +36,13 @@ impl AccumulationConfig {
         Ok(())
     }
 
-    /// Whether grids of `self` are the input a network trained on grids of `other` expects
-    /// (same window to the millisecond; the cap only bounds memory).
-    pub fn same_window(&self, other: &AccumulationConfig) -> bool {
-        (self.window - other.window).abs() < 1e-3
+    /// Whether grids of `self` are the input a network trained on grids of `trained` expects
+    /// (same window to the millisecond; the cap only bounds memory), else why not.
+    pub fn accepts(&self, trained: &AccumulationConfig) -> Result<(), String> {
+        if (self.window - trained.window).abs() < 1e-3 {
+            return Ok(());
+        }
+        Err(format!("a window of {} s, but the model was trained on grids of {} s", self.window, trained.window))
     }
 }
 

@@ -192,11 +192,8 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
         return invalid("input.accumulation", why);
     }
     let trained = cost.accumulation(accumulation);
-    if !accumulation.same_window(&trained) {
-        return invalid(
-            "input.accumulation",
-            format!("a window of {} s, but the model was trained on grids of {} s", accumulation.window, trained.window),
-        );
+    if let Err(why) = accumulation.accepts(&trained) {
+        return invalid("input.accumulation", why);
     }
     let grid = params.grid.unwrap_or(cost.grid());
     if grid.rows == 0 || grid.cols == 0 || grid.cells() > crate::grid::MAX_GRID_CELLS || !(grid.resolution > 0.0) {
