@@ -11,6 +11,27 @@ pub struct Pose2 {
     pub yaw: f32,
 }
 
+/// A [`Pose2`] ready to move points between its frame and the parent's: a revolution's tens
+/// of thousands of points share one sine and cosine (the same numbers as `Pose2`'s moves).
+#[derive(Debug, Clone, Copy)]
+pub struct Frame2 {
+    x: f32,
+    y: f32,
+    sin: f32,
+    cos: f32,
+}
+
+impl Frame2 {
+    pub fn to_parent(&self, x: f32, y: f32) -> (f32, f32) {
+        (self.x + self.cos * x - self.sin * y, self.y + self.sin * x + self.cos * y)
+    }
+
+    pub fn to_local(&self, x: f32, y: f32) -> (f32, f32) {
+        let (dx, dy) = (x - self.x, y - self.y);
+        (self.cos * dx + self.sin * dy, -self.sin * dx + self.cos * dy)
+    }
+}
+
 impl Pose2 {
     /// The planar part of a 3D pose (roll and pitch dropped).
     pub fn from_pose(pose: &Pose) -> Pose2 {
@@ -19,15 +40,18 @@ impl Pose2 {
 
     /// A point given in this pose's frame, in the parent frame.
     pub fn to_parent(&self, x: f32, y: f32) -> (f32, f32) {
-        let (s, c) = self.yaw.sin_cos();
-        (self.x + c * x - s * y, self.y + s * x + c * y)
+        self.frame().to_parent(x, y)
     }
 
     /// A point given in the parent frame, in this pose's frame.
     pub fn to_local(&self, x: f32, y: f32) -> (f32, f32) {
-        let (s, c) = self.yaw.sin_cos();
-        let (dx, dy) = (x - self.x, y - self.y);
-        (c * dx + s * dy, -s * dx + c * dy)
+        self.frame().to_local(x, y)
+    }
+
+    /// The pose with its heading's sine and cosine computed once, to move many points.
+    pub fn frame(&self) -> Frame2 {
+        let (sin, cos) = self.yaw.sin_cos();
+        Frame2 { x: self.x, y: self.y, sin, cos }
     }
 
     /// The pose a fraction `t` of the way from `self` to `other` (heading the short way round).

@@ -101,9 +101,10 @@ impl ScanHistory {
         if let Some(newest) = self.revolutions.back().map(|r| r.stamp).filter(|&n| n > stamp) {
             return Err(OutOfOrder { stamp, newest });
         }
+        let frame = at.pose.frame();
         let points = points
             .map(|[x, y, z, intensity]| {
-                let (ox, oy) = at.pose.to_parent(x, y);
+                let (ox, oy) = frame.to_parent(x, y);
                 [ox, oy, z + at.ground_z, intensity]
             })
             .collect();
@@ -137,12 +138,12 @@ impl ScanHistory {
         let Some(newest) = self.revolutions.back().map(|r| r.stamp) else {
             return FeatureGrid::empty(header, spec);
         };
-        let here = self.newest;
+        let (here, ground_z) = (self.newest.pose.frame(), self.newest.ground_z);
         for revolution in &self.revolutions {
             let age = (newest - revolution.stamp) as f32 * 1e-9;
             for &[x, y, z, intensity] in &revolution.points {
-                let (lx, ly) = here.pose.to_local(x, y);
-                acc.add(lx, ly, z - here.ground_z, intensity, age);
+                let (lx, ly) = here.to_local(x, y);
+                acc.add(lx, ly, z - ground_z, intensity, age);
             }
         }
         let mut grid = FeatureGrid::empty(header, spec);

@@ -79,9 +79,10 @@ impl GridSpec {
     /// The cell (row, col) that contains (x, y) in the grid frame, if any.
     pub fn cell_of(&self, x: f32, y: f32) -> Option<(usize, usize)> {
         let (x0, y0) = self.origin();
-        let col = ((x - x0) / self.resolution).floor();
-        let row = ((y - y0) / self.resolution).floor();
-        // `!(a >= 0)` also rejects NaN.
+        let col = (x - x0) / self.resolution;
+        let row = (y - y0) / self.resolution;
+        // `!(a >= 0)` also rejects NaN. In [0, cols) truncation is the floor (and cheaper: without
+        // SSE4.1 `floor` is a libm call, millions per accumulated grid).
         if !(col >= 0.0 && row >= 0.0) || col >= self.cols as f32 || row >= self.rows as f32 {
             return None;
         }

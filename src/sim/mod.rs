@@ -110,10 +110,11 @@ impl SimWorld {
     /// OccupancyGrid in the vehicle frame; cells outside the world are -1.
     fn grid_of(&self, spec: GridSpec, pose: Pose2, header: &Header, value: impl Fn(usize) -> i8) -> OccupancyGrid {
         let mut data = Vec::with_capacity(spec.cells());
+        let frame = pose.frame();
         for row in 0..spec.rows {
             for col in 0..spec.cols {
                 let (vx, vy) = spec.cell_center(row, col);
-                let (wx, wy) = pose.to_parent(vx, vy);
+                let (wx, wy) = frame.to_parent(vx, vy);
                 data.push(self.world.cell(wx, wy).map_or(-1, &value));
             }
         }

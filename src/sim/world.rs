@@ -99,8 +99,9 @@ impl World {
     /// The index of the cell containing (x, y), if inside the world.
     #[inline]
     pub fn cell(&self, x: f32, y: f32) -> Option<usize> {
-        let c = (x / self.resolution).floor();
-        let r = (y / self.resolution).floor();
+        // Truncation is the floor inside [0, cols) (see GridSpec::cell_of).
+        let c = x / self.resolution;
+        let r = y / self.resolution;
         if !(c >= 0.0 && r >= 0.0) || c >= self.cols as f32 || r >= self.rows as f32 {
             return None;
         }
