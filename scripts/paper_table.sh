@@ -7,10 +7,12 @@
 # validated on: three 50 s city drives of seed s+3 and two 20 s drives of each corner-case scene
 # of seed s+1. Models: the manual prior, a scratch model, a pretrained model (the prior
 # regression, then MEDIRL) and the supervised oracle (regression to the ground truth: what the
-# features allow, never shipped), at most 24 epochs (early stopping, patience 4), evaluated side
-# by side; then the seeds pooled (paired bootstrap intervals over all their held-out
-# demonstrations).
-# 115 minutes on 2 cores after the build (measured, the last seed beside other work; a seed alone 34.5 min).
+# features allow, never shipped), evaluated side by side; then the seeds pooled (paired
+# bootstrap intervals over all their held-out demonstrations). MEDIRL runs at most 24 epochs
+# (early stopping, patience 4, ends it); the oracle 12: its fit to the truth still improves by
+# 1-2 % an epoch after the 10th, so it would use any budget, and its whole-grid regression is
+# the costliest training.
+# SEEDS="21" runs one seed.
 # Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +21,8 @@ bin=target/release
 out=out/eval
 rm -rf "$out"
 start=$(date +%s)
-for seed in 11 21 31; do
+seeds=${SEEDS:-11 21 31}
+for seed in $seeds; do
   s=$out/s$seed
   $bin/costmap_sim --scene city --seed $seed --duration 50 --drivers 13 --out $s/train
   $bin/costmap_sim --scene city --seed $((seed + 4)) --duration 50 --drivers 2 --out $s/val
@@ -31,14 +34,17 @@ for seed in 11 21 31; do
   done
   # One sample cache for the seed's models (the oracle reads the bags: the caches hold no truth).
   for mode in scratch pretrained supervised; do
+    epochs=24
+    [ $mode = supervised ] && epochs=12
     $bin/costmap_train train --mode $mode --bags $s/train --val-bags $s/val --cache $s/samples --out $s/$mode.safetensors \
-      --epochs 24 --pretrain-epochs 3 --seed $seed
+      --epochs $epochs --pretrain-epochs 3 --seed $seed
   done
   models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors
   $bin/costmap_train report --split all --models $models --bags $s/city --out $s/report_city
   $bin/costmap_train report --split all --models $models --bags $s/corners --out $s/report_corners
   echo "seed $seed done at $(( $(date +%s) - start )) s"
 done
-$bin/costmap_train pool --reports $out/s11/report_city $out/s21/report_city $out/s31/report_city --out $out/pooled_city
-$bin/costmap_train pool --reports $out/s11/report_corners $out/s21/report_corners $out/s31/report_corners --out $out/pooled_corners
+for set in city corners; do
+  $bin/costmap_train pool --reports $(for seed in $seeds; do echo $out/s$seed/report_$set; done) --out $out/pooled_$set
+done
 echo "done in $(( $(date +%s) - start )) s"
