@@ -4,7 +4,7 @@
 //! (what the node publishes) beside the ground truth, and per case the mean cost, the share
 //! published lethal and the mean published value.
 
-use crate::dataset::Sample;
+use crate::dataset::{Drive, Sample, Split};
 use crate::eval::{
     clearance_band_end, evaluate, paired_bootstrap, CellGroup, ClearanceBand, EvalConfig, EvalError, EvalReport, Interval, Published,
     Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M,
@@ -75,12 +75,23 @@ fn differences(models: &[EvalReport], seed: u64) -> Vec<Difference> {
     (0..models.len()).flat_map(|j| (0..j).map(move |i| (i, j))).map(|(i, j)| Difference::between(&models[j], &models[i], seed)).collect()
 }
 
+/// One drive's demonstrations: its bag's name and how many, in sample order (the models'
+/// per-demonstration numbers follow the drives in this order).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DriveDemos {
+    pub drive: String,
+    pub demos: usize,
+}
+
 /// Everything `report` writes to `report.json`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Report {
     pub models: Vec<ModelReport>,
     /// Every pair of models, later minus earlier in the order given.
     pub differences: Vec<Difference>,
+    /// The drives the demonstrations came from (none in reports that predate them).
+    #[serde(default)]
+    pub drives: Vec<DriveDemos>,
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -100,10 +111,19 @@ fn write_error(path: &Path, why: impl std::fmt::Display) -> ReportError {
     ReportError::Write { path: path.to_path_buf(), why: why.to_string() }
 }
 
-/// Evaluates every entry on `samples` and writes `report.md`, `report.json`, `pr_curves.png`
-/// and `corner_<case>.png` into `out`.
-pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &Path) -> Result<Report, ReportError> {
+/// Evaluates every entry on the samples of `drives` and writes `report.md`, `report.json`,
+/// `pr_curves.png` and `corner_<case>.png` into `out`.
+pub fn report(entries: &[Entry], drives: &[Drive], eval: &EvalConfig, out: &Path) -> Result<Report, ReportError> {
     std::fs::create_dir_all(out).map_err(|e| write_error(out, e))?;
+    let samples: &[&Sample] = &Split::samples(drives).collect::<Vec<_>>();
+    let drive_demos = drives
+        .iter()
+        .filter(|d| !d.samples.is_empty())
+        .map(|d| DriveDemos {
+            drive: d.bag.file_name().map_or(d.bag.display().to_string(), |n| n.to_string_lossy().into_owned()),
+            demos: d.samples.len(),
+        })
+        .collect();
     let mut reports = Vec::new();
     let mut costs: Vec<(Vec<Vec<f32>>, OutputConfig)> = Vec::new();
     for entry in entries {
@@ -116,7 +136,7 @@ pub fn report(entries: &[Entry], samples: &[&Sample], eval: &EvalConfig, out: &P
         costs.push((maps, output));
     }
     let metrics: Vec<EvalReport> = reports.iter().map(|r| r.metrics.clone()).collect();
-    let report = Report { models: reports, differences: differences(&metrics, eval.seed) };
+    let report = Report { models: reports, differences: differences(&metrics, eval.seed), drives: drive_demos };
     let reports = &report.models;
     let json = out.join("report.json");
     std::fs::write(&json, serde_json::to_string_pretty(&report).expect("reports serialise")).map_err(|e| write_error(&json, e))?;
@@ -257,7 +277,30 @@ fn markdown(report: &Report, samples: usize) -> String {
         }
         md.push('\n');
     }
+    drive_table(&mut md, report);
     md
+}
+
+/// Each drive's mean NLL per trajectory per model: where a model wins or loses.
+fn drive_table(md: &mut String, report: &Report) {
+    let demos: usize = report.drives.iter().map(|d| d.demos).sum();
+    if report.drives.is_empty() || report.models.iter().any(|m| m.metrics.demo_nll.len() != demos) {
+        return;
+    }
+    let _ = write!(md, "\n| drive (demonstrations): NLL / trajectory |");
+    for m in &report.models {
+        let _ = write!(md, " {} |", m.metrics.model);
+    }
+    let _ = writeln!(md, "\n|---|{}", "---|".repeat(report.models.len()));
+    let mut first = 0;
+    for d in &report.drives {
+        let _ = write!(md, "| {} ({}) |", d.drive, d.demos);
+        for m in &report.models {
+            let _ = write!(md, " {:.2} |", mean_of(&m.metrics.demo_nll[first..first + d.demos]));
+        }
+        md.push('\n');
+        first += d.demos;
+    }
 }
 
 /// The truly free cells by clearance, per model: mean cost and share published lethal per band,
@@ -338,7 +381,12 @@ pub fn pool(dirs: &[std::path::PathBuf], out: &Path) -> Result<Report, PoolError
         })
         .collect();
     let metrics: Vec<EvalReport> = models.iter().map(|r| r.metrics.clone()).collect();
-    let pooled = Report { differences: differences(&metrics, 0), models };
+    // Every seed's drives, as the demonstrations were concatenated (none if a report has none).
+    let drives = match reports.iter().all(|(_, r)| !r.drives.is_empty()) {
+        true => reports.iter().flat_map(|(_, r)| r.drives.iter().cloned()).collect(),
+        false => Vec::new(),
+    };
+    let pooled = Report { differences: differences(&metrics, 0), models, drives };
     write_pooled(&pooled, &reports, out)?;
     Ok(pooled)
 }

@@ -197,4 +197,13 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     let md = std::fs::read_to_string(pooled.join("pooled.md")).unwrap();
     assert!(md.contains("| truly free cells by clearance") && md.contains("| manual | "), "{md}");
     assert!(md.contains("| truth cells inside the demonstration radius: mean cost |"), "{md}");
+    // Three drives, twice; each one's demonstrations in order, and their NLL is the model's.
+    assert_eq!(one.drives.len(), 3, "{:?}", one.drives);
+    assert_eq!(two.drives.len(), 6);
+    assert_eq!(one.drives.iter().map(|d| d.demos).sum::<usize>(), a.metrics.n_demos);
+    let first = &one.drives[0];
+    let nll = a.metrics.demo_nll[..first.demos].iter().sum::<f32>() / first.demos as f32;
+    let report_md = std::fs::read_to_string(report.join("report.md")).unwrap();
+    assert!(report_md.contains(&format!("| {} ({}) | {nll:.2} |", first.drive, first.demos)), "{report_md}");
+    assert!(first.drive.starts_with("grass_s6_d0"), "{first:?}");
 }

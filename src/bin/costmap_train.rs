@@ -258,7 +258,6 @@ struct ReportArgs {
 
 fn run_report(args: ReportArgs) -> anyhow::Result<()> {
     let (config, sources, drives) = args.data.load(&args.models)?;
-    let samples: Vec<&irl_costmap::dataset::Sample> = Split::samples(&drives).collect();
     let entries: Vec<irl_costmap::report::Entry> = args
         .models
         .iter()
@@ -270,7 +269,7 @@ fn run_report(args: ReportArgs) -> anyhow::Result<()> {
         })
         .collect();
     let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
-    irl_costmap::report::report(&entries, &samples, &eval, &args.out)?;
+    irl_costmap::report::report(&entries, &drives, &eval, &args.out)?;
     let md = args.out.join("report.md");
     print!("{}", std::fs::read_to_string(&md).with_context(|| md.display().to_string())?);
     Ok(())
