@@ -132,6 +132,9 @@ pub struct CellGroup {
     pub mean_cost: f32,
 }
 
+/// The groups of [`EvalReport::inside_by_observation`], (lethal, observed), in their order.
+pub const OBSERVATION_GROUPS: [(bool, bool); 4] = [(true, true), (true, false), (false, true), (false, false)];
+
 /// Every number of an evaluation, with its sample counts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvalReport {
@@ -155,8 +158,8 @@ pub struct EvalReport {
     /// The ground-truth ROC AUC over the unobserved cells inside only: what context ranks.
     #[serde(default)]
     pub gt_roc_auc_inside_unobserved: Option<f32>,
-    /// The truth cells inside, lethal and free, observed and not (in that order; groups
-    /// without cells left out).
+    /// The truth cells inside, lethal and free, observed and not (in the order of
+    /// [`OBSERVATION_GROUPS`]; groups without cells left out).
     #[serde(default)]
     pub inside_by_observation: Vec<CellGroup>,
     /// The truly free observed cells within the demonstration radius by clearance
@@ -207,6 +210,14 @@ pub fn paired_bootstrap(a: &[f32], b: &[f32], resamples: usize, seed: u64) -> In
     means.sort_by(f64::total_cmp);
     let at = |q: f64| means[((q * (means.len() - 1) as f64).round() as usize).min(means.len() - 1)] as f32;
     Interval { mean: mean as f32, lo: at(0.025), hi: at(0.975) }
+}
+
+impl EvalReport {
+    /// The group of [`EvalReport::inside_by_observation`] of truly `lethal` (or free) cells the
+    /// lidar `observed` (or did not); none without such cells.
+    pub fn inside_group(&self, lethal: bool, observed: bool) -> Option<CellGroup> {
+        self.inside_by_observation.iter().find(|g| (g.lethal, g.observed) == (lethal, observed)).copied()
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -371,7 +382,7 @@ fn near_observed(cells: &[TruthCell], demo_radius: f32) -> (Vec<&TruthCell>, Vec
 
 /// The cells within `demo_radius` by truth and observation ([`EvalReport::inside_by_observation`]).
 fn by_observation(cells: &[TruthCell], demo_radius: f32) -> Vec<CellGroup> {
-    [(true, true), (true, false), (false, true), (false, false)]
+    OBSERVATION_GROUPS
         .into_iter()
         .filter_map(|(lethal, observed)| {
             let costs = cells.iter().filter(|c| c.distance <= demo_radius && c.lethal == lethal && c.observed == observed);

@@ -7,7 +7,7 @@
 use crate::dataset::{Drive, Sample, Split};
 use crate::eval::{
     clearance_band_end, evaluate, paired_bootstrap, CellGroup, ClearanceBand, EvalConfig, EvalError, EvalReport, Interval, Published,
-    Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M,
+    Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, OBSERVATION_GROUPS,
 };
 use crate::mdp::MdpConfig;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -334,14 +334,10 @@ fn clearance_table(md: &mut String, reports: &[ModelReport]) {
 fn observation_table(md: &mut String, reports: &[ModelReport]) {
     let with: Vec<&EvalReport> = reports.iter().map(|r| &r.metrics).filter(|m| !m.inside_by_observation.is_empty()).collect();
     let Some(first) = with.first() else { return };
-    const GROUPS: [(bool, bool); 4] = [(true, true), (true, false), (false, true), (false, false)];
-    let group = |m: &EvalReport, (lethal, observed): (bool, bool)| {
-        m.inside_by_observation.iter().find(|g| g.lethal == lethal && g.observed == observed).copied()
-    };
     let _ = write!(md, "| truth cells inside the demonstration radius: mean cost |");
-    for (lethal, observed) in GROUPS {
+    for (lethal, observed) in OBSERVATION_GROUPS {
         let of_kind: usize = first.inside_by_observation.iter().filter(|g| g.lethal == lethal).map(|g| g.cells).sum();
-        let cells = group(first, (lethal, observed)).map_or(0, |g| g.cells);
+        let cells = first.inside_group(lethal, observed).map_or(0, |g| g.cells);
         let share = 100.0 * cells as f32 / of_kind.max(1) as f32;
         let (truth, seen) = (if lethal { "lethal" } else { "free" }, if observed { "observed" } else { "unobserved" });
         let _ = write!(md, " {truth}, {seen} ({cells} cells, {share:.0} % of {truth}) |");
@@ -349,8 +345,8 @@ fn observation_table(md: &mut String, reports: &[ModelReport]) {
     let _ = writeln!(md, " GT ROC AUC inside, unobserved cells |\n|---|---|---|---|---|---|");
     for m in with {
         let _ = write!(md, "| {} |", m.model);
-        for g in GROUPS {
-            let _ = write!(md, " {} |", group(m, g).map_or("n/a".into(), |g| format!("{:.3}", g.mean_cost)));
+        for (lethal, observed) in OBSERVATION_GROUPS {
+            let _ = write!(md, " {} |", m.inside_group(lethal, observed).map_or("n/a".into(), |g| format!("{:.3}", g.mean_cost)));
         }
         let _ = writeln!(md, " {} |", m.gt_roc_auc_inside_unobserved.map_or("n/a".into(), |v| format!("{v:.3}")));
     }
@@ -478,9 +474,7 @@ fn pool_observation(all: &[&ModelReport]) -> Vec<CellGroup> {
         .inside_by_observation
         .iter()
         .filter_map(|first| {
-            let same = |g: &&CellGroup| (g.lethal, g.observed) == (first.lethal, first.observed);
-            let parts: Vec<CellGroup> =
-                all.iter().map(|r| r.metrics.inside_by_observation.iter().find(same).copied()).collect::<Option<_>>()?;
+            let parts: Vec<CellGroup> = all.iter().map(|r| r.metrics.inside_group(first.lethal, first.observed)).collect::<Option<_>>()?;
             Some(CellGroup {
                 cells: parts.iter().map(|g| g.cells).sum(),
                 mean_cost: cell_weighted(&parts, |g| g.cells, |g| g.mean_cost),
