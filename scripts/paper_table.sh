@@ -12,7 +12,8 @@
 # (early stopping, patience 4, ends it); the oracle 12: its fit to the truth still improves by
 # 1-2 % an epoch after the 10th, so it would use any budget, and its whole-grid regression is
 # the costliest training.
-# SEEDS="21" runs one seed.
+# SEEDS="21" runs one seed; TRAIN_PARAMS=FILE trains with that parameter file instead of
+# params/train.yaml (the manual row and the reports keep the defaults).
 # Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -37,7 +38,7 @@ for seed in $seeds; do
     epochs=24
     [ $mode = supervised ] && epochs=12
     $bin/costmap_train train --mode $mode --bags $s/train --val-bags $s/val --cache $s/samples --out $s/$mode.safetensors \
-      --epochs $epochs --pretrain-epochs 3 --seed $seed
+      --epochs $epochs --pretrain-epochs 3 --seed $seed ${TRAIN_PARAMS:+--params "$TRAIN_PARAMS"}
   done
   models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors
   $bin/costmap_train report --split all --models $models --bags $s/city --out $s/report_city
