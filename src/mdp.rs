@@ -266,6 +266,7 @@ impl GridMdp {
     pub fn policy(&self, values: &SoftValues) -> Policy {
         let (rows, cols) = (self.rows, self.cols);
         let mut probs: [Vec<f32>; 8] = std::array::from_fn(|_| vec![0.0; rows * cols]);
+        let mut log_probs: [Vec<f32>; 8] = std::array::from_fn(|_| vec![f32::NEG_INFINITY; rows * cols]);
         #[allow(clippy::needless_range_loop)] // s is a state: its row, column and eight planes
         for s in 0..rows * cols {
             if s == values.goal {
@@ -287,11 +288,13 @@ impl GridMdp {
             }
             let e: [f32; 8] = t.map(|x| (x - m).exp());
             let sum: f32 = e.iter().sum();
+            let log_sum = sum.ln();
             for a in 0..8 {
                 probs[a][s] = e[a] / sum;
+                log_probs[a][s] = t[a] - m - log_sum;
             }
         }
-        Policy { rows, cols, goal: values.goal, probs }
+        Policy { rows, cols, goal: values.goal, probs, log_probs }
     }
 }
 
@@ -302,6 +305,10 @@ pub struct Policy {
     pub cols: usize,
     pub goal: usize,
     pub probs: [Vec<f32>; 8],
+    /// log pi(a|s) from the terms themselves: a step the policy all but rules out (ln pi below
+    /// about -103, as when a large alpha prices a demonstrated step) has `probs` 0 in f32 but a
+    /// finite log here, so the NLL stays finite.
+    pub log_probs: [Vec<f32>; 8],
 }
 
 /// What the forward pass computed.
@@ -330,7 +337,7 @@ impl Policy {
         let mut nll = 0.0f64;
         for w in path.windows(2) {
             let a = self.action(w[0], w[1]).ok_or(MdpError::NotAdjacent { from: w[0], to: w[1] })?;
-            nll -= (self.probs[a][w[0]] as f64).ln();
+            nll -= self.log_probs[a][w[0]] as f64;
         }
         Ok(nll as f32)
     }

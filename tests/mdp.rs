@@ -72,6 +72,28 @@ fn nll_step_by_step_equals_v_start_minus_demo_reward() {
 }
 
 #[test]
+fn a_demonstration_the_policy_all_but_rules_out_has_a_finite_nll() {
+    // At alpha 50 a diagonal step deep inside a block of cost 1 has ln pi near -125 (below f32's
+    // smallest probability, e^-103.3): its f32 probability is 0, and the NLL must still be
+    // V(start) - R(demo), not infinite.
+    let (rows, cols) = (41, 41);
+    let mut cost = vec![0.0f32; rows * cols];
+    for r in 12..29 {
+        cost[r * cols + 12..r * cols + 29].fill(1.0);
+    }
+    let config = MdpConfig { alpha: 50.0, ..precise() };
+    let mdp = GridMdp::new(&cost, rows, cols, config).unwrap();
+    let path: Vec<usize> = (5..36).map(|i| i * cols + i).collect();
+    let values = mdp.soft_values(*path.last().unwrap());
+    let policy = mdp.policy(&values);
+    let ruled_out = path.windows(2).filter(|w| policy.probs[policy.action(w[0], w[1]).unwrap()][w[0]] == 0.0).count();
+    assert!(ruled_out > 0, "the case needs a step whose f32 probability is 0");
+    let nll = policy.nll(&path).unwrap();
+    let telescoped = values.values[path[0]] - mdp.path_reward(&path);
+    assert!(nll.is_finite() && (nll - telescoped).abs() < 1e-3 * telescoped.abs(), "{nll} vs {telescoped}");
+}
+
+#[test]
 fn on_a_uniform_cost_the_most_likely_path_is_a_shortest_path() {
     let (rows, cols) = (20, 30);
     let mdp = GridMdp::new(&vec![0.3; rows * cols], rows, cols, MdpConfig::default()).unwrap();
