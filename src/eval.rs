@@ -455,8 +455,9 @@ fn evaluate_demo(
     let cost = source.cost(&sample.features)?;
     let window = DemoMdp::new(&cost, spec.rows, spec.cols, &sample.demo, *mdp)?;
     let goal = *window.demo.last().expect("demos have two cells or more");
-    let policy = window.mdp.policy(&window.mdp.soft_values(goal));
-    let nll = policy.nll(&window.demo)?;
+    let values = window.mdp.soft_values(goal);
+    let nll = window.mdp.nll(&values, &window.demo)?;
+    let policy = window.mdp.policy(&values);
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ (index as u64).wrapping_mul(0x9e37_79b9));
     let demo_m: Vec<(f32, f32)> = sample.demo.iter().map(|&k| spec.center_of(k)).collect();
     // MHD: the mean over paths sampled from the policy, from the start to the goal.

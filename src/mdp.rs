@@ -262,40 +262,77 @@ impl GridMdp {
         SoftValues { values, goal, sweeps, converged }
     }
 
+    /// The terms of state `s`'s softmax, in [`ACTIONS`] order: r(s, a) + V(s') per action,
+    /// `f32::NEG_INFINITY` for a step off the grid or toward a cell the goal is unreachable from.
+    fn terms(&self, values: &SoftValues, s: usize) -> [f32; 8] {
+        let (r, c) = ((s / self.cols) as i32, (s % self.cols) as i32);
+        std::array::from_fn(|a| {
+            let (dr, dc, len) = ACTIONS[a];
+            let (nr, nc) = (r + dr, c + dc);
+            if nr < 0 || nc < 0 || nr >= self.rows as i32 || nc >= self.cols as i32 {
+                return f32::NEG_INFINITY;
+            }
+            let n = nr as usize * self.cols + nc as usize;
+            -len * self.step_cost[n] + values.values[n]
+        })
+    }
+
     /// The MaxEnt policy of these values: pi(a|s) by the softmax of each state's terms.
     pub fn policy(&self, values: &SoftValues) -> Policy {
         let (rows, cols) = (self.rows, self.cols);
         let mut probs: [Vec<f32>; 8] = std::array::from_fn(|_| vec![0.0; rows * cols]);
-        let mut log_probs: [Vec<f32>; 8] = std::array::from_fn(|_| vec![f32::NEG_INFINITY; rows * cols]);
         #[allow(clippy::needless_range_loop)] // s is a state: its row, column and eight planes
         for s in 0..rows * cols {
             if s == values.goal {
                 continue; // absorbing
             }
-            let (r, c) = ((s / cols) as i32, (s % cols) as i32);
-            let t: [f32; 8] = std::array::from_fn(|a| {
-                let (dr, dc, len) = ACTIONS[a];
-                let (nr, nc) = (r + dr, c + dc);
-                if nr < 0 || nc < 0 || nr >= rows as i32 || nc >= cols as i32 {
-                    return f32::NEG_INFINITY;
-                }
-                let n = nr as usize * cols + nc as usize;
-                -len * self.step_cost[n] + values.values[n]
-            });
-            let m = t.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
-            if m == f32::NEG_INFINITY {
+            let Some((_, e, sum)) = shifted_exp(&self.terms(values, s)) else {
                 continue; // the goal is unreachable from here
-            }
-            let e: [f32; 8] = t.map(|x| (x - m).exp());
-            let sum: f32 = e.iter().sum();
-            let log_sum = sum.ln();
+            };
             for a in 0..8 {
                 probs[a][s] = e[a] / sum;
-                log_probs[a][s] = t[a] - m - log_sum;
             }
         }
-        Policy { rows, cols, goal: values.goal, probs, log_probs }
+        Policy { rows, cols, goal: values.goal, probs }
     }
+
+    /// -sum_t log pi(a_t|s_t) over the steps of `path` under the policy of `values`. Each
+    /// log pi is its term minus the state's log-normaliser, not ln of the f32 probability: a
+    /// step the policy all but rules out (ln pi below about -103, as when a large alpha prices
+    /// a demonstrated step) has probability 0 in f32, and its NLL must stay finite.
+    pub fn nll(&self, values: &SoftValues, path: &[usize]) -> Result<f32, MdpError> {
+        if path[..path.len().saturating_sub(1)].contains(&values.goal) {
+            return Err(MdpError::GoalRevisited(values.goal));
+        }
+        let mut nll = 0.0f64;
+        for w in path.windows(2) {
+            let a = action(self.cols, w[0], w[1]).ok_or(MdpError::NotAdjacent { from: w[0], to: w[1] })?;
+            let t = self.terms(values, w[0]);
+            let Some((m, _, sum)) = shifted_exp(&t) else {
+                return Ok(f32::INFINITY); // the goal is unreachable from this step
+            };
+            nll -= (t[a] - m - sum.ln()) as f64;
+        }
+        Ok(nll as f32)
+    }
+}
+
+/// A softmax's parts, kept apart so that log pi stays finite where pi underflows: the largest
+/// term m, e^(t - m) per term and their sum; `None` if every term is `f32::NEG_INFINITY`.
+fn shifted_exp(t: &[f32; 8]) -> Option<(f32, [f32; 8], f32)> {
+    let m = t.iter().fold(f32::NEG_INFINITY, |a, &b| a.max(b));
+    if m == f32::NEG_INFINITY {
+        return None;
+    }
+    let e = t.map(|x| (x - m).exp());
+    Some((m, e, e.iter().sum()))
+}
+
+/// The action index that moves `from` to its neighbour `to` in a grid `cols` wide.
+fn action(cols: usize, from: usize, to: usize) -> Option<usize> {
+    let dr = (to / cols) as i32 - (from / cols) as i32;
+    let dc = (to % cols) as i32 - (from % cols) as i32;
+    ACTIONS.iter().position(|&(r, c, _)| (r, c) == (dr, dc))
 }
 
 /// pi(a|s) for every state, as 8 planes in [`ACTIONS`] order; zero rows at the goal.
@@ -305,10 +342,6 @@ pub struct Policy {
     pub cols: usize,
     pub goal: usize,
     pub probs: [Vec<f32>; 8],
-    /// log pi(a|s) from the terms themselves: a step the policy all but rules out (ln pi below
-    /// about -103, as when a large alpha prices a demonstrated step) has `probs` 0 in f32 but a
-    /// finite log here, so the NLL stays finite.
-    pub log_probs: [Vec<f32>; 8],
 }
 
 /// What the forward pass computed.
@@ -324,22 +357,7 @@ pub struct Visitation {
 impl Policy {
     /// The action index that moves `from` to its neighbour `to`.
     pub fn action(&self, from: usize, to: usize) -> Option<usize> {
-        let dr = (to / self.cols) as i32 - (from / self.cols) as i32;
-        let dc = (to % self.cols) as i32 - (from % self.cols) as i32;
-        ACTIONS.iter().position(|&(r, c, _)| (r, c) == (dr, dc))
-    }
-
-    /// -sum_t log pi(a_t|s_t) over the steps of `path`.
-    pub fn nll(&self, path: &[usize]) -> Result<f32, MdpError> {
-        if path[..path.len().saturating_sub(1)].contains(&self.goal) {
-            return Err(MdpError::GoalRevisited(self.goal));
-        }
-        let mut nll = 0.0f64;
-        for w in path.windows(2) {
-            let a = self.action(w[0], w[1]).ok_or(MdpError::NotAdjacent { from: w[0], to: w[1] })?;
-            nll -= self.log_probs[a][w[0]] as f64;
-        }
-        Ok(nll as f32)
+        action(self.cols, from, to)
     }
 
     /// The forward pass from `start` for at most `steps` steps (or until less than `tolerance`
@@ -521,7 +539,7 @@ impl GridMdp {
         if path.len() < 2 || path[0] == path[path.len() - 1] {
             return Err(MdpError::ShortDemo(path.len()));
         }
-        self.policy(&self.soft_values(*path.last().expect("checked"))).nll(path)
+        self.nll(&self.soft_values(*path.last().expect("checked")), path)
     }
 
     /// The whole inner loop for one demonstration (a cell path): values toward its last cell,
@@ -531,8 +549,8 @@ impl GridMdp {
             return Err(MdpError::ShortDemo(path.len()));
         }
         let values = self.soft_values(*path.last().expect("checked"));
+        let nll = self.nll(&values, path)?;
         let policy = self.policy(&values);
-        let nll = policy.nll(path)?;
         let steps = (self.config.svf_steps_per_demo_cell * path.len() as f32).ceil() as usize;
         let visits = policy.visitation(path[0], steps, self.config.svf_tolerance);
         let mu_d = demo_visitation(path, self.rows, self.cols);

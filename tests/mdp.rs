@@ -63,8 +63,7 @@ fn nll_step_by_step_equals_v_start_minus_demo_reward() {
     for seed in 0..5 {
         let path = wander(rows, cols, 12 * cols + 12, 40, seed);
         let values = mdp.soft_values(*path.last().unwrap());
-        let policy = mdp.policy(&values);
-        let step_by_step = policy.nll(&path).unwrap();
+        let step_by_step = mdp.nll(&values, &path).unwrap();
         let telescoped = values.values[path[0]] - mdp.path_reward(&path);
         assert!((step_by_step - telescoped).abs() < 1e-3 * telescoped.abs().max(1.0), "{step_by_step} vs {telescoped}");
         assert!(step_by_step > 0.0);
@@ -88,7 +87,7 @@ fn a_demonstration_the_policy_all_but_rules_out_has_a_finite_nll() {
     let policy = mdp.policy(&values);
     let ruled_out = path.windows(2).filter(|w| policy.probs[policy.action(w[0], w[1]).unwrap()][w[0]] == 0.0).count();
     assert!(ruled_out > 0, "the case needs a step whose f32 probability is 0");
-    let nll = policy.nll(&path).unwrap();
+    let nll = mdp.nll(&values, &path).unwrap();
     let telescoped = values.values[path[0]] - mdp.path_reward(&path);
     assert!(nll.is_finite() && (nll - telescoped).abs() < 1e-3 * telescoped.abs(), "{nll} vs {telescoped}");
 }
