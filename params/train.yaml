@@ -22,7 +22,8 @@ costmap_train:
       width: 16             # channels of every hidden layer
       activation: sigmoid   # sigmoid (as in the paper) | relu
     mdp:                    # the MaxEnt MDP on the grid
-      alpha: 10.0           # weight of the cost in a step's reward
+      alpha: 10.0           # weight of the cost in a step's reward (DESIGN.md's default; params/alpha20.yaml
+                            # layers 20 over this file: docs/decisions/0011-the-cost-weight-alpha.md)
       beta: 2.0             # cost per unit length; needs 4 e^-beta + 4 e^-(sqrt2 beta) < 1 (beta > 1.78)
       vi_max_iters: 1000    # most soft value iteration sweeps
       vi_tolerance: 0.0001  # sweeps stop when no value changes by more than this

@@ -38,7 +38,7 @@ for seed in $seeds; do
     epochs=24
     [ $mode = supervised ] && epochs=12
     $bin/costmap_train train --mode $mode --bags $s/train --val-bags $s/val --cache $s/samples --out $s/$mode.safetensors \
-      --epochs $epochs --pretrain-epochs 3 --seed $seed ${TRAIN_PARAMS:+--params "$TRAIN_PARAMS"}
+      --epochs $epochs --pretrain-epochs 3 --seed $seed ${TRAIN_PARAMS:+--params params/train.yaml --params "$TRAIN_PARAMS"}
   done
   models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors
   $bin/costmap_train report --split all --models $models --bags $s/city --out $s/report_city

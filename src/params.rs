@@ -26,11 +26,25 @@ pub fn set_from_flag<T>(value: &mut T, flag: Option<T>) {
 /// for the node are merged (the node's win); keys missing from both keep `T`'s defaults, and
 /// unknown keys are errors if `T` denies them.
 pub fn load<T: DeserializeOwned>(path: &Path, node: &str) -> Result<T, ParamsError> {
+    load_layers(&[path], node)
+}
+
+/// Loads `node`'s parameters from several params files in order, as repeated
+/// `--params-file`s do: later files win, nested mappings merge, so a small file can change one
+/// parameter of a complete one. Every file must have a section for the node.
+pub fn load_layers<T: DeserializeOwned>(paths: &[impl AsRef<Path>], node: &str) -> Result<T, ParamsError> {
     let mut params = Params::default();
-    if !params.add_file(path, node)? {
-        return Err(ParamsError::NoSection { path: path.into(), node: node.into() });
+    for path in paths {
+        if !params.add_file(path.as_ref(), node)? {
+            return Err(ParamsError::NoSection { path: path.as_ref().into(), node: node.into() });
+        }
     }
-    params.parse().map_err(|source| ParamsError::Yaml { path: path.into(), source })
+    params.parse().map_err(|source| ParamsError::Yaml { path: describe(paths).into(), source })
+}
+
+/// Names the files of a layered load: `a.yaml`, or `a.yaml + b.yaml`.
+pub fn describe(paths: &[impl AsRef<Path>]) -> String {
+    paths.iter().map(|p| p.as_ref().display().to_string()).collect::<Vec<_>>().join(" + ")
 }
 
 /// Parameters gathered from files and overrides, in the order ROS applies them: later layers
@@ -144,6 +158,22 @@ mod tests {
         let (_d, path) = write("me:\n  ros__parameters:\n    nmae: typo\n");
         assert!(load::<Params>(&path, "me").unwrap_err().to_string().contains("unknown field `nmae`"));
         assert!(matches!(load::<Params>(&path, "other"), Err(ParamsError::NoSection { .. })));
+    }
+
+    #[test]
+    fn later_files_override_earlier_ones_and_each_needs_the_section() {
+        let (_d, base) = write("me:\n  ros__parameters:\n    name: base\n    inner: {a: 1.5, b: 2}\n");
+        let (_d2, layer) = write("me:\n  ros__parameters:\n    inner.b: 7\n");
+        let p: Params = load_layers(&[&base, &layer], "me").unwrap();
+        assert_eq!(p, Params { name: "base".into(), inner: Inner { a: 1.5, b: 7 } });
+        let (_d3, elsewhere) = write("other:\n  ros__parameters:\n    inner.b: 7\n");
+        match load_layers::<Params>(&[&base, &elsewhere], "me") {
+            Err(ParamsError::NoSection { path, .. }) => assert_eq!(path, elsewhere),
+            other => panic!("{other:?}"),
+        }
+        let (_d4, typo) = write("me:\n  ros__parameters:\n    inner.c: 7\n");
+        let said = load_layers::<Params>(&[&base, &typo], "me").unwrap_err().to_string();
+        assert!(said.contains("unknown field `c`") && said.contains(" + "), "names both files: {said}");
     }
 
     #[test]

@@ -621,6 +621,17 @@ mod tests {
     use crate::msgs::std_msgs::Header;
 
     #[test]
+    fn the_alpha20_layer_changes_only_the_cost_weight_of_the_shipped_defaults() {
+        let params = |file: &str| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("params").join(file);
+        let defaults: TrainConfig = crate::params::load(&params("train.yaml"), "costmap_train").unwrap();
+        let mut layered: TrainConfig =
+            crate::params::load_layers(&[params("train.yaml"), params("alpha20.yaml")], "costmap_train").unwrap();
+        assert_eq!((defaults.mdp.alpha, layered.mdp.alpha), (10.0, 20.0), "DESIGN's default, and the layer's");
+        layered.mdp.alpha = defaults.mdp.alpha;
+        assert_eq!(layered, defaults);
+    }
+
+    #[test]
     fn levels_are_calibrated_on_the_demonstration_cells_beyond_the_footprint() {
         let spec = GridSpec { rows: 9, cols: 9, resolution: 1.0 };
         // From the vehicle's cell (0 m) along +x: 1, 2, 3 and 4 m out.

@@ -111,15 +111,19 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
 fn eval_report_and_calibrate_refuse_a_model_trained_on_another_window() {
     let dir = tempfile::tempdir().unwrap();
     let root = env!("CARGO_MANIFEST_DIR");
-    // The shipped model was trained on 2 s grids; these parameters say the bags hold 3 s.
-    let params = std::fs::read_to_string(format!("{root}/params/train.yaml")).unwrap();
-    assert!(params.contains("        window: 2.0 "), "the window line moved");
+    // The shipped model was trained on 2 s grids; a layer over the defaults says the bags hold 3 s.
     let three = dir.path().join("train_3s.yaml");
-    std::fs::write(&three, params.replace("        window: 2.0 ", "        window: 3.0 ")).unwrap();
+    std::fs::write(&three, "costmap_train:\n  ros__parameters:\n    dataset.accumulation.window: 3.0\n").unwrap();
+    let defaults = format!("{root}/params/train.yaml");
     let model = format!("{root}/models/city_pretrained.safetensors");
     let bag = format!("{root}/bags/city_s7_d00");
     let run = |args: &[&str]| {
-        let out = Command::new(env!("CARGO_BIN_EXE_costmap_train")).args(args).arg("--params").arg(&three).output().unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
+            .args(args)
+            .args(["--params", &defaults, "--params"])
+            .arg(&three)
+            .output()
+            .unwrap();
         (out.status.success(), String::from_utf8_lossy(&out.stderr).into_owned())
     };
     let json = dir.path().join("eval.json").display().to_string();
@@ -134,7 +138,7 @@ fn eval_report_and_calibrate_refuse_a_model_trained_on_another_window() {
             said.contains("city_pretrained.safetensors: the bags' grids have a window of 3 s, but the model was trained on grids of 2 s"),
             "{said}"
         );
-        assert!(said.contains("train_3s.yaml"), "names the parameter file: {said}");
+        assert!(said.contains("train.yaml + ") && said.contains("train_3s.yaml"), "names the parameter files: {said}");
     }
     assert!(!std::path::Path::new(&json).exists(), "nothing written");
 }

@@ -130,9 +130,8 @@ struct TrainArgs {
     /// Continue from the checkpoint beside --out.
     #[arg(long)]
     resume: bool,
-    /// Parameter file (ROS 2 layout, section `costmap_train`); flags override it.
-    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
-    params: PathBuf,
+    #[command(flatten)]
+    params: TrainParams,
 }
 
 #[derive(clap::Args)]
@@ -153,6 +152,22 @@ struct EvalArgs {
     data: EvalData,
 }
 
+/// The training parameters (dataset, split, MDP, ...), from one params file or several layered.
+#[derive(clap::Args)]
+struct TrainParams {
+    /// Parameter file (ROS 2 layout, section `costmap_train`). Given more than once, later files
+    /// override earlier ones: `--params params/train.yaml --params params/alpha20.yaml`.
+    /// Flags override the files.
+    #[arg(long = "params", default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
+    files: Vec<PathBuf>,
+}
+
+impl TrainParams {
+    fn load(&self) -> anyhow::Result<TrainConfig> {
+        Ok(irl_costmap::params::load_layers(&self.files, "costmap_train")?)
+    }
+}
+
 /// What an evaluation runs on.
 #[derive(clap::Args)]
 struct EvalData {
@@ -162,9 +177,8 @@ struct EvalData {
     /// `test`: the held-out test drives of the training split; `all`: every sample.
     #[arg(long, value_enum, default_value_t = SplitChoice::Test)]
     split: SplitChoice,
-    /// Training parameters (dataset, split, and the MDP for the manual prior).
-    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
-    params: PathBuf,
+    #[command(flatten)]
+    params: TrainParams,
     /// The manual prior's parameters.
     #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/prior.yaml"))]
     prior: PathBuf,
@@ -175,7 +189,7 @@ impl EvalData {
     /// checked against the data's accumulation before a bag is read) and the drives to
     /// evaluate on.
     fn load(&self, models: &[String]) -> anyhow::Result<(TrainConfig, Vec<CostFunction>, Vec<irl_costmap::dataset::Drive>)> {
-        let config: TrainConfig = irl_costmap::params::load(&self.params, "costmap_train")?;
+        let config = self.params.load()?;
         let prior = irl_costmap::params::load(&self.prior, "costmap_train")?;
         let device = irl_costmap::device();
         let sources = models
@@ -197,11 +211,11 @@ impl EvalData {
 
 /// Refuses a model trained on grids accumulated over another window than the data's (`config`'s,
 /// read from `params`: what the bags' grids hold, and how their point clouds are accumulated).
-fn check_accumulation(name: &str, trained: AccumulationConfig, config: &DatasetConfig, params: &Path) -> anyhow::Result<()> {
-    config
-        .accumulation
-        .accepts(&trained)
-        .map_err(|why| anyhow::anyhow!("{name}: the bags' grids have {why} (dataset.accumulation in {})", params.display()))
+fn check_accumulation(name: &str, trained: AccumulationConfig, config: &DatasetConfig, params: &TrainParams) -> anyhow::Result<()> {
+    config.accumulation.accepts(&trained).map_err(|why| {
+        let files = irl_costmap::params::describe(&params.files);
+        anyhow::anyhow!("{name}: the bags' grids have {why} (dataset.accumulation in {files})")
+    })
 }
 
 #[derive(clap::Args)]
@@ -215,13 +229,12 @@ struct CalibrateArgs {
     /// The share of the training demonstrations the threshold lies above (`threshold_recall`).
     #[arg(long)]
     recall: Option<f32>,
-    /// Training parameters (dataset, split, threshold_recall).
-    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/params/train.yaml"))]
-    params: PathBuf,
+    #[command(flatten)]
+    params: TrainParams,
 }
 
 fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
-    let mut config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
+    let mut config = args.params.load()?;
     set_from_flag(&mut config.threshold_recall, args.recall);
     config.validate()?;
     let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
@@ -264,7 +277,7 @@ fn run_report(args: ReportArgs) -> anyhow::Result<()> {
         .zip(sources)
         .map(|(name, source)| {
             // A model is named by its file's stem, so that reports of several seeds pool by name.
-            let short = std::path::Path::new(name).file_stem().map_or(name.clone(), |s| s.to_string_lossy().into_owned());
+            let short = Path::new(name).file_stem().map_or(name.clone(), |s| s.to_string_lossy().into_owned());
             irl_costmap::report::Entry { name: short, mdp: irl_costmap::eval::mdp_of(&source, config.mdp), source }
         })
         .collect();
@@ -406,7 +419,7 @@ impl Progress for Bars {
 }
 
 fn run_train(args: TrainArgs) -> anyhow::Result<()> {
-    let mut config: TrainConfig = irl_costmap::params::load(&args.params, "costmap_train")?;
+    let mut config = args.params.load()?;
     set_from_flag(&mut config.mode, args.mode);
     set_from_flag(&mut config.epochs, args.epochs);
     set_from_flag(&mut config.pretrain_epochs, args.pretrain_epochs);
