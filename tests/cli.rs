@@ -75,16 +75,18 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
     let bags = sim.run(&dir.path().join("bags"), &|| {}).unwrap();
     let model = dir.path().join("model.safetensors");
     std::fs::copy(format!("{root}/models/city_pretrained.safetensors"), &model).unwrap();
-    let calibrate = |recall: &str| {
+    let calibrate_with = |recall: &str, extra: &[&str]| {
         let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
             .args(["calibrate", "--recall", recall, "--model"])
             .arg(&model)
             .arg("--bags")
             .arg(dir.path().join("bags"))
+            .args(extra)
             .output()
             .unwrap();
         (out.status.success(), String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr))
     };
+    let calibrate = |recall: &str| calibrate_with(recall, &[]);
     let device = irl_costmap::device();
     let frame = irl_costmap::dataset::DatasetConfig::default().frame(&bags[0], 50).unwrap().unwrap().features;
     let cost_before = CostModel::load(&model, &device).unwrap().cost(&frame).unwrap();
@@ -105,6 +107,17 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
 
     let (ok, said) = calibrate("1.5");
     assert!(!ok && said.contains("threshold_recall 1.5 must be in (0, 1]"), "{said}");
+
+    // A model trained with --val-bags trained on BAGS' validation share too: calibrated on it.
+    let config: irl_costmap::train::TrainConfig =
+        irl_costmap::params::load(format!("{root}/params/train.yaml").as_ref(), "costmap_train").unwrap();
+    let split = config.dataset.split_by_drive(bags.clone(), |b| b.as_path()).unwrap();
+    assert!(!split.val.is_empty(), "the case needs a validation share");
+    let drives = |said: &str| said.rsplit_once("recall 0.5, ").and_then(|(_, n)| n.split(' ').next()?.parse::<usize>().ok());
+    assert_eq!(drives(&calibrate("0.5").1), Some(split.train.len()));
+    let (ok, said) = calibrate_with("0.5", &["--val-bags", &format!("{root}/bags/city_s7_d00")]);
+    assert!(ok, "{said}");
+    assert_eq!(drives(&said), Some(split.train.len() + split.val.len()), "{said}");
 }
 
 #[test]

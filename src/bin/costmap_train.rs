@@ -226,6 +226,10 @@ struct CalibrateArgs {
     /// The bags the model was trained on, or folders of them.
     #[arg(long, num_args = 1.., required = true)]
     bags: Vec<PathBuf>,
+    /// The validation drives it was trained with (`train --val-bags`), if any: BAGS' validation
+    /// share then trained too, so it is calibrated on as well.
+    #[arg(long, num_args = 1..)]
+    val_bags: Vec<PathBuf>,
     /// The share of the training demonstrations the threshold lies above (`threshold_recall`).
     #[arg(long)]
     recall: Option<f32>,
@@ -240,7 +244,7 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
     check_accumulation(&args.model.display().to_string(), model.header.accumulation, &config.dataset, &args.params)?;
     let before = (model.header.threshold, model.header.free_level);
-    let train_bags = config.dataset.split_by_drive(DatasetConfig::find_bags(&args.bags)?, |b| b.as_path())?.train;
+    let train_bags = training_split(&config.dataset, DatasetConfig::find_bags(&args.bags)?, &args.val_bags)?.train;
     let train = load_drives(&config.dataset, &train_bags)?;
     irl_costmap::train::calibrate(&mut model, &train, &config)?;
     model.save(&args.model)?;
@@ -418,6 +422,16 @@ impl Progress for Bars {
     }
 }
 
+/// The drives `train` splits `bags` into: by drive, or, with `val_bags`, validating on those and
+/// training on the rest but the test share.
+fn training_split(config: &DatasetConfig, bags: Vec<PathBuf>, val_bags: &[PathBuf]) -> anyhow::Result<Split<PathBuf>> {
+    Ok(if val_bags.is_empty() {
+        config.split_by_drive(bags, |b| b.as_path())?
+    } else {
+        config.split_validating_on(bags, DatasetConfig::find_bags(val_bags)?)?
+    })
+}
+
 fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let mut config = args.params.load()?;
     set_from_flag(&mut config.mode, args.mode);
@@ -432,11 +446,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
 
     let bags = DatasetConfig::find_bags(&args.bags)?;
     let n_bags = bags.len();
-    let Split { train: train_bags, val: val_bags, test: test_bags } = if args.val_bags.is_empty() {
-        config.dataset.split_by_drive(bags, |b| b.as_path())?
-    } else {
-        config.dataset.split_validating_on(bags, DatasetConfig::find_bags(&args.val_bags)?)?
-    };
+    let Split { train: train_bags, val: val_bags, test: test_bags } = training_split(&config.dataset, bags, &args.val_bags)?;
     let names: Vec<String> = test_bags.iter().map(|b| b.display().to_string()).collect();
     let device = irl_costmap::device().autodiff();
     let mut bars = Bars { bar: None, losses: (0.0, 0) };
