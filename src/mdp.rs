@@ -308,10 +308,12 @@ impl GridMdp {
         for w in path.windows(2) {
             let a = action(self.cols, w[0], w[1]).ok_or(MdpError::NotAdjacent { from: w[0], to: w[1] })?;
             let t = self.terms(values, w[0]);
-            let Some((m, _, sum)) = shifted_exp(&t) else {
-                return Ok(f32::INFINITY); // the goal is unreachable from this step
-            };
-            nll -= (t[a] - m - sum.ln()) as f64;
+            // Where the goal is unreachable from this step the NLL is infinite; the rest of
+            // the path is still checked, so that a later jump is reported, not hidden.
+            match shifted_exp(&t) {
+                Some((m, _, sum)) => nll -= (t[a] - m - sum.ln()) as f64,
+                None => nll = f64::INFINITY,
+            }
         }
         Ok(nll as f32)
     }

@@ -132,6 +132,20 @@ fn a_demonstration_through_its_goal_is_an_error_not_an_infinite_nll() {
 }
 
 #[test]
+fn a_jump_after_a_step_the_goal_is_unreachable_from_is_still_an_error() {
+    // One downward sweep toward the bottom row reaches only the two rows next to the goal, so
+    // the first step from row 0 has no reachable successor: its NLL is infinite, and the jump
+    // after it must still be reported.
+    let config = MdpConfig { vi_max_iters: 1, ..Default::default() };
+    let mdp = GridMdp::new(&[0.5; 100], 10, 10, config).unwrap();
+    let values = mdp.soft_values(95);
+    assert_eq!(values.values[1], f32::NEG_INFINITY, "the case needs an unreached state");
+    let down_then_along: Vec<usize> = (0..10).map(|r| r * 10).chain(91..=95).collect();
+    assert_eq!(mdp.nll(&values, &down_then_along).unwrap(), f32::INFINITY);
+    assert_eq!(mdp.nll(&values, &[0, 1, 3, 95]).unwrap_err(), MdpError::NotAdjacent { from: 1, to: 3 });
+}
+
+#[test]
 fn a_beta_that_breaks_convergence_is_rejected() {
     let config = MdpConfig { beta: 1.5, ..Default::default() };
     let err = GridMdp::new(&[0.0; 4], 2, 2, config).unwrap_err();
