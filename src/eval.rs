@@ -169,6 +169,10 @@ pub struct EvalReport {
     pub cost_spread: Option<Spread>,
     pub published: Option<Published>,
     pub n_demos: usize,
+    /// How many demonstrations step on a cell the node would publish lethal: ways the drivers
+    /// took that a planner given this map would refuse (none in reports that predate it).
+    #[serde(default)]
+    pub n_demos_crossing_lethal: Option<usize>,
     pub n_collision_trajectories: usize,
     pub n_sampled_paths: usize,
     pub n_gt_cells_inside: usize,
@@ -213,6 +217,11 @@ pub fn paired_bootstrap(a: &[f32], b: &[f32], resamples: usize, seed: u64) -> In
 }
 
 impl EvalReport {
+    /// The share of the demonstrations that step on a cell published lethal.
+    pub fn crossing_share(&self) -> Option<f32> {
+        self.n_demos_crossing_lethal.map(|n| n as f32 / self.n_demos as f32)
+    }
+
     /// The group of [`EvalReport::inside_by_observation`] of truly `lethal` (or free) cells the
     /// lidar `observed` (or did not); none without such cells.
     pub fn inside_group(&self, lethal: bool, observed: bool) -> Option<CellGroup> {
@@ -441,6 +450,7 @@ struct DemoEvaluation {
     negatives: Vec<(NegativeKind, f32)>,
     truth: Vec<TruthCell>,
     observed_costs: Vec<f32>,
+    crosses_lethal: bool,
 }
 
 /// Evaluates `source` on demonstration `index` of the set, `sample`.
@@ -478,6 +488,7 @@ fn evaluate_demo(
         .collect();
     let observed = sample.features.channel(crate::grid::channel::OBSERVED);
     let observed_costs = (0..spec.cells()).filter(|&k| observed[k] > 0.0).map(|k| cost[k]).collect();
+    let output = source.output();
     Ok(DemoEvaluation {
         nll,
         steps: sample.demo.len() - 1,
@@ -486,6 +497,7 @@ fn evaluate_demo(
         negatives,
         truth: truth_cells(sample, &cost),
         observed_costs,
+        crosses_lethal: sample.demo.iter().any(|&k| output.published_value(&sample.features, &cost, k) == 100),
     })
 }
 
@@ -589,6 +601,7 @@ pub fn evaluate(
         cost_spread,
         published: published(&near_lethal, &near_free, &output),
         n_demos: demos.len(),
+        n_demos_crossing_lethal: Some(demos.iter().filter(|d| d.crosses_lethal).count()),
         n_collision_trajectories: collision.negatives,
         n_sampled_paths: demos.len() * config.mhd_samples,
         n_gt_cells_inside: n_in,

@@ -169,17 +169,25 @@ impl OutputConfig {
         self.known(c, distance).occupancy()
     }
 
+    /// What the node publishes for cell `k` of a grid shaped `spec` whose observed channel is
+    /// `observed`, at cost `c`.
+    fn cell(&self, spec: GridSpec, observed: &[f32], c: f32, k: usize) -> Cell {
+        let distance = spec.distance_from_vehicle(k);
+        if observed[k] == 0.0 && distance > self.trust_radius {
+            Cell::Unknown
+        } else {
+            self.known(c, distance)
+        }
+    }
+
+    /// The OccupancyGrid value the node publishes for cell `k` of `grid` under `cost`.
+    pub fn published_value(&self, grid: &FeatureGrid, cost: &[f32], k: usize) -> i8 {
+        self.cell(grid.spec, grid.channel(channel::OBSERVED), cost[k], k).occupancy()
+    }
+
     fn cells<'a>(&'a self, grid: &'a FeatureGrid, cost: &'a [f32]) -> impl Iterator<Item = Cell> + 'a {
-        let spec = grid.spec;
         let observed = grid.channel(channel::OBSERVED);
-        (0..spec.cells()).map(move |k| {
-            let distance = spec.distance_from_vehicle(k);
-            if observed[k] == 0.0 && distance > self.trust_radius {
-                Cell::Unknown
-            } else {
-                self.known(cost[k], distance)
-            }
-        })
+        (0..grid.spec.cells()).map(move |k| self.cell(grid.spec, observed, cost[k], k))
     }
 
     /// The OccupancyGrid of `cost` over `grid`: 100 lethal, graded

@@ -239,18 +239,19 @@ fn markdown(report: &Report, samples: usize) -> String {
     }
     let published: Vec<&ModelReport> = reports.iter().filter(|r| r.metrics.published.is_some()).collect();
     if !published.is_empty() {
-        let _ = writeln!(md, "| what the node publishes, observed cells within the demonstration radius | truly lethal published lethal | truly free published lethal | truly free: median value |\n|---|---|---|---|");
+        let _ = writeln!(md, "| what the node publishes, observed cells within the demonstration radius | truly lethal published lethal | truly free published lethal | truly free: median value | demonstrations stepping on a cell published lethal |\n|---|---|---|---|---|");
         for r in published {
             let p = r.metrics.published.expect("filtered");
             let _ = writeln!(
                 md,
-                "| {} ({} lethal, {} free cells) | {:.0} % | {:.0} % | {:.0} |",
+                "| {} ({} lethal, {} free cells) | {:.0} % | {:.0} % | {:.0} | {} |",
                 r.metrics.model,
                 p.truly_lethal_cells,
                 p.truly_free_cells,
                 100.0 * p.lethal_of_truly_lethal,
                 100.0 * p.lethal_of_truly_free,
-                p.median_of_truly_free
+                p.median_of_truly_free,
+                r.metrics.crossing_share().map_or("n/a".into(), |share| format!("{:.0} %", 100.0 * share))
             );
         }
         md.push('\n');
@@ -414,6 +415,7 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     metrics.demo_mhd = all.iter().flat_map(|r| r.metrics.demo_mhd.iter().copied()).collect();
     let steps: f32 = all.iter().map(|r| r.metrics.nll_per_trajectory * r.metrics.n_demos as f32 / r.metrics.nll_per_step).sum();
     metrics.n_demos = metrics.demo_nll.len();
+    metrics.n_demos_crossing_lethal = all.iter().map(|r| r.metrics.n_demos_crossing_lethal).sum();
     metrics.nll_per_trajectory = mean_of(&metrics.demo_nll);
     metrics.nll_per_step = metrics.demo_nll.iter().sum::<f32>() / steps;
     metrics.mhd_m = mean_of(&metrics.demo_mhd);

@@ -2,6 +2,7 @@
 
 use irl_costmap::dataset::{DatasetConfig, Sample};
 use irl_costmap::eval::{evaluate, EvalConfig};
+use irl_costmap::grid::channel;
 use irl_costmap::mdp::MdpConfig;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::prior::PriorConfig;
@@ -101,6 +102,43 @@ fn eval_nll_of_the_manual_model_equals_the_definition() {
 }
 
 #[test]
+fn demonstrations_stepping_on_lethal_cells_are_counted_on_the_published_grid() {
+    let (_dir, samples) = samples();
+    let manual = CostFunction::Manual(PriorConfig::default());
+    // The same frames with a wall on each demonstration 5 m or more from the vehicle, where
+    // the node never clears cells as its footprint: every one of them now steps on a lethal cell.
+    let walled: Vec<Sample> = samples
+        .iter()
+        .cloned()
+        .map(|mut s| {
+            let spec = s.features.spec;
+            let k = *s.demo.iter().find(|&&k| spec.distance_from_vehicle(k) >= 5.0).expect("demos are 15 m long");
+            s.features.channel_mut(channel::OBSERVED)[k] = 1.0;
+            s.features.channel_mut(channel::RANGE_Z)[k] = 1.0;
+            s
+        })
+        .collect();
+    let config = EvalConfig { mhd_samples: 2, ..Default::default() };
+    let mut counts = Vec::new();
+    for set in [&samples, &walled] {
+        let set: Vec<&Sample> = set.iter().collect();
+        let report = evaluate("manual", &manual, &MdpConfig::default(), &set, &config).unwrap();
+        // Independently, from the OccupancyGrid the node would publish.
+        let published = set
+            .iter()
+            .filter(|s| {
+                let grid = manual.output().occupancy_grid(&s.features, &manual.cost(&s.features).unwrap());
+                s.demo.iter().any(|&k| grid.data[k] == 100)
+            })
+            .count();
+        assert_eq!(report.n_demos_crossing_lethal, Some(published));
+        counts.push((published, set.len()));
+    }
+    assert!(counts[0].0 < counts[0].1, "the drivers keep off what the prior publishes lethal: {counts:?}");
+    assert_eq!(counts[1].0, counts[1].1, "a wall on every demonstration: {counts:?}");
+}
+
+#[test]
 fn eval_command_writes_every_named_number() {
     let dir = tempfile::tempdir().unwrap();
     let sim = SimConfig { scene: Scene::Grass, seed: 5, duration: 16.0, drivers: 3, ..Default::default() };
@@ -144,6 +182,7 @@ fn eval_command_writes_every_named_number() {
         "inside_by_observation",
         "free_by_clearance",
         "n_demos",
+        "n_demos_crossing_lethal",
         "n_collision_trajectories",
         "published",
     ] {
