@@ -173,6 +173,11 @@ pub struct EvalReport {
     /// took that a planner given this map would refuse (none in reports that predate it).
     #[serde(default)]
     pub n_demos_crossing_lethal: Option<usize>,
+    /// How many demonstrations step on a truly lethal cell themselves (the drivers brush the
+    /// lethal region's rim, the obstacles inflated by the vehicle's half width): a planner
+    /// would refuse those on a perfect map too (none without ground truth).
+    #[serde(default)]
+    pub n_demos_on_truly_lethal: Option<usize>,
     pub n_collision_trajectories: usize,
     pub n_sampled_paths: usize,
     pub n_gt_cells_inside: usize,
@@ -451,6 +456,8 @@ struct DemoEvaluation {
     truth: Vec<TruthCell>,
     observed_costs: Vec<f32>,
     crosses_lethal: bool,
+    /// Whether it steps on a truly lethal cell (none without ground truth).
+    on_truly_lethal: Option<bool>,
 }
 
 /// Evaluates `source` on demonstration `index` of the set, `sample`.
@@ -498,6 +505,7 @@ fn evaluate_demo(
         truth: truth_cells(sample, &cost),
         observed_costs,
         crosses_lethal: sample.demo.iter().any(|&k| output.published_value(&sample.features, &cost, k) == 100),
+        on_truly_lethal: sample.truth.as_ref().map(|truth| sample.demo.iter().any(|&k| truth.data[k] == 100)),
     })
 }
 
@@ -602,6 +610,7 @@ pub fn evaluate(
         published: published(&near_lethal, &near_free, &output),
         n_demos: demos.len(),
         n_demos_crossing_lethal: Some(demos.iter().filter(|d| d.crosses_lethal).count()),
+        n_demos_on_truly_lethal: demos.iter().map(|d| d.on_truly_lethal.map(usize::from)).sum(),
         n_collision_trajectories: collision.negatives,
         n_sampled_paths: demos.len() * config.mhd_samples,
         n_gt_cells_inside: n_in,

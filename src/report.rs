@@ -240,7 +240,7 @@ fn markdown(report: &Report, samples: usize) -> String {
     let published: Vec<&ModelReport> = reports.iter().filter(|r| r.metrics.published.is_some()).collect();
     if !published.is_empty() {
         let _ = writeln!(md, "| what the node publishes, observed cells within the demonstration radius | truly lethal published lethal | truly free published lethal | truly free: median value | demonstrations stepping on a cell published lethal |\n|---|---|---|---|---|");
-        for r in published {
+        for r in &published {
             let p = r.metrics.published.expect("filtered");
             let _ = writeln!(
                 md,
@@ -252,6 +252,15 @@ fn markdown(report: &Report, samples: usize) -> String {
                 100.0 * p.lethal_of_truly_free,
                 p.median_of_truly_free,
                 r.metrics.crossing_share().map_or("n/a".into(), |share| format!("{:.0} %", 100.0 * share))
+            );
+        }
+        let m = &published[0].metrics;
+        if let Some(n) = m.n_demos_on_truly_lethal {
+            let _ = writeln!(
+                md,
+                "\n{n} of the {} demonstrations ({:.0} %) step on a truly lethal cell themselves, brushing an obstacle's inflated rim: a planner would refuse those on the true map too.",
+                m.n_demos,
+                100.0 * n as f32 / m.n_demos as f32
             );
         }
         md.push('\n');
@@ -416,6 +425,7 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     let steps: f32 = all.iter().map(|r| r.metrics.nll_per_trajectory * r.metrics.n_demos as f32 / r.metrics.nll_per_step).sum();
     metrics.n_demos = metrics.demo_nll.len();
     metrics.n_demos_crossing_lethal = all.iter().map(|r| r.metrics.n_demos_crossing_lethal).sum();
+    metrics.n_demos_on_truly_lethal = all.iter().map(|r| r.metrics.n_demos_on_truly_lethal).sum();
     metrics.nll_per_trajectory = mean_of(&metrics.demo_nll);
     metrics.nll_per_step = metrics.demo_nll.iter().sum::<f32>() / steps;
     metrics.mhd_m = mean_of(&metrics.demo_mhd);

@@ -132,6 +132,8 @@ fn demonstrations_stepping_on_lethal_cells_are_counted_on_the_published_grid() {
             })
             .count();
         assert_eq!(report.n_demos_crossing_lethal, Some(published));
+        let on_truth = set.iter().filter(|s| s.demo.iter().any(|&k| s.truth.as_ref().unwrap().data[k] == 100)).count();
+        assert_eq!(report.n_demos_on_truly_lethal, Some(on_truth), "the walls are in the features, not the truth");
         counts.push((published, set.len()));
     }
     assert!(counts[0].0 < counts[0].1, "the drivers keep off what the prior publishes lethal: {counts:?}");
@@ -183,6 +185,7 @@ fn eval_command_writes_every_named_number() {
         "free_by_clearance",
         "n_demos",
         "n_demos_crossing_lethal",
+        "n_demos_on_truly_lethal",
         "n_collision_trajectories",
         "published",
     ] {

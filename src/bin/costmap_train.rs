@@ -361,7 +361,7 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     }
     let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
     println!(
-        "{name}: {} demos; NLL {:.2} per trajectory ({:.3} per step), MHD {:.2} m, PR AUC {:.3}, precision@90%recall {:.3} ({} collision trajectories), GT ROC AUC inside {} ({} with the free cells under {CLEAR_OF_LETHAL_M} m from lethal left out) / outside {}; {} of the demos step on a cell published lethal -> {}",
+        "{name}: {} demos; NLL {:.2} per trajectory ({:.3} per step), MHD {:.2} m, PR AUC {:.3}, precision@90%recall {:.3} ({} collision trajectories), GT ROC AUC inside {} ({} with the free cells under {CLEAR_OF_LETHAL_M} m from lethal left out) / outside {}; {} of the demos step on a cell published lethal ({} on a truly lethal one) -> {}",
         report.n_demos,
         report.nll_per_trajectory,
         report.nll_per_step,
@@ -373,6 +373,7 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
         opt(report.gt_roc_auc_inside_clear),
         opt(report.gt_roc_auc_outside),
         report.n_demos_crossing_lethal.map_or("n/a".into(), |n| n.to_string()),
+        report.n_demos_on_truly_lethal.map_or("n/a".into(), |n| n.to_string()),
         args.json.display()
     );
     Ok(())
