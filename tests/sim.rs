@@ -226,28 +226,27 @@ fn drivers_chain_routes_without_stopping_to_pivot() {
 }
 
 #[test]
-fn drivers_stay_inside_the_world_and_off_obstacles() {
+fn drivers_stay_inside_the_world_and_off_the_lethal_region() {
     // Seed 41's long drives once left the world: a new route that started behind the driver
-    // was pursued straight on, into the edge wall.
-    let config = SimConfig { scene: Scene::City, seed: 41, duration: 120.0, drivers: 13, ..Default::default() };
-    let sim = SimWorld::new(&config);
-    let dt = 1.0 / config.odom_rate as f32;
-    let lethal_at = |x: f32, y: f32| sim.world.cell(x, y).is_none_or(|k| sim.lethal[k]);
-    let (mut steps, mut grazing) = (0, 0);
-    for d in 0..config.drivers {
-        let (mut drive, mut rng) = config.driver(&sim, d);
-        for step in 0..(config.duration / dt) as usize {
-            let p = drive.pose;
-            let at = format!("driver {d} at {:.1} s, ({:.2}, {:.2})", step as f32 * dt, p.x, p.y);
-            assert!(sim.world.cell(p.x, p.y).is_some(), "{at}: outside the world");
-            // The lethal mask is inflated by the vehicle's half width: a centre on its rim is
-            // the body brushing an obstacle, 0.2 m inside it a collision.
-            let inside = [(0.2, 0.0), (-0.2, 0.0), (0.0, 0.2), (0.0, -0.2)].iter().all(|(dx, dy)| lethal_at(p.x + dx, p.y + dy));
-            assert!(!inside, "{at}: inside an obstacle");
-            grazing += lethal_at(p.x, p.y) as usize;
-            steps += 1;
-            drive.step(dt, &mut rng);
+    // was pursued straight on, into the edge wall. Seed 24's driver 0 cut a hairpin route into a
+    // wall, and drivers hugging the lethal region's rim stepped onto it when cutting corners.
+    for (seed, drivers, duration) in [(41, 13, 120.0), (24, 3, 50.0)] {
+        let config = SimConfig { scene: Scene::City, seed, duration, drivers, ..Default::default() };
+        let sim = SimWorld::new(&config);
+        let dt = 1.0 / config.odom_rate as f32;
+        for d in 0..config.drivers {
+            let (mut drive, mut rng) = config.driver(&sim, d);
+            for step in 0..(config.duration / dt) as usize {
+                let p = drive.pose;
+                let at = format!("seed {seed} driver {d} at {:.2} s, ({:.2}, {:.2})", step as f32 * dt, p.x, p.y);
+                let cell = sim.world.cell(p.x, p.y);
+                assert!(cell.is_some(), "{at}: outside the world");
+                // The lethal mask is the obstacles inflated by the vehicle's half width and the
+                // clearance a careful driver keeps: a centre on it is a route a planner on the
+                // true map would refuse.
+                assert!(cell.is_some_and(|k| !sim.lethal[k]), "{at}: on the true lethal region");
+                drive.step(dt, &mut rng);
+            }
         }
     }
-    assert!((grazing as f32) < 0.002 * steps as f32, "{grazing} of {steps} odometry steps brush an obstacle");
 }

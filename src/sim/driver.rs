@@ -109,6 +109,7 @@ impl PlanningMap {
             .map(|k| {
                 let d = self.clearance[k];
                 let margin = 4.0 * (1.0 - d / style.margin).max(0.0);
+                let rim = if d < RIM_CLEARANCE { RIM_COST } else { 0.0 };
                 let lane = 0.3 * ((d - style.lane) / style.lane).powi(2).min(1.0);
                 let road = if self.road[k] { style.road_aversion } else { 0.0 };
                 let (fx, fy) = ((k % self.cols) as f32 / NOISE_CELL as f32, (k / self.cols) as f32 / NOISE_CELL as f32);
@@ -117,7 +118,7 @@ impl PlanningMap {
                 let at = |x: usize, y: usize| coarse[y * nc + x];
                 let noise = (1.0 - ty) * ((1.0 - tx) * at(ix, iy) + tx * at(ix + 1, iy))
                     + ty * ((1.0 - tx) * at(ix, iy + 1) + tx * at(ix + 1, iy + 1));
-                (1.0 + margin + lane + road) * noise.exp()
+                (1.0 + margin + rim + lane + road) * noise.exp()
             })
             .collect()
     }
@@ -182,6 +183,14 @@ impl PlanningMap {
         }
     }
 }
+
+/// Cells this near the lethal region (m: the planning cells beside it, diagonals too) cost every
+/// driver [`RIM_COST`] more per metre, whatever its margin: a route along them put the
+/// vehicle's centre within a few centimetres of the true lethal rim, and corner cutting onto it
+/// (5 % of the city's 15 m windows, E36). A gap between bollards is such cells only, and stays
+/// open.
+const RIM_CLEARANCE: f32 = 0.4;
+const RIM_COST: f32 = 4.0;
 
 const NEIGHBOURS: [(i64, i64); 8] = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)];
 
@@ -265,9 +274,15 @@ impl<'a> Drive<'a> {
             let costs = self.map.route_costs(&self.style, rng);
             let Some(path) = self.map.shortest_path(&costs, start, goal) else { continue };
             let route: Vec<(f32, f32)> = path.into_iter().map(|k| self.map.center(k)).collect();
-            // A goal ahead may still be reached by turning back first: not a chained route.
-            let leaves = route.iter().find(|(x, y)| (x - from.0).hypot(y - from.1) >= 3.0);
-            let turns_back = heading.zip(leaves).is_some_and(|(h, (x, y))| wrap_angle((y - from.1).atan2(x - from.0) - h).abs() > cone);
+            // A goal ahead may still be reached by turning back first: not a chained route. Its
+            // first metre is checked as well as its first 3 m: a hairpin back past the junction
+            // stays within 3 m of it (seed 24: the vehicle cut the hairpin, into a wall).
+            let turns_back = heading.is_some_and(|h| {
+                [1.0, 3.0].iter().any(|&reach| {
+                    let leaves = route.iter().find(|(x, y)| (x - from.0).hypot(y - from.1) >= reach);
+                    leaves.is_some_and(|(x, y)| wrap_angle((y - from.1).atan2(x - from.0) - h).abs() > cone)
+                })
+            });
             if !turns_back {
                 return Some(route);
             }
