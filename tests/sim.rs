@@ -238,13 +238,18 @@ fn drivers_stay_inside_the_world_and_off_the_lethal_region() {
             let (mut drive, mut rng) = config.driver(&sim, d);
             for step in 0..(config.duration / dt) as usize {
                 let p = drive.pose;
-                let at = format!("seed {seed} driver {d} at {:.2} s, ({:.2}, {:.2})", step as f32 * dt, p.x, p.y);
-                let cell = sim.world.cell(p.x, p.y);
-                assert!(cell.is_some(), "{at}: outside the world");
                 // The lethal mask is the obstacles inflated by the vehicle's half width and the
                 // clearance a careful driver keeps: a centre on it is a route a planner on the
                 // true map would refuse.
-                assert!(cell.is_some_and(|k| !sim.lethal[k]), "{at}: on the true lethal region");
+                let on_lethal = sim.world.cell(p.x, p.y).map(|k| sim.lethal[k]);
+                assert!(
+                    on_lethal == Some(false),
+                    "seed {seed} driver {d} at {:.2} s, ({:.2}, {:.2}): {}",
+                    step as f32 * dt,
+                    p.x,
+                    p.y,
+                    if on_lethal.is_none() { "outside the world" } else { "on the true lethal region" }
+                );
                 drive.step(dt, &mut rng);
             }
         }
