@@ -5,7 +5,7 @@
 //! `replay` are thin adapters around it.
 
 use crate::grid::{channel, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
-use crate::model::{CostModel, ModelError};
+use crate::model::{CostModel, ModelError, RangeOffsets};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::{Costmap, CostmapMetaData};
 use crate::msgs::nav_msgs::{MapMetaData, OccupancyGrid, Odometry};
@@ -74,10 +74,23 @@ impl CostFunction {
         }
     }
 
+    /// What a model's costs carry by distance from the vehicle (none for the prior).
+    pub fn range_offsets(&self) -> RangeOffsets {
+        match self {
+            CostFunction::Manual(_) => RangeOffsets::default(),
+            CostFunction::Model(model) => model.header.range_offsets,
+        }
+    }
+
     /// How the node publishes this cost function's costs by default (graded, trust radius
-    /// aside): its threshold and free level.
+    /// aside): its threshold, free level and range offsets.
     pub fn output(&self) -> OutputConfig {
-        OutputConfig { threshold: self.threshold(), free_level: self.free_level(), ..OutputConfig::default() }
+        OutputConfig {
+            threshold: self.threshold(),
+            free_level: self.free_level(),
+            range_offsets: self.range_offsets(),
+            ..OutputConfig::default()
+        }
     }
 }
 
@@ -100,11 +113,22 @@ pub struct OutputConfig {
     /// blind ring around the vehicle looked like an obstacle's shadow to the network; the
     /// threshold is calibrated on the demonstration cells beyond it.
     pub footprint_radius: f32,
+    /// Taken off each cell's cost by its distance from the vehicle before the threshold and
+    /// the free level apply: the model file's, never a parameter.
+    #[serde(skip)]
+    pub range_offsets: RangeOffsets,
 }
 
 impl Default for OutputConfig {
     fn default() -> Self {
-        OutputConfig { threshold: 0.5, free_level: 0.0, trinary: false, trust_radius: 10.0, footprint_radius: 2.0 }
+        OutputConfig {
+            threshold: 0.5,
+            free_level: 0.0,
+            trinary: false,
+            trust_radius: 10.0,
+            footprint_radius: 2.0,
+            range_offsets: RangeOffsets::default(),
+        }
     }
 }
 
@@ -152,6 +176,7 @@ impl OutputConfig {
     /// What a cell of cost `c`, `distance` metres from the vehicle, is when it is known
     /// (observed, or within the trust radius).
     fn known(&self, c: f32, distance: f32) -> Cell {
+        let c = c - self.range_offsets.at(distance);
         if c >= self.threshold && distance >= self.footprint_radius {
             Cell::Lethal
         } else if c >= self.threshold {
@@ -376,6 +401,11 @@ mod tests {
         let footprint = OutputConfig { footprint_radius: 1.0, ..near };
         assert_eq!(footprint.occupancy_grid(&g, &cost).data, [0, 49, 98, 98, 20, 20]);
         assert_eq!(footprint.nav2_costmap(&g, &cost).data, [0, 126, 252, 252, 50, 50]);
+        // A model's range offsets come off first: 0.3 within 1 m of the vehicle.
+        let mut offsets = RangeOffsets::default();
+        offsets.0[..2].fill(0.3);
+        let offset = OutputConfig { range_offsets: offsets, ..near };
+        assert_eq!(offset.occupancy_grid(&g, &cost).data, [0, 49, 39, 100, 20, 20]);
     }
 
     const SPEC: GridSpec = GridSpec { rows: 4, cols: 6, resolution: 1.0 };

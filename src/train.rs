@@ -7,7 +7,8 @@ use crate::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
 use crate::grid::{FeatureGrid, Window, CHANNELS};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::{
-    input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord, FORMAT,
+    input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, RangeOffsets,
+    TrainingRecord, FORMAT, RANGE_BAND, RANGE_BANDS,
 };
 use crate::pipeline::OutputConfig;
 use crate::prior::PriorConfig;
@@ -86,6 +87,9 @@ pub struct TrainConfig {
     /// it is set just above the costliest cell of that share of them, so what the node calls
     /// lethal is costlier than nearly everything the drivers drove over.
     pub threshold_recall: f32,
+    /// Calibrate range offsets ([`RangeOffsets`]); without them the node publishes by
+    /// DESIGN.md section 2's formula exactly.
+    pub range_offsets: bool,
     pub net: MsFcnConfig,
     pub mdp: MdpConfig,
     pub prior: PriorConfig,
@@ -107,6 +111,7 @@ impl Default for TrainConfig {
             seed: 0,
             threshold: None,
             threshold_recall: 0.85,
+            range_offsets: true,
             net: MsFcnConfig::default(),
             mdp: MdpConfig::default(),
             prior: PriorConfig::default(),
@@ -373,6 +378,7 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
         normalization: fit.finish(),
         threshold: config.threshold.unwrap_or(0.5),
         free_level: 0.0,
+        range_offsets: RangeOffsets::default(),
         mdp: config.mdp,
         training: TrainingRecord {
             mode: config.mode.name().into(),
@@ -419,64 +425,100 @@ const THRESHOLD_SAMPLES: usize = 2000;
 /// them never vanishes.
 const FREE_LEVEL_CAP: f32 = 0.9;
 
+/// A [`RangeOffsets`] band is calibrated from at least this many demonstration cells (two a
+/// demonstration: about a hundred of them); one with fewer takes its inner neighbour's
+/// offset, and without any such band there are none. The main job's 26 samples gave offsets
+/// of 0.013 near the vehicle against a graded band of 0.018, which moved its threshold onto
+/// the free ground: on held-out cities it refused 25 -> 31 % of the routes and published
+/// the free cells at a median of 38 instead of 1 (E41, README).
+const MIN_BAND_CELLS: usize = 200;
+
 /// The costs a model's published values are scaled by, calibrated on the demonstrations.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DemoLevels {
-    /// Just above the costliest cell of the `recall` share of the demonstrations whose
-    /// costliest cells are cheapest (the score of eval's trajectory classification), so at
-    /// least that share of the demonstrations is all below it.
+    /// Just above the costliest cell, its range offset taken off, of the `recall` share of the
+    /// demonstrations whose costliest cells are cheapest (the score of eval's trajectory
+    /// classification), so at least that share of the demonstrations is all below it.
     pub threshold: f32,
     /// The median cost of the cells the demonstrations drive over: ground as free as the
     /// drivers chose, published as 0.
     pub free_level: f32,
+    /// The median cost of those cells by distance from the vehicle, less the free level.
+    pub range_offsets: RangeOffsets,
 }
 
-/// Sets a model's lethal threshold (or `config.threshold`) and free level from the
-/// demonstrations of `samples`, calibrated beyond the footprint the node leaves out by default;
-/// records the recall. Training does so at every best epoch; `costmap_train calibrate` does it
-/// for a trained model with another recall or other demonstrations.
+/// Sets a model's lethal threshold (or `config.threshold`), free level and range offsets from
+/// the demonstrations of `samples`, calibrated beyond the footprint the node leaves out by
+/// default; records the recall. Training does so at every best epoch; `costmap_train
+/// calibrate` does it for a trained model with another recall or other demonstrations.
 pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainConfig) -> Result<(), TrainError> {
     let cost = |grid: &FeatureGrid, window: &Window| model.cost_in(grid, window);
-    let levels = demo_levels(cost, samples, config.threshold_recall, OutputConfig::default().footprint_radius)?;
+    let footprint = OutputConfig::default().footprint_radius;
+    let levels = demo_levels(cost, samples, config.threshold_recall, footprint, config.range_offsets)?;
     model.header.threshold = config.threshold.unwrap_or(levels.threshold);
     model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
+    model.header.range_offsets = levels.range_offsets;
     model.header.training.threshold_recall = Some(config.threshold_recall).filter(|_| config.threshold.is_none());
     Ok(())
 }
 
-/// The lethal threshold and the free level of a model's `cost` on the demonstrations of
-/// `samples`, over their cells beyond `footprint_radius` of the vehicle (the node never
-/// publishes the cells within it lethal; see [`OutputConfig::footprint_radius`]). `cost(grid,
-/// window)` gives the costs of a window of the grid (row-major): each demonstration's bounding
-/// box, all that is read, so that the network need not run on the whole grid.
+/// The lethal threshold, the free level and (with `range_offsets`) the range offsets of a
+/// model's `cost` on the demonstrations of `samples`, over their cells beyond `footprint_radius` of the vehicle (the
+/// node never publishes the cells within it lethal; see [`OutputConfig::footprint_radius`]).
+/// `cost(grid, window)` gives the costs of a window of the grid (row-major): each
+/// demonstration's bounding box, all that is read, so that the network need not run on the
+/// whole grid.
 pub fn demo_levels(
     cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError>,
     samples: &dyn SampleSet,
     recall: f32,
     footprint_radius: f32,
+    range_offsets: bool,
 ) -> Result<DemoLevels, TrainError> {
     let every = samples.len().div_ceil(THRESHOLD_SAMPLES).max(1);
-    let demo_costs = (0..samples.len())
+    // Each demonstration's cells beyond the footprint: (distance from the vehicle, cost).
+    let demo_cells = (0..samples.len())
         .step_by(every)
         .map(|i| {
             let s = samples.get(i)?;
             let spec = s.features.spec;
             let window = Window::around(&s.demo, spec.rows, spec.cols, 0);
             let cost = cost(&s.features, &window)?;
-            Ok(s.demo.iter().filter(|&&k| spec.distance_from_vehicle(k) >= footprint_radius).map(|&k| cost[window.local(k)]).collect())
+            Ok(s.demo
+                .iter()
+                .map(|&k| (spec.distance_from_vehicle(k), cost[window.local(k)]))
+                .filter(|&(distance, _)| distance >= footprint_radius)
+                .collect())
         })
-        .filter(|costs: &Result<Vec<f32>, TrainError>| costs.as_ref().map_or(true, |c| !c.is_empty()))
-        .collect::<Result<Vec<Vec<f32>>, TrainError>>()?;
-    let mut scores: Vec<f32> = demo_costs.iter().map(|c| c.iter().copied().fold(0.0f32, f32::max)).collect();
-    let mut cells: Vec<f32> = demo_costs.into_iter().flatten().collect();
-    if scores.is_empty() {
+        .filter(|cells: &Result<Vec<(f32, f32)>, TrainError>| cells.as_ref().map_or(true, |c| !c.is_empty()))
+        .collect::<Result<Vec<Vec<(f32, f32)>>, TrainError>>()?;
+    if demo_cells.is_empty() {
         return Err(TrainError::Empty("training"));
     }
+    let median = |mut costs: Vec<f32>| {
+        let mid = costs.len() / 2;
+        *costs.select_nth_unstable_by(mid, f32::total_cmp).1
+    };
+    let free_level = median(demo_cells.iter().flatten().map(|&(_, c)| c).collect());
+    let mut bands = vec![Vec::new(); RANGE_BANDS];
+    for &(distance, c) in demo_cells.iter().flatten() {
+        bands[((distance / RANGE_BAND) as usize).min(RANGE_BANDS - 1)].push(c);
+    }
+    let calibrated = |b: &Vec<f32>| range_offsets && b.len() >= MIN_BAND_CELLS;
+    let levels: Vec<Option<f32>> = bands.into_iter().map(|b| calibrated(&b).then(|| median(b))).collect();
+    let mut range_offsets = RangeOffsets::default();
+    if let Some(first) = levels.iter().flatten().next() {
+        let mut level = *first;
+        for (offset, band) in range_offsets.0.iter_mut().zip(&levels) {
+            level = band.unwrap_or(level);
+            *offset = level - free_level;
+        }
+    }
+    let mut scores: Vec<f32> =
+        demo_cells.iter().map(|cells| cells.iter().map(|&(distance, c)| c - range_offsets.at(distance)).fold(f32::MIN, f32::max)).collect();
     scores.sort_by(f32::total_cmp);
     let keep = ((scores.len() as f32 * recall).ceil() as usize).clamp(1, scores.len());
-    let mid = cells.len() / 2;
-    let free_level = *cells.select_nth_unstable_by(mid, f32::total_cmp).1;
-    Ok(DemoLevels { threshold: scores[keep - 1].next_up().min(1.0), free_level })
+    Ok(DemoLevels { threshold: scores[keep - 1].next_up().min(1.0), free_level, range_offsets })
 }
 
 /// Mean MSE of the model's costs to the ground truth over the validation samples.
@@ -652,9 +694,56 @@ mod tests {
             Ok(window.crop(&c))
         };
         // Within 1.5 m (the first two cells) the costs are left out.
-        let levels = demo_levels(cost, &drives, 1.0, 1.5).unwrap();
-        assert_eq!(levels, DemoLevels { threshold: 0.3f32.next_up(), free_level: 0.25 });
-        let all = demo_levels(cost, &drives, 1.0, 0.0).unwrap();
+        let levels = demo_levels(cost, &drives, 1.0, 1.5, true).unwrap();
+        assert_eq!(levels, DemoLevels { threshold: 0.3f32.next_up(), free_level: 0.25, range_offsets: RangeOffsets::default() });
+        let all = demo_levels(cost, &drives, 1.0, 0.0, true).unwrap();
         assert_eq!(all.threshold, 0.9f32.next_up());
+    }
+
+    #[test]
+    fn costlier_cells_near_the_vehicle_become_range_offsets_and_leave_the_threshold_to_the_rest() {
+        // 150 demonstrations along +x from the vehicle, 0-5 m out in 0.25 m cells (300 cells a
+        // band, 150 in the last): 0.2 within 3 m, 0.1 beyond, but for one cell 4 m out that
+        // costs 0.1 + 0.001 i in the i-th.
+        let spec = GridSpec { rows: 1, cols: 41, resolution: 0.25 };
+        let demo: Vec<usize> = (20..41).collect();
+        let samples: Vec<Sample> = (0..150)
+            .map(|i| {
+                let mut features = FeatureGrid::empty(Header::default(), spec);
+                features.channel_mut(0)[0] = i as f32;
+                Sample { features, demo: demo.clone(), demo_path: Vec::new(), truth: None, corner_cases: None }
+            })
+            .collect();
+        let drives = vec![Drive { bag: "b".into(), samples, skipped_short: 0, frames: 150 }];
+        let cost = |grid: &FeatureGrid, window: &Window| {
+            let i = grid.channel(0)[0];
+            let c: Vec<f32> = (0..spec.cells())
+                .map(|k| match spec.distance_from_vehicle(k) {
+                    d if d < 3.0 => 0.2,
+                    4.0 => 0.1 + 0.001 * i,
+                    _ => 0.1,
+                })
+                .collect();
+            Ok(window.crop(&c))
+        };
+        let levels = demo_levels(cost, &drives, 0.85, 2.0, true).unwrap();
+        assert_eq!(levels.free_level, 0.1);
+        let offsets = levels.range_offsets;
+        assert!((offsets.at(2.0) - 0.1).abs() < 1e-6 && (offsets.at(2.9) - 0.1).abs() < 1e-6, "{offsets:?}");
+        assert_eq!((offsets.at(3.0), offsets.at(4.4)), (0.0, 0.0));
+        assert_eq!(offsets.at(0.5), offsets.at(2.0), "within the footprint: the first calibrated band's");
+        assert_eq!(offsets.at(5.0), 0.0, "a band of 150 cells: its inner neighbour's");
+        assert_eq!(offsets.at(40.0), 0.0, "beyond the demonstrations' reach: the last band's");
+        // The threshold lies above the 128th demonstration's cell 4 m out, not at the near 0.2.
+        assert!((levels.threshold - 0.227).abs() < 1e-6, "{}", levels.threshold);
+        // A hundred demonstrations (two cells a band each) are too few for offsets.
+        let few = vec![Drive { samples: drives[0].samples[..99].to_vec(), ..drives[0].clone() }];
+        assert!(demo_levels(cost, &few, 0.85, 2.0, true).unwrap().range_offsets.is_zero());
+        // At recall 0.5, the 75th demonstration's cell 4 m out; without offsets (DESIGN's
+        // formula) the near cells set the threshold.
+        let half = demo_levels(cost, &drives, 0.5, 2.0, true).unwrap();
+        assert!((half.threshold - 0.174).abs() < 1e-6, "{}", half.threshold);
+        let plain = demo_levels(cost, &drives, 0.5, 2.0, false).unwrap();
+        assert_eq!((plain.threshold, plain.range_offsets), (0.2f32.next_up(), RangeOffsets::default()));
     }
 }

@@ -61,6 +61,7 @@ fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
         accumulation: Default::default(),
         threshold: 0.5,
         free_level: 0.0,
+        range_offsets: Default::default(),
         mdp: Default::default(),
         training: Default::default(),
     };
@@ -108,15 +109,18 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     assert_eq!(model.header.training.mode, "pretrained");
     assert_eq!(model.header.training.best_val_nll, Some(pretrained.best_val_nll));
     // The lethal threshold is calibrated: at least `threshold_recall` of the training
-    // demonstrations lie wholly below it beyond the node's footprint (never lethal), and it sits
-    // just above the costliest such cell of the last of them.
+    // demonstrations lie wholly below it beyond the node's footprint (never lethal), their
+    // costs less the range offsets, and it sits just above the costliest such cell of the last
+    // of them.
     let (_, split, _) = split();
     let footprint = irl_costmap::pipeline::OutputConfig::default().footprint_radius;
+    let offsets = model.header.range_offsets;
     let worst: Vec<f32> = Split::samples(&split.train)
         .map(|s| {
             let cost = model.cost(&s.features).unwrap();
-            let beyond = s.demo.iter().filter(|&&k| s.features.spec.distance_from_vehicle(k) >= footprint);
-            beyond.map(|&k| cost[k]).fold(0.0, f32::max)
+            let distance = |k: usize| s.features.spec.distance_from_vehicle(k);
+            let beyond = s.demo.iter().filter(|&&k| distance(k) >= footprint);
+            beyond.map(|&k| cost[k] - offsets.at(distance(k))).fold(f32::MIN, f32::max)
         })
         .collect();
     let t = model.header.threshold;
@@ -142,6 +146,7 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
         accumulation: Default::default(),
         threshold: 0.5,
         free_level: 0.0,
+        range_offsets: irl_costmap::model::RangeOffsets(std::array::from_fn(|band| 0.01 * (8.0 - band as f32).max(0.0))),
         mdp: Default::default(),
         training: Default::default(),
     };
@@ -195,7 +200,12 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
         h.normalization.mean.pop();
     };
     let zero_std: fn(&mut irl_costmap::model::ModelHeader) = |h| h.normalization.std[2] = 0.0;
-    for (broken, expected) in [(short_mean, "7 means and 8 deviations for 8 channels"), (zero_std, "channel mean_z has mean")] {
+    let big_offset: fn(&mut irl_costmap::model::ModelHeader) = |h| h.range_offsets.0[3] = 1.5;
+    for (broken, expected) in [
+        (short_mean, "7 means and 8 deviations for 8 channels"),
+        (zero_std, "channel mean_z has mean"),
+        (big_offset, "a range offset of 1.5"),
+    ] {
         let mut bad = CostModel { header: model.header.clone(), net: loaded.net.clone(), device: device.clone() };
         broken(&mut bad.header);
         bad.save(&other).unwrap();

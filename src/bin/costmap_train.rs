@@ -29,7 +29,7 @@ enum Command {
     /// trajectory classification (PR AUC, precision at 90 % recall) and, with ground truth,
     /// per-cell ROC AUC; the numbers as JSON.
     Eval(EvalArgs),
-    /// Set a trained model's lethal threshold and free level again from the demonstrations of
+    /// Set a trained model's lethal threshold, free level and range offsets again from the demonstrations of
     /// the training drives of BAGS (split as training splits them), e.g. with another
     /// `--recall`; the model file is rewritten, its weights unchanged.
     Calibrate(CalibrateArgs),
@@ -249,12 +249,13 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     irl_costmap::train::calibrate(&mut model, &train, &config)?;
     model.save(&args.model)?;
     println!(
-        "{}: lethal threshold {} -> {}, free level {} -> {} (recall {}, {} training drives)",
+        "{}: lethal threshold {} -> {}, free level {} -> {}, range offsets {} (recall {}, {} training drives)",
         args.model.display(),
         before.0,
         model.header.threshold,
         before.1,
         model.header.free_level,
+        model.header.range_offsets,
         config.threshold_recall,
         train.len()
     );

@@ -210,6 +210,44 @@ impl NormalizationFit {
     }
 }
 
+/// Width of a [`RangeOffsets`] band (m).
+pub const RANGE_BAND: f32 = 0.5;
+/// [`RangeOffsets`]' bands cover 0-16 m; cells farther out take the last one's.
+pub const RANGE_BANDS: usize = 32;
+
+/// The cost a model puts on every cell by its distance from the vehicle, per 0.5 m band: the
+/// median cost of the training demonstrations' cells in the band less their median over all
+/// bands (the free level). MEDIRL's policy starts at the vehicle's cell with no heading and
+/// visits the cells near it more than the drivers do, so the learned costs fall with distance
+/// (the demonstrations' median cost 2-2.5 m out was 1.5-2.5 times the one 8 m out in all five
+/// models measured), and a cell's published value would depend on where the vehicle stands:
+/// the node takes these off first. Zero where the demonstrations did not reach (within the
+/// footprint radius: the first calibrated band's; beyond their reach: the last one's).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct RangeOffsets(pub [f32; RANGE_BANDS]);
+
+impl RangeOffsets {
+    /// The offset of a cell `distance` metres from the vehicle.
+    pub fn at(&self, distance: f32) -> f32 {
+        self.0[((distance / RANGE_BAND) as usize).min(RANGE_BANDS - 1)]
+    }
+
+    pub fn is_zero(&self) -> bool {
+        self.0.iter().all(|&o| o == 0.0)
+    }
+}
+
+impl std::fmt::Display for RangeOffsets {
+    /// Every 2 m, as the node's start log shows them.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.is_zero() {
+            return write!(f, "none");
+        }
+        let at: Vec<String> = (1..=8).map(|m| format!("{:+.3} at {} m", self.at(2.0 * m as f32), 2 * m)).collect();
+        write!(f, "{}", at.join(", "))
+    }
+}
+
 /// What a model file records besides the weights.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelHeader {
@@ -224,6 +262,10 @@ pub struct ModelHeader {
     pub threshold: f32,
     /// Cost published as 0 (free): graded values spread from here to the threshold.
     pub free_level: f32,
+    /// What the costs carry by distance from the vehicle, taken off before the threshold and
+    /// the free level apply; none in older files.
+    #[serde(default, skip_serializing_if = "RangeOffsets::is_zero")]
+    pub range_offsets: RangeOffsets,
     pub mdp: MdpConfig,
     /// How it was trained: `scratch` or `pretrained`, epochs, best validation NLL.
     pub training: TrainingRecord,
@@ -256,6 +298,9 @@ impl ModelHeader {
         }
         if !(self.free_level >= 0.0 && self.free_level < self.threshold) {
             return Err(format!("a free level of {}, not in [0, the threshold {})", self.free_level, self.threshold));
+        }
+        if let Some(o) = self.range_offsets.0.iter().find(|o| !(o.abs() < 1.0)) {
+            return Err(format!("a range offset of {o}, not in (-1, 1)"));
         }
         self.accumulation.validate()?;
         self.mdp.validate().map_err(|e| e.to_string())

@@ -188,11 +188,12 @@ fn start_message(
     endpoints: &Endpoints,
 ) -> String {
     format!(
-        "model {}: {}, free at {} and lethal at {}; {:?} input on {input_topic}{}, {} s accumulated; publishing {}{}{}",
+        "model {}: {}, free at {} and lethal at {} (range offsets {}); {:?} input on {input_topic}{}, {} s accumulated; publishing {}{}{}",
         params.model,
         source.grid,
         mapper.output.free_level,
         mapper.output.threshold,
+        mapper.output.range_offsets,
         params.input.kind,
         if endpoints.odom.is_some() { format!(" placed by {}", endpoints.odom_topic) } else { String::new() },
         source.accumulation().window,
@@ -378,7 +379,7 @@ fn infer(
 ) {
     while let Some(frame) = slot.take() {
         let now = *tunables.lock().unwrap_or_else(PoisonError::into_inner);
-        (mapper.output, mapper.publish_raw) = (now.output, now.publish_raw);
+        now.apply(&mut mapper);
         match mapper.process(&frame.features) {
             Ok(out) => {
                 if let Err(e) = costmap.publish(out.costmap) {

@@ -117,15 +117,17 @@ impl Default for NodeParams {
 }
 
 impl NodeParams {
-    /// The output settings these parameters give, `model_threshold` and `model_free_level`
-    /// (the model file's) where `threshold` and `free_level` are unset.
-    pub fn output(&self, model_threshold: f32, model_free_level: f32) -> OutputConfig {
+    /// The output settings these parameters give over `model`'s (the cost function's): its
+    /// threshold and free level where `threshold` and `free_level` are unset, and its range
+    /// offsets.
+    pub fn output(&self, model: OutputConfig) -> OutputConfig {
         OutputConfig {
-            threshold: self.threshold.unwrap_or(model_threshold),
-            free_level: self.free_level.unwrap_or(model_free_level),
+            threshold: self.threshold.unwrap_or(model.threshold),
+            free_level: self.free_level.unwrap_or(model.free_level),
             trinary: self.trinary,
             trust_radius: self.trust_radius,
             footprint_radius: self.footprint_radius,
+            range_offsets: model.range_offsets,
         }
     }
 }
@@ -180,7 +182,7 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
         return invalid("diagnostics_period", format!("{} s: must be a positive number", params.diagnostics_period));
     }
     let cost = CostFunction::load(&params.model, params.prior, device)?;
-    let output = params.output(cost.threshold(), cost.free_level());
+    let output = params.output(cost.output());
     if let Err((name, why)) = output.validate() {
         return invalid(name, why);
     }

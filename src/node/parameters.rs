@@ -7,7 +7,7 @@
 //! services in [`super::dds`] only carry requests here and the answers back.
 
 use super::NodeParams;
-use crate::pipeline::OutputConfig;
+use crate::pipeline::{CostMapper, OutputConfig};
 use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces::ListParametersResult;
 use ros2_client::{Parameter, ParameterValue};
@@ -23,10 +23,16 @@ pub struct Tunables {
 
 impl Tunables {
     /// The settings of `params`; an unset threshold or free level (never, once
-    /// [`super::configure`] has filled them in) is [`OutputConfig`]'s default.
+    /// [`super::configure`] has filled them in) is [`OutputConfig`]'s default. No range
+    /// offsets: they are the model's, not parameters (the node keeps its own).
     fn of(params: &NodeParams) -> Tunables {
-        let unset = OutputConfig::default();
-        Tunables { output: params.output(unset.threshold, unset.free_level), publish_raw: params.publish_raw }
+        Tunables { output: params.output(OutputConfig::default()), publish_raw: params.publish_raw }
+    }
+
+    /// These settings on `mapper`, whose model's range offsets stay.
+    pub fn apply(&self, mapper: &mut CostMapper) {
+        mapper.output = OutputConfig { range_offsets: mapper.output.range_offsets, ..self.output };
+        mapper.publish_raw = self.publish_raw;
     }
 }
 
@@ -303,6 +309,14 @@ mod tests {
         assert_eq!((changed.output.threshold, changed.output.free_level, changed.publish_raw), (0.3, 0.1, true));
         assert_eq!(ParameterValue::from(t.get(&names(&["threshold"])).remove(0)), ParameterValue::Double(0.3));
         assert_eq!(t.tunables(), changed);
+        // On the running mapper: the new settings, the model's range offsets kept.
+        let mut offsets = crate::model::RangeOffsets::default();
+        offsets.0[4] = 0.05;
+        let output = OutputConfig { range_offsets: offsets, ..OutputConfig::default() };
+        let mut mapper = CostMapper { cost: crate::pipeline::CostFunction::Manual(Default::default()), output, publish_raw: false };
+        changed.apply(&mut mapper);
+        assert_eq!(mapper.output, OutputConfig { range_offsets: offsets, ..changed.output });
+        assert!(mapper.publish_raw);
 
         let refused = |t: &mut ParameterTable, p: Parameter| t.set(&[p]).unwrap_err();
         assert!(refused(&mut t, param("model", ParameterValue::String("x".into()))).contains("read only"));
