@@ -16,7 +16,7 @@ costmap_train:
                             # than what most drivers drove over); 0.85 chosen on the validation drives
                             # of three seeds (README, Learning the cost map); 0.95 published half as many
                             # truly lethal cells lethal
-    range_offsets: true     # calibrate the cost MEDIRL leaves by distance from the vehicle, which the node
+    range_offsets: true     # calibrate the cost MEDIRL leaves by place around the vehicle, which the node
                             # takes off (docs/decisions/0012-range-offsets.md); false: DESIGN.md section 2's
                             # published values exactly
     # threshold: 0.5        # a fixed lethal threshold instead

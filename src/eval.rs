@@ -364,6 +364,8 @@ struct TruthCell {
     cost: f32,
     lethal: bool,
     distance: f32,
+    /// Where it lies in the vehicle's frame (m).
+    position: (f32, f32),
     observed: bool,
     /// Distance (m) to the nearest truly lethal cell.
     clearance: f32,
@@ -385,7 +387,7 @@ fn quantile(sorted: &[f32], q: f32) -> f32 {
 
 /// The share of `cells` the node would publish lethal.
 fn lethal_share(cells: &[&TruthCell], output: &OutputConfig) -> f32 {
-    cells.iter().filter(|c| output.observed_value(c.cost, c.distance) == 100).count() as f32 / cells.len() as f32
+    cells.iter().filter(|c| output.observed_value(c.cost, c.position) == 100).count() as f32 / cells.len() as f32
 }
 
 /// The observed truth cells within `demo_radius`, truly lethal and truly free: the cells what
@@ -417,7 +419,7 @@ fn published(lethal: &[&TruthCell], free: &[&TruthCell], output: &OutputConfig) 
         truly_free_cells: free.len(),
         lethal_of_truly_lethal: share(lethal),
         lethal_of_truly_free: share(free),
-        median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost, c.distance) as f32).collect()),
+        median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost, c.position) as f32).collect()),
     })
 }
 
@@ -522,6 +524,7 @@ fn truth_cells(sample: &Sample, cost: &[f32]) -> Vec<TruthCell> {
             cost: cost[k],
             lethal: lethal[k],
             distance: spec.distance_from_vehicle(k),
+            position: spec.center_of(k),
             observed: observed[k] > 0.0,
             clearance: clearance[k] * spec.resolution,
         })
@@ -660,7 +663,7 @@ mod tests {
 
     #[test]
     fn published_shares_count_what_the_node_publishes() {
-        let cell = |cost, lethal, distance| TruthCell { cost, lethal, distance, observed: true, clearance: 3.0 };
+        let cell = |cost, lethal, distance| TruthCell { cost, lethal, distance, position: (distance, 0.0), observed: true, clearance: 3.0 };
         let cells = [
             cell(0.9, true, 5.0),
             cell(0.2, true, 5.0),
@@ -682,7 +685,8 @@ mod tests {
 
     #[test]
     fn free_cells_are_banded_by_their_clearance() {
-        let cell = |cost, lethal, clearance, distance| TruthCell { cost, lethal, distance, observed: true, clearance };
+        let cell =
+            |cost, lethal, clearance, distance| TruthCell { cost, lethal, distance, position: (distance, 0.0), observed: true, clearance };
         let cells = [
             cell(0.9, true, 0.0, 5.0),
             cell(0.8, false, 0.25, 5.0),
@@ -703,7 +707,8 @@ mod tests {
 
     #[test]
     fn cells_inside_are_grouped_by_truth_and_observation() {
-        let cell = |cost, lethal, observed, distance| TruthCell { cost, lethal, distance, observed, clearance: 0.0 };
+        let cell =
+            |cost, lethal, observed, distance| TruthCell { cost, lethal, distance, position: (distance, 0.0), observed, clearance: 0.0 };
         let cells = [
             cell(0.9, true, true, 5.0),
             cell(0.7, true, true, 5.0),

@@ -74,7 +74,7 @@ impl CostFunction {
         }
     }
 
-    /// What a model's costs carry by distance from the vehicle (none for the prior).
+    /// What a model's costs carry by where a cell lies around the vehicle (none for the prior).
     pub fn range_offsets(&self) -> RangeOffsets {
         match self {
             CostFunction::Manual(_) => RangeOffsets::default(),
@@ -113,7 +113,7 @@ pub struct OutputConfig {
     /// blind ring around the vehicle looked like an obstacle's shadow to the network; the
     /// threshold is calibrated on the demonstration cells beyond it.
     pub footprint_radius: f32,
-    /// Taken off each cell's cost by its distance from the vehicle before the threshold and
+    /// Taken off each cell's cost by where it lies around the vehicle before the threshold and
     /// the free level apply: the model file's, never a parameter.
     #[serde(skip)]
     pub range_offsets: RangeOffsets,
@@ -173,10 +173,11 @@ impl Cell {
 }
 
 impl OutputConfig {
-    /// What a cell of cost `c`, `distance` metres from the vehicle, is when it is known
+    /// What a cell of cost `c` at `(x, y)` of the vehicle's frame (m) is when it is known
     /// (observed, or within the trust radius).
-    fn known(&self, c: f32, distance: f32) -> Cell {
-        let c = c - self.range_offsets.at(distance);
+    fn known(&self, c: f32, (x, y): (f32, f32)) -> Cell {
+        let c = c - self.range_offsets.at(x, y);
+        let distance = x.hypot(y);
         if c >= self.threshold && distance >= self.footprint_radius {
             Cell::Lethal
         } else if c >= self.threshold {
@@ -188,20 +189,20 @@ impl OutputConfig {
         }
     }
 
-    /// The OccupancyGrid value the node publishes for an observed cell of cost `c`,
-    /// `distance` metres from the vehicle (what evaluation measures).
-    pub fn observed_value(&self, c: f32, distance: f32) -> i8 {
-        self.known(c, distance).occupancy()
+    /// The OccupancyGrid value the node publishes for an observed cell of cost `c` at
+    /// `position` in the vehicle's frame (m; what evaluation measures).
+    pub fn observed_value(&self, c: f32, position: (f32, f32)) -> i8 {
+        self.known(c, position).occupancy()
     }
 
     /// What the node publishes for cell `k` of a grid shaped `spec` whose observed channel is
     /// `observed`, at cost `c`.
     fn cell(&self, spec: GridSpec, observed: &[f32], c: f32, k: usize) -> Cell {
-        let distance = spec.distance_from_vehicle(k);
-        if observed[k] == 0.0 && distance > self.trust_radius {
+        let position = spec.center_of(k);
+        if observed[k] == 0.0 && position.0.hypot(position.1) > self.trust_radius {
             Cell::Unknown
         } else {
-            self.known(c, distance)
+            self.known(c, position)
         }
     }
 
@@ -401,9 +402,10 @@ mod tests {
         let footprint = OutputConfig { footprint_radius: 1.0, ..near };
         assert_eq!(footprint.occupancy_grid(&g, &cost).data, [0, 49, 98, 98, 20, 20]);
         assert_eq!(footprint.nav2_costmap(&g, &cost).data, [0, 126, 252, 252, 50, 50]);
-        // A model's range offsets come off first: 0.3 within 1 m of the vehicle.
+        // A model's range offsets come off first: 0.3 within 1 m of the vehicle, where the
+        // cells lie behind (x < 0) and ahead.
         let mut offsets = RangeOffsets::default();
-        offsets.0[..2].fill(0.3);
+        offsets.0[..2].iter_mut().for_each(|band| [band[0], band[4]] = [0.3, 0.3]);
         let offset = OutputConfig { range_offsets: offsets, ..near };
         assert_eq!(offset.occupancy_grid(&g, &cost).data, [0, 49, 39, 100, 20, 20]);
     }

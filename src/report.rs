@@ -177,7 +177,7 @@ fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output:
     for (s, map) in samples.iter().zip(maps) {
         let spec = s.features.spec;
         for k in case_cells(s, case) {
-            let value = output.observed_value(map[k], spec.distance_from_vehicle(k));
+            let value = output.observed_value(map[k], spec.center_of(k));
             cost += map[k] as f64;
             published += value as f64;
             lethal += (value == 100) as usize;

@@ -118,9 +118,9 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     let worst: Vec<f32> = Split::samples(&split.train)
         .map(|s| {
             let cost = model.cost(&s.features).unwrap();
-            let distance = |k: usize| s.features.spec.distance_from_vehicle(k);
-            let beyond = s.demo.iter().filter(|&&k| distance(k) >= footprint);
-            beyond.map(|&k| cost[k] - offsets.at(distance(k))).fold(f32::MIN, f32::max)
+            let spec = s.features.spec;
+            let beyond = s.demo.iter().filter(|&&k| spec.distance_from_vehicle(k) >= footprint);
+            beyond.map(|&k| cost[k] - offsets.at(spec.center_of(k).0, spec.center_of(k).1)).fold(f32::MIN, f32::max)
         })
         .collect();
     let t = model.header.threshold;
@@ -146,7 +146,9 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
         accumulation: Default::default(),
         threshold: 0.5,
         free_level: 0.0,
-        range_offsets: irl_costmap::model::RangeOffsets(std::array::from_fn(|band| 0.01 * (8.0 - band as f32).max(0.0))),
+        range_offsets: irl_costmap::model::RangeOffsets(std::array::from_fn(|band| {
+            std::array::from_fn(|sector| 0.01 * (8.0 - band as f32).max(0.0) + 0.002 * sector as f32)
+        })),
         mdp: Default::default(),
         training: Default::default(),
     };
@@ -200,7 +202,7 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
         h.normalization.mean.pop();
     };
     let zero_std: fn(&mut irl_costmap::model::ModelHeader) = |h| h.normalization.std[2] = 0.0;
-    let big_offset: fn(&mut irl_costmap::model::ModelHeader) = |h| h.range_offsets.0[3] = 1.5;
+    let big_offset: fn(&mut irl_costmap::model::ModelHeader) = |h| h.range_offsets.0[3][5] = 1.5;
     for (broken, expected) in [
         (short_mean, "7 means and 8 deviations for 8 channels"),
         (zero_std, "channel mean_z has mean"),

@@ -214,37 +214,51 @@ impl NormalizationFit {
 pub const RANGE_BAND: f32 = 0.5;
 /// [`RangeOffsets`]' bands cover 0-16 m; cells farther out take the last one's.
 pub const RANGE_BANDS: usize = 32;
+/// [`RangeOffsets`]' bearing sectors, 45 degrees each: the first centred ahead (+x), then
+/// counter-clockwise (the third is left, +y).
+pub const RANGE_SECTORS: usize = 8;
 
-/// The cost a model puts on every cell by its distance from the vehicle, per 0.5 m band: the
-/// median cost of the training demonstrations' cells in the band less their median over all
-/// bands (the free level). MEDIRL's policy starts at the vehicle's cell with no heading and
-/// visits the cells near it more than the drivers do, so the learned costs fall with distance
-/// (the demonstrations' median cost 2-2.5 m out was 1.5-2.5 times the one 8 m out in all five
-/// models measured), and a cell's published value would depend on where the vehicle stands:
-/// the node takes these off first. Zero where the demonstrations did not reach (within the
-/// footprint radius: the first calibrated band's; beyond their reach: the last one's).
+/// The cost a model puts on every cell by where it lies around the vehicle, per 0.5 m band of
+/// distance and 45-degree sector of bearing: the median cost of the training grids' observed
+/// cells there, less their median everywhere. MEDIRL's policy starts at the vehicle's cell with
+/// no heading and visits the cells near it and behind it more than the drivers do, so the
+/// learned costs fall with distance and are higher beside and behind the vehicle than ahead
+/// (decision 12), and a place's published value would depend on where the vehicle stands: the
+/// node takes these off first. Within the footprint radius a sector takes the first calibrated
+/// band's offset, beyond 16 m the last band's.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
-pub struct RangeOffsets(pub [f32; RANGE_BANDS]);
+pub struct RangeOffsets(pub [[f32; RANGE_SECTORS]; RANGE_BANDS]);
 
 impl RangeOffsets {
-    /// The offset of a cell `distance` metres from the vehicle.
-    pub fn at(&self, distance: f32) -> f32 {
-        self.0[((distance / RANGE_BAND) as usize).min(RANGE_BANDS - 1)]
+    /// The band and the sector of a point `(x, y)` of the vehicle's frame (m).
+    pub fn bucket(x: f32, y: f32) -> (usize, usize) {
+        let band = ((x.hypot(y) / RANGE_BAND) as usize).min(RANGE_BANDS - 1);
+        let turns = y.atan2(x) / std::f32::consts::TAU + 0.5 / RANGE_SECTORS as f32;
+        (band, (turns.rem_euclid(1.0) * RANGE_SECTORS as f32) as usize % RANGE_SECTORS)
+    }
+
+    /// The offset at `(x, y)` of the vehicle's frame (m).
+    pub fn at(&self, x: f32, y: f32) -> f32 {
+        let (band, sector) = RangeOffsets::bucket(x, y);
+        self.0[band][sector]
     }
 
     pub fn is_zero(&self) -> bool {
-        self.0.iter().all(|&o| o == 0.0)
+        self.0.iter().flatten().all(|&o| o == 0.0)
     }
 }
 
 impl std::fmt::Display for RangeOffsets {
-    /// Every 2 m, as the node's start log shows them.
+    /// At 2, 4 and 8 m ahead, left, behind and right, as the node's start log shows them.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         if self.is_zero() {
             return write!(f, "none");
         }
-        let at: Vec<String> = (1..=8).map(|m| format!("{:+.3} at {} m", self.at(2.0 * m as f32), 2 * m)).collect();
-        write!(f, "{}", at.join(", "))
+        let at = |m: f32| {
+            let [ahead, left, behind, right] = [(m, 0.0), (0.0, m), (-m, 0.0), (0.0, -m)].map(|(x, y)| self.at(x, y));
+            format!("{m} m: ahead {ahead:+.3}, left {left:+.3}, behind {behind:+.3}, right {right:+.3}")
+        };
+        write!(f, "{}; {}; {}", at(2.0), at(4.0), at(8.0))
     }
 }
 
@@ -262,8 +276,8 @@ pub struct ModelHeader {
     pub threshold: f32,
     /// Cost published as 0 (free): graded values spread from here to the threshold.
     pub free_level: f32,
-    /// What the costs carry by distance from the vehicle, taken off before the threshold and
-    /// the free level apply; none in older files.
+    /// What the costs carry by where a cell lies around the vehicle, taken off before the
+    /// threshold and the free level apply; none in older files.
     #[serde(default, skip_serializing_if = "RangeOffsets::is_zero")]
     pub range_offsets: RangeOffsets,
     pub mdp: MdpConfig,
@@ -299,7 +313,7 @@ impl ModelHeader {
         if !(self.free_level >= 0.0 && self.free_level < self.threshold) {
             return Err(format!("a free level of {}, not in [0, the threshold {})", self.free_level, self.threshold));
         }
-        if let Some(o) = self.range_offsets.0.iter().find(|o| !(o.abs() < 1.0)) {
+        if let Some(o) = self.range_offsets.0.iter().flatten().find(|o| !(o.abs() < 1.0)) {
             return Err(format!("a range offset of {o}, not in (-1, 1)"));
         }
         self.accumulation.validate()?;

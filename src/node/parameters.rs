@@ -311,7 +311,7 @@ mod tests {
         assert_eq!(t.tunables(), changed);
         // On the running mapper: the new settings, the model's range offsets kept.
         let mut offsets = crate::model::RangeOffsets::default();
-        offsets.0[4] = 0.05;
+        offsets.0[4][2] = 0.05;
         let output = OutputConfig { range_offsets: offsets, ..OutputConfig::default() };
         let mut mapper = CostMapper { cost: crate::pipeline::CostFunction::Manual(Default::default()), output, publish_raw: false };
         changed.apply(&mut mapper);
