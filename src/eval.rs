@@ -357,13 +357,12 @@ fn negative_trajectory(sample: &Sample, kind: NegativeKind, length: f32, tries: 
     None
 }
 
-/// A cell with ground truth: its cost, whether it is truly lethal, its distance from the
-/// vehicle, whether it was observed.
+/// A cell with ground truth: its cost, whether it is truly lethal, where it lies, whether it
+/// was observed.
 #[derive(Debug, Clone, Copy)]
 struct TruthCell {
     cost: f32,
     lethal: bool,
-    distance: f32,
     /// Where it lies in the vehicle's frame (m).
     position: (f32, f32),
     observed: bool,
@@ -371,13 +370,17 @@ struct TruthCell {
     clearance: f32,
 }
 
-/// The median of `values` (NaN if empty).
-fn median(mut values: Vec<f32>) -> f32 {
-    if values.is_empty() {
-        return f32::NAN;
+impl TruthCell {
+    /// Its distance from the vehicle (m).
+    fn distance(&self) -> f32 {
+        self.position.0.hypot(self.position.1)
     }
+}
+
+/// The median of `values` (the upper one of an even count), if any.
+pub fn median(mut values: Vec<f32>) -> Option<f32> {
     let mid = values.len() / 2;
-    *values.select_nth_unstable_by(mid, f32::total_cmp).1
+    (!values.is_empty()).then(|| *values.select_nth_unstable_by(mid, f32::total_cmp).1)
 }
 
 /// The `q` quantile of sorted `values`.
@@ -393,7 +396,7 @@ fn lethal_share(cells: &[&TruthCell], output: &OutputConfig) -> f32 {
 /// The observed truth cells within `demo_radius`, truly lethal and truly free: the cells what
 /// the node publishes is judged on.
 fn near_observed(cells: &[TruthCell], demo_radius: f32) -> (Vec<&TruthCell>, Vec<&TruthCell>) {
-    cells.iter().filter(|c| c.distance <= demo_radius && c.observed).partition(|c| c.lethal)
+    cells.iter().filter(|c| c.distance() <= demo_radius && c.observed).partition(|c| c.lethal)
 }
 
 /// The cells within `demo_radius` by truth and observation ([`EvalReport::inside_by_observation`]).
@@ -401,7 +404,7 @@ fn by_observation(cells: &[TruthCell], demo_radius: f32) -> Vec<CellGroup> {
     OBSERVATION_GROUPS
         .into_iter()
         .filter_map(|(lethal, observed)| {
-            let costs = cells.iter().filter(|c| c.distance <= demo_radius && c.lethal == lethal && c.observed == observed);
+            let costs = cells.iter().filter(|c| c.distance() <= demo_radius && c.lethal == lethal && c.observed == observed);
             let (n, sum) = costs.fold((0usize, 0.0f64), |(n, sum), c| (n + 1, sum + c.cost as f64));
             (n > 0).then(|| CellGroup { lethal, observed, cells: n, mean_cost: (sum / n as f64) as f32 })
         })
@@ -419,7 +422,7 @@ fn published(lethal: &[&TruthCell], free: &[&TruthCell], output: &OutputConfig) 
         truly_free_cells: free.len(),
         lethal_of_truly_lethal: share(lethal),
         lethal_of_truly_free: share(free),
-        median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost, c.position) as f32).collect()),
+        median_of_truly_free: median(free.iter().map(|c| output.observed_value(c.cost, c.position) as f32).collect()).unwrap_or(f32::NAN),
     })
 }
 
@@ -523,7 +526,6 @@ fn truth_cells(sample: &Sample, cost: &[f32]) -> Vec<TruthCell> {
         .map(|k| TruthCell {
             cost: cost[k],
             lethal: lethal[k],
-            distance: spec.distance_from_vehicle(k),
             position: spec.center_of(k),
             observed: observed[k] > 0.0,
             clearance: clearance[k] * spec.resolution,
@@ -583,7 +585,7 @@ pub fn evaluate(
         let (scores, labels): (Vec<f32>, Vec<bool>) = truth.iter().filter(|c| keep(c)).map(|c| (c.cost, c.lethal)).unzip();
         (roc_auc(&scores, &labels), scores.len())
     };
-    let inside = |c: &TruthCell| c.distance <= config.demo_radius;
+    let inside = |c: &TruthCell| c.distance() <= config.demo_radius;
     let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(&inside), auc_where(&|c| !inside(c)));
     let (auc_in_clear, _) = auc_where(&|c| inside(c) && (c.lethal || c.clearance >= CLEAR_OF_LETHAL_M));
     let (auc_in_observed, _) = auc_where(&|c| inside(c) && c.observed);
@@ -663,7 +665,7 @@ mod tests {
 
     #[test]
     fn published_shares_count_what_the_node_publishes() {
-        let cell = |cost, lethal, distance| TruthCell { cost, lethal, distance, position: (distance, 0.0), observed: true, clearance: 3.0 };
+        let cell = |cost, lethal, distance| TruthCell { cost, lethal, position: (distance, 0.0), observed: true, clearance: 3.0 };
         let cells = [
             cell(0.9, true, 5.0),
             cell(0.2, true, 5.0),
@@ -685,8 +687,7 @@ mod tests {
 
     #[test]
     fn free_cells_are_banded_by_their_clearance() {
-        let cell =
-            |cost, lethal, clearance, distance| TruthCell { cost, lethal, distance, position: (distance, 0.0), observed: true, clearance };
+        let cell = |cost, lethal, clearance, distance| TruthCell { cost, lethal, position: (distance, 0.0), observed: true, clearance };
         let cells = [
             cell(0.9, true, 0.0, 5.0),
             cell(0.8, false, 0.25, 5.0),
@@ -707,8 +708,7 @@ mod tests {
 
     #[test]
     fn cells_inside_are_grouped_by_truth_and_observation() {
-        let cell =
-            |cost, lethal, observed, distance| TruthCell { cost, lethal, distance, position: (distance, 0.0), observed, clearance: 0.0 };
+        let cell = |cost, lethal, observed, distance| TruthCell { cost, lethal, position: (distance, 0.0), observed, clearance: 0.0 };
         let cells = [
             cell(0.9, true, true, 5.0),
             cell(0.7, true, true, 5.0),

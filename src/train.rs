@@ -4,6 +4,7 @@
 //! resuming from it. The training loop lives here, apart from the model.
 
 use crate::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
+use crate::eval::median;
 use crate::grid::{channel, FeatureGrid, Window, CHANNELS};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::{
@@ -531,12 +532,6 @@ pub fn range_offsets(
         }
     }
     Ok(offsets)
-}
-
-/// The median of `values`, if any.
-fn median(mut values: Vec<f32>) -> Option<f32> {
-    let mid = values.len() / 2;
-    (!values.is_empty()).then(|| *values.select_nth_unstable_by(mid, f32::total_cmp).1)
 }
 
 /// The lethal threshold and the free level of a model's `cost`, `offsets` taken off, on the
