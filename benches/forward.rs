@@ -1,6 +1,8 @@
 //! The shipped network's forward pass at 128, 200 and 400 cells a side: the plain-Rust
 //! inference path (what the node runs), burn flex, and PyTorch CPU on the same weights and the
-//! same input, in one run; the outputs are compared too.
+//! same input, in one run; then the rest of a sample-bag frame, its costs made into the
+//! OccupancyGrid and Nav2's raw costmap, with and without range offsets, against numpy. The outputs are compared
+//! too.
 //!
 //!     cargo bench --bench forward      (the peer runs when `import torch` works)
 
@@ -8,7 +10,11 @@
 mod table;
 
 use burn::tensor::{Tensor, TensorData};
-use irl_costmap::model::{CostModel, CpuNet};
+use irl_costmap::bag::BagReader;
+use irl_costmap::grid::{channel, FeatureGrid};
+use irl_costmap::model::{CostModel, CpuNet, RangeOffsets};
+use irl_costmap::msgs::grid_map_msgs::GridMap;
+use irl_costmap::pipeline::OutputConfig;
 use rand::{Rng, SeedableRng};
 use std::path::Path;
 use std::process::Command;
@@ -46,10 +52,10 @@ fn main() {
     );
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
     for n in [128, 200, 400] {
-        let input: Vec<f32> = (0..7 * n * n).map(|_| rng.random_range(-2.0..2.0)).collect();
+        let input: Vec<f32> = (0..model.header.net.in_channels * n * n).map(|_| rng.random_range(-2.0..2.0)).collect();
         let mut ours = Vec::new();
         let plain = time_ms(|| ours = CpuNet::new(&model.net).forward(&input, n, n));
-        let x = Tensor::<4>::from_data(TensorData::new(input.clone(), [1, 7, n, n]), &device);
+        let x = Tensor::<4>::from_data(TensorData::new(input.clone(), [1, model.header.net.in_channels, n, n]), &device);
         let burn = time_ms(|| {
             std::hint::black_box(model.net.forward(x.clone()).into_data());
         });
@@ -86,6 +92,63 @@ fn main() {
                 println!("  {n}x{n}: plain Rust {plain:.1} ms, burn flex {burn:.1} ms (PyTorch not installed)");
                 table::timed(&format!("model forward {n}x{n}"), table::secs(plain / 1e3), None);
             }
+        }
+    }
+    publishing(&model, &mut rng, dir.path());
+}
+
+/// A frame of the sample bag's -> its OccupancyGrid and raw costmap, with the shipped model's
+/// costs and levels, without range offsets (the shipped model has none) and with a table of them.
+fn publishing(model: &CostModel, rng: &mut impl Rng, dir: &Path) {
+    let bag = BagReader::open(concat!(env!("CARGO_MANIFEST_DIR"), "/bags/city_s7_d00")).unwrap();
+    let message = bag.messages(&["/lidar/grid"]).nth(15).unwrap().unwrap();
+    let grid = FeatureGrid::from_grid_map(&message.decode::<GridMap>().unwrap()).unwrap();
+    let cost = model.cost(&grid).unwrap();
+    let (spec, threshold, free) = (grid.spec, model.header.threshold, model.header.free_level);
+    let mut offsets = RangeOffsets::default();
+    offsets.0.iter_mut().flatten().for_each(|o| *o = rng.random_range(-0.03..0.03));
+    let none = OutputConfig { threshold, free_level: free, range_offsets: model.header.range_offsets, ..OutputConfig::default() };
+    assert!(none.range_offsets.is_zero(), "the shipped model has no range offsets");
+    for (what, output) in [("without range offsets", none), ("with range offsets", OutputConfig { range_offsets: offsets, ..none })] {
+        let mut ours = (Vec::new(), Vec::new());
+        let time = time_ms(|| ours = (output.occupancy_grid(&grid, &cost).data, output.nav2_costmap(&grid, &cost).data));
+        let file = |name: &str, values: &[f32]| {
+            let path = dir.join(name);
+            std::fs::write(&path, bytemuck::cast_slice::<f32, u8>(values)).unwrap();
+            path
+        };
+        let inputs = [
+            file("cost.f32", &cost),
+            file("observed.f32", grid.channel(channel::OBSERVED)),
+            file("offsets.f32", output.range_offsets.0.as_flattened()),
+        ];
+        let out = dir.join("published.i8");
+        let peer = Command::new("python3")
+            .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/numpy_publish.py"))
+            .args(&inputs)
+            .args([spec.rows, spec.cols].map(|n| n.to_string()))
+            .args([spec.resolution, threshold, free, output.trust_radius, output.footprint_radius].map(|v| v.to_string()))
+            .arg(RUNS.to_string())
+            .arg(&out)
+            .output()
+            .ok()
+            .filter(|o| o.status.success());
+        let label = format!("publish {}x{} {what}", spec.rows, spec.cols);
+        match peer {
+            Some(run) => {
+                let numpy_ms = String::from_utf8_lossy(&run.stdout).trim().parse::<f64>().unwrap() * 1e3;
+                let theirs = std::fs::read(&out).unwrap();
+                let (occupancy, raw) = theirs.split_at(spec.cells());
+                let differ = ours.0.iter().zip(occupancy).filter(|(a, b)| **a as u8 != **b).count()
+                    + ours.1.iter().zip(raw).filter(|(a, b)| a != b).count();
+                println!("  {label}: ours {time:.2} ms, numpy {numpy_ms:.2} ms, {differ} of {} values differ", 2 * spec.cells());
+                table::timed(
+                    &format!("{label} ({differ} values differ)"),
+                    table::secs(time / 1e3),
+                    Some(("numpy", table::secs(numpy_ms / 1e3))),
+                );
+            }
+            None => table::timed(&label, table::secs(time / 1e3), None),
         }
     }
 }

@@ -53,10 +53,11 @@ fn spread(v: &[f64]) -> String {
 }
 
 /// PyTorch's (forward, train step) medians at `batch`, or `None` without torch.
-fn pytorch(batch: usize, width: usize) -> Option<(f64, f64)> {
+fn pytorch(batch: usize, config: &MsFcnConfig) -> Option<(f64, f64)> {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/torch_msfcn.py");
     let out = Command::new("python3")
-        .args([script, "step", &ROWS.to_string(), &COLS.to_string(), &width.to_string(), &RUNS.to_string(), &batch.to_string()])
+        .args([script, "step"])
+        .args([ROWS, COLS, config.width, config.in_channels, RUNS, batch].map(|n| n.to_string()))
         .output()
         .ok()?;
     let v: Vec<f64> = String::from_utf8_lossy(&out.stdout).split_whitespace().filter_map(|v| v.parse().ok()).collect();
@@ -91,7 +92,7 @@ fn main() {
     for _ in 0..ROUNDS {
         for (k, b) in [1, batch].into_iter().enumerate() {
             ours[k].push(time(RUNS, || net = plain_step(net.clone(), &mut optim, &inputs[..b], &g_cells)));
-            if let Some((_, step)) = pytorch(b, config.width) {
+            if let Some((_, step)) = pytorch(b, &config) {
                 peer[k].push(step);
             }
         }

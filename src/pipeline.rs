@@ -173,11 +173,9 @@ impl Cell {
 }
 
 impl OutputConfig {
-    /// What a cell of cost `c` at `(x, y)` of the vehicle's frame (m) is when it is known
-    /// (observed, or within the trust radius).
-    fn known(&self, c: f32, (x, y): (f32, f32)) -> Cell {
-        let c = c - self.range_offsets.at(x, y);
-        let distance = x.hypot(y);
+    /// What a cell of cost `c`, range offset taken off, is at `distance` from the vehicle
+    /// (m) when it is known (observed, or within the trust radius).
+    fn known(&self, c: f32, distance: f32) -> Cell {
         if c >= self.threshold && distance >= self.footprint_radius {
             Cell::Lethal
         } else if c >= self.threshold {
@@ -190,37 +188,56 @@ impl OutputConfig {
     }
 
     /// The OccupancyGrid value the node publishes for an observed cell of cost `c` at
-    /// `position` in the vehicle's frame (m; what evaluation measures).
-    pub fn observed_value(&self, c: f32, position: (f32, f32)) -> i8 {
-        self.known(c, position).occupancy()
-    }
-
-    /// What the node publishes for cell `k` of a grid shaped `spec` whose observed channel is
-    /// `observed`, at cost `c`.
-    fn cell(&self, spec: GridSpec, observed: &[f32], c: f32, k: usize) -> Cell {
-        let position = spec.center_of(k);
-        if observed[k] == 0.0 && position.0.hypot(position.1) > self.trust_radius {
-            Cell::Unknown
-        } else {
-            self.known(c, position)
-        }
+    /// `(x, y)` in the vehicle's frame (m; what evaluation measures).
+    pub fn observed_value(&self, c: f32, (x, y): (f32, f32)) -> i8 {
+        self.known(c - self.range_offsets.at(x, y), (x * x + y * y).sqrt()).occupancy()
     }
 
     /// The OccupancyGrid value the node publishes for cell `k` of `grid` under `cost`.
     pub fn published_value(&self, grid: &FeatureGrid, cost: &[f32], k: usize) -> i8 {
-        self.cell(grid.spec, grid.channel(channel::OBSERVED), cost[k], k).occupancy()
+        let observed = grid.channel(channel::OBSERVED)[k] != 0.0;
+        let (x, y) = grid.spec.center_of(k);
+        self.cell(observed, cost[k], x, y, self.has_offsets()).occupancy()
     }
 
-    fn cells<'a>(&'a self, grid: &'a FeatureGrid, cost: &'a [f32]) -> impl Iterator<Item = Cell> + 'a {
-        let observed = grid.channel(channel::OBSERVED);
-        (0..grid.spec.cells()).map(move |k| self.cell(grid.spec, observed, cost[k], k))
+    /// Whether the offsets are to be looked up: models without them (the shipped one, the
+    /// prior) skip the lookup, a third of the per-cell work.
+    fn has_offsets(&self) -> bool {
+        !self.range_offsets.is_zero()
+    }
+
+    /// What the node publishes for a cell of cost `c` at `(x, y)` (m), observed or not.
+    fn cell(&self, observed: bool, c: f32, x: f32, y: f32, offsets: bool) -> Cell {
+        let distance = (x * x + y * y).sqrt();
+        if !observed && distance > self.trust_radius {
+            Cell::Unknown
+        } else if offsets {
+            self.known(c - self.range_offsets.at(x, y), distance)
+        } else {
+            self.known(c, distance)
+        }
+    }
+
+    /// Every cell of `grid` under `cost`, row-major, as `encode` makes it: the hot path of the
+    /// node, one frame's 40,000 cells at the default grid.
+    fn encoded<T>(&self, grid: &FeatureGrid, cost: &[f32], encode: impl Fn(Cell) -> T) -> Vec<T> {
+        let (spec, observed, offsets) = (grid.spec, grid.channel(channel::OBSERVED), self.has_offsets());
+        let mut out = Vec::with_capacity(spec.cells());
+        for row in 0..spec.rows {
+            let y = spec.cell_center(row, 0).1;
+            for col in 0..spec.cols {
+                let k = row * spec.cols + col;
+                out.push(encode(self.cell(observed[k] != 0.0, cost[k], spec.cell_center(row, col).0, y, offsets)));
+            }
+        }
+        out
     }
 
     /// The OccupancyGrid of `cost` over `grid`: 100 lethal, graded
     /// `round(98 clamp((c - free_level) / (threshold - free_level), 0, 1))` (0 if trinary), -1
     /// unknown; stamp and frame are the input's, never "now".
     pub fn occupancy_grid(&self, grid: &FeatureGrid, cost: &[f32]) -> OccupancyGrid {
-        let data = self.cells(grid, cost).map(Cell::occupancy).collect();
+        let data = self.encoded(grid, cost, Cell::occupancy);
         OccupancyGrid {
             header: grid.header.clone(),
             info: MapMetaData {
@@ -236,14 +253,11 @@ impl OutputConfig {
 
     /// Nav2's raw costmap of `cost`: 0..252 graded, 254 lethal, 255 unknown.
     pub fn nav2_costmap(&self, grid: &FeatureGrid, cost: &[f32]) -> Costmap {
-        let data = self
-            .cells(grid, cost)
-            .map(|c| match c {
-                Cell::Unknown => 255,
-                Cell::Lethal => 254,
-                Cell::Free(f) => (252.0 * f).round() as u8,
-            })
-            .collect();
+        let data = self.encoded(grid, cost, |c| match c {
+            Cell::Unknown => 255,
+            Cell::Lethal => 254,
+            Cell::Free(f) => (252.0 * f).round() as u8,
+        });
         Costmap {
             header: grid.header.clone(),
             metadata: CostmapMetaData {

@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Peer of benches/train_step.rs and benches/forward.rs: the same MS-FCN in PyTorch on the CPU.
 
-    torch_msfcn.py step ROWS COLS WIDTH RUNS [BATCH]
+    torch_msfcn.py step ROWS COLS WIDTH CHANNELS RUNS [BATCH]
         prints "<forward s> <train step s>" (medians) for random weights; the train step is
         forward, loss = sum(c * g) with a fixed g (the MEDIRL gradient injection), backward,
         Adam with weight decay, on a batch of BATCH (default 1); the forward is batch 1.
     torch_msfcn.py forward MODEL.safetensors INPUT.f32 ROWS COLS RUNS OUTPUT.f32
         loads our model file's weights (its keys are PyTorch's), runs the forward pass on the
-        normalised input (float32, [7, ROWS, COLS]), prints the median seconds and writes the
+        normalised input (float32, [channels, ROWS, COLS], the channels the weights take), prints the median seconds and writes the
         costs for comparison.
 """
 import json
@@ -23,7 +23,7 @@ import torch.nn.functional as F
 
 
 class MsFcn(nn.Module):
-    def __init__(self, in_channels=7, width=16):
+    def __init__(self, in_channels, width=16):
         super().__init__()
         conv = lambda i, o, k: nn.Conv2d(i, o, k, padding=k // 2)
         self.full_5x5 = conv(in_channels, width, 5)
@@ -62,10 +62,12 @@ def load_safetensors(path):
 
 
 def forward(model, input_file, rows, cols, runs, output_file):
-    net = MsFcn()
-    net.load_state_dict(load_safetensors(model))
+    weights = load_safetensors(model)
+    width, channels = weights["full_5x5.weight"].shape[:2]
+    net = MsFcn(channels, width)
+    net.load_state_dict(weights)
     net.eval()
-    x = torch.from_numpy(np.fromfile(input_file, dtype=np.float32).reshape(1, 7, rows, cols))
+    x = torch.from_numpy(np.fromfile(input_file, dtype=np.float32).reshape(1, channels, rows, cols))
     times = []
     with torch.no_grad():
         for _ in range(runs):
@@ -82,13 +84,13 @@ def main():
         forward(model, input_file, int(rows), int(cols), int(runs), output_file)
         return
     assert sys.argv[1] == "step", __doc__
-    rows, cols, width, runs = (int(a) for a in sys.argv[2:6])
-    batch = int(sys.argv[6]) if len(sys.argv) > 6 else 1
+    rows, cols, width, channels, runs = (int(a) for a in sys.argv[2:7])
+    batch = int(sys.argv[7]) if len(sys.argv) > 7 else 1
     torch.manual_seed(0)
-    net = MsFcn(width=width)
+    net = MsFcn(channels, width)
     opt = torch.optim.Adam(net.parameters(), lr=1e-3, weight_decay=1e-5)
-    x1 = torch.randn(1, 7, rows, cols)
-    x = torch.randn(batch, 7, rows, cols)
+    x1 = torch.randn(1, channels, rows, cols)
+    x = torch.randn(batch, channels, rows, cols)
     g = torch.randn(batch, 1, rows, cols)
     fwd, step = [], []
     for _ in range(runs):

@@ -232,9 +232,37 @@ pub struct RangeOffsets(pub [[f32; RANGE_SECTORS]; RANGE_BANDS]);
 impl RangeOffsets {
     /// The band and the sector of a point `(x, y)` of the vehicle's frame (m).
     pub fn bucket(x: f32, y: f32) -> (usize, usize) {
-        let band = ((x.hypot(y) / RANGE_BAND) as usize).min(RANGE_BANDS - 1);
-        let turns = y.atan2(x) / std::f32::consts::TAU + 0.5 / RANGE_SECTORS as f32;
-        (band, (turns.rem_euclid(1.0) * RANGE_SECTORS as f32) as usize % RANGE_SECTORS)
+        let band = (((x * x + y * y).sqrt() / RANGE_BAND) as usize).min(RANGE_BANDS - 1);
+        (band, RangeOffsets::sector(x, y))
+    }
+
+    /// The sector whose centre direction is nearest the bearing of `(x, y)`: by comparing
+    /// `|y|` and `|x|` against tan(22.5 degrees), the sectors' half width, instead of an
+    /// `atan2` (the node looks up every cell of every frame).
+    fn sector(x: f32, y: f32) -> usize {
+        const _: () = assert!(RANGE_SECTORS == 8, "the comparisons below are for 45-degree sectors");
+        const TAN_HALF_SECTOR: f32 = 0.414_213_57;
+        let (ax, ay) = (x.abs(), y.abs());
+        if ay <= TAN_HALF_SECTOR * ax {
+            if x >= 0.0 {
+                0
+            } else {
+                4
+            }
+        } else if ax < TAN_HALF_SECTOR * ay {
+            if y > 0.0 {
+                2
+            } else {
+                6
+            }
+        } else {
+            match (x > 0.0, y > 0.0) {
+                (true, true) => 1,
+                (false, true) => 3,
+                (false, false) => 5,
+                (true, false) => 7,
+            }
+        }
     }
 
     /// The offset at `(x, y)` of the vehicle's frame (m).
@@ -513,4 +541,28 @@ fn header_of(path: &Path, bytes: &[u8]) -> Result<ModelHeader, ModelError> {
         return Err(not(format!("format `{}`, this build reads `{FORMAT}`", header.format)));
     }
     Ok(header)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f32::consts::{PI, TAU};
+
+    #[test]
+    fn a_cell_lies_in_the_band_of_its_distance_and_the_sector_nearest_its_bearing() {
+        let spec = GridSpec { rows: 400, cols: 400, resolution: 0.1 };
+        for k in 0..spec.cells() {
+            let (x, y) = spec.center_of(k);
+            let (band, sector) = RangeOffsets::bucket(x, y);
+            assert_eq!(band, ((x.hypot(y) / RANGE_BAND) as usize).min(RANGE_BANDS - 1), "({x}, {y})");
+            let from_centre = (y.atan2(x) - sector as f32 * TAU / RANGE_SECTORS as f32 + PI).rem_euclid(TAU) - PI;
+            assert!(from_centre.abs() <= PI / RANGE_SECTORS as f32 + 1e-6, "({x}, {y}) in sector {sector}");
+        }
+        let named =
+            [(2.0, 0.0, 0), (1.0, 1.0, 1), (0.0, 2.0, 2), (-1.0, 1.0, 3), (-2.0, 0.0, 4), (-1.0, -1.0, 5), (0.0, -2.0, 6), (1.0, -1.0, 7)];
+        for (x, y, sector) in named {
+            assert_eq!(RangeOffsets::bucket(x, y).1, sector, "({x}, {y})");
+        }
+        assert_eq!(RangeOffsets::bucket(30.0, 0.0), (RANGE_BANDS - 1, 0), "beyond 16 m: the last band");
+    }
 }
