@@ -9,6 +9,8 @@ pub fn timed(what: &str, ours: std::time::Duration, peer: Option<(&str, std::tim
         let ms = d.as_secs_f64() * 1e3;
         if ms >= 1000.0 {
             format!("{:.2} s", ms / 1e3)
+        } else if ms < 1.0 {
+            format!("{ms:.2} ms")
         } else {
             format!("{ms:.1} ms")
         }
