@@ -1,8 +1,8 @@
 //! The shipped network's forward pass at 128, 200 and 400 cells a side: the plain-Rust
 //! inference path (what the node runs), burn flex, and PyTorch CPU on the same weights and the
 //! same input, in one run; then the rest of a sample-bag frame, its costs made into the
-//! OccupancyGrid and Nav2's raw costmap, with and without range offsets, against numpy. The outputs are compared
-//! too.
+//! OccupancyGrid and Nav2's raw costmap, with and without range offsets, against numpy. The
+//! outputs are compared too.
 //!
 //!     cargo bench --bench forward      (the peer runs when `import torch` works)
 

@@ -190,23 +190,19 @@ impl OutputConfig {
     /// The OccupancyGrid value the node publishes for an observed cell of cost `c` at
     /// `(x, y)` in the vehicle's frame (m; what evaluation measures).
     pub fn observed_value(&self, c: f32, (x, y): (f32, f32)) -> i8 {
-        self.known(c - self.range_offsets.at(x, y), (x * x + y * y).sqrt()).occupancy()
+        self.cell(true, c, x, y, true).occupancy()
     }
 
     /// The OccupancyGrid value the node publishes for cell `k` of `grid` under `cost`.
     pub fn published_value(&self, grid: &FeatureGrid, cost: &[f32], k: usize) -> i8 {
         let observed = grid.channel(channel::OBSERVED)[k] != 0.0;
         let (x, y) = grid.spec.center_of(k);
-        self.cell(observed, cost[k], x, y, self.has_offsets()).occupancy()
+        self.cell(observed, cost[k], x, y, true).occupancy()
     }
 
-    /// Whether the offsets are to be looked up: models without them (the shipped one, the
-    /// prior) skip the lookup, a third of the per-cell work.
-    fn has_offsets(&self) -> bool {
-        !self.range_offsets.is_zero()
-    }
-
-    /// What the node publishes for a cell of cost `c` at `(x, y)` (m), observed or not.
+    /// What the node publishes for a cell of cost `c` at `(x, y)` (m), observed or not;
+    /// `offsets`: whether to look its range offset up (a model without offsets has none to
+    /// take off; a whole frame of its cells skips the lookup, a third of the per-cell work).
     fn cell(&self, observed: bool, c: f32, x: f32, y: f32, offsets: bool) -> Cell {
         let distance = (x * x + y * y).sqrt();
         if !observed && distance > self.trust_radius {
@@ -221,7 +217,7 @@ impl OutputConfig {
     /// Every cell of `grid` under `cost`, row-major, as `encode` makes it: the hot path of the
     /// node, one frame's 40,000 cells at the default grid.
     fn encoded<T>(&self, grid: &FeatureGrid, cost: &[f32], encode: impl Fn(Cell) -> T) -> Vec<T> {
-        let (spec, observed, offsets) = (grid.spec, grid.channel(channel::OBSERVED), self.has_offsets());
+        let (spec, observed, offsets) = (grid.spec, grid.channel(channel::OBSERVED), !self.range_offsets.is_zero());
         let mut out = Vec::with_capacity(spec.cells());
         for row in 0..spec.rows {
             let y = spec.cell_center(row, 0).1;

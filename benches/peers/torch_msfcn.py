@@ -7,8 +7,8 @@
         Adam with weight decay, on a batch of BATCH (default 1); the forward is batch 1.
     torch_msfcn.py forward MODEL.safetensors INPUT.f32 ROWS COLS RUNS OUTPUT.f32
         loads our model file's weights (its keys are PyTorch's), runs the forward pass on the
-        normalised input (float32, [channels, ROWS, COLS], the channels the weights take), prints the median seconds and writes the
-        costs for comparison.
+        normalised input (float32, [channels, ROWS, COLS], as many channels as the weights
+        take), prints the median seconds and writes the costs for comparison.
 """
 import json
 import struct
