@@ -230,8 +230,9 @@ fn drivers_stay_inside_the_world_and_off_the_lethal_region() {
     // Seed 41's long drives once left the world: a new route that started behind the driver
     // was pursued straight on, into the edge wall. Seed 24's driver 0 cut a hairpin route into a
     // wall, and drivers hugging the lethal region's rim stepped onto it when cutting corners.
-    for (seed, drivers, duration) in [(41, 13, 120.0), (24, 3, 50.0)] {
-        let config = SimConfig { scene: Scene::City, seed, duration, drivers, ..Default::default() };
+    // The stairs scene's seed 13 driver 3 stepped onto it beside the platform's railing.
+    for (scene, seed, drivers, duration) in [(Scene::City, 41, 13, 120.0), (Scene::City, 24, 3, 50.0), (Scene::Stairs, 13, 9, 50.0)] {
+        let config = SimConfig { scene, seed, duration, drivers, ..Default::default() };
         let sim = SimWorld::new(&config);
         let dt = 1.0 / config.odom_rate as f32;
         for d in 0..config.drivers {
@@ -244,7 +245,7 @@ fn drivers_stay_inside_the_world_and_off_the_lethal_region() {
                 let on_lethal = sim.world.cell(p.x, p.y).map(|k| sim.lethal[k]);
                 assert!(
                     on_lethal == Some(false),
-                    "seed {seed} driver {d} at {:.2} s, ({:.2}, {:.2}): {}",
+                    "{scene:?} seed {seed} driver {d} at {:.2} s, ({:.2}, {:.2}): {}",
                     step as f32 * dt,
                     p.x,
                     p.y,

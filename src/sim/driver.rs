@@ -229,6 +229,9 @@ const WAYPOINT_SEARCH: usize = 20;
 const MAX_LATERAL_ACCEL: f32 = 0.8;
 const MAX_ACCEL: f32 = 1.0;
 const MAX_YAW_RATE: f32 = 1.2;
+/// A route's last waypoints, and sharp turns, are driven at this speed (m/s).
+const CREEP_SPEED: f32 = 0.3;
+const END_WAYPOINTS: usize = 3;
 /// The route's curvature at a waypoint is its turn between the waypoints this many before and
 /// after it (1 m: longer than the planning grid's 45-degree steps).
 const CURVE_SPAN: usize = 4;
@@ -383,13 +386,18 @@ impl<'a> Drive<'a> {
         let behind = alpha.abs() > std::f32::consts::FRAC_PI_2;
         let curvature = if behind { alpha.signum() * 2.0 / lookahead } else { 2.0 * alpha.sin() / lookahead };
         let corner_speed = (MAX_LATERAL_ACCEL / curvature.abs().max(1e-3)).sqrt();
-        let near_end = self.next_waypoint + 3 >= self.route.len();
+        let near_end = self.next_waypoint + END_WAYPOINTS >= self.route.len();
+        // Braking in time to creep the last waypoints: braking only on them, a driver ran 0.3 m
+        // past a goal beside a railing, onto the lethal region (stairs scene, seed 13). Chained
+        // routes never come this near their end.
+        let end_speed =
+            (CREEP_SPEED.powi(2) + 2.0 * MAX_ACCEL * (self.route_left() - END_WAYPOINTS as f32 * PLAN_RESOLUTION).max(0.0)).sqrt();
         let target_speed = if behind {
             0.0
         } else if alpha.abs() > 1.2 || near_end {
-            0.3
+            CREEP_SPEED
         } else {
-            self.style.speed.min(corner_speed).min(self.curve_speed_limit())
+            self.style.speed.min(corner_speed).min(self.curve_speed_limit()).min(end_speed)
         };
         self.speed += (target_speed - self.speed).clamp(-MAX_ACCEL * dt, MAX_ACCEL * dt);
         self.yaw_rate = (self.speed.max(0.3) * curvature).clamp(-MAX_YAW_RATE, MAX_YAW_RATE);
