@@ -118,6 +118,12 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
     let (ok, said) = calibrate_with("0.5", &["--val-bags", &format!("{root}/bags/city_s7_d00")]);
     assert!(ok, "{said}");
     assert_eq!(drives(&said), Some(split.train.len() + split.val.len()), "{said}");
+    // With no test share (`train --test-fraction 0`) it trained on all of BAGS.
+    let (ok, said) = calibrate_with("0.5", &["--val-bags", &format!("{root}/bags/city_s7_d00"), "--test-fraction", "0"]);
+    assert!(ok, "{said}");
+    assert_eq!(drives(&said), Some(bags.len()), "{said}");
+    let (ok, said) = calibrate_with("0.5", &["--test-fraction", "0"]);
+    assert!(!ok && said.contains("--test-fraction 0 needs --val-bags"), "{said}");
 }
 
 #[test]

@@ -256,6 +256,10 @@ fn validation_drives_of_other_places_replace_the_validation_share() {
     let err = config.split_validating_on(bags.clone(), vec![bags[3].clone()]).unwrap_err();
     assert!(matches!(err, DatasetError::ValidationOverlap(ref b) if *b == bags[3]), "{err}");
     assert!(err.to_string().contains("/drives/city_d03 is both a validation drive"), "{err}");
+    let all = DatasetConfig { test_fraction: 0.0, ..config };
+    let every = all.split_validating_on(bags.clone(), val_bags.clone()).unwrap();
+    assert_eq!((every.train, every.val, every.test.len()), (bags.clone(), val_bags, 0), "with no test share all of BAGS train");
+    assert!(matches!(all.split_validating_on(bags.clone(), vec![bags[0].clone()]), Err(DatasetError::ValidationOverlap(_))));
 }
 
 #[test]

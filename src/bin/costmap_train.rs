@@ -95,11 +95,8 @@ struct TrainArgs {
     /// Bags, or folders of bags; each bag is one drive (splits never cut a drive).
     #[arg(long, num_args = 1.., required = true)]
     bags: Vec<PathBuf>,
-    /// Validation drives (bags or folders) instead of BAGS' validation share, which then
-    /// trains: e.g. drives of other places, so that early stopping and the best epoch are
-    /// judged where the model was not trained. BAGS' test share stays held out.
-    #[arg(long, num_args = 1..)]
-    val_bags: Vec<PathBuf>,
+    #[command(flatten)]
+    split: SplitArgs,
     /// The model file to write (SafeTensors); its checkpoint goes beside it.
     #[arg(long)]
     out: PathBuf,
@@ -226,10 +223,10 @@ struct CalibrateArgs {
     /// The bags the model was trained on, or folders of them.
     #[arg(long, num_args = 1.., required = true)]
     bags: Vec<PathBuf>,
-    /// The validation drives it was trained with (`train --val-bags`), if any: BAGS' validation
-    /// share then trained too, so it is calibrated on as well.
-    #[arg(long, num_args = 1..)]
-    val_bags: Vec<PathBuf>,
+    /// The split it was trained with (`train --val-bags --test-fraction`), if any: BAGS'
+    /// validation share then trained too, so it is calibrated on as well.
+    #[command(flatten)]
+    split: SplitArgs,
     /// The share of the training demonstrations the threshold lies above (`threshold_recall`).
     #[arg(long)]
     recall: Option<f32>,
@@ -244,7 +241,7 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
     check_accumulation(&args.model.display().to_string(), model.header.accumulation, &config.dataset, &args.params)?;
     let before = (model.header.threshold, model.header.free_level);
-    let train_bags = training_split(&config.dataset, DatasetConfig::find_bags(&args.bags)?, &args.val_bags)?.train;
+    let train_bags = args.split.split(&config.dataset, DatasetConfig::find_bags(&args.bags)?)?.train;
     let train = load_drives(&config.dataset, &train_bags)?;
     irl_costmap::train::calibrate(&mut model, &train, &config)?;
     model.save(&args.model)?;
@@ -425,14 +422,37 @@ impl Progress for Bars {
     }
 }
 
-/// The drives `train` splits `bags` into: by drive, or, with `val_bags`, validating on those and
-/// training on the rest but the test share.
-fn training_split(config: &DatasetConfig, bags: Vec<PathBuf>, val_bags: &[PathBuf]) -> anyhow::Result<Split<PathBuf>> {
-    Ok(if val_bags.is_empty() {
-        config.split_by_drive(bags, |b| b.as_path())?
-    } else {
-        config.split_validating_on(bags, DatasetConfig::find_bags(val_bags)?)?
-    })
+/// How `train` splits BAGS into training, validation and test drives (and `calibrate` finds
+/// the training drives again).
+#[derive(clap::Args)]
+struct SplitArgs {
+    /// Validation drives (bags or folders) instead of BAGS' validation share, which then
+    /// trains: e.g. drives of other places, so that early stopping and the best epoch are
+    /// judged where the model was not trained. BAGS' test share stays held out, unless
+    /// --test-fraction is 0.
+    #[arg(long, num_args = 1..)]
+    val_bags: Vec<PathBuf>,
+    /// Share of BAGS held out as test drives (`test_fraction`); 0, with --val-bags only, trains
+    /// on all of them, for when the test drives are other bags.
+    #[arg(long)]
+    test_fraction: Option<f32>,
+}
+
+impl SplitArgs {
+    /// The drives `bags` split into: by drive, or, with `val_bags`, validating on those and
+    /// training on the rest but the test share.
+    fn split(&self, config: &DatasetConfig, bags: Vec<PathBuf>) -> anyhow::Result<Split<PathBuf>> {
+        let config = DatasetConfig { test_fraction: self.test_fraction.unwrap_or(config.test_fraction), ..config.clone() };
+        Ok(if self.val_bags.is_empty() {
+            anyhow::ensure!(
+                config.test_fraction > 0.0,
+                "--test-fraction 0 needs --val-bags: a split of BAGS alone holds out at least one test drive"
+            );
+            config.split_by_drive(bags, |b| b.as_path())?
+        } else {
+            config.split_validating_on(bags, DatasetConfig::find_bags(&self.val_bags)?)?
+        })
+    }
 }
 
 fn run_train(args: TrainArgs) -> anyhow::Result<()> {
@@ -449,8 +469,11 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
 
     let bags = DatasetConfig::find_bags(&args.bags)?;
     let n_bags = bags.len();
-    let Split { train: train_bags, val: val_bags, test: test_bags } = training_split(&config.dataset, bags, &args.val_bags)?;
-    let names: Vec<String> = test_bags.iter().map(|b| b.display().to_string()).collect();
+    let Split { train: train_bags, val: val_bags, test: test_bags } = args.split.split(&config.dataset, bags)?;
+    let held_out = match test_bags.iter().map(|b| b.display().to_string()).collect::<Vec<_>>() {
+        names if names.is_empty() => "test drives: none (all of BAGS train)".to_string(),
+        names => format!("test drives (held out): {}", names.join(", ")),
+    };
     let device = irl_costmap::device().autodiff();
     let mut bars = Bars { bar: None, losses: (0.0, 0) };
     let outcome = if config.mode == Mode::Supervised {
@@ -465,7 +488,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             samples(&val),
             test_bags.len()
         );
-        eprintln!("test drives (held out): {}", names.join(", "));
+        eprintln!("{held_out}");
         irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?
     } else {
         let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
@@ -480,7 +503,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             config.dataset.demo_length,
             cache_dir.display()
         );
-        eprintln!("test drives (held out): {}", names.join(", "));
+        eprintln!("{held_out}");
         irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?
     };
     println!(

@@ -409,15 +409,18 @@ impl DatasetConfig {
 
     /// The split of `bags` by [`DatasetConfig::split_by_drive`], but validated on `val_bags`
     /// (e.g. drives of other places, so that early stopping judges the model where it was not
-    /// trained): the validation share of `bags` trains instead, the test share stays held out.
+    /// trained): the validation share of `bags` trains instead, the test share stays held out;
+    /// with a `test_fraction` of 0 all of `bags` train (the test drives are other bags too).
     pub fn split_validating_on(&self, bags: Vec<PathBuf>, val_bags: Vec<PathBuf>) -> Result<Split<PathBuf>, DatasetError> {
-        let mut split = self.split_by_drive(bags, |b| b.as_path())?;
         let same_file = |b: &Path| b.canonicalize().unwrap_or_else(|_| b.to_path_buf());
-        let split_bags: std::collections::HashSet<PathBuf> =
-            split.train.iter().chain(&split.val).chain(&split.test).map(|b| same_file(b)).collect();
-        if let Some(both) = val_bags.iter().find(|b| split_bags.contains(&same_file(b))) {
+        let given: std::collections::HashSet<PathBuf> = bags.iter().map(|b| same_file(b)).collect();
+        if let Some(both) = val_bags.iter().find(|b| given.contains(&same_file(b))) {
             return Err(DatasetError::ValidationOverlap(both.clone()));
         }
+        if self.test_fraction == 0.0 {
+            return Ok(Split { train: bags, val: val_bags, test: Vec::new() });
+        }
+        let mut split = self.split_by_drive(bags, |b| b.as_path())?;
         split.train.append(&mut split.val);
         split.val = val_bags;
         Ok(split)
