@@ -322,10 +322,13 @@ impl<'a> Drive<'a> {
     }
 
     /// The fastest speed from which the route ahead can still be followed: the speed each
-    /// curve within braking distance allows (by lateral acceleration and yaw rate), plus what
-    /// braking gains on the way there. Without it a driver reached a sharp junction too fast,
-    /// cut it and left the road (seed 41: the world).
-    fn curve_speed_limit(&self) -> f32 {
+    /// curve within braking distance allows (by lateral acceleration and yaw rate), and the
+    /// creep speed at the route's last waypoints, plus what braking gains on the way there.
+    /// Without the curves a driver reached a sharp junction too fast, cut it and left the road
+    /// (seed 41: the world); braking only on the last waypoints, a driver ran 0.3 m past a goal
+    /// beside a railing, onto the lethal region (stairs scene, seed 13). Chained routes never
+    /// come near their end.
+    fn speed_limit_ahead(&self) -> f32 {
         let horizon = self.speed.max(self.style.speed).powi(2) / (2.0 * MAX_ACCEL) + 1.0;
         let route = &self.route[self.next_waypoint.saturating_sub(CURVE_SPAN)..];
         let (mut limit, mut along) = (f32::INFINITY, 0.0f32);
@@ -341,7 +344,8 @@ impl<'a> Drive<'a> {
                 break;
             }
         }
-        limit
+        let to_creep = (self.route_left() - END_WAYPOINTS as f32 * PLAN_RESOLUTION).max(0.0);
+        limit.min((CREEP_SPEED.powi(2) + 2.0 * MAX_ACCEL * to_creep).sqrt())
     }
 
     /// Advances `dt` seconds along the route, chaining the next one on before it ends.
@@ -387,17 +391,12 @@ impl<'a> Drive<'a> {
         let curvature = if behind { alpha.signum() * 2.0 / lookahead } else { 2.0 * alpha.sin() / lookahead };
         let corner_speed = (MAX_LATERAL_ACCEL / curvature.abs().max(1e-3)).sqrt();
         let near_end = self.next_waypoint + END_WAYPOINTS >= self.route.len();
-        // Braking in time to creep the last waypoints: braking only on them, a driver ran 0.3 m
-        // past a goal beside a railing, onto the lethal region (stairs scene, seed 13). Chained
-        // routes never come this near their end.
-        let end_speed =
-            (CREEP_SPEED.powi(2) + 2.0 * MAX_ACCEL * (self.route_left() - END_WAYPOINTS as f32 * PLAN_RESOLUTION).max(0.0)).sqrt();
         let target_speed = if behind {
             0.0
         } else if alpha.abs() > 1.2 || near_end {
             CREEP_SPEED
         } else {
-            self.style.speed.min(corner_speed).min(self.curve_speed_limit()).min(end_speed)
+            self.style.speed.min(corner_speed).min(self.speed_limit_ahead())
         };
         self.speed += (target_speed - self.speed).clamp(-MAX_ACCEL * dt, MAX_ACCEL * dt);
         self.yaw_rate = (self.speed.max(0.3) * curvature).clamp(-MAX_YAW_RATE, MAX_YAW_RATE);
