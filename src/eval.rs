@@ -5,7 +5,7 @@
 
 use crate::dataset::Sample;
 use crate::demo::rasterize;
-use crate::grid::distance_transform;
+use crate::grid::{distance_transform, range};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::ModelError;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -373,7 +373,7 @@ struct TruthCell {
 impl TruthCell {
     /// Its distance from the vehicle (m).
     fn distance(&self) -> f32 {
-        self.position.0.hypot(self.position.1)
+        range(self.position.0, self.position.1)
     }
 }
 

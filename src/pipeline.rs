@@ -4,7 +4,7 @@
 //! `nav_msgs/OccupancyGrid` (and Nav2's `nav2_msgs/Costmap`) ([`CostMapper`]). The node and
 //! `replay` are thin adapters around it.
 
-use crate::grid::{channel, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
+use crate::grid::{channel, range, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
 use crate::model::{CostModel, ModelError, RangeOffsets};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::{Costmap, CostmapMetaData};
@@ -204,11 +204,11 @@ impl OutputConfig {
     /// `offsets`: whether to look its range offset up (a model without offsets has none to
     /// take off; a whole frame of its cells skips the lookup, a third of the per-cell work).
     fn cell(&self, observed: bool, c: f32, x: f32, y: f32, offsets: bool) -> Cell {
-        let distance = (x * x + y * y).sqrt();
+        let distance = range(x, y);
         if !observed && distance > self.trust_radius {
             Cell::Unknown
         } else if offsets {
-            self.known(c - self.range_offsets.at(x, y), distance)
+            self.known(c - self.range_offsets.at(x, y, distance), distance)
         } else {
             self.known(c, distance)
         }

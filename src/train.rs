@@ -5,7 +5,7 @@
 
 use crate::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
 use crate::eval::median;
-use crate::grid::{channel, FeatureGrid, Window, CHANNELS};
+use crate::grid::{channel, range, FeatureGrid, Window, CHANNELS};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::{
     input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, RangeOffsets,
@@ -506,9 +506,9 @@ pub fn range_offsets(
         for (local, &c) in cost.iter().enumerate() {
             let k = window.global(local);
             let (x, y) = spec.center_of(k);
-            let distance = x.hypot(y);
+            let distance = range(x, y);
             if observed[k] > 0.0 && distance >= footprint_radius && distance < RANGE_BANDS as f32 * RANGE_BAND {
-                let (band, sector) = RangeOffsets::bucket(x, y);
+                let (band, sector) = RangeOffsets::bucket(x, y, distance);
                 buckets[band][sector].push(c);
             }
         }
@@ -558,10 +558,10 @@ pub fn demo_levels(
             let cost = cost(&s.features, &window)?;
             Ok(s.demo
                 .iter()
-                .filter(|&&k| spec.distance_from_vehicle(k) >= footprint_radius)
-                .map(|&k| {
+                .filter_map(|&k| {
                     let (x, y) = spec.center_of(k);
-                    cost[window.local(k)] - offsets.at(x, y)
+                    let distance = range(x, y);
+                    (distance >= footprint_radius).then(|| cost[window.local(k)] - offsets.at(x, y, distance))
                 })
                 .collect())
         })
@@ -771,7 +771,7 @@ mod tests {
             let c: Vec<f32> = (0..spec.cells())
                 .map(|k| match spec.center_of(k) {
                     (x, y) if unobserved(x, y) => 0.9,
-                    (x, y) if x < 0.0 && x.hypot(y) < 3.0 => 0.2,
+                    (x, y) if x < 0.0 && range(x, y) < 3.0 => 0.2,
                     _ => 0.1,
                 })
                 .collect();
@@ -779,11 +779,12 @@ mod tests {
         };
         let offsets = range_offsets(cost, &drives, 2.0).unwrap();
         let near = |a: f32, b: f32| (a - b).abs() < 1e-6;
-        assert!(near(offsets.at(-2.2, 0.0), 0.1) && near(offsets.at(-2.0, 1.0), 0.1), "behind, within 3 m: {offsets:?}");
-        assert_eq!((offsets.at(2.2, 0.0), offsets.at(-3.5, 0.0)), (0.0, 0.0), "ahead, and behind beyond 3 m");
-        assert_eq!(offsets.at(-1.0, 0.0), offsets.at(-2.2, 0.0), "within the footprint: the first calibrated band's");
-        assert_eq!(offsets.at(5.0, 0.0), 0.0, "unobserved cells do not count");
-        assert_eq!(offsets.at(-30.0, 0.0), 0.0, "beyond 16 m: the last band's");
+        let at = |x: f32, y: f32| offsets.at(x, y, range(x, y));
+        assert!(near(at(-2.2, 0.0), 0.1) && near(at(-2.0, 1.0), 0.1), "behind, within 3 m: {offsets:?}");
+        assert_eq!((at(2.2, 0.0), at(-3.5, 0.0)), (0.0, 0.0), "ahead, and behind beyond 3 m");
+        assert_eq!(at(-1.0, 0.0), at(-2.2, 0.0), "within the footprint: the first calibrated band's");
+        assert_eq!(at(5.0, 0.0), 0.0, "unobserved cells do not count");
+        assert_eq!(at(-30.0, 0.0), 0.0, "beyond 16 m: the last band's");
         // Nothing observed: no offsets.
         let mut blind = drives.clone();
         blind[0].samples.iter_mut().for_each(|s| s.features.channel_mut(channel::OBSERVED).fill(0.0));

@@ -120,7 +120,9 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
             let cost = model.cost(&s.features).unwrap();
             let spec = s.features.spec;
             let beyond = s.demo.iter().filter(|&&k| spec.distance_from_vehicle(k) >= footprint);
-            beyond.map(|&k| cost[k] - offsets.at(spec.center_of(k).0, spec.center_of(k).1)).fold(f32::MIN, f32::max)
+            beyond
+                .map(|&k| cost[k] - offsets.at(spec.center_of(k).0, spec.center_of(k).1, spec.distance_from_vehicle(k)))
+                .fold(f32::MIN, f32::max)
         })
         .collect();
     let t = model.header.threshold;

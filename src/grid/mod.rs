@@ -115,8 +115,15 @@ impl GridSpec {
     /// How far the centre of cell `k` is from the vehicle (the grid centre), in metres.
     pub fn distance_from_vehicle(&self, k: usize) -> f32 {
         let (x, y) = self.center_of(k);
-        x.hypot(y)
+        range(x, y)
     }
+}
+
+/// How far the point `(x, y)` of the vehicle's frame is from the vehicle (m): the one formula
+/// for it, so that calibration, evaluation and the node put a cell on the same side of every
+/// radius and band edge (`hypot` and this can differ in the last bit).
+pub fn range(x: f32, y: f32) -> f32 {
+    (x * x + y * y).sqrt()
 }
 
 /// Lidar features of one frame: `CHANNELS.len()` planes of `spec.cells()` values, channel-major

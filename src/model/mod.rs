@@ -230,9 +230,10 @@ pub const RANGE_SECTORS: usize = 8;
 pub struct RangeOffsets(pub [[f32; RANGE_SECTORS]; RANGE_BANDS]);
 
 impl RangeOffsets {
-    /// The band and the sector of a point `(x, y)` of the vehicle's frame (m).
-    pub fn bucket(x: f32, y: f32) -> (usize, usize) {
-        let band = (((x * x + y * y).sqrt() / RANGE_BAND) as usize).min(RANGE_BANDS - 1);
+    /// The band and the sector of a point `(x, y)` of the vehicle's frame (m) at `range`
+    /// (`grid::range(x, y)`, which every caller has at hand: the node's hot path computes it once).
+    pub fn bucket(x: f32, y: f32, range: f32) -> (usize, usize) {
+        let band = ((range / RANGE_BAND) as usize).min(RANGE_BANDS - 1);
         (band, RangeOffsets::sector(x, y))
     }
 
@@ -265,9 +266,9 @@ impl RangeOffsets {
         }
     }
 
-    /// The offset at `(x, y)` of the vehicle's frame (m).
-    pub fn at(&self, x: f32, y: f32) -> f32 {
-        let (band, sector) = RangeOffsets::bucket(x, y);
+    /// The offset at `(x, y)` of the vehicle's frame (m), `range` from it (`grid::range(x, y)`).
+    pub fn at(&self, x: f32, y: f32, range: f32) -> f32 {
+        let (band, sector) = RangeOffsets::bucket(x, y, range);
         self.0[band][sector]
     }
 
@@ -283,7 +284,7 @@ impl std::fmt::Display for RangeOffsets {
             return write!(f, "none");
         }
         let at = |m: f32| {
-            let [ahead, left, behind, right] = [(m, 0.0), (0.0, m), (-m, 0.0), (0.0, -m)].map(|(x, y)| self.at(x, y));
+            let [ahead, left, behind, right] = [(m, 0.0), (0.0, m), (-m, 0.0), (0.0, -m)].map(|(x, y)| self.at(x, y, m));
             format!("{m} m: ahead {ahead:+.3}, left {left:+.3}, behind {behind:+.3}, right {right:+.3}")
         };
         write!(f, "{}; {}; {}", at(2.0), at(4.0), at(8.0))
@@ -553,7 +554,7 @@ mod tests {
         let spec = GridSpec { rows: 400, cols: 400, resolution: 0.1 };
         for k in 0..spec.cells() {
             let (x, y) = spec.center_of(k);
-            let (band, sector) = RangeOffsets::bucket(x, y);
+            let (band, sector) = RangeOffsets::bucket(x, y, crate::grid::range(x, y));
             assert_eq!(band, ((x.hypot(y) / RANGE_BAND) as usize).min(RANGE_BANDS - 1), "({x}, {y})");
             let from_centre = (y.atan2(x) - sector as f32 * TAU / RANGE_SECTORS as f32 + PI).rem_euclid(TAU) - PI;
             assert!(from_centre.abs() <= PI / RANGE_SECTORS as f32 + 1e-6, "({x}, {y}) in sector {sector}");
@@ -561,8 +562,8 @@ mod tests {
         let named =
             [(2.0, 0.0, 0), (1.0, 1.0, 1), (0.0, 2.0, 2), (-1.0, 1.0, 3), (-2.0, 0.0, 4), (-1.0, -1.0, 5), (0.0, -2.0, 6), (1.0, -1.0, 7)];
         for (x, y, sector) in named {
-            assert_eq!(RangeOffsets::bucket(x, y).1, sector, "({x}, {y})");
+            assert_eq!(RangeOffsets::bucket(x, y, 2.0).1, sector, "({x}, {y})");
         }
-        assert_eq!(RangeOffsets::bucket(30.0, 0.0), (RANGE_BANDS - 1, 0), "beyond 16 m: the last band");
+        assert_eq!(RangeOffsets::bucket(30.0, 0.0, 30.0), (RANGE_BANDS - 1, 0), "beyond 16 m: the last band");
     }
 }
