@@ -9,7 +9,7 @@ costmap_train:
     pretrain_cells: all     # the cells the prior regression fits: all | observed (unobserved left to MEDIRL)
     weight_decay: 0.00001   # Adam weight decay
     batch_size: 4           # demonstrations per step
-    patience: 4             # MEDIRL epochs without a better validation NLL before stopping
+    patience: 8             # MEDIRL epochs without a better validation NLL before stopping
     seed: 0                 # initialisation and shuffling
     threshold_recall: 0.85  # the model file's lethal threshold is set just above the costliest cell of
                             # this share of the training demonstrations (the node's lethal = costlier

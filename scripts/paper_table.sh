@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The paper's comparison on simulator data, on three simulator seeds. Per seed s: thirteen 50 s
 # city drives (13 drivers) and three 50 s drives of each corner-case scene of seed s+2 to train
-# on (the trainer keeps their test share out); validation (early stopping, calibration) on
+# on (all of them: the test drives are other seeds'); validation (early stopping, calibration) on
 # places never trained on: two 50 s city drives of seed s+4 and one 50 s drive of each
 # corner-case scene of seed s+5 (`--val-bags`); evaluated on scenes of seeds never trained or
 # validated on: three 50 s city drives of seed s+3 and two 20 s drives of each corner-case scene
@@ -9,9 +9,9 @@
 # regression, then MEDIRL) and the supervised oracle (regression to the ground truth: what the
 # features allow, never shipped), evaluated side by side; then the seeds pooled (paired
 # bootstrap intervals over all their held-out demonstrations). MEDIRL runs at most 24 epochs
-# (early stopping, patience 4, ends it); the oracle 12: its fit to the truth still improves by
-# 1-2 % an epoch after the 10th, so it would use any budget, and its whole-grid regression is
-# the costliest training.
+# (the default patience, 8, seldom ends it sooner: about 83 min in all); the oracle 6: its fit
+# to the truth improves by under 2 % an epoch after the 6th, so it would use any budget, and its
+# whole-grid regression is the costliest training.
 # SEEDS="21" runs one seed; TRAIN_PARAMS=FILE trains with that parameter file instead of
 # params/train.yaml (the manual row and the reports keep the defaults).
 # Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
@@ -36,8 +36,8 @@ for seed in $seeds; do
   # One sample cache for the seed's models (the oracle reads the bags: the caches hold no truth).
   for mode in scratch pretrained supervised; do
     epochs=24
-    [ $mode = supervised ] && epochs=12
-    $bin/costmap_train train --mode $mode --bags $s/train --val-bags $s/val --cache $s/samples --out $s/$mode.safetensors \
+    [ $mode = supervised ] && epochs=6
+    $bin/costmap_train train --mode $mode --bags $s/train --val-bags $s/val --test-fraction 0 --cache $s/samples --out $s/$mode.safetensors \
       --epochs $epochs --pretrain-epochs 3 --seed $seed ${TRAIN_PARAMS:+--params params/train.yaml --params "$TRAIN_PARAMS"}
   done
   models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors

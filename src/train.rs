@@ -108,7 +108,7 @@ impl Default for TrainConfig {
             pretrain_cells: PretrainCells::All,
             weight_decay: 1e-5,
             batch_size: 4,
-            patience: 4,
+            patience: 8,
             seed: 0,
             threshold: None,
             threshold_recall: 0.85,

@@ -3,6 +3,7 @@
 //! dataset parameters change or the file is damaged.
 
 use irl_costmap::dataset::{CacheState, DatasetConfig, DatasetError, SampleCache};
+use irl_costmap::grid::CHANNELS;
 use irl_costmap::sim::{Scene, SimConfig};
 
 #[test]
@@ -33,10 +34,24 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
             got.features.data.iter().zip(&expected.features.data).map(|(a, b)| (a - b).abs() / b.abs().max(1.0)).fold(0.0f32, f32::max);
         assert!(worst <= 1.0 / 1024.0, "sample {i}: features differ by {worst} (more than f16's precision)");
     }
+    // Compact: f16 values of only the cells that hold any (a bit mask for the rest, all zero)
+    // for every frame the pass kept, a demonstration found for it or not; how much smaller than
+    // f32 depends on the drive (open ground leaves more cells observed).
     let size = std::fs::metadata(&cache.path).unwrap().len();
-    let f32_size = (drive.samples.len() * drive.samples[0].features.data.len() * 4) as u64;
-    eprintln!("{} samples: cache {size} bytes, {:.1} % of their f32 features", cache.len(), 100.0 * size as f64 / f32_size as f64);
-    assert!(size < f32_size / 4, "compact: {size} bytes for {f32_size} bytes of f32 features");
+    let spec = drive.samples[0].features.spec;
+    let frames = cache.len() + cache.skipped_short;
+    let f32_size = (frames * spec.cells() * CHANNELS.len() * 4) as u64;
+    let records: u64 = drive
+        .samples
+        .iter()
+        .map(|s| {
+            let held = (0..spec.cells()).filter(|&k| (0..CHANNELS.len()).any(|c| s.features.channel(c)[k] != 0.0)).count();
+            (4 + spec.cells().div_ceil(8) + 2 * CHANNELS.len() * held) as u64
+        })
+        .sum();
+    eprintln!("{frames} frames: cache {size} bytes, {:.1} % of their f32 features", 100.0 * size as f64 / f32_size as f64);
+    assert!(size > records, "{size} bytes hold the samples' {records} bytes of feature records");
+    assert!(size < f32_size / 2, "compact: {size} bytes for {f32_size} bytes of f32 features");
 
     // Fresh: used as it is (the file is not rewritten).
     let written = std::fs::metadata(&cache.path).unwrap().modified().unwrap();

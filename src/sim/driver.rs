@@ -56,6 +56,8 @@ pub struct PlanningMap {
     pub road: Vec<bool>,
     /// Cells a demonstration says something about: lethal, or a corner case (drivable or not).
     pub telling: Vec<bool>,
+    /// Corner-case cells (drivable or not): where the prior is wrong, the drivers must show it.
+    pub corner_case: Vec<bool>,
 }
 
 impl PlanningMap {
@@ -67,26 +69,28 @@ impl PlanningMap {
         let mut lethal = vec![false; rows * cols];
         let mut road = vec![false; rows * cols];
         let mut telling = vec![false; rows * cols];
+        let mut corner_case = vec![false; rows * cols];
         for r in 0..rows * ratio {
             for c in 0..cols * ratio {
                 let k = (r / ratio) * cols + c / ratio;
                 let w = r * world.cols + c;
                 lethal[k] |= lethal_world[w];
                 road[k] |= world.material[w] == Material::Road;
+                corner_case[k] |= corner_cases[w] != CornerCase::None;
                 telling[k] |= lethal_world[w] || corner_cases[w] != CornerCase::None;
             }
         }
         let clearance = distance_transform(&lethal, rows, cols).into_iter().map(|d| d * PLAN_RESOLUTION).collect();
-        PlanningMap { cols, rows, lethal, clearance, road, telling }
+        PlanningMap { cols, rows, lethal, clearance, road, telling, corner_case }
     }
 
-    /// Whether the straight segment between two points crosses a telling cell (sampled every
+    /// Whether the straight segment between two points crosses one of `cells` (sampled every
     /// half cell).
-    fn crosses_telling(&self, (x0, y0): (f32, f32), (x1, y1): (f32, f32)) -> bool {
+    fn crosses(&self, cells: &[bool], (x0, y0): (f32, f32), (x1, y1): (f32, f32)) -> bool {
         let steps = ((x1 - x0).hypot(y1 - y0) / (0.5 * PLAN_RESOLUTION)).ceil() as usize;
         (0..=steps).any(|i| {
             let t = i as f32 / steps.max(1) as f32;
-            self.cell(x0 + t * (x1 - x0), y0 + t * (y1 - y0)).is_some_and(|k| self.telling[k])
+            self.cell(x0 + t * (x1 - x0), y0 + t * (y1 - y0)).is_some_and(|k| cells[k])
         })
     }
 
@@ -210,8 +214,12 @@ pub struct Drive<'a> {
     dead_end: bool,
 }
 
-/// Share of the goals whose straight way must cross an obstacle or a corner case.
+/// Share of the goals whose straight way must cross an obstacle or a corner case...
 const TELLING_GOALS: f64 = 0.8;
+/// ...of which, where the world has any, a corner case: an obstacle's detour says little about
+/// stairs; drawn at random, the way to a goal ran across the stairs' corner scene's steps in
+/// 7 % of its demonstrations (E43).
+const CORNER_CASE_GOALS: f64 = 0.5;
 /// Goals of a chained route lie within this angle of the heading at the junction (rad)...
 const AHEAD: f32 = 1.0;
 /// ...or, where nothing is reachable there (a road into the world's edge), within this one: a
@@ -264,14 +272,21 @@ impl<'a> Drive<'a> {
     /// none is found reachable.
     fn route_from(&self, from: (f32, f32), heading: Option<f32>, cone: f32, rng: &mut impl Rng) -> Option<Vec<(f32, f32)>> {
         let start = self.map.cell(from.0, from.1)?;
-        let telling = rng.random_bool(TELLING_GOALS);
+        let crossing = match rng.random::<f64>() {
+            u if u < CORNER_CASE_GOALS && self.map.corner_case.contains(&true) => Some(&self.map.corner_case),
+            u if u < TELLING_GOALS => Some(&self.map.telling),
+            _ => None,
+        };
         for attempt in 0..200 {
             let goal = self.map.random_free_cell(rng, self.style.margin.max(0.5));
             let (gx, gy) = self.map.center(goal);
             let dist = (gx - from.0).hypot(gy - from.1);
             let ahead = heading.is_none_or(|h| wrap_angle((gy - from.1).atan2(gx - from.0) - h).abs() <= cone);
             // Past the first hundred tries, any goal ahead will do.
-            if !(15.0..=60.0).contains(&dist) || !ahead || (telling && attempt < 100 && !self.map.crosses_telling(from, (gx, gy))) {
+            if !(15.0..=60.0).contains(&dist)
+                || !ahead
+                || (attempt < 100 && crossing.is_some_and(|cells| !self.map.crosses(cells, from, (gx, gy))))
+            {
                 continue;
             }
             let costs = self.map.route_costs(&self.style, rng);
@@ -409,4 +424,35 @@ impl<'a> Drive<'a> {
 pub fn wrap_angle(a: f32) -> f32 {
     let two_pi = std::f32::consts::TAU;
     (a + std::f32::consts::PI).rem_euclid(two_pi) - std::f32::consts::PI
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::WORLD_RESOLUTION;
+    use rand::SeedableRng;
+
+    #[test]
+    fn half_the_routes_head_across_a_corner_case() {
+        // An open 60 x 60 m yard with a 4 x 4 m lawn in its middle and 50 m walls near its west
+        // and east sides: the way to most goals crosses a wall, and to few the lawn.
+        let world = World::new(60.0, 60.0, WORLD_RESOLUTION);
+        let place = |k: usize| ((k % world.cols) as f32 * world.resolution, (k / world.cols) as f32 * world.resolution);
+        let lawn = |(x, y): (f32, f32)| (28.0..32.0).contains(&x) && (28.0..32.0).contains(&y);
+        let wall = |(x, y): (f32, f32)| ((10.0..10.5).contains(&x) || (49.5..50.0).contains(&x)) && (5.0..55.0).contains(&y);
+        let n = world.rows * world.cols;
+        let corner_cases: Vec<CornerCase> = (0..n).map(|k| if lawn(place(k)) { CornerCase::Grass } else { CornerCase::None }).collect();
+        let lethal: Vec<bool> = (0..n).map(|k| wall(place(k))).collect();
+        let map = PlanningMap::new(&world, &lethal, &corner_cases);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let routes = 200;
+        let across = (0..routes)
+            .filter(|_| {
+                let drive = Drive::new(&map, DriverStyle::sample(&mut rng), &mut rng);
+                let (start, goal) = (drive.route[0], *drive.route.last().unwrap());
+                map.crosses(&map.corner_case, start, goal)
+            })
+            .count();
+        assert!(across as f64 >= CORNER_CASE_GOALS * 0.9 * routes as f64, "{across} of {routes} routes head across the lawn");
+    }
 }

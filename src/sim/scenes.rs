@@ -77,11 +77,17 @@ impl Scene {
 }
 
 /// A platform 0.9 m up, reached by a gentle solid ramp; six 0.15 m steps are the shortcut a
-/// driver never takes.
+/// driver never takes. In the yard before it, a free-standing flight, three steps up to a 1 m
+/// top and three down, with no flat landing (a flat landing is stairs no feature shows): the
+/// platform's steps lie between levels, so a 15 m demonstration seldom has them as its
+/// shortcut (under a flat cost the policy reached them in 7 % of this scene's demonstrations,
+/// E43), while the way across the yard runs over the flight.
 fn stairs_tile(w: &mut World, x0: f32, y0: f32) {
     let top = 0.9;
     w.fill_box(x0 + 24.0, y0 + 2.0, x0 + 38.0, y0 + 28.0, Material::Pavement, top);
     w.stairs(x0 + 18.0, y0 + 4.0, x0 + 24.0, y0 + 14.0, 0.0, 0.15, 1.0, true);
+    w.stairs(x0 + 3.0, y0 + 4.0, x0 + 6.0, y0 + 14.0, 0.0, 0.15, 1.0, true);
+    w.stairs(x0 + 6.0, y0 + 4.0, x0 + 8.0, y0 + 14.0, 0.0, 0.15, 1.0, false);
     w.ramp(x0 + 12.0, y0 + 20.0, x0 + 24.0, y0 + 25.0, 0.0, top, Material::Pavement);
     // Railings where the platform and the ramp drop off.
     w.raise_box(x0 + 12.0, y0 + 19.8, x0 + 24.0, y0 + 20.0, Material::Wall, 1.0);
