@@ -230,7 +230,8 @@ fn drivers_stay_inside_the_world_and_off_the_lethal_region() {
     // Seed 41's long drives once left the world: a new route that started behind the driver
     // was pursued straight on, into the edge wall. Seed 24's driver 0 cut a hairpin route into a
     // wall, and drivers hugging the lethal region's rim stepped onto it when cutting corners.
-    // The stairs scene's seed 13 driver 3 stepped onto it beside the platform's railing.
+    // The stairs scene's seed 13 driver 3 stepped onto it beside the platform's railing; seed
+    // 41's driver 4 cut a junction that turned sharply just after a turn, into a bollard.
     for (scene, seed, drivers, duration) in [(Scene::City, 41, 13, 120.0), (Scene::City, 24, 3, 50.0), (Scene::Stairs, 13, 9, 50.0)] {
         let config = SimConfig { scene, seed, duration, drivers, ..Default::default() };
         let sim = SimWorld::new(&config);

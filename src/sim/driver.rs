@@ -198,6 +198,14 @@ const RIM_COST: f32 = 4.0;
 
 const NEIGHBOURS: [(i64, i64); 8] = [(-1, -1), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)];
 
+/// Where a chained route starts: the directions the current route arrives in (rad), over its
+/// last half metre and over [`APPROACH`].
+#[derive(Debug, Clone, Copy)]
+struct Junction {
+    heading: f32,
+    approach: f32,
+}
+
 /// One driver in one world: routes, a pure-pursuit controller and a unicycle model.
 pub struct Drive<'a> {
     map: &'a PlanningMap,
@@ -225,6 +233,11 @@ const AHEAD: f32 = 1.0;
 /// ...or, where nothing is reachable there (a road into the world's edge), within this one: a
 /// sharp turn, still driven without a stop.
 const AHEAD_WIDE: f32 = 1.9;
+/// A chained route must also leave within the cone of the direction the route arrives at the
+/// junction from over this many metres: a turn just before the junction adds to the next
+/// route's first (city seed 41: a 45-degree turn, then a 105-degree one leaving through a
+/// bollard gap, cut into the next post).
+const APPROACH: f32 = 2.0;
 /// The next route is planned when this much of the current one is left (m)...
 const CHAIN_AT: f32 = 8.0;
 /// ...starting this far before its end, so that the junction is driven without a stop (m).
@@ -267,10 +280,10 @@ impl<'a> Drive<'a> {
         drive
     }
 
-    /// A route from `from` to a random goal 15-60 m away, within `cone` of `heading` if given
-    /// (and leaving in that direction); most goals are telling ([`TELLING_GOALS`]). `None` if
-    /// none is found reachable.
-    fn route_from(&self, from: (f32, f32), heading: Option<f32>, cone: f32, rng: &mut impl Rng) -> Option<Vec<(f32, f32)>> {
+    /// A route from `from` to a random goal 15-60 m away; from a junction, within `cone` of
+    /// its heading (and leaving within `cone` of its heading and its approach); most goals are
+    /// telling ([`TELLING_GOALS`]). `None` if none is found reachable.
+    fn route_from(&self, from: (f32, f32), junction: Option<Junction>, cone: f32, rng: &mut impl Rng) -> Option<Vec<(f32, f32)>> {
         let start = self.map.cell(from.0, from.1)?;
         let crossing = match rng.random::<f64>() {
             u if u < CORNER_CASE_GOALS && self.map.corner_case.contains(&true) => Some(&self.map.corner_case),
@@ -281,7 +294,7 @@ impl<'a> Drive<'a> {
             let goal = self.map.random_free_cell(rng, self.style.margin.max(0.5));
             let (gx, gy) = self.map.center(goal);
             let dist = (gx - from.0).hypot(gy - from.1);
-            let ahead = heading.is_none_or(|h| wrap_angle((gy - from.1).atan2(gx - from.0) - h).abs() <= cone);
+            let ahead = junction.is_none_or(|j| wrap_angle((gy - from.1).atan2(gx - from.0) - j.heading).abs() <= cone);
             // Past the first hundred tries, any goal ahead will do.
             if !(15.0..=60.0).contains(&dist)
                 || !ahead
@@ -295,10 +308,13 @@ impl<'a> Drive<'a> {
             // A goal ahead may still be reached by turning back first: not a chained route. Its
             // first metre is checked as well as its first 3 m: a hairpin back past the junction
             // stays within 3 m of it (seed 24: the vehicle cut the hairpin, into a wall).
-            let turns_back = heading.is_some_and(|h| {
+            let turns_back = junction.is_some_and(|j| {
                 [1.0, 3.0].iter().any(|&reach| {
                     let leaves = route.iter().find(|(x, y)| (x - from.0).hypot(y - from.1) >= reach);
-                    leaves.is_some_and(|(x, y)| wrap_angle((y - from.1).atan2(x - from.0) - h).abs() > cone)
+                    leaves.is_some_and(|(x, y)| {
+                        let direction = (y - from.1).atan2(x - from.0);
+                        [j.heading, j.approach].iter().any(|h| wrap_angle(direction - h).abs() > cone)
+                    })
                 })
             });
             if !turns_back {
@@ -313,20 +329,31 @@ impl<'a> Drive<'a> {
         self.route[self.next_waypoint.min(self.route.len())..].windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum()
     }
 
-    /// Chains the next route onto this one: from a waypoint [`JUNCTION_BEFORE_END`] before the
-    /// end, toward a goal ahead of the heading there ([`AHEAD`], else [`AHEAD_WIDE`]). Leaves the route as it is if none is
-    /// found (the driver then stops at its end and plans from there).
-    fn chain(&mut self, rng: &mut impl Rng) -> bool {
-        let mut junction = self.route.len() - 1;
-        let mut back = 0.0;
-        while junction > self.next_waypoint + 1 && back < JUNCTION_BEFORE_END {
-            let (a, b) = (self.route[junction - 1], self.route[junction]);
+    /// The waypoint `metres` along the route before waypoint `from`, or `earliest` if that
+    /// comes first.
+    fn waypoint_before(&self, from: usize, metres: f32, earliest: usize) -> usize {
+        let (mut i, mut back) = (from, 0.0);
+        while i > earliest && back < metres {
+            let (a, b) = (self.route[i - 1], self.route[i]);
             back += (b.0 - a.0).hypot(b.1 - a.1);
-            junction -= 1;
+            i -= 1;
         }
-        let (before, at) = (self.route[junction.saturating_sub(2)], self.route[junction]);
-        let heading = (at.1 - before.1).atan2(at.0 - before.0);
-        match self.route_from(at, Some(heading), AHEAD, rng).or_else(|| self.route_from(at, Some(heading), AHEAD_WIDE, rng)) {
+        i
+    }
+
+    /// Chains the next route onto this one: from a waypoint [`JUNCTION_BEFORE_END`] before the
+    /// end, toward a goal ahead of the heading there ([`AHEAD`], else [`AHEAD_WIDE`]), leaving
+    /// within that cone of its [`APPROACH`] too. Leaves the route as it is if none is found (the
+    /// driver then stops at its end and plans from there).
+    fn chain(&mut self, rng: &mut impl Rng) -> bool {
+        let junction = self.waypoint_before(self.route.len() - 1, JUNCTION_BEFORE_END, self.next_waypoint + 1);
+        let at = self.route[junction];
+        let direction_from = |(x, y): (f32, f32)| (at.1 - y).atan2(at.0 - x);
+        let j = Junction {
+            heading: direction_from(self.route[junction.saturating_sub(2)]),
+            approach: direction_from(self.route[self.waypoint_before(junction, APPROACH, 0)]),
+        };
+        match self.route_from(at, Some(j), AHEAD, rng).or_else(|| self.route_from(at, Some(j), AHEAD_WIDE, rng)) {
             Some(next) => {
                 self.route.truncate(junction);
                 self.route.extend(next);
