@@ -34,13 +34,17 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
             got.features.data.iter().zip(&expected.features.data).map(|(a, b)| (a - b).abs() / b.abs().max(1.0)).fold(0.0f32, f32::max);
         assert!(worst <= 1.0 / 1024.0, "sample {i}: features differ by {worst} (more than f16's precision)");
     }
-    // Compact: f16 values of only the cells that hold any (a bit mask for the rest, all zero)
-    // for every frame the pass kept, a demonstration found for it or not; how much smaller than
-    // f32 depends on the drive (open ground leaves more cells observed).
-    let size = std::fs::metadata(&cache.path).unwrap().len();
+    // Compact: f16 values of only the cells that hold any (a bit mask for the rest, all zero),
+    // for the samples only: the drive's last frames, with too little path ahead, leave nothing
+    // behind. How much smaller than f32 depends on the drive (open ground leaves more observed).
+    let bytes = std::fs::read(&cache.path).unwrap();
+    // The file: its first line (the end mark too), the key line, the features, the table, the
+    // table's offset and length, the end mark.
+    let lines: Vec<usize> = bytes.iter().enumerate().filter(|&(_, &b)| b == b'\n').map(|(i, _)| i + 1).take(2).collect();
+    let (mark, header) = (lines[0], lines[1] as u64);
+    let at = bytes.len() - mark - 16;
+    let table_offset = u64::from_le_bytes(bytes[at..at + 8].try_into().unwrap());
     let spec = drive.samples[0].features.spec;
-    let frames = cache.len() + cache.skipped_short;
-    let f32_size = (frames * spec.cells() * CHANNELS.len() * 4) as u64;
     let records: u64 = drive
         .samples
         .iter()
@@ -49,8 +53,15 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
             (4 + spec.cells().div_ceil(8) + 2 * CHANNELS.len() * held) as u64
         })
         .sum();
-    eprintln!("{frames} frames: cache {size} bytes, {:.1} % of their f32 features", 100.0 * size as f64 / f32_size as f64);
-    assert!(size > records, "{size} bytes hold the samples' {records} bytes of feature records");
+    assert_eq!(
+        table_offset - header,
+        records,
+        "the features held are the samples' records, no skipped frame's ({} skipped)",
+        cache.skipped_short
+    );
+    let size = bytes.len() as u64;
+    let f32_size = (cache.len() * spec.cells() * CHANNELS.len() * 4) as u64;
+    eprintln!("{} samples: cache {size} bytes, {:.1} % of their f32 features", cache.len(), 100.0 * size as f64 / f32_size as f64);
     assert!(size < f32_size / 2, "compact: {size} bytes for {f32_size} bytes of f32 features");
 
     // Fresh: used as it is (the file is not rewritten).

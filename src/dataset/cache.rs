@@ -3,12 +3,14 @@
 //! trains in little of it.
 //!
 //! A cache file (`<dir>/<bag name>.samples`) holds:
-//! - a line `irl_costmap-samples/1`, then the [`CacheKey`] as one JSON line: the bag's files
+//! - a line `irl_costmap-samples/2`, then the [`CacheKey`] as one JSON line: the bag's files
 //!   with their sizes and modification times, and the dataset parameters that shape samples.
 //!   A cache whose key differs from the bag's and parameters' of now is stale and rebuilt;
-//! - each kept frame's features: a `u32` count n of stored cells, a bitmask of the cells
-//!   (those with any non-zero channel; the rest are all zero, as unobserved cells are), then
-//!   per channel the n stored values as little-endian f16 (0.5 mm at 1 m, 4 mm at 5 m);
+//! - each sample's features (and those of any frame without a demonstration between samples;
+//!   the drive's last frames, with too little path ahead, are not kept): a `u32` count n of
+//!   stored cells, a bitmask of the cells (those with any non-zero channel; the rest are all
+//!   zero, as unobserved cells are), then per channel the n stored values as little-endian f16
+//!   (0.5 mm at 1 m, 4 mm at 5 m);
 //! - the sample table (JSON: each sample's offset and length, stamp, frame, demonstration), then its
 //!   offset and length as two `u64` and the line again as an end mark. A file cut short has
 //!   no end mark and is rebuilt.
@@ -22,7 +24,7 @@ use crate::msgs::geometry_msgs::Pose;
 use crate::msgs::std_msgs::Header;
 use half::f16;
 use serde::{Deserialize, Serialize};
-use std::io::{BufWriter, Seek, Write};
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
@@ -205,6 +207,7 @@ impl SampleCache {
         let mut out = BufWriter::with_capacity(1 << 20, file);
         out.write_all(MAGIC).map_err(io(&partial))?;
         writeln!(out, "{}", serde_json::to_string(key).expect("keys serialise")).map_err(io(&partial))?;
+        let header_end = out.stream_position().map_err(io(&partial))?;
         let mut buffer = Vec::new();
         let scan = config.scan(
             bag,
@@ -230,13 +233,20 @@ impl SampleCache {
                 None => skipped_short += 1,
             }
         }
+        // Frames without a demonstration are mostly the drive's last (too little path ahead),
+        // their features written before that was known: the table goes over those after the
+        // last sample's.
+        let table_offset = entries.iter().map(|e| e.offset + e.len).max().unwrap_or(header_end);
+        out.seek(SeekFrom::Start(table_offset)).map_err(io(&partial))?;
         let table = serde_json::to_vec(&Table { entries, skipped_short }).expect("tables serialise");
-        let table_offset = out.stream_position().map_err(io(&partial))?;
         out.write_all(&table).map_err(io(&partial))?;
         out.write_all(&table_offset.to_le_bytes()).map_err(io(&partial))?;
         out.write_all(&(table.len() as u64).to_le_bytes()).map_err(io(&partial))?;
         out.write_all(MAGIC).map_err(io(&partial))?;
-        out.into_inner().map_err(|e| e.into_error()).map_err(io(&partial))?.sync_all().map_err(io(&partial))?;
+        let end = out.stream_position().map_err(io(&partial))?;
+        let file = out.into_inner().map_err(|e| e.into_error()).map_err(io(&partial))?;
+        file.set_len(end).map_err(io(&partial))?;
+        file.sync_all().map_err(io(&partial))?;
         std::fs::rename(&partial, path).map_err(io(path))
     }
 
