@@ -121,7 +121,10 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
             let spec = s.features.spec;
             let beyond = s.demo.iter().filter(|&&k| spec.distance_from_vehicle(k) >= footprint);
             beyond
-                .map(|&k| cost[k] - offsets.at(spec.center_of(k).0, spec.center_of(k).1, spec.distance_from_vehicle(k)))
+                .map(|&k| {
+                    let (x, y) = spec.center_of(k);
+                    cost[k] - offsets.at(x, y, spec.distance_from_vehicle(k))
+                })
                 .fold(f32::MIN, f32::max)
         })
         .collect();

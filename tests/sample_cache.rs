@@ -62,7 +62,7 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
     let size = bytes.len() as u64;
     let f32_size = (cache.len() * spec.cells() * CHANNELS.len() * 4) as u64;
     eprintln!("{} samples: cache {size} bytes, {:.1} % of their f32 features", cache.len(), 100.0 * size as f64 / f32_size as f64);
-    assert!(size < f32_size / 2, "compact: {size} bytes for {f32_size} bytes of f32 features");
+    assert!(size < f32_size / 4, "compact: {size} bytes for {f32_size} bytes of f32 features");
 
     // Fresh: used as it is (the file is not rewritten).
     let written = std::fs::metadata(&cache.path).unwrap().modified().unwrap();

@@ -68,7 +68,6 @@ impl PlanningMap {
         let (cols, rows) = (world.cols / ratio, world.rows / ratio);
         let mut lethal = vec![false; rows * cols];
         let mut road = vec![false; rows * cols];
-        let mut telling = vec![false; rows * cols];
         let mut corner_case = vec![false; rows * cols];
         for r in 0..rows * ratio {
             for c in 0..cols * ratio {
@@ -77,9 +76,9 @@ impl PlanningMap {
                 lethal[k] |= lethal_world[w];
                 road[k] |= world.material[w] == Material::Road;
                 corner_case[k] |= corner_cases[w] != CornerCase::None;
-                telling[k] |= lethal_world[w] || corner_cases[w] != CornerCase::None;
             }
         }
+        let telling = lethal.iter().zip(&corner_case).map(|(&l, &c)| l || c).collect();
         let clearance = distance_transform(&lethal, rows, cols).into_iter().map(|d| d * PLAN_RESOLUTION).collect();
         PlanningMap { cols, rows, lethal, clearance, road, telling, corner_case }
     }
