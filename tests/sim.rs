@@ -231,8 +231,10 @@ fn drivers_stay_inside_the_world_and_off_the_lethal_region() {
     // was pursued straight on, into the edge wall. Seed 24's driver 0 cut a hairpin route into a
     // wall, and drivers hugging the lethal region's rim stepped onto it when cutting corners.
     // The stairs scene's seed 13 driver 3 stepped onto it beside the platform's railing; seed
-    // 41's driver 4 cut a junction that turned sharply just after a turn, into a bollard.
-    for (scene, seed, drivers, duration) in [(Scene::City, 41, 13, 120.0), (Scene::City, 24, 3, 50.0), (Scene::Stairs, 13, 9, 50.0)] {
+    // 41's driver 4 cut a junction that turned sharply just after a turn, into a bollard; the
+    // bollards scene's seed 45 drivers 5 and 8 cut the turn just past a gap into its post.
+    let cases = [(Scene::City, 41, 13, 120.0), (Scene::City, 24, 3, 50.0), (Scene::Stairs, 13, 9, 50.0), (Scene::Bollards, 45, 9, 20.0)];
+    for (scene, seed, drivers, duration) in cases {
         let config = SimConfig { scene, seed, duration, drivers, ..Default::default() };
         let sim = SimWorld::new(&config);
         let dt = 1.0 / config.odom_rate as f32;

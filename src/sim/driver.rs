@@ -249,6 +249,10 @@ const WAYPOINT_SEARCH: usize = 20;
 const MAX_LATERAL_ACCEL: f32 = 0.8;
 const MAX_ACCEL: f32 = 1.0;
 const MAX_YAW_RATE: f32 = 1.2;
+/// Pure pursuit's target may cut the route by this share of its clearance ([`Drive::pursuit_target`])...
+const CUT_SHARE: f32 = 0.5;
+/// ...but lies at least this far ahead (m): nearer, the steering would swing at every waypoint.
+const MIN_LOOKAHEAD: f32 = 0.75;
 /// A route's last waypoints, and sharp turns, are driven at this speed (m/s).
 const CREEP_SPEED: f32 = 0.3;
 const END_WAYPOINTS: usize = 3;
@@ -389,6 +393,32 @@ impl<'a> Drive<'a> {
         limit.min((CREEP_SPEED.powi(2) + 2.0 * MAX_ACCEL * to_creep).sqrt())
     }
 
+    /// The route point pure pursuit steers to from `p`: the first one `lookahead` away, or the
+    /// last before it to whose straight way the route stays within [`CUT_SHARE`] of its
+    /// clearance: pure pursuit cuts a turn about as far as the chord to its target, and with a
+    /// fixed lookahead it clipped the post beside a bollard gap (bollards seed 45: 2 m at
+    /// 1.8 m/s, turning past a gap 0.75 m wide).
+    fn pursuit_target(&self, p: Pose2, lookahead: f32) -> (f32, f32) {
+        let ahead = &self.route[self.next_waypoint..];
+        let mut target = ahead[0];
+        for (i, &w) in ahead.iter().enumerate() {
+            let (dx, dy) = (w.0 - p.x, w.1 - p.y);
+            let chord = dx.hypot(dy);
+            let strays = ahead[..i].iter().any(|&(x, y)| {
+                let off = (dx * (y - p.y) - dy * (x - p.x)).abs() / chord.max(1e-3);
+                self.map.cell(x, y).is_some_and(|k| off > CUT_SHARE * self.map.clearance[k])
+            });
+            if strays && chord >= MIN_LOOKAHEAD {
+                break;
+            }
+            target = w;
+            if chord >= lookahead {
+                break;
+            }
+        }
+        target
+    }
+
     /// Advances `dt` seconds along the route, chaining the next one on before it ends.
     pub fn step(&mut self, dt: f32, rng: &mut impl Rng) {
         if self.route.is_empty() || self.next_waypoint + 1 >= self.route.len() {
@@ -418,18 +448,16 @@ impl<'a> Drive<'a> {
         });
         self.next_waypoint = ahead.unwrap_or(self.next_waypoint);
         let lookahead = (0.8 * self.speed + 0.6).max(1.0);
-        let target = self.route[self.next_waypoint..]
-            .iter()
-            .find(|(x, y)| (x - p.x).powi(2) + (y - p.y).powi(2) >= lookahead * lookahead)
-            .or(self.route.last())
-            .copied()
-            .unwrap_or((p.x, p.y));
+        let target = self.pursuit_target(p, lookahead);
+        // Pure pursuit's arc through the target: of the chord's length, which the target may
+        // have shortened.
+        let reach = (target.0 - p.x).hypot(target.1 - p.y).clamp(MIN_LOOKAHEAD, lookahead);
         let alpha = wrap_angle((target.1 - p.y).atan2(target.0 - p.x) - p.yaw);
         // A target behind (a new route that starts back the way the driver came) is turned
         // to on the spot: pure pursuit's sin(alpha) would drive straight on (seed 41: into the
         // world's edge wall).
         let behind = alpha.abs() > std::f32::consts::FRAC_PI_2;
-        let curvature = if behind { alpha.signum() * 2.0 / lookahead } else { 2.0 * alpha.sin() / lookahead };
+        let curvature = if behind { alpha.signum() * 2.0 / reach } else { 2.0 * alpha.sin() / reach };
         let corner_speed = (MAX_LATERAL_ACCEL / curvature.abs().max(1e-3)).sqrt();
         let near_end = self.next_waypoint + END_WAYPOINTS >= self.route.len();
         let target_speed = if behind {
