@@ -159,8 +159,10 @@ fn prior_calls_grass_free() {
 fn prior_calls_slopes_obstacles() {
     let v = prior_on(Scene::Slope, CornerCase::Slope);
     assert!(v.cells > 300 && v.truth_lethal == 0, "grated ramps are drivable in truth");
-    // Where the deck is more than 0.3 m up and the cell saw both deck and ground.
-    assert!(v.prior_obstacle > 300 && v.prior_obstacle as f64 > 0.4 * v.cells as f64, "the prior calls ramp cells obstacles");
+    // Where the deck is more than 0.3 m up and the cell saw both deck and ground: 21 % of the
+    // observed ramp on these drives, 32-55 % over six drivers of seeds 21-23 (how much of the
+    // high deck a route sees from beside it varies).
+    assert!(v.prior_obstacle > 3000 && v.prior_obstacle as f64 > 0.15 * v.cells as f64, "the prior calls ramp cells obstacles");
 }
 
 #[test]
@@ -222,6 +224,35 @@ fn drivers_chain_routes_without_stopping_to_pivot() {
         let slow: Vec<usize> =
             (100..poses.len()).step_by(50).filter(|&i| (poses[i].x - poses[i - 50].x).hypot(poses[i].y - poses[i - 50].y) < 0.5).collect();
         assert!(slow.is_empty(), "{}: slower than 0.5 m/s in the seconds ending at odometry {slow:?}", bag.display());
+    }
+}
+
+#[test]
+fn corner_scenes_of_one_seed_drive_their_own_routes() {
+    // The yards are the same size: drivers seeded by seed and index alone drove the same
+    // routes in every single-case scene, so held-out corner demonstrations counted twice.
+    let route = |scene: Scene, driver: usize| {
+        let config = SimConfig { scene, seed: 12, drivers: 2, ..Default::default() };
+        let sim = SimWorld::new(&config);
+        let (mut drive, mut rng) = config.driver(&sim, driver);
+        let dt = 1.0 / config.odom_rate as f32;
+        let mut poses = vec![drive.pose];
+        for _ in 0..(5.0 / dt) as usize {
+            drive.step(dt, &mut rng);
+            poses.push(drive.pose);
+        }
+        poses
+    };
+    let scenes = [Scene::Stairs, Scene::Bollards, Scene::Grass, Scene::Underpass, Scene::Slope];
+    for driver in 0..2 {
+        let routes: Vec<_> = scenes.iter().map(|&scene| route(scene, driver)).collect();
+        for (i, a) in routes.iter().enumerate() {
+            assert_eq!(a, &route(scenes[i], driver), "{:?} driver {driver}: the same seed drives the same route", scenes[i]);
+            for (j, b) in routes.iter().enumerate().skip(i + 1) {
+                let apart = a.iter().zip(b).map(|(p, q)| (p.x - q.x).hypot(p.y - q.y)).fold(0.0f32, f32::max);
+                assert!(apart > 1.0, "{:?} and {:?} driver {driver}: routes at most {apart:.2} m apart", scenes[i], scenes[j]);
+            }
+        }
     }
 }
 

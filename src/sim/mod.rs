@@ -196,7 +196,11 @@ impl SimConfig {
     /// Driver `driver` of this run at its start, with the random numbers that drive it on
     /// (the same drive whether or not a bag is written).
     pub fn driver<'a>(&self, sim: &'a SimWorld, driver: usize) -> (Drive<'a>, ChaCha8Rng) {
-        let mut rng = ChaCha8Rng::seed_from_u64(self.seed.wrapping_mul(1000).wrapping_add(driver as u64 + 1));
+        // The scene is part of the seed: the single-case yards are all the same size, so their
+        // drivers, seeded alike, drove the same routes (grass_s12_d01 was stairs_s12_d01's).
+        // The city's index is 0, so its drives are those recorded before.
+        let scene = (self.scene as u64) << 32;
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed.wrapping_mul(1000).wrapping_add(driver as u64 + 1) ^ scene);
         let style = DriverStyle::sample(&mut rng);
         (Drive::new(&sim.planning, style, &mut rng), rng)
     }
