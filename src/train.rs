@@ -80,6 +80,11 @@ pub struct TrainConfig {
     pub batch_size: usize,
     /// MEDIRL epochs without a better validation NLL before stopping.
     pub patience: usize,
+    /// With a decay in (0, 1), each MEDIRL (or oracle) step also moves an exponential moving
+    /// average of the weights `1 - decay` of the way to them, and the average, not the live
+    /// weights, is validated and saved: it smooths the step-to-step wander that early
+    /// stopping otherwise picks from. 0: the live weights.
+    pub average_decay: f32,
     pub seed: u64,
     /// Cost at and above which the node publishes a cell as lethal; absent: calibrated on the
     /// training demonstrations (see `threshold_recall`).
@@ -109,6 +114,7 @@ impl Default for TrainConfig {
             weight_decay: 1e-5,
             batch_size: 4,
             patience: 8,
+            average_decay: 0.0,
             seed: 0,
             threshold: None,
             threshold_recall: 0.85,
@@ -206,6 +212,9 @@ impl TrainConfig {
         if let Some(t) = self.threshold.filter(|t| !(*t > 0.0 && *t <= 1.0)) {
             return Err(TrainError::Config(format!("threshold {t} must be in (0, 1]")));
         }
+        if !(0.0..1.0).contains(&self.average_decay) {
+            return Err(TrainError::Config(format!("average_decay {} must be in [0, 1)", self.average_decay)));
+        }
         if !(self.threshold_recall > 0.0 && self.threshold_recall <= 1.0) {
             return Err(TrainError::Config(format!("threshold_recall {} must be in (0, 1]", self.threshold_recall)));
         }
@@ -235,13 +244,15 @@ fn checkpoint_error(path: &Path, why: impl std::fmt::Display) -> TrainError {
     TrainError::Checkpoint { path: path.into(), why: why.to_string() }
 }
 
-fn checkpoint_paths(out: &Path) -> (PathBuf, PathBuf, PathBuf) {
+/// Beside the model file `out`: the checkpoint's live weights, optimiser state, run state and
+/// moving average of the weights.
+fn checkpoint_paths(out: &Path) -> [PathBuf; 4] {
     let with = |ext: &str| {
         let mut p = out.as_os_str().to_owned();
         p.push(ext);
         PathBuf::from(p)
     };
-    (with(".checkpoint.safetensors"), with(".checkpoint.optim"), with(".checkpoint.json"))
+    [with(".checkpoint.safetensors"), with(".checkpoint.optim"), with(".checkpoint.json"), with(".checkpoint.average.safetensors")]
 }
 
 /// Trains on `train`, early-stops on `val`, writes the best model to `out` (and a checkpoint
@@ -264,7 +275,7 @@ pub fn train(
     }
     let prior_val_nll = mean_nll(val, |s, window| Ok(window.crop(&config.prior.cost(&s.features))), &config.mdp)?;
 
-    let (ckpt_model, ckpt_optim, ckpt_state) = checkpoint_paths(out);
+    let [ckpt_model, ckpt_optim, ckpt_state, ckpt_average] = checkpoint_paths(out);
     // Burn seeds its initialisers from its own RNG.
     device.seed(config.seed);
     let adam = || AdamConfig::new().with_weight_decay(Some(WeightDecayConfig::new(config.weight_decay))).init();
@@ -279,6 +290,14 @@ pub fn train(
     };
 
     let pretrain_epochs = if config.mode == Mode::Pretrained { config.pretrain_epochs } else { 0 };
+    // The moving average starts with the first MEDIRL (or oracle) step, from the weights it
+    // takes.
+    let averaging = config.average_decay > 0.0;
+    let mut average = if resume && averaging && state.pretrain_done >= pretrain_epochs && state.medirl_done > 0 {
+        Some(CostModel::load(&ckpt_average, device)?.net)
+    } else {
+        None
+    };
     if config.mode == Mode::Supervised {
         for (set, name) in [(train, "training"), (val, "validation")] {
             if set.get(0)?.truth.is_none() {
@@ -313,14 +332,25 @@ pub fn train(
         let start = std::time::Instant::now();
         order.shuffle(&mut rng);
         progress.start_epoch(phase, epoch, train.len());
-        let train_loss = train_epoch(&mut model, &mut optim, train, &order, pretraining, config, progress)?;
+        if averaging && !pretraining && average.is_none() {
+            average = Some(model.net.clone());
+        }
+        let train_loss = train_epoch(&mut model, &mut optim, average.as_mut(), train, &order, pretraining, config, progress)?;
         let samples_per_second = train.len() as f32 / start.elapsed().as_secs_f32();
         progress.validate(val.len());
-        let val_nll = validation_nll(&model, val, &config.mdp)?;
+        model.header.training.pretrain_epochs = state.pretrain_done + pretraining as usize;
+        model.header.training.epochs = state.medirl_done + !pretraining as usize;
+        // What the epoch is judged by and, if best, saved: the moving average when there is one.
+        let mut judged = CostModel {
+            header: model.header.clone(),
+            net: average.clone().unwrap_or_else(|| model.net.clone()),
+            device: model.device.clone(),
+        };
+        let val_nll = validation_nll(&judged, val, &config.mdp)?;
         // The best model is judged during MEDIRL only (pretraining targets the prior, not the
         // demonstrations), by validation NLL; the oracle by its own target, the truth.
         let score = match config.mode {
-            Mode::Supervised => validation_truth_mse(&model, val)?,
+            Mode::Supervised => validation_truth_mse(&judged, val)?,
             Mode::Scratch | Mode::Pretrained => val_nll,
         };
         let best = !pretraining && state.best_score.is_none_or(|b| score < b);
@@ -336,12 +366,11 @@ pub fn train(
                 state.bad_epochs += 1;
             }
         }
-        model.header.training.pretrain_epochs = state.pretrain_done;
-        model.header.training.epochs = state.medirl_done;
-        model.header.training.best_val_nll = state.best_val_nll;
         if best {
-            calibrate(&mut model, train, config)?;
-            model.save(out)?;
+            judged.header.training.best_val_nll = state.best_val_nll;
+            judged.header.training.average_decay = average.is_some().then_some(config.average_decay);
+            calibrate(&mut judged, train, config)?;
+            judged.save(out)?;
         }
         let report = EpochReport {
             phase: phase.into(),
@@ -355,6 +384,9 @@ pub fn train(
         progress.end_epoch(&report);
         state.history.push(report);
         model.save(&ckpt_model)?;
+        if let Some(net) = &average {
+            CostModel { header: model.header.clone(), net: net.clone(), device: model.device.clone() }.save(&ckpt_average)?;
+        }
         optim.save(&ckpt_optim).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
         std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises"))
             .map_err(|e| checkpoint_error(&ckpt_state, e))?;
@@ -392,10 +424,12 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
 }
 
 /// One pass over the training samples in `order`, a step per batch (of the pretraining or of
-/// the mode); the mean training loss.
+/// the mode), each moving `average` (if any) towards the new weights; the mean training loss.
+#[allow(clippy::too_many_arguments)]
 fn train_epoch(
     model: &mut CostModel,
     optim: &mut ModuleOptimizer,
+    mut average: Option<&mut MsFcn>,
     train: &dyn SampleSet,
     order: &[usize],
     pretraining: bool,
@@ -412,6 +446,9 @@ fn train_epoch(
             Mode::Scratch | Mode::Pretrained => medirl_step(model, optim, &samples, config)?,
         };
         model.net = net;
+        if let Some(average) = average.as_deref_mut() {
+            *average = average.clone().averaged_towards(&model.net, config.average_decay);
+        }
         loss_sum += loss * samples.len() as f32;
         progress.batch(loss, samples.len());
     }

@@ -268,6 +268,29 @@ fn validation_drives_of_other_places_replace_the_validation_share() {
 }
 
 #[test]
+fn the_moving_average_of_the_weights_is_judged_saved_and_resumed() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, split, dataset) = split();
+    let config =
+        TrainConfig { mode: Mode::Scratch, epochs: 2, average_decay: 0.9, dataset: dataset.clone(), seed: 5, ..Default::default() };
+    let device = irl_costmap::device().autodiff();
+    let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
+    let at = |name: &str| dir.path().join(name);
+    let averaged = train(&config, &split.train, &split.val, &at("averaged.safetensors"), false, &device, &mut Quiet).unwrap();
+    let live_config = TrainConfig { average_decay: 0.0, ..config.clone() };
+    let live = train(&live_config, &split.train, &split.val, &at("live.safetensors"), false, &device, &mut Quiet).unwrap();
+    assert_eq!(averaged.history[0].train_loss, live.history[0].train_loss, "the average leaves the steps as they were");
+    assert_ne!(averaged.history[0].val_nll, live.history[0].val_nll, "the average is validated, not the live weights");
+    let header = |name: &str| CostModel::load(&at(name), &irl_costmap::device()).unwrap().header.training;
+    assert_eq!((header("averaged.safetensors").average_decay, header("live.safetensors").average_decay), (Some(0.9), None));
+    // One epoch, then resumed: the same second epoch as without the interruption.
+    let first = TrainConfig { epochs: 1, ..config.clone() };
+    train(&first, &split.train, &split.val, &at("resumed.safetensors"), false, &device, &mut Quiet).unwrap();
+    let resumed = train(&config, &split.train, &split.val, &at("resumed.safetensors"), true, &device, &mut Quiet).unwrap();
+    assert_eq!(resumed.history[1].val_nll, averaged.history[1].val_nll, "the average resumes from the checkpoint");
+}
+
+#[test]
 fn training_resumes_from_its_checkpoint() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("resumed.safetensors");
@@ -282,4 +305,10 @@ fn training_resumes_from_its_checkpoint() {
     assert_eq!(resumed.history.len(), 2, "one epoch more, not two from scratch");
     assert_eq!(resumed.history[0].val_nll, first.history[0].val_nll, "the first epoch is kept, not redone");
     assert_eq!(CostModel::load(&out, &irl_costmap::device()).unwrap().header.training.epochs, if resumed.history[1].best { 2 } else { 1 });
+    // The optimiser's state comes back with the weights: the same second epoch as without the
+    // interruption (its Adam moments once stayed behind, keyed by parameter ids that a loaded
+    // model did not have).
+    let straight = train(&more, &split.train, &split.val, &dir.path().join("straight.safetensors"), false, &device, &mut Quiet).unwrap();
+    let epoch2 = |h: &[EpochReport]| (h[1].train_loss, h[1].val_nll);
+    assert_eq!(epoch2(&resumed.history), epoch2(&straight.history));
 }

@@ -21,7 +21,7 @@ pub use cpu::{CpuNet, ForwardPass};
 
 use crate::grid::{AccumulationConfig, FeatureGrid, GridSpec, Window, CHANNELS};
 use crate::mdp::MdpConfig;
-use burn::module::Module;
+use burn::module::{Module, Param, ParamId};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::interpolate::{Interpolate2d, Interpolate2dConfig, InterpolateMode};
 use burn::nn::pool::{MaxPool2d, MaxPool2dConfig};
@@ -78,16 +78,25 @@ impl Default for MsFcnConfig {
 
 impl MsFcnConfig {
     pub fn init(&self, device: &Device) -> MsFcn {
-        let conv = |i, o, k| Conv2dConfig::new([i, o], [k, k]).with_padding(PaddingConfig2d::Same).init(device);
+        // Parameter ids by place, not burn's random ones: the optimiser's state is keyed by
+        // them, and a network loaded from a checkpoint must find its own again.
+        let conv = |i, o, k, place: u64| {
+            let mut conv = Conv2dConfig::new([i, o], [k, k]).with_padding(PaddingConfig2d::Same).init(device);
+            conv.weight.id = ParamId::from(2 * place);
+            if let Some(bias) = &mut conv.bias {
+                bias.id = ParamId::from(2 * place + 1);
+            }
+            conv
+        };
         let w = self.width;
         MsFcn {
-            full_5x5: conv(self.in_channels, w, 5),
-            full_3x3: conv(w, w, 3),
+            full_5x5: conv(self.in_channels, w, 5, 1),
+            full_3x3: conv(w, w, 3, 2),
             pool: MaxPool2dConfig::new([2, 2]).init(),
-            coarse_3x3_a: conv(w, w, 3),
-            coarse_3x3_b: conv(w, w, 3),
-            mix_1x1: conv(2 * w, w, 1),
-            out_1x1: conv(w, 1, 1),
+            coarse_3x3_a: conv(w, w, 3, 3),
+            coarse_3x3_b: conv(w, w, 3, 4),
+            mix_1x1: conv(2 * w, w, 1, 5),
+            out_1x1: conv(w, 1, 1, 6),
             activation: self.activation,
         }
     }
@@ -132,6 +141,30 @@ impl MsFcn {
 }
 
 impl MsFcn {
+    /// These weights moved `1 - decay` of the way to `live`'s: one step of the exponential
+    /// moving average of the weights that training judges and saves
+    /// ([`crate::train::TrainConfig::average_decay`]). Never differentiated: detached.
+    pub fn averaged_towards(self, live: &MsFcn, decay: f32) -> MsFcn {
+        fn blend<const D: usize>(average: Param<Tensor<D>>, live: &Param<Tensor<D>>, decay: f32) -> Param<Tensor<D>> {
+            average.map(|a| a.detach().mul_scalar(decay).add(live.val().detach().mul_scalar(1.0 - decay)))
+        }
+        let conv = |average: Conv2d, live: &Conv2d| Conv2d {
+            weight: blend(average.weight, &live.weight, decay),
+            bias: average.bias.zip(live.bias.as_ref()).map(|(a, l)| blend(a, l, decay)),
+            ..average
+        };
+        MsFcn {
+            full_5x5: conv(self.full_5x5, &live.full_5x5),
+            full_3x3: conv(self.full_3x3, &live.full_3x3),
+            pool: self.pool,
+            coarse_3x3_a: conv(self.coarse_3x3_a, &live.coarse_3x3_a),
+            coarse_3x3_b: conv(self.coarse_3x3_b, &live.coarse_3x3_b),
+            mix_1x1: conv(self.mix_1x1, &live.mix_1x1),
+            out_1x1: conv(self.out_1x1, &live.out_1x1),
+            activation: self.activation,
+        }
+    }
+
     /// Each convolution with its name and its part of `grads`.
     fn convolutions_with<'a>(&'a self, grads: &'a NetGradients) -> [(&'static str, &'a Conv2d, &'a ConvGradient); 6] {
         [
@@ -364,6 +397,10 @@ pub struct TrainingRecord {
     /// (`threshold_recall`); absent for a fixed threshold and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold_recall: Option<f32>,
+    /// The decay of the moving average of the weights that was judged and saved
+    /// (`average_decay`); absent when the live weights were, and in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub average_decay: Option<f32>,
 }
 
 /// Version 2: accumulated grids (the `recency` channel, `accumulation`) and a `free_level`.
@@ -565,5 +602,26 @@ mod tests {
             assert_eq!(RangeOffsets::bucket(x, y, 2.0).1, sector, "({x}, {y})");
         }
         assert_eq!(RangeOffsets::bucket(30.0, 0.0, 30.0), (RANGE_BANDS - 1, 0), "beyond 16 m: the last band");
+    }
+
+    #[test]
+    fn averaging_moves_every_weight_the_decay_s_complement_of_the_way() {
+        let device = crate::device();
+        let config = MsFcnConfig::default();
+        let (average, live) = (config.init(&device), config.init(&device));
+        let values = |net: &MsFcn| -> Vec<f32> {
+            let convs = [&net.full_5x5, &net.full_3x3, &net.coarse_3x3_a, &net.coarse_3x3_b, &net.mix_1x1, &net.out_1x1];
+            let data = |t: Tensor<1>| t.into_data().try_to_vec::<f32>().unwrap();
+            convs.iter().flat_map(|c| [data(c.weight.val().flatten(0, 3)), data(c.bias.as_ref().unwrap().val())].concat()).collect()
+        };
+        let (a, l) = (values(&average), values(&live));
+        let farthest = |x: &[f32], y: &[f32]| x.iter().zip(y).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+        let expected: Vec<f32> = a.iter().zip(&l).map(|(a, l)| 0.75 * a + 0.25 * l).collect();
+        let moved = values(&average.clone().averaged_towards(&live, 0.75));
+        assert_eq!(moved.len(), a.len());
+        assert!(farthest(&moved, &expected) < 1e-7, "decay 0.75: {}", farthest(&moved, &expected));
+        assert!(farthest(&a, &l) > 0.01, "two initialisations differ");
+        assert_eq!(values(&average.clone().averaged_towards(&live, 0.0)), l, "decay 0: the live weights");
+        assert!(farthest(&values(&live.clone().averaged_towards(&live, 0.9)), &l) < 1e-7, "the average of one net is itself");
     }
 }
