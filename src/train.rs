@@ -80,11 +80,12 @@ pub struct TrainConfig {
     pub batch_size: usize,
     /// MEDIRL epochs without a better validation NLL before stopping.
     pub patience: usize,
-    /// With a decay in (0, 1), each MEDIRL (or oracle) step also moves an exponential moving
-    /// average of the weights `1 - decay` of the way to them, and the average, not the live
-    /// weights, is validated and saved: it smooths the step-to-step wander that early
-    /// stopping otherwise picks from. 0: the live weights.
-    pub average_decay: f32,
+    /// Above 0, each MEDIRL (or oracle) step also moves an exponential moving average of the
+    /// weights towards them, over a horizon of this many epochs (a decay per step of
+    /// exp(-1 / (average_epochs * steps per epoch)), so that it means the same on any data
+    /// size), and the average, not the live weights, is validated and saved: it smooths the
+    /// step-to-step wander that early stopping otherwise picks from. 0: the live weights.
+    pub average_epochs: f32,
     pub seed: u64,
     /// Cost at and above which the node publishes a cell as lethal; absent: calibrated on the
     /// training demonstrations (see `threshold_recall`).
@@ -114,7 +115,7 @@ impl Default for TrainConfig {
             weight_decay: 1e-5,
             batch_size: 4,
             patience: 8,
-            average_decay: 0.0,
+            average_epochs: 0.0,
             seed: 0,
             threshold: None,
             threshold_recall: 0.85,
@@ -212,8 +213,8 @@ impl TrainConfig {
         if let Some(t) = self.threshold.filter(|t| !(*t > 0.0 && *t <= 1.0)) {
             return Err(TrainError::Config(format!("threshold {t} must be in (0, 1]")));
         }
-        if !(0.0..1.0).contains(&self.average_decay) {
-            return Err(TrainError::Config(format!("average_decay {} must be in [0, 1)", self.average_decay)));
+        if !(self.average_epochs >= 0.0 && self.average_epochs.is_finite()) {
+            return Err(TrainError::Config(format!("average_epochs {} must be 0 or more", self.average_epochs)));
         }
         if !(self.threshold_recall > 0.0 && self.threshold_recall <= 1.0) {
             return Err(TrainError::Config(format!("threshold_recall {} must be in (0, 1]", self.threshold_recall)));
@@ -292,7 +293,8 @@ pub fn train(
     let pretrain_epochs = if config.mode == Mode::Pretrained { config.pretrain_epochs } else { 0 };
     // The moving average starts with the first MEDIRL (or oracle) step, from the weights it
     // takes.
-    let averaging = config.average_decay > 0.0;
+    let averaging = config.average_epochs > 0.0;
+    let decay = (-1.0 / (config.average_epochs * train.len().div_ceil(config.batch_size) as f32)).exp();
     let mut average = if resume && averaging && state.pretrain_done >= pretrain_epochs && state.medirl_done > 0 {
         Some(CostModel::load(&ckpt_average, device)?.net)
     } else {
@@ -335,7 +337,8 @@ pub fn train(
         if averaging && !pretraining && average.is_none() {
             average = Some(model.net.clone());
         }
-        let train_loss = train_epoch(&mut model, &mut optim, average.as_mut(), train, &order, pretraining, config, progress)?;
+        let average_with = average.as_mut().map(|net| (net, decay));
+        let train_loss = train_epoch(&mut model, &mut optim, average_with, train, &order, pretraining, config, progress)?;
         let samples_per_second = train.len() as f32 / start.elapsed().as_secs_f32();
         progress.validate(val.len());
         model.header.training.pretrain_epochs = state.pretrain_done + pretraining as usize;
@@ -368,7 +371,7 @@ pub fn train(
         }
         if best {
             judged.header.training.best_val_nll = state.best_val_nll;
-            judged.header.training.average_decay = average.is_some().then_some(config.average_decay);
+            judged.header.training.average_decay = average.is_some().then_some(decay);
             calibrate(&mut judged, train, config)?;
             judged.save(out)?;
         }
@@ -384,8 +387,8 @@ pub fn train(
         progress.end_epoch(&report);
         state.history.push(report);
         model.save(&ckpt_model)?;
-        if let Some(net) = &average {
-            CostModel { header: model.header.clone(), net: net.clone(), device: model.device.clone() }.save(&ckpt_average)?;
+        if average.is_some() {
+            judged.save(&ckpt_average)?;
         }
         optim.save(&ckpt_optim).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
         std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises"))
@@ -424,12 +427,13 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
 }
 
 /// One pass over the training samples in `order`, a step per batch (of the pretraining or of
-/// the mode), each moving `average` (if any) towards the new weights; the mean training loss.
+/// the mode), each moving `average` (if any, with its decay) towards the new weights; the mean
+/// training loss.
 #[allow(clippy::too_many_arguments)]
 fn train_epoch(
     model: &mut CostModel,
     optim: &mut ModuleOptimizer,
-    mut average: Option<&mut MsFcn>,
+    mut average: Option<(&mut MsFcn, f32)>,
     train: &dyn SampleSet,
     order: &[usize],
     pretraining: bool,
@@ -446,8 +450,8 @@ fn train_epoch(
             Mode::Scratch | Mode::Pretrained => medirl_step(model, optim, &samples, config)?,
         };
         model.net = net;
-        if let Some(average) = average.as_deref_mut() {
-            *average = average.clone().averaged_towards(&model.net, config.average_decay);
+        if let Some((average, decay)) = average.as_mut() {
+            **average = average.clone().averaged_towards(&model.net, *decay);
         }
         loss_sum += loss * samples.len() as f32;
         progress.batch(loss, samples.len());

@@ -272,17 +272,21 @@ fn the_moving_average_of_the_weights_is_judged_saved_and_resumed() {
     let dir = tempfile::tempdir().unwrap();
     let (_, split, dataset) = split();
     let config =
-        TrainConfig { mode: Mode::Scratch, epochs: 2, average_decay: 0.9, dataset: dataset.clone(), seed: 5, ..Default::default() };
+        TrainConfig { mode: Mode::Scratch, epochs: 2, average_epochs: 0.5, dataset: dataset.clone(), seed: 5, ..Default::default() };
     let device = irl_costmap::device().autodiff();
     let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
     let at = |name: &str| dir.path().join(name);
     let averaged = train(&config, &split.train, &split.val, &at("averaged.safetensors"), false, &device, &mut Quiet).unwrap();
-    let live_config = TrainConfig { average_decay: 0.0, ..config.clone() };
+    let live_config = TrainConfig { average_epochs: 0.0, ..config.clone() };
     let live = train(&live_config, &split.train, &split.val, &at("live.safetensors"), false, &device, &mut Quiet).unwrap();
     assert_eq!(averaged.history[0].train_loss, live.history[0].train_loss, "the average leaves the steps as they were");
     assert_ne!(averaged.history[0].val_nll, live.history[0].val_nll, "the average is validated, not the live weights");
     let header = |name: &str| CostModel::load(&at(name), &irl_costmap::device()).unwrap().header.training;
-    assert_eq!((header("averaged.safetensors").average_decay, header("live.safetensors").average_decay), (Some(0.9), None));
+    // Half an epoch of its steps: each step keeps exp(-1 / (0.5 steps)) of the average.
+    let steps = Split::samples(&split.train).count().div_ceil(config.batch_size) as f32;
+    let decay = header("averaged.safetensors").average_decay.unwrap();
+    assert!((decay - (-2.0 / steps).exp()).abs() < 1e-6, "decay {decay} over {steps} steps per epoch");
+    assert_eq!(header("live.safetensors").average_decay, None);
     // One epoch, then resumed: the same second epoch as without the interruption.
     let first = TrainConfig { epochs: 1, ..config.clone() };
     train(&first, &split.train, &split.val, &at("resumed.safetensors"), false, &device, &mut Quiet).unwrap();

@@ -118,10 +118,10 @@ struct TrainArgs {
     lr: Option<f64>,
     #[arg(long)]
     batch_size: Option<usize>,
-    /// Validate and save an exponential moving average of the weights with this decay per
-    /// step (0: the live weights).
+    /// Validate and save an exponential moving average of the weights over this many epochs
+    /// (0: the live weights).
     #[arg(long)]
-    average_decay: Option<f32>,
+    average_epochs: Option<f32>,
     /// Seed of the initialisation and the shuffling.
     #[arg(long)]
     seed: Option<u64>,
@@ -467,7 +467,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     set_from_flag(&mut config.pretrain_cells, args.pretrain_cells);
     set_from_flag(&mut config.lr, args.lr);
     set_from_flag(&mut config.batch_size, args.batch_size);
-    set_from_flag(&mut config.average_decay, args.average_decay);
+    set_from_flag(&mut config.average_epochs, args.average_epochs);
     set_from_flag(&mut config.seed, args.seed);
     set_from_flag(&mut config.dataset.frame_stride, args.frame_stride);
     config.validate()?;

@@ -143,7 +143,7 @@ impl MsFcn {
 impl MsFcn {
     /// These weights moved `1 - decay` of the way to `live`'s: one step of the exponential
     /// moving average of the weights that training judges and saves
-    /// ([`crate::train::TrainConfig::average_decay`]). Never differentiated: detached.
+    /// ([`crate::train::TrainConfig::average_epochs`]). Never differentiated: detached.
     pub fn averaged_towards(self, live: &MsFcn, decay: f32) -> MsFcn {
         fn blend<const D: usize>(average: Param<Tensor<D>>, live: &Param<Tensor<D>>, decay: f32) -> Param<Tensor<D>> {
             average.map(|a| a.detach().mul_scalar(decay).add(live.val().detach().mul_scalar(1.0 - decay)))
@@ -397,8 +397,8 @@ pub struct TrainingRecord {
     /// (`threshold_recall`); absent for a fixed threshold and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold_recall: Option<f32>,
-    /// The decay of the moving average of the weights that was judged and saved
-    /// (`average_decay`); absent when the live weights were, and in older files.
+    /// The decay per step of the moving average of the weights that was judged and saved
+    /// (from `average_epochs`); absent when the live weights were, and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_decay: Option<f32>,
 }
