@@ -10,7 +10,8 @@ costmap_train:
     weight_decay: 0.00001   # Adam weight decay
     batch_size: 4           # demonstrations per step
     patience: 8             # MEDIRL epochs without a better validation NLL before stopping
-    average_epochs: 0.0     # > 0: validate and save a moving average of the weights over this many epochs
+    average_epochs: 0.71    # > 0: validate and save a moving average of the weights over this many epochs
+                            # (E54: held-out NLL 0.4-0.8 nats better, 11 of 12 runs); 0: the live weights
     seed: 0                 # initialisation and shuffling
     threshold_recall: 0.85  # the model file's lethal threshold is set just above the costliest cell of
                             # this share of the training demonstrations (the node's lethal = costlier

@@ -9,7 +9,7 @@ use crate::grid::{channel, range, FeatureGrid, Window, CHANNELS};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::{
     input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, RangeOffsets,
-    TrainingRecord, FORMAT, RANGE_BAND, RANGE_BANDS, RANGE_SECTORS,
+    TrainingRecord, WeightAverage, FORMAT, RANGE_BAND, RANGE_BANDS, RANGE_SECTORS,
 };
 use crate::pipeline::OutputConfig;
 use crate::prior::PriorConfig;
@@ -84,7 +84,8 @@ pub struct TrainConfig {
     /// weights towards them, over a horizon of this many epochs (a decay per step of
     /// exp(-1 / (average_epochs * steps per epoch)), so that it means the same on any data
     /// size), and the average, not the live weights, is validated and saved: it smooths the
-    /// step-to-step wander that early stopping otherwise picks from. 0: the live weights.
+    /// step-to-step wander that early stopping otherwise picks from (E54: 0.71 cut it by 60 %
+    /// and the held-out NLL by 0.4-0.8 nats, in 11 of 12 runs). 0: the live weights.
     pub average_epochs: f32,
     pub seed: u64,
     /// Cost at and above which the node publishes a cell as lethal; absent: calibrated on the
@@ -115,7 +116,7 @@ impl Default for TrainConfig {
             weight_decay: 1e-5,
             batch_size: 4,
             patience: 8,
-            average_epochs: 0.0,
+            average_epochs: 0.71,
             seed: 0,
             threshold: None,
             threshold_recall: 0.85,
@@ -296,7 +297,7 @@ pub fn train(
     let averaging = config.average_epochs > 0.0;
     let decay = (-1.0 / (config.average_epochs * train.len().div_ceil(config.batch_size) as f32)).exp();
     let mut average = if resume && averaging && state.pretrain_done >= pretrain_epochs && state.medirl_done > 0 {
-        Some(CostModel::load(&ckpt_average, device)?.net)
+        Some(WeightAverage::new(&CostModel::load(&ckpt_average, device)?.net))
     } else {
         None
     };
@@ -335,9 +336,9 @@ pub fn train(
         order.shuffle(&mut rng);
         progress.start_epoch(phase, epoch, train.len());
         if averaging && !pretraining && average.is_none() {
-            average = Some(model.net.clone());
+            average = Some(WeightAverage::new(&model.net));
         }
-        let average_with = average.as_mut().map(|net| (net, decay));
+        let average_with = average.as_mut().map(|average| (average, decay));
         let train_loss = train_epoch(&mut model, &mut optim, average_with, train, &order, pretraining, config, progress)?;
         let samples_per_second = train.len() as f32 / start.elapsed().as_secs_f32();
         progress.validate(val.len());
@@ -346,7 +347,7 @@ pub fn train(
         // What the epoch is judged by and, if best, saved: the moving average when there is one.
         let mut judged = CostModel {
             header: model.header.clone(),
-            net: average.clone().unwrap_or_else(|| model.net.clone()),
+            net: average.as_ref().map_or_else(|| model.net.clone(), WeightAverage::net),
             device: model.device.clone(),
         };
         let val_nll = validation_nll(&judged, val, &config.mdp)?;
@@ -433,7 +434,7 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
 fn train_epoch(
     model: &mut CostModel,
     optim: &mut ModuleOptimizer,
-    mut average: Option<(&mut MsFcn, f32)>,
+    mut average: Option<(&mut WeightAverage, f32)>,
     train: &dyn SampleSet,
     order: &[usize],
     pretraining: bool,
@@ -451,7 +452,7 @@ fn train_epoch(
         };
         model.net = net;
         if let Some((average, decay)) = average.as_mut() {
-            **average = average.clone().averaged_towards(&model.net, *decay);
+            average.update(&model.net, *decay);
         }
         loss_sum += loss * samples.len() as f32;
         progress.batch(loss, samples.len());

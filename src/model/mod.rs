@@ -140,31 +140,60 @@ impl MsFcn {
     }
 }
 
-impl MsFcn {
-    /// These weights moved `1 - decay` of the way to `live`'s: one step of the exponential
-    /// moving average of the weights that training judges and saves
-    /// ([`crate::train::TrainConfig::average_epochs`]). Never differentiated: detached.
-    pub fn averaged_towards(self, live: &MsFcn, decay: f32) -> MsFcn {
-        fn blend<const D: usize>(average: Param<Tensor<D>>, live: &Param<Tensor<D>>, decay: f32) -> Param<Tensor<D>> {
-            average.map(|a| a.detach().mul_scalar(decay).add(live.val().detach().mul_scalar(1.0 - decay)))
-        }
-        let conv = |average: Conv2d, live: &Conv2d| Conv2d {
-            weight: blend(average.weight, &live.weight, decay),
-            bias: average.bias.zip(live.bias.as_ref()).map(|(a, l)| blend(a, l, decay)),
-            ..average
-        };
-        MsFcn {
-            full_5x5: conv(self.full_5x5, &live.full_5x5),
-            full_3x3: conv(self.full_3x3, &live.full_3x3),
-            pool: self.pool,
-            coarse_3x3_a: conv(self.coarse_3x3_a, &live.coarse_3x3_a),
-            coarse_3x3_b: conv(self.coarse_3x3_b, &live.coarse_3x3_b),
-            mix_1x1: conv(self.mix_1x1, &live.mix_1x1),
-            out_1x1: conv(self.out_1x1, &live.out_1x1),
-            activation: self.activation,
+/// An exponential moving average of a network's weights, the one training judges and saves
+/// ([`crate::train::TrainConfig::average_epochs`]). Kept as plain numbers: an update is one copy
+/// of the live weights out of burn and a multiply-add per weight, where blending burn tensors
+/// took five tensor ops per parameter every step (about a tenth of a step).
+#[derive(Debug, Clone)]
+pub struct WeightAverage {
+    /// The shapes, ids and activation the averaged weights are put back into.
+    net: MsFcn,
+    /// Every float parameter's values, in the order burn visits them.
+    values: Vec<Vec<f32>>,
+}
+
+impl WeightAverage {
+    /// An average that starts at `net`'s weights.
+    pub fn new(net: &MsFcn) -> WeightAverage {
+        WeightAverage { net: net.clone(), values: weights_of(net) }
+    }
+
+    /// Moves every weight `1 - decay` of the way to `live`'s.
+    pub fn update(&mut self, live: &MsFcn, decay: f32) {
+        for (average, live) in self.values.iter_mut().zip(weights_of(live)) {
+            for (a, l) in average.iter_mut().zip(live) {
+                *a = decay * *a + (1.0 - decay) * l;
+            }
         }
     }
 
+    /// The averaged weights as a network.
+    pub fn net(&self) -> MsFcn {
+        struct Write<'a>(std::slice::Iter<'a, Vec<f32>>);
+        impl burn::module::ModuleMapper for Write<'_> {
+            fn map_float<const D: usize>(&mut self, param: Param<Tensor<D>>) -> Param<Tensor<D>> {
+                let values = self.0.next().expect("one value list per parameter").clone();
+                param.map(|t| Tensor::from_data(TensorData::new(values, t.shape()), &t.device()))
+            }
+        }
+        self.net.clone().map(&mut Write(self.values.iter()))
+    }
+}
+
+/// Every float parameter's values of `net`, in the order burn visits them.
+fn weights_of(net: &MsFcn) -> Vec<Vec<f32>> {
+    struct Read(Vec<Vec<f32>>);
+    impl burn::module::ModuleVisitor for Read {
+        fn visit_float<const D: usize>(&mut self, param: &Param<Tensor<D>>) {
+            self.0.push(param.val().into_data().try_to_vec::<f32>().expect("f32 weights"));
+        }
+    }
+    let mut read = Read(Vec::new());
+    net.visit(&mut read);
+    read.0
+}
+
+impl MsFcn {
     /// Each convolution with its name and its part of `grads`.
     fn convolutions_with<'a>(&'a self, grads: &'a NetGradients) -> [(&'static str, &'a Conv2d, &'a ConvGradient); 6] {
         [
@@ -608,20 +637,27 @@ mod tests {
     fn averaging_moves_every_weight_the_decay_s_complement_of_the_way() {
         let device = crate::device();
         let config = MsFcnConfig::default();
-        let (average, live) = (config.init(&device), config.init(&device));
-        let values = |net: &MsFcn| -> Vec<f32> {
-            let convs = [&net.full_5x5, &net.full_3x3, &net.coarse_3x3_a, &net.coarse_3x3_b, &net.mix_1x1, &net.out_1x1];
-            let data = |t: Tensor<1>| t.into_data().try_to_vec::<f32>().unwrap();
-            convs.iter().flat_map(|c| [data(c.weight.val().flatten(0, 3)), data(c.bias.as_ref().unwrap().val())].concat()).collect()
-        };
-        let (a, l) = (values(&average), values(&live));
+        let (start, live) = (config.init(&device), config.init(&device));
+        let (a, l) = (weights_of(&start).concat(), weights_of(&live).concat());
+        assert_eq!(a.len(), 8 * 16 * 25 + 3 * 16 * 16 * 9 + 32 * 16 + 16 + 5 * 16 + 1, "every weight and bias");
         let farthest = |x: &[f32], y: &[f32]| x.iter().zip(y).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
-        let expected: Vec<f32> = a.iter().zip(&l).map(|(a, l)| 0.75 * a + 0.25 * l).collect();
-        let moved = values(&average.clone().averaged_towards(&live, 0.75));
-        assert_eq!(moved.len(), a.len());
-        assert!(farthest(&moved, &expected) < 1e-7, "decay 0.75: {}", farthest(&moved, &expected));
         assert!(farthest(&a, &l) > 0.01, "two initialisations differ");
-        assert_eq!(values(&average.clone().averaged_towards(&live, 0.0)), l, "decay 0: the live weights");
-        assert!(farthest(&values(&live.clone().averaged_towards(&live, 0.9)), &l) < 1e-7, "the average of one net is itself");
+        let averaged = |decay: f32| {
+            let mut average = WeightAverage::new(&start);
+            average.update(&live, decay);
+            weights_of(&average.net()).concat()
+        };
+        let expected: Vec<f32> = a.iter().zip(&l).map(|(a, l)| 0.75 * a + 0.25 * l).collect();
+        assert!(farthest(&averaged(0.75), &expected) < 1e-7, "decay 0.75: {}", farthest(&averaged(0.75), &expected));
+        assert_eq!(averaged(0.0), l, "decay 0: the live weights");
+        assert_eq!(averaged(1.0), a, "decay 1: the start");
+        // The network put back computes with the averaged weights, under the same ids.
+        let mut to_itself = WeightAverage::new(&live);
+        to_itself.update(&live, 0.9);
+        let x = Tensor::<4>::random([1, 8, 12, 12], burn::tensor::Distribution::Normal(0.0, 1.0), &device);
+        let (ours, theirs) = (to_itself.net().forward(x.clone()), live.forward(x));
+        let gap: f32 = (ours - theirs).abs().max().into_scalar();
+        assert!(gap < 1e-6, "the average of one net computes as it does: {gap}");
+        assert_eq!(to_itself.net().full_5x5.weight.id, live.full_5x5.weight.id);
     }
 }
