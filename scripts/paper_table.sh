@@ -9,7 +9,8 @@
 # regression, then MEDIRL) and the supervised oracle (regression to the ground truth: what the
 # features allow, never shipped), evaluated side by side; then the seeds pooled (paired
 # bootstrap intervals over all their held-out demonstrations). MEDIRL runs at most 24 epochs
-# (the default patience, 8, seldom ends it sooner: about 83 min in all); the oracle 6: its fit
+# (patience 8 may end a run sooner: at 8987fb4 seed 31's two stopped at 12 and 14; 92 min in
+# all, with 8-29 % of the CPU lost to steal); the oracle 6: its fit
 # to the truth improves by under 2 % an epoch after the 6th, so it would use any budget, and its
 # whole-grid regression is the costliest training.
 # SEEDS="21" runs one seed; TRAIN_PARAMS=FILE trains with that parameter file instead of
