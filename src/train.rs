@@ -257,17 +257,37 @@ fn checkpoint_paths(out: &Path) -> [PathBuf; 4] {
     [with(".checkpoint.safetensors"), with(".checkpoint.optim"), with(".checkpoint.json"), with(".checkpoint.average.safetensors")]
 }
 
-/// Trains on `train`, early-stops on `val`, writes the best model to `out` (and a checkpoint
-/// beside it each epoch). With `resume`, continues from that checkpoint.
+/// Where a run writes, and how it starts.
+#[derive(Debug, Clone, Copy)]
+pub struct RunFiles<'a> {
+    /// The best model; the checkpoint lies beside it.
+    pub out: &'a Path,
+    /// Continue from that checkpoint.
+    pub resume: bool,
+    /// A folder for every MEDIRL (or oracle) epoch's model, `epoch_NN.safetensors`, calibrated
+    /// as the best one is: how the map changes with the epochs (E56: the ranking against the
+    /// truth peaks well before the likelihood does).
+    pub epoch_models: Option<&'a Path>,
+}
+
+impl<'a> RunFiles<'a> {
+    /// A fresh run writing its best model to `out`, and nothing else but the checkpoint.
+    pub fn to(out: &'a Path) -> RunFiles<'a> {
+        RunFiles { out, resume: false, epoch_models: None }
+    }
+}
+
+/// Trains on `train`, early-stops on `val`, writes the best model to `files.out` (and a
+/// checkpoint beside it each epoch). With `files.resume`, continues from that checkpoint.
 pub fn train(
     config: &TrainConfig,
     train: &dyn SampleSet,
     val: &dyn SampleSet,
-    out: &Path,
-    resume: bool,
+    files: &RunFiles,
     device: &Device,
     progress: &mut dyn Progress,
 ) -> Result<TrainOutcome, TrainError> {
+    let (out, resume) = (files.out, files.resume);
     config.validate()?;
     if train.is_empty() {
         return Err(TrainError::Empty("training"));
@@ -278,6 +298,9 @@ pub fn train(
     let prior_val_nll = mean_nll(val, |s, window| Ok(window.crop(&config.prior.cost(&s.features))), &config.mdp)?;
 
     let [ckpt_model, ckpt_optim, ckpt_state, ckpt_average] = checkpoint_paths(out);
+    if let Some(dir) = files.epoch_models {
+        std::fs::create_dir_all(dir).map_err(|e| checkpoint_error(dir, e))?;
+    }
     // Burn seeds its initialisers from its own RNG.
     device.seed(config.seed);
     let adam = || AdamConfig::new().with_weight_decay(Some(WeightDecayConfig::new(config.weight_decay))).init();
@@ -370,11 +393,17 @@ pub fn train(
                 state.bad_epochs += 1;
             }
         }
-        if best {
-            judged.header.training.best_val_nll = state.best_val_nll;
+        let kept = files.epoch_models.filter(|_| !pretraining);
+        if best || kept.is_some() {
+            judged.header.training.best_val_nll = if best { state.best_val_nll } else { None };
             judged.header.training.average_decay = average.is_some().then_some(decay);
             calibrate(&mut judged, train, config)?;
+        }
+        if best {
             judged.save(out)?;
+        }
+        if let Some(dir) = kept {
+            judged.save(&dir.join(format!("epoch_{:02}.safetensors", state.medirl_done)))?;
         }
         let report = EpochReport {
             phase: phase.into(),

@@ -8,7 +8,7 @@ use irl_costmap::grid::{channel, CHANNELS};
 use irl_costmap::model::{CostModel, ModelError};
 use irl_costmap::msgs::rosgraph_msgs::Clock;
 use irl_costmap::sim::{Scene, SimConfig};
-use irl_costmap::train::{train, EpochReport, Mode, Progress, TrainConfig};
+use irl_costmap::train::{train, EpochReport, Mode, Progress, RunFiles, TrainConfig};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -44,7 +44,7 @@ fn run(mode: Mode, out: &Path) -> irl_costmap::train::TrainOutcome {
     let (_, split, dataset) = split();
     let config = TrainConfig { mode, epochs: 3, pretrain_epochs: 2, patience: 3, dataset: dataset.clone(), ..Default::default() };
     let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
-    train(&config, &split.train, &split.val, out, false, &irl_costmap::device().autodiff(), &mut Quiet).unwrap()
+    train(&config, &split.train, &split.val, &RunFiles::to(out), &irl_costmap::device().autodiff(), &mut Quiet).unwrap()
 }
 
 /// Mean validation NLL of freshly initialised networks over `seeds`: where MEDIRL from scratch
@@ -276,9 +276,9 @@ fn the_moving_average_of_the_weights_is_judged_saved_and_resumed() {
     let device = irl_costmap::device().autodiff();
     let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
     let at = |name: &str| dir.path().join(name);
-    let averaged = train(&config, &split.train, &split.val, &at("averaged.safetensors"), false, &device, &mut Quiet).unwrap();
+    let averaged = train(&config, &split.train, &split.val, &RunFiles::to(&at("averaged.safetensors")), &device, &mut Quiet).unwrap();
     let live_config = TrainConfig { average_epochs: 0.0, ..config.clone() };
-    let live = train(&live_config, &split.train, &split.val, &at("live.safetensors"), false, &device, &mut Quiet).unwrap();
+    let live = train(&live_config, &split.train, &split.val, &RunFiles::to(&at("live.safetensors")), &device, &mut Quiet).unwrap();
     assert_eq!(averaged.history[0].train_loss, live.history[0].train_loss, "the average leaves the steps as they were");
     assert_ne!(averaged.history[0].val_nll, live.history[0].val_nll, "the average is validated, not the live weights");
     let header = |name: &str| CostModel::load(&at(name), &irl_costmap::device()).unwrap().header.training;
@@ -289,9 +289,43 @@ fn the_moving_average_of_the_weights_is_judged_saved_and_resumed() {
     assert_eq!(header("live.safetensors").average_decay, None);
     // One epoch, then resumed: the same second epoch as without the interruption.
     let first = TrainConfig { epochs: 1, ..config.clone() };
-    train(&first, &split.train, &split.val, &at("resumed.safetensors"), false, &device, &mut Quiet).unwrap();
-    let resumed = train(&config, &split.train, &split.val, &at("resumed.safetensors"), true, &device, &mut Quiet).unwrap();
+    train(&first, &split.train, &split.val, &RunFiles::to(&at("resumed.safetensors")), &device, &mut Quiet).unwrap();
+    let resumed = train(
+        &config,
+        &split.train,
+        &split.val,
+        &RunFiles { resume: true, ..RunFiles::to(&at("resumed.safetensors")) },
+        &device,
+        &mut Quiet,
+    )
+    .unwrap();
     assert_eq!(resumed.history[1].val_nll, averaged.history[1].val_nll, "the average resumes from the checkpoint");
+}
+
+#[test]
+fn every_epoch_s_model_is_kept_calibrated_on_request() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, epochs) = (dir.path().join("best.safetensors"), dir.path().join("epochs"));
+    let (_, split, dataset) = split();
+    let config =
+        TrainConfig { mode: Mode::Pretrained, epochs: 3, pretrain_epochs: 1, dataset: dataset.clone(), seed: 4, ..Default::default() };
+    let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
+    let files = RunFiles { epoch_models: Some(&epochs), ..RunFiles::to(&out) };
+    let outcome = train(&config, &split.train, &split.val, &files, &irl_costmap::device().autodiff(), &mut Quiet).unwrap();
+    let mut names: Vec<String> = std::fs::read_dir(&epochs).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(names, ["epoch_01.safetensors", "epoch_02.safetensors", "epoch_03.safetensors"], "MEDIRL's epochs, not the regression's");
+    let medirl: Vec<&EpochReport> = outcome.history.iter().filter(|r| r.phase == "medirl").collect();
+    let best = medirl.iter().rposition(|r| r.best).unwrap() + 1;
+    let read = |path: PathBuf| std::fs::read(path).unwrap();
+    assert_eq!(read(epochs.join(format!("epoch_{best:02}.safetensors"))), read(out.clone()), "the best epoch's file is the model's");
+    for (k, report) in medirl.iter().enumerate() {
+        let header = CostModel::load(&epochs.join(&names[k]), &irl_costmap::device()).unwrap().header;
+        assert_eq!(header.training.epochs, k + 1);
+        assert_eq!(header.training.best_val_nll, report.best.then_some(report.val_nll), "a best epoch's own validation NLL");
+        assert_eq!(header.training.threshold_recall, Some(config.threshold_recall), "calibrated");
+        assert!(header.free_level > 0.0 && header.threshold > header.free_level, "{} {}", header.free_level, header.threshold);
+    }
 }
 
 #[test]
@@ -302,17 +336,18 @@ fn training_resumes_from_its_checkpoint() {
     let config = TrainConfig { mode: Mode::Scratch, epochs: 1, dataset: dataset.clone(), seed: 3, ..Default::default() };
     let device = irl_costmap::device().autodiff();
     let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
-    let first = train(&config, &split.train, &split.val, &out, false, &device, &mut Quiet).unwrap();
+    let first = train(&config, &split.train, &split.val, &RunFiles::to(&out), &device, &mut Quiet).unwrap();
     assert_eq!(first.history.len(), 1);
     let more = TrainConfig { epochs: 2, ..config };
-    let resumed = train(&more, &split.train, &split.val, &out, true, &device, &mut Quiet).unwrap();
+    let resumed = train(&more, &split.train, &split.val, &RunFiles { resume: true, ..RunFiles::to(&out) }, &device, &mut Quiet).unwrap();
     assert_eq!(resumed.history.len(), 2, "one epoch more, not two from scratch");
     assert_eq!(resumed.history[0].val_nll, first.history[0].val_nll, "the first epoch is kept, not redone");
     assert_eq!(CostModel::load(&out, &irl_costmap::device()).unwrap().header.training.epochs, if resumed.history[1].best { 2 } else { 1 });
     // The optimiser's state comes back with the weights: the same second epoch as without the
     // interruption (its Adam moments once stayed behind, keyed by parameter ids that a loaded
     // model did not have).
-    let straight = train(&more, &split.train, &split.val, &dir.path().join("straight.safetensors"), false, &device, &mut Quiet).unwrap();
+    let straight =
+        train(&more, &split.train, &split.val, &RunFiles::to(&dir.path().join("straight.safetensors")), &device, &mut Quiet).unwrap();
     let epoch2 = |h: &[EpochReport]| (h[1].train_loss, h[1].val_nll);
     assert_eq!(epoch2(&resumed.history), epoch2(&straight.history));
 }

@@ -9,7 +9,7 @@ use irl_costmap::eval::{EvalConfig, CLEAR_OF_LETHAL_M};
 use irl_costmap::grid::AccumulationConfig;
 use irl_costmap::params::set_from_flag;
 use irl_costmap::pipeline::CostFunction;
-use irl_costmap::train::{EpochReport, Mode, PretrainCells, Progress, TrainConfig};
+use irl_costmap::train::{EpochReport, Mode, PretrainCells, Progress, RunFiles, TrainConfig};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -107,6 +107,9 @@ struct TrainArgs {
     /// MEDIRL epochs (at most).
     #[arg(long)]
     epochs: Option<usize>,
+    /// MEDIRL epochs without a better validation NLL before stopping (at --epochs or more: none).
+    #[arg(long)]
+    patience: Option<usize>,
     /// Prior-regression epochs (mode pretrained).
     #[arg(long)]
     pretrain_epochs: Option<usize>,
@@ -131,6 +134,11 @@ struct TrainArgs {
     /// Continue from the checkpoint beside --out.
     #[arg(long)]
     resume: bool,
+    /// Also write every MEDIRL (or oracle) epoch's model, calibrated as the best one is, to
+    /// DIR/epoch_NN.safetensors: `report --models` over them shows how the map changes with the
+    /// epochs.
+    #[arg(long, value_name = "DIR")]
+    epoch_models: Option<PathBuf>,
     #[command(flatten)]
     params: TrainParams,
 }
@@ -463,6 +471,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let mut config = args.params.load()?;
     set_from_flag(&mut config.mode, args.mode);
     set_from_flag(&mut config.epochs, args.epochs);
+    set_from_flag(&mut config.patience, args.patience);
     set_from_flag(&mut config.pretrain_epochs, args.pretrain_epochs);
     set_from_flag(&mut config.pretrain_cells, args.pretrain_cells);
     set_from_flag(&mut config.lr, args.lr);
@@ -481,6 +490,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     };
     let device = irl_costmap::device().autodiff();
     let mut bars = Bars { bar: None, losses: (0.0, 0) };
+    let files = RunFiles { out: &args.out, resume: args.resume, epoch_models: args.epoch_models.as_deref() };
     let outcome = if config.mode == Mode::Supervised {
         // The oracle needs the ground truth, which the sample caches leave out: in memory.
         let (train, val) = (load_drives(&config.dataset, &train_bags)?, load_drives(&config.dataset, &val_bags)?);
@@ -494,7 +504,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             test_bags.len()
         );
         eprintln!("{held_out}");
-        irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?
+        irl_costmap::train::train(&config, &train, &val, &files, &device, &mut bars)?
     } else {
         let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
         let train = open_caches(&config.dataset, &cache_dir, &train_bags)?;
@@ -509,7 +519,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             cache_dir.display()
         );
         eprintln!("{held_out}");
-        irl_costmap::train::train(&config, &train, &val, &args.out, args.resume, &device, &mut bars)?
+        irl_costmap::train::train(&config, &train, &val, &files, &device, &mut bars)?
     };
     println!(
         "best validation NLL {:.3} per demonstration (MEDIRL started at {:.3}; manual prior {:.3}), {} mode -> {}",
