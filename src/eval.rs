@@ -103,16 +103,23 @@ pub struct Published {
 /// band runs to the next start, the last one without end.
 pub const CLEARANCE_BANDS_M: [f32; 5] = [0.0, 0.5, 1.0, 2.0, 4.0];
 
+/// Where the truly lethal cells' depth bands start (m to the nearest truly free cell); each
+/// band runs to the next start, the last one without end. The truth inflates every obstacle by
+/// 0.45 m, so the first band is mostly pavement to the lidar, the obstacle's own cells deeper.
+pub const DEPTH_BANDS_M: [f32; 4] = [0.0, 0.5, 1.0, 2.0];
+
 /// The clearance (m) from which a truly free cell counts for
 /// [`EvalReport::gt_roc_auc_inside_clear`].
 pub const CLEAR_OF_LETHAL_M: f32 = 1.0;
 
-/// The truly free observed cells within the demonstration radius whose clearance (distance to
-/// the nearest truly lethal cell) lies in one band: the margins drivers keep from obstacles are
-/// free in the truth but costly to a driver, so this shows where a model's ranking against the
-/// truth and the drivers' preferences part.
+/// The observed cells within the demonstration radius of one kind whose distance to the other
+/// kind lies in one band. Free cells by clearance (to the nearest truly lethal cell): the margins
+/// drivers keep from obstacles are free in the truth but costly to a driver, so this shows where
+/// a model's ranking against the truth and the drivers' preferences part. Lethal cells by depth
+/// (to the nearest truly free cell): whether a model's lethal region is the truth's inflation
+/// or only the obstacles the lidar sees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct ClearanceBand {
+pub struct DistanceBand {
     /// The band's start (m); it ends at the next band's.
     pub from_m: f32,
     pub cells: usize,
@@ -165,7 +172,11 @@ pub struct EvalReport {
     /// The truly free observed cells within the demonstration radius by clearance
     /// ([`CLEARANCE_BANDS_M`]; bands without cells left out).
     #[serde(default)]
-    pub free_by_clearance: Vec<ClearanceBand>,
+    pub free_by_clearance: Vec<DistanceBand>,
+    /// The truly lethal observed cells within the demonstration radius by depth
+    /// ([`DEPTH_BANDS_M`]; bands without cells left out).
+    #[serde(default)]
+    pub lethal_by_depth: Vec<DistanceBand>,
     pub cost_spread: Option<Spread>,
     pub published: Option<Published>,
     pub n_demos: usize,
@@ -366,8 +377,10 @@ struct TruthCell {
     /// Where it lies in the vehicle's frame (m).
     position: (f32, f32),
     observed: bool,
-    /// Distance (m) to the nearest truly lethal cell.
+    /// Distance (m) to the nearest truly lethal cell (0 for a lethal one).
     clearance: f32,
+    /// Distance (m) to the nearest truly free cell (0 for a free one).
+    depth: f32,
 }
 
 impl TruthCell {
@@ -426,21 +439,21 @@ fn published(lethal: &[&TruthCell], free: &[&TruthCell], output: &OutputConfig) 
     })
 }
 
-/// Where the clearance band starting at `from_m` ends: the next band's start (none for the
+/// Where the band of `bands` starting at `from_m` ends: the next band's start (none for the
 /// last).
-pub fn clearance_band_end(from_m: f32) -> Option<f32> {
-    CLEARANCE_BANDS_M.iter().copied().find(|&start| start > from_m)
+pub fn band_end(bands: &[f32], from_m: f32) -> Option<f32> {
+    bands.iter().copied().find(|&start| start > from_m)
 }
 
-/// The truly `free` cells by clearance band.
-fn free_by_clearance(free: &[&TruthCell], output: &OutputConfig) -> Vec<ClearanceBand> {
-    CLEARANCE_BANDS_M
+/// `cells` by the bands of `bands` that their `distance` falls in.
+fn by_distance(cells: &[&TruthCell], bands: &[f32], distance: fn(&TruthCell) -> f32, output: &OutputConfig) -> Vec<DistanceBand> {
+    bands
         .iter()
         .filter_map(|&from_m| {
-            let to = clearance_band_end(from_m);
+            let to = band_end(bands, from_m);
             let band: Vec<&TruthCell> =
-                free.iter().copied().filter(|c| c.clearance >= from_m && to.is_none_or(|to| c.clearance < to)).collect();
-            (!band.is_empty()).then(|| ClearanceBand {
+                cells.iter().copied().filter(|&c| distance(c) >= from_m && to.is_none_or(|to| distance(c) < to)).collect();
+            (!band.is_empty()).then(|| DistanceBand {
                 from_m,
                 cells: band.len(),
                 mean_cost: band.iter().map(|c| c.cost).sum::<f32>() / band.len() as f32,
@@ -520,7 +533,8 @@ fn truth_cells(sample: &Sample, cost: &[f32]) -> Vec<TruthCell> {
     let spec = sample.features.spec;
     let observed = sample.features.channel(crate::grid::channel::OBSERVED);
     let lethal: Vec<bool> = truth.data.iter().map(|&t| t == 100).collect();
-    let clearance = distance_transform(&lethal, spec.rows, spec.cols);
+    let free: Vec<bool> = truth.data.iter().map(|&t| t == 0).collect();
+    let (clearance, depth) = (distance_transform(&lethal, spec.rows, spec.cols), distance_transform(&free, spec.rows, spec.cols));
     (0..spec.cells())
         .filter(|&k| truth.data[k] >= 0)
         .map(|k| TruthCell {
@@ -529,6 +543,7 @@ fn truth_cells(sample: &Sample, cost: &[f32]) -> Vec<TruthCell> {
             position: spec.center_of(k),
             observed: observed[k] > 0.0,
             clearance: clearance[k] * spec.resolution,
+            depth: depth[k] * spec.resolution,
         })
         .collect()
 }
@@ -610,7 +625,8 @@ pub fn evaluate(
         gt_roc_auc_inside_observed: auc_in_observed,
         gt_roc_auc_inside_unobserved: auc_in_unobserved,
         inside_by_observation: by_observation(&truth, config.demo_radius),
-        free_by_clearance: free_by_clearance(&near_free, &output),
+        free_by_clearance: by_distance(&near_free, &CLEARANCE_BANDS_M, |c| c.clearance, &output),
+        lethal_by_depth: by_distance(&near_lethal, &DEPTH_BANDS_M, |c| c.depth, &output),
         cost_spread,
         published: published(&near_lethal, &near_free, &output),
         n_demos: demos.len(),
@@ -665,7 +681,8 @@ mod tests {
 
     #[test]
     fn published_shares_count_what_the_node_publishes() {
-        let cell = |cost, lethal, distance| TruthCell { cost, lethal, position: (distance, 0.0), observed: true, clearance: 3.0 };
+        let cell =
+            |cost, lethal, distance| TruthCell { cost, lethal, position: (distance, 0.0), observed: true, clearance: 3.0, depth: 0.0 };
         let cells = [
             cell(0.9, true, 5.0),
             cell(0.2, true, 5.0),
@@ -686,10 +703,15 @@ mod tests {
     }
 
     #[test]
-    fn free_cells_are_banded_by_their_clearance() {
-        let cell = |cost, lethal, clearance, distance| TruthCell { cost, lethal, position: (distance, 0.0), observed: true, clearance };
+    fn free_cells_are_banded_by_their_clearance_and_lethal_ones_by_their_depth() {
+        let cell = |cost, lethal, distance_to_other, distance| {
+            let (clearance, depth) = if lethal { (0.0, distance_to_other) } else { (distance_to_other, 0.0) };
+            TruthCell { cost, lethal, position: (distance, 0.0), observed: true, clearance, depth }
+        };
         let cells = [
-            cell(0.9, true, 0.0, 5.0),
+            cell(0.9, true, 0.25, 5.0),
+            cell(0.3, true, 0.35, 5.0),
+            cell(0.7, true, 1.25, 5.0),
             cell(0.8, false, 0.25, 5.0),
             cell(0.4, false, 0.35, 5.0),
             cell(0.2, false, 1.5, 5.0),
@@ -699,16 +721,22 @@ mod tests {
             TruthCell { observed: false, ..cell(0.9, false, 0.25, 5.0) },
         ];
         let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
-        let bands = free_by_clearance(&near_observed(&cells, 15.0).1, &output);
+        let (lethal, free) = near_observed(&cells, 15.0);
+        let bands = by_distance(&free, &CLEARANCE_BANDS_M, |c| c.clearance, &output);
         let got: Vec<(f32, usize)> = bands.iter().map(|b| (b.from_m, b.cells)).collect();
         assert_eq!(got, [(0.0, 2), (1.0, 1), (4.0, 1)], "empty bands are left out, no lethal cell counts");
         assert!((bands[0].mean_cost - 0.6).abs() < 1e-6);
         assert_eq!((bands[0].lethal_share, bands[1].lethal_share), (0.5, 0.0));
+        let bands = by_distance(&lethal, &DEPTH_BANDS_M, |c| c.depth, &output);
+        let got: Vec<(f32, usize, f32)> = bands.iter().map(|b| (b.from_m, b.cells, b.lethal_share)).collect();
+        assert_eq!(got, [(0.0, 2, 0.5), (1.0, 1, 1.0)]);
+        assert!((bands[0].mean_cost - 0.6).abs() < 1e-6);
     }
 
     #[test]
     fn cells_inside_are_grouped_by_truth_and_observation() {
-        let cell = |cost, lethal, observed, distance| TruthCell { cost, lethal, position: (distance, 0.0), observed, clearance: 0.0 };
+        let cell =
+            |cost, lethal, observed, distance| TruthCell { cost, lethal, position: (distance, 0.0), observed, clearance: 0.0, depth: 0.0 };
         let cells = [
             cell(0.9, true, true, 5.0),
             cell(0.7, true, true, 5.0),

@@ -6,8 +6,8 @@
 
 use crate::dataset::{Drive, Sample, Split};
 use crate::eval::{
-    clearance_band_end, evaluate, paired_bootstrap, CellGroup, ClearanceBand, EvalConfig, EvalError, EvalReport, Interval, Published,
-    Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, OBSERVATION_GROUPS,
+    band_end, evaluate, paired_bootstrap, CellGroup, DistanceBand, EvalConfig, EvalError, EvalReport, Interval, Published, Spread,
+    CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, DEPTH_BANDS_M, OBSERVATION_GROUPS,
 };
 use crate::mdp::MdpConfig;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -266,6 +266,7 @@ fn markdown(report: &Report, samples: usize) -> String {
         md.push('\n');
     }
     clearance_table(&mut md, reports);
+    depth_table(&mut md, reports);
     observation_table(&mut md, reports);
     let _ = write!(md, "| corner case (observed cells) | truth |");
     for r in reports {
@@ -313,30 +314,62 @@ fn drive_table(md: &mut String, report: &Report) {
     }
 }
 
-/// The truly free cells by clearance, per model: mean cost and share published lethal per band,
-/// and the ground-truth ROC AUC beyond the margins.
-fn clearance_table(md: &mut String, reports: &[ModelReport]) {
-    let with: Vec<&EvalReport> = reports.iter().map(|r| &r.metrics).filter(|m| !m.free_by_clearance.is_empty()).collect();
+/// One row per model of its bands of `bands` (`of` picks them): mean cost and share published
+/// lethal per band, then `last` (a column headed `last_heading`).
+fn band_table(
+    md: &mut String,
+    reports: &[ModelReport],
+    (heading, bands): (&str, &[f32]),
+    of: fn(&EvalReport) -> &[DistanceBand],
+    (last_heading, last): (&str, fn(&EvalReport) -> String),
+) {
+    let with: Vec<&EvalReport> = reports.iter().map(|r| &r.metrics).filter(|m| !of(m).is_empty()).collect();
     let Some(first) = with.first() else { return };
-    let band = |b: &ClearanceBand| {
-        let to = clearance_band_end(b.from_m).map_or("+".into(), |to| format!("-{to}"));
-        format!("{}{to} m ({} cells)", b.from_m, b.cells)
-    };
-    let _ = write!(md, "| truly free cells by clearance to a truly lethal one: mean cost, published lethal |");
-    for b in &first.free_by_clearance {
-        let _ = write!(md, " {} |", band(b));
+    let _ = write!(md, "| {heading}: mean cost, published lethal |");
+    for b in of(first) {
+        let to = band_end(bands, b.from_m).map_or("+".into(), |to| format!("-{to}"));
+        let _ = write!(md, " {}{to} m ({} cells) |", b.from_m, b.cells);
     }
-    let _ = writeln!(md, " GT ROC AUC inside: free cells {CLEAR_OF_LETHAL_M} m or more clear / observed cells |");
-    let _ = writeln!(md, "|---|{}---|", "---|".repeat(first.free_by_clearance.len()));
+    let _ = writeln!(md, " {last_heading} |");
+    let _ = writeln!(md, "|---|{}---|", "---|".repeat(of(first).len()));
     for m in with {
         let _ = write!(md, "| {} |", m.model);
-        for b in &m.free_by_clearance {
+        for b in of(m) {
             let _ = write!(md, " {:.3}, {:.0} % |", b.mean_cost, 100.0 * b.lethal_share);
         }
-        let auc = |v: Option<f32>| v.map_or("n/a".into(), |v| format!("{v:.3}"));
-        let _ = writeln!(md, " {} / {} |", auc(m.gt_roc_auc_inside_clear), auc(m.gt_roc_auc_inside_observed));
+        let _ = writeln!(md, " {} |", last(m));
     }
     md.push('\n');
+}
+
+fn auc_text(v: Option<f32>) -> String {
+    v.map_or("n/a".into(), |v| format!("{v:.3}"))
+}
+
+/// The truly free cells by clearance, per model, and the ground-truth ROC AUC beyond the
+/// margins.
+fn clearance_table(md: &mut String, reports: &[ModelReport]) {
+    band_table(
+        md,
+        reports,
+        ("truly free cells by clearance to a truly lethal one", &CLEARANCE_BANDS_M),
+        |m| &m.free_by_clearance,
+        (&format!("GT ROC AUC inside: free cells {CLEAR_OF_LETHAL_M} m or more clear / observed cells"), |m| {
+            format!("{} / {}", auc_text(m.gt_roc_auc_inside_clear), auc_text(m.gt_roc_auc_inside_observed))
+        }),
+    );
+}
+
+/// The truly lethal cells by depth, per model: whether the lethal region a model publishes is
+/// the truth's, inflation included.
+fn depth_table(md: &mut String, reports: &[ModelReport]) {
+    band_table(
+        md,
+        reports,
+        ("truly lethal cells by depth to a truly free one (the first band is the truth's inflation)", &DEPTH_BANDS_M),
+        |m| &m.lethal_by_depth,
+        ("published lethal of all", |m| m.published.map_or("n/a".into(), |p| format!("{:.0} %", 100.0 * p.lethal_of_truly_lethal))),
+    );
 }
 
 /// The truth cells inside by whether the lidar saw them, per model: the mean cost of each group
@@ -436,7 +469,8 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     metrics.gt_roc_auc_inside_clear = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_clear).collect());
     metrics.gt_roc_auc_inside_observed = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_observed).collect());
     metrics.gt_roc_auc_inside_unobserved = mean_opt(all.iter().map(|r| r.metrics.gt_roc_auc_inside_unobserved).collect());
-    metrics.free_by_clearance = pool_clearance(all);
+    metrics.free_by_clearance = pool_bands(all, &CLEARANCE_BANDS_M, |m| &m.free_by_clearance);
+    metrics.lethal_by_depth = pool_bands(all, &DEPTH_BANDS_M, |m| &m.lethal_by_depth);
     metrics.inside_by_observation = pool_observation(all);
     for (k, c) in metrics.classification.iter_mut().enumerate() {
         c.pr_auc = mean(all.iter().map(|r| r.metrics.classification[k].pr_auc).collect());
@@ -460,15 +494,15 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     metrics
 }
 
-/// One model's clearance bands over the seeds, each number weighted by the seed's cells (a band
-/// counts where every seed has it; none when a report predates them).
-fn pool_clearance(all: &[&ModelReport]) -> Vec<ClearanceBand> {
-    CLEARANCE_BANDS_M
+/// One model's bands of `bands` (`of` picks them) over the seeds, each number weighted by the
+/// seed's cells (a band counts where every seed has it; none when a report predates them).
+fn pool_bands(all: &[&ModelReport], bands: &[f32], of: fn(&EvalReport) -> &[DistanceBand]) -> Vec<DistanceBand> {
+    bands
         .iter()
         .filter_map(|&from_m| {
-            let parts: Vec<ClearanceBand> =
-                all.iter().map(|r| r.metrics.free_by_clearance.iter().find(|b| b.from_m == from_m).copied()).collect::<Option<_>>()?;
-            Some(ClearanceBand {
+            let parts: Vec<DistanceBand> =
+                all.iter().map(|r| of(&r.metrics).iter().find(|b| b.from_m == from_m).copied()).collect::<Option<_>>()?;
+            Some(DistanceBand {
                 from_m,
                 cells: parts.iter().map(|b| b.cells).sum(),
                 mean_cost: cell_weighted(&parts, |b| b.cells, |b| b.mean_cost),

@@ -83,6 +83,10 @@ fn eval_nll_of_the_manual_model_equals_the_definition() {
     let bands = &report.free_by_clearance;
     assert_eq!(bands.first().map(|b| b.from_m), Some(0.0));
     assert!(bands[0].mean_cost > 0.5 && bands.last().unwrap().mean_cost < 0.1, "{bands:?}");
+    // It marks lethal what it sees jump, inflated: the stairs' edges, not the treads deep inside
+    // the flight (81 % of the truly lethal cells within 0.5 m of free ones, none 2 m or deeper).
+    let depth = &report.lethal_by_depth;
+    assert!(depth[0].from_m == 0.0 && depth[0].lethal_share > 0.6 && depth.last().unwrap().lethal_share < 0.2, "{depth:?}");
     assert!(
         report.gt_roc_auc_inside_clear > report.gt_roc_auc_inside,
         "{:?} {:?}",
@@ -184,6 +188,7 @@ fn eval_command_writes_every_named_number() {
         "gt_roc_auc_inside_unobserved",
         "inside_by_observation",
         "free_by_clearance",
+        "lethal_by_depth",
         "n_demos",
         "n_demos_crossing_lethal",
         "n_demos_on_truly_lethal",
@@ -225,7 +230,9 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     assert_eq!(g2.lethal_share, g1.lethal_share);
     let (c1, c2) = (&a.metrics.free_by_clearance, &b.metrics.free_by_clearance);
     assert!(!c1.is_empty() && c1.len() == c2.len());
-    for (x, y) in c1.iter().zip(c2) {
+    let (d1, d2) = (&a.metrics.lethal_by_depth, &b.metrics.lethal_by_depth);
+    assert!(!d1.is_empty() && d1.len() == d2.len());
+    for (x, y) in c1.iter().zip(c2).chain(d1.iter().zip(d2)) {
         assert!(y.cells == 2 * x.cells && (y.mean_cost - x.mean_cost).abs() < 1e-5 && (y.lethal_share - x.lethal_share).abs() < 1e-6);
     }
     assert_eq!(b.metrics.gt_roc_auc_inside_clear, a.metrics.gt_roc_auc_inside_clear);
