@@ -342,6 +342,7 @@ fn band_table(
     md.push('\n');
 }
 
+/// An AUC to three places, or n/a where there was none to compute.
 fn auc_text(v: Option<f32>) -> String {
     v.map_or("n/a".into(), |v| format!("{v:.3}"))
 }
