@@ -197,7 +197,6 @@ fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output:
 
 fn markdown(report: &Report, samples: usize) -> String {
     let reports = &report.models;
-    let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
     let mut md = String::new();
     let _ = writeln!(md, "| model | NLL / trajectory | NLL / step | MHD (m) | PR AUC (collision / graze / corner case) | precision @ 90 % recall | GT ROC AUC inside | GT ROC AUC outside | cost p5-p95 |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
@@ -215,8 +214,8 @@ fn markdown(report: &Report, samples: usize) -> String {
             m.mhd_m,
             aucs.join(" / "),
             m.precision_at_90_recall,
-            opt(m.gt_roc_auc_inside),
-            opt(m.gt_roc_auc_outside)
+            three_places(m.gt_roc_auc_inside),
+            three_places(m.gt_roc_auc_outside)
         );
     }
     if let Some(m) = reports.first().map(|r| &r.metrics) {
@@ -284,7 +283,7 @@ fn markdown(report: &Report, samples: usize) -> String {
             let c = &r.corner_cases[i];
             let share = c.lethal_share.map_or("n/a".into(), |s| format!("{:.0} %", 100.0 * s));
             let value = c.mean_published.map_or("n/a".into(), |v| format!("{v:.0}"));
-            let _ = write!(md, " {}, {share}, {value} |", opt(c.mean_cost));
+            let _ = write!(md, " {}, {share}, {value} |", three_places(c.mean_cost));
         }
         md.push('\n');
     }
@@ -342,8 +341,8 @@ fn band_table(
     md.push('\n');
 }
 
-/// An AUC to three places, or n/a where there was none to compute.
-fn auc_text(v: Option<f32>) -> String {
+/// A number (an AUC, a mean cost) to three places, or n/a where there was none to compute.
+fn three_places(v: Option<f32>) -> String {
     v.map_or("n/a".into(), |v| format!("{v:.3}"))
 }
 
@@ -356,7 +355,7 @@ fn clearance_table(md: &mut String, reports: &[ModelReport]) {
         ("truly free cells by clearance to a truly lethal one", &CLEARANCE_BANDS_M),
         |m| &m.free_by_clearance,
         (&format!("GT ROC AUC inside: free cells {CLEAR_OF_LETHAL_M} m or more clear / observed cells"), |m| {
-            format!("{} / {}", auc_text(m.gt_roc_auc_inside_clear), auc_text(m.gt_roc_auc_inside_observed))
+            format!("{} / {}", three_places(m.gt_roc_auc_inside_clear), three_places(m.gt_roc_auc_inside_observed))
         }),
     );
 }
@@ -392,7 +391,7 @@ fn observation_table(md: &mut String, reports: &[ModelReport]) {
         for (lethal, observed) in OBSERVATION_GROUPS {
             let _ = write!(md, " {} |", m.inside_group(lethal, observed).map_or("n/a".into(), |g| format!("{:.3}", g.mean_cost)));
         }
-        let _ = writeln!(md, " {} |", m.gt_roc_auc_inside_unobserved.map_or("n/a".into(), |v| format!("{v:.3}")));
+        let _ = writeln!(md, " {} |", three_places(m.gt_roc_auc_inside_unobserved));
     }
     md.push('\n');
 }
