@@ -41,6 +41,11 @@ costmap_train:
       height_threshold: 0.3
       inflation_radius: 0.6
       unknown_cost: 0.5
+    ranking:                # the prior's obstacles (observed, range_z above its height_threshold) ranked above
+                            # the driven cells: a hinge beside MEDIRL's NLL (docs/decisions/0015-...; E67)
+      weight: 0.0           # 0: MEDIRL alone (the paper); params/ranking.yaml layers 100 over this file
+      margin: 0.3           # an obstacle cell must cost this much more than the mean driven cell
+      demo_clearance: 0.6   # obstacle cells nearer than this to the demonstration are left out (m)
     dataset:                # samples from bags
       grid_topic: /lidar/grid
       points_topic: /lidar/points   # gridded in the trainer when a bag has no grid_topic

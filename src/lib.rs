@@ -11,6 +11,7 @@
 //! - [`mdp`]: the MaxEnt MDP on the cost grid: soft values, policy, visitations, NLL, gradient.
 //! - [`model`]: the MS-FCN in burn and the model file.
 //! - [`prior`]: the manual cost function (the human prior).
+//! - [`ranking`]: the prior's obstacles ranked above the driven cells, a hinge beside MEDIRL.
 //! - [`report`]: the comparison of models: table, PR curves, corner cases.
 //! - [`sim`]: the synthetic world, lidar and drivers that make our data set, with ground truth.
 //! - [`dataset`]: training samples from bags, split by drive.
@@ -39,6 +40,7 @@ pub mod pipeline;
 pub mod pose;
 pub mod prior;
 pub mod progress;
+pub mod ranking;
 pub mod report;
 pub mod sim;
 pub mod topics;

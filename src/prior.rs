@@ -30,10 +30,8 @@ impl PriorConfig {
     /// The prior's cost of every cell of `grid`, row-major, in [0, 1].
     pub fn cost(&self, grid: &FeatureGrid) -> Vec<f32> {
         let spec = grid.spec;
-        let range = grid.channel(channel::RANGE_Z);
         let observed = grid.channel(channel::OBSERVED);
-        let obstacle: Vec<bool> = range.iter().zip(observed).map(|(&r, &o)| o > 0.0 && r > self.height_threshold).collect();
-        let dist = distance_transform(&obstacle, spec.rows, spec.cols);
+        let dist = distance_transform(&self.obstacles(grid), spec.rows, spec.cols);
         let reach = self.inflation_radius / spec.resolution;
         (0..spec.cells())
             .map(|k| {
@@ -46,6 +44,13 @@ impl PriorConfig {
                 }
             })
             .collect()
+    }
+
+    /// The prior's obstacles among the cells of `grid`: observed and taller than
+    /// `height_threshold` (before inflation).
+    pub fn obstacles(&self, grid: &FeatureGrid) -> Vec<bool> {
+        let range = grid.channel(channel::RANGE_Z);
+        range.iter().zip(grid.channel(channel::OBSERVED)).map(|(&r, &o)| o > 0.0 && r > self.height_threshold).collect()
     }
 }
 

@@ -13,6 +13,7 @@ use crate::model::{
 };
 use crate::pipeline::OutputConfig;
 use crate::prior::PriorConfig;
+use crate::ranking::RankingConfig;
 use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor, TensorData};
@@ -101,6 +102,9 @@ pub struct TrainConfig {
     pub net: MsFcnConfig,
     pub mdp: MdpConfig,
     pub prior: PriorConfig,
+    /// The prior's obstacles ranked above the driven cells beside MEDIRL's NLL (mode scratch and
+    /// pretrained; weight 0: off).
+    pub ranking: RankingConfig,
     pub dataset: DatasetConfig,
 }
 
@@ -124,6 +128,7 @@ impl Default for TrainConfig {
             net: MsFcnConfig::default(),
             mdp: MdpConfig::default(),
             prior: PriorConfig::default(),
+            ranking: RankingConfig::default(),
             dataset: DatasetConfig::default(),
         }
     }
@@ -155,7 +160,7 @@ pub struct EpochReport {
     /// 1-based, counted within the phase.
     pub epoch: usize,
     /// Mean training loss: MSE to the prior (or, supervised, to the truth), or NLL per
-    /// demonstration.
+    /// demonstration (with the ranking hinge, when it is on).
     pub train_loss: f32,
     /// Mean NLL per validation demonstration.
     pub val_nll: f32,
@@ -219,6 +224,13 @@ impl TrainConfig {
         }
         if !(self.threshold_recall > 0.0 && self.threshold_recall <= 1.0) {
             return Err(TrainError::Config(format!("threshold_recall {} must be in (0, 1]", self.threshold_recall)));
+        }
+        let r = &self.ranking;
+        if ![r.weight, r.margin, r.demo_clearance].iter().all(|v| *v >= 0.0 && v.is_finite()) {
+            return Err(TrainError::Config(format!(
+                "ranking weight ({}), margin ({}) and demo_clearance ({}) must be 0 or more",
+                r.weight, r.margin, r.demo_clearance
+            )));
         }
         Ok(())
     }
@@ -450,6 +462,7 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
             mode: config.mode.name().into(),
             pretrain_cells: (config.mode == Mode::Pretrained).then(|| config.pretrain_cells.name().into()),
             seed: config.seed,
+            ranking: (config.mode != Mode::Supervised && config.ranking.weight > 0.0).then_some(config.ranking),
             ..Default::default()
         },
     };
@@ -774,9 +787,27 @@ pub fn medirl_step(
     // Where the MDP reads costs: its window.
     let mdp_window = |s: &Sample| Some(config.mdp.window(&s.demo, spec.rows, spec.cols));
     step(model, optim, config.lr, samples, mdp_window, |b, cost, window| {
-        let loss = DemoMdp::within(cost, window, &samples[b].demo, config.mdp)?.loss()?;
+        let demo_mdp = DemoMdp::within(cost, window, &samples[b].demo, config.mdp)?;
+        let mut loss = demo_mdp.loss()?;
+        if config.ranking.weight > 0.0 {
+            loss.nll += add_ranking(&demo_mdp, cost, window, samples[b], config, &mut loss.grad);
+        }
         Ok((loss.nll, loss.grad))
     })
+}
+
+/// The ranking hinge ([`RankingConfig::loss`]) on a demonstration's MDP window: returns its
+/// value and adds its gradient to `grad` (over `part`, the cells the step computed).
+fn add_ranking(demo_mdp: &DemoMdp, cost: &[f32], part: &Window, sample: &Sample, config: &TrainConfig, grad: &mut [f32]) -> f32 {
+    let window = &demo_mdp.window;
+    let obstacles = config.prior.obstacles(&sample.features);
+    let obstacle: Vec<bool> = (0..window.rows * window.cols).map(|k| obstacles[part.global(window.global(k))]).collect();
+    let (hinge, hinge_grad) =
+        config.ranking.loss(&window.crop(cost), window.rows, window.cols, &obstacle, &demo_mdp.demo, sample.features.spec.resolution);
+    for (k, g) in hinge_grad.iter().enumerate() {
+        grad[window.global(k)] += g;
+    }
+    hinge
 }
 
 #[cfg(test)]
@@ -787,14 +818,52 @@ mod tests {
     use crate::msgs::std_msgs::Header;
 
     #[test]
-    fn the_alpha20_layer_changes_only_the_cost_weight_of_the_shipped_defaults() {
+    fn each_params_layer_changes_only_its_own_knob_of_the_shipped_defaults() {
         let params = |file: &str| std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("params").join(file);
         let defaults: TrainConfig = crate::params::load(&params("train.yaml"), "costmap_train").unwrap();
-        let mut layered: TrainConfig =
-            crate::params::load_layers(&[params("train.yaml"), params("alpha20.yaml")], "costmap_train").unwrap();
-        assert_eq!((defaults.mdp.alpha, layered.mdp.alpha), (10.0, 20.0), "DESIGN's default, and the layer's");
-        layered.mdp.alpha = defaults.mdp.alpha;
-        assert_eq!(layered, defaults);
+        let layered =
+            |file: &str| -> TrainConfig { crate::params::load_layers(&[params("train.yaml"), params(file)], "costmap_train").unwrap() };
+        let mut alpha20 = layered("alpha20.yaml");
+        assert_eq!((defaults.mdp.alpha, alpha20.mdp.alpha), (10.0, 20.0), "DESIGN's default, and the layer's");
+        alpha20.mdp.alpha = defaults.mdp.alpha;
+        assert_eq!(alpha20, defaults);
+        let mut ranking = layered("ranking.yaml");
+        assert_eq!((defaults.ranking.weight, ranking.ranking.weight), (0.0, 100.0), "MEDIRL alone, and the hinge");
+        ranking.ranking.weight = defaults.ranking.weight;
+        assert_eq!(ranking, defaults);
+        ranking.ranking.margin = -0.1;
+        assert!(matches!(ranking.validate(), Err(TrainError::Config(m)) if m.contains("margin (-0.1)")));
+    }
+
+    #[test]
+    fn the_ranking_hinge_lands_on_the_obstacles_of_the_demonstration_s_window() {
+        // 60 x 60 cells of 0.25 m; the demonstration along row 30 from column 10 to 30, so its
+        // MDP window (24 cells around it) is rows 6-54 and columns 0-54.
+        let spec = GridSpec { rows: 60, cols: 60, resolution: 0.25 };
+        let mut features = FeatureGrid::empty(Header::default(), spec);
+        let wall: Vec<usize> = (20..40).map(|r| r * 60 + 35).collect(); // 1.25 m beyond the end
+        let beside = 31 * 60 + 20; // 0.25 m from the driven line: the driver says it is free
+        let outside = 55 * 60 + 20; // beyond the MDP window
+        for &k in wall.iter().chain([&beside, &outside]) {
+            features.channel_mut(channel::OBSERVED)[k] = 1.0;
+            features.channel_mut(channel::RANGE_Z)[k] = 1.0;
+        }
+        let demo: Vec<usize> = (10..=30).map(|c| 30 * 60 + c).collect();
+        let sample = Sample { features, demo: demo.clone(), demo_path: Vec::new(), truth: None, corner_cases: None };
+        let mut config = TrainConfig::default();
+        config.ranking.weight = 1.0;
+        // The step computes the costs of a part of the grid larger than the MDP's window.
+        let part = Window::around(&demo, 60, 60, 26);
+        let cost = vec![0.2; part.rows * part.cols];
+        let demo_mdp = DemoMdp::within(&cost, &part, &demo, config.mdp).unwrap();
+        let mut grad = vec![0.0; cost.len()];
+        let hinge = add_ranking(&demo_mdp, &cost, &part, &sample, &config, &mut grad);
+        // Every constrained cell falls short by the whole margin.
+        assert!((hinge - config.ranking.margin.powi(2)).abs() < 1e-6, "{hinge}");
+        let pushed_up: Vec<usize> = (0..cost.len()).filter(|&k| grad[k] < 0.0).map(|k| part.global(k)).collect();
+        let pushed_down: Vec<usize> = (0..cost.len()).filter(|&k| grad[k] > 0.0).map(|k| part.global(k)).collect();
+        assert_eq!(pushed_up, wall, "the wall only: not the cell beside the line, nor the one outside the window");
+        assert_eq!(pushed_down, demo);
     }
 
     #[test]

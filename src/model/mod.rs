@@ -430,6 +430,9 @@ pub struct TrainingRecord {
     /// (from `average_epochs`); absent when the live weights were, and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub average_decay: Option<f32>,
+    /// The ranking hinge beside MEDIRL, when it was on; absent otherwise and in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ranking: Option<crate::ranking::RankingConfig>,
 }
 
 /// Version 2: accumulated grids (the `recency` channel, `accumulation`) and a `free_level`.

@@ -1,0 +1,137 @@
+//! The prior's obstacles ranked above the driven cells: a squared hinge beside MEDIRL's NLL
+//! (docs/decisions/0015-the-prior-s-obstacles-as-a-ranking.md).
+//!
+//! MEDIRL alone ranks the lethal cells well in its first epochs and then loses the order while
+//! it fits the drivers' margins (E56-E66). Where the prior is confident, an observed cell taller
+//! than its height threshold, the hinge asks only that the cell cost `margin` more than the mean
+//! cell the demonstration drove over: an order, not the prior's values, so the level and the
+//! margins stay MEDIRL's. Obstacle cells within `demo_clearance` of the demonstration are left
+//! out: there the driver shows that the prior is wrong.
+
+use crate::grid::distance_transform;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RankingConfig {
+    /// Weight of the hinge in each demonstration's loss; 0: MEDIRL alone (the paper).
+    pub weight: f32,
+    /// How much costlier than the mean driven cell an obstacle cell must be.
+    pub margin: f32,
+    /// Obstacle cells nearer than this to the demonstration are left out (m).
+    pub demo_clearance: f32,
+}
+
+impl Default for RankingConfig {
+    fn default() -> Self {
+        RankingConfig { weight: 0.0, margin: 0.3, demo_clearance: 0.6 }
+    }
+}
+
+impl RankingConfig {
+    /// The hinge and its gradient over a `rows` x `cols` window of costs (row-major):
+    /// `weight` times the mean over the constrained obstacle cells of
+    /// max(0, margin + mean demo cost - cost)^2. `obstacle` marks the prior's obstacle cells,
+    /// `demo` is the demonstration's cell path, `resolution` the cell size (m). No constrained
+    /// cell, or no demonstration: zero.
+    pub fn loss(&self, cost: &[f32], rows: usize, cols: usize, obstacle: &[bool], demo: &[usize], resolution: f32) -> (f32, Vec<f32>) {
+        let mut grad = vec![0.0; cost.len()];
+        let mut driven = vec![false; cost.len()];
+        for &k in demo {
+            driven[k] = true;
+        }
+        let driven_cells: Vec<usize> = (0..cost.len()).filter(|&k| driven[k]).collect();
+        let clearance = distance_transform(&driven, rows, cols);
+        let constrained: Vec<usize> =
+            (0..cost.len()).filter(|&k| obstacle[k] && clearance[k] * resolution >= self.demo_clearance).collect();
+        if self.weight == 0.0 || constrained.is_empty() || driven_cells.is_empty() {
+            return (0.0, grad);
+        }
+        let level = driven_cells.iter().map(|&k| cost[k]).sum::<f32>() / driven_cells.len() as f32;
+        let scale = self.weight / constrained.len() as f32;
+        let (mut loss, mut pull) = (0.0, 0.0);
+        for &k in &constrained {
+            let shortfall = (self.margin + level - cost[k]).max(0.0);
+            loss += scale * shortfall * shortfall;
+            grad[k] -= 2.0 * scale * shortfall;
+            pull += 2.0 * scale * shortfall;
+        }
+        // The level is the mean driven cost: each driven cell gets its share of the pull.
+        for &k in &driven_cells {
+            grad[k] += pull / driven_cells.len() as f32;
+        }
+        (loss, grad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    const ROWS: usize = 6;
+    const COLS: usize = 7;
+
+    /// A straight demonstration along row 1 and a wall along row 4.
+    fn scene() -> (Vec<bool>, Vec<usize>) {
+        let obstacle = (0..ROWS * COLS).map(|k| k / COLS == 4).collect();
+        let demo = (0..COLS).map(|c| COLS + c).collect();
+        (obstacle, demo)
+    }
+
+    fn config() -> RankingConfig {
+        RankingConfig { weight: 10.0, margin: 0.3, demo_clearance: 0.6 }
+    }
+
+    #[test]
+    fn obstacles_costlier_than_the_driven_cells_by_the_margin_cost_nothing() {
+        let (obstacle, demo) = scene();
+        let cost: Vec<f32> = (0..ROWS * COLS).map(|k| if obstacle[k] { 0.75 } else { 0.4 }).collect();
+        let (loss, grad) = config().loss(&cost, ROWS, COLS, &obstacle, &demo, 0.25);
+        assert_eq!(loss, 0.0);
+        assert!(grad.iter().all(|&g| g == 0.0));
+    }
+
+    #[test]
+    fn the_gradient_matches_finite_differences() {
+        let (obstacle, demo) = scene();
+        let mut rng = rand::rngs::StdRng::seed_from_u64(3);
+        let cost: Vec<f32> = (0..ROWS * COLS).map(|_| rng.random_range(0.1..0.9)).collect();
+        let (loss, grad) = config().loss(&cost, ROWS, COLS, &obstacle, &demo, 0.25);
+        assert!(loss > 0.0, "some obstacle cells fall short of the margin");
+        let h = 1e-3;
+        for k in 0..cost.len() {
+            let moved = |d: f32| {
+                let mut c = cost.clone();
+                c[k] += d;
+                config().loss(&c, ROWS, COLS, &obstacle, &demo, 0.25).0
+            };
+            let numeric = (moved(h) - moved(-h)) / (2.0 * h);
+            assert!((numeric - grad[k]).abs() < 2e-3, "cell {k}: finite difference {numeric}, gradient {}", grad[k]);
+        }
+        let driven: f32 = demo.iter().map(|&k| grad[k]).sum();
+        let obstacles: f32 = (0..cost.len()).filter(|&k| obstacle[k]).map(|k| grad[k]).sum();
+        assert!(driven > 0.0 && obstacles < 0.0, "driven cells pushed down, obstacles up");
+        assert!((driven + obstacles).abs() < 1e-4, "the pull on the level balances the push on the obstacles");
+    }
+
+    #[test]
+    fn obstacles_the_driver_passes_close_to_are_left_out() {
+        let (_, demo) = scene();
+        // Obstacle cells on the driven row and the next (0.25 m away): the driver went there.
+        let near: Vec<bool> = (0..ROWS * COLS).map(|k| k / COLS == 1 || k / COLS == 2).collect();
+        let cost = vec![0.2; ROWS * COLS];
+        assert_eq!(config().loss(&cost, ROWS, COLS, &near, &demo, 0.25), (0.0, vec![0.0; ROWS * COLS]));
+        // Three rows away (0.75 m) they count.
+        let (far, _) = scene();
+        assert!(config().loss(&cost, ROWS, COLS, &far, &demo, 0.25).0 > 0.0);
+    }
+
+    #[test]
+    fn weight_zero_is_medirl_alone() {
+        let (obstacle, demo) = scene();
+        let cost = vec![0.2; ROWS * COLS];
+        let off = RankingConfig { weight: 0.0, ..config() };
+        assert_eq!(off.loss(&cost, ROWS, COLS, &obstacle, &demo, 0.25), (0.0, vec![0.0; ROWS * COLS]));
+    }
+}
