@@ -36,6 +36,9 @@ impl RankingConfig {
     /// cell, or no demonstration: zero.
     pub fn loss(&self, cost: &[f32], rows: usize, cols: usize, obstacle: &[bool], demo: &[usize], resolution: f32) -> (f32, Vec<f32>) {
         let mut grad = vec![0.0; cost.len()];
+        if self.weight == 0.0 {
+            return (0.0, grad);
+        }
         let mut driven = vec![false; cost.len()];
         for &k in demo {
             driven[k] = true;
@@ -44,7 +47,7 @@ impl RankingConfig {
         let clearance = distance_transform(&driven, rows, cols);
         let constrained: Vec<usize> =
             (0..cost.len()).filter(|&k| obstacle[k] && clearance[k] * resolution >= self.demo_clearance).collect();
-        if self.weight == 0.0 || constrained.is_empty() || driven_cells.is_empty() {
+        if constrained.is_empty() || driven_cells.is_empty() {
             return (0.0, grad);
         }
         let level = driven_cells.iter().map(|&k| cost[k]).sum::<f32>() / driven_cells.len() as f32;

@@ -800,8 +800,7 @@ pub fn medirl_step(
 /// value and adds its gradient to `grad` (over `part`, the cells the step computed).
 fn add_ranking(demo_mdp: &DemoMdp, cost: &[f32], part: &Window, sample: &Sample, config: &TrainConfig, grad: &mut [f32]) -> f32 {
     let window = &demo_mdp.window;
-    let obstacles = config.prior.obstacles(&sample.features);
-    let obstacle: Vec<bool> = (0..window.rows * window.cols).map(|k| obstacles[part.global(window.global(k))]).collect();
+    let obstacle = window.crop(&part.crop(&config.prior.obstacles(&sample.features)));
     let (hinge, hinge_grad) =
         config.ranking.loss(&window.crop(cost), window.rows, window.cols, &obstacle, &demo_mdp.demo, sample.features.spec.resolution);
     for (k, g) in hinge_grad.iter().enumerate() {
