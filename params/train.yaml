@@ -46,6 +46,8 @@ costmap_train:
       weight: 0.0           # 0: MEDIRL alone (the paper); params/ranking.yaml layers 100 over this file
       margin: 0.3           # an obstacle cell must cost this much more than the mean driven cell
       demo_clearance: 0.6   # obstacle cells nearer than this to the demonstration are left out (m)
+      shadow_depth: 0.0     # unobserved cells this far behind an obstacle, seen from the vehicle, ranked with
+                            # it (m; the far sides of cars, the buildings behind walls); 0: observed cells only
     dataset:                # samples from bags
       grid_topic: /lidar/grid
       points_topic: /lidar/points   # gridded in the trainer when a bag has no grid_topic

@@ -6,9 +6,12 @@
 //! than its height threshold, the hinge asks only that the cell cost `margin` more than the mean
 //! cell the demonstration drove over: an order, not the prior's values, so the level and the
 //! margins stay MEDIRL's. Obstacle cells within `demo_clearance` of the demonstration are left
-//! out: there the driver shows that the prior is wrong.
+//! out: there the driver shows that the prior is wrong. With `shadow_depth` the unobserved cells
+//! just behind an obstacle, seen from the vehicle, are ranked with it: the far sides of cars and
+//! the buildings behind walls, which no policy enters and MEDIRL leaves at any cost.
 
-use crate::grid::distance_transform;
+use crate::grid::{channel, distance_transform, shadowed, FeatureGrid};
+use crate::prior::PriorConfig;
 use serde::{Deserialize, Serialize};
 
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -20,15 +23,30 @@ pub struct RankingConfig {
     pub margin: f32,
     /// Obstacle cells nearer than this to the demonstration are left out (m).
     pub demo_clearance: f32,
+    /// Unobserved cells up to this far behind an obstacle cell, seen from the vehicle, are
+    /// ranked with the obstacles (m); 0: the observed obstacle cells only.
+    pub shadow_depth: f32,
 }
 
 impl Default for RankingConfig {
     fn default() -> Self {
-        RankingConfig { weight: 0.0, margin: 0.3, demo_clearance: 0.6 }
+        RankingConfig { weight: 0.0, margin: 0.3, demo_clearance: 0.6, shadow_depth: 0.0 }
     }
 }
 
 impl RankingConfig {
+    /// Which of `cells` (indices into `grid`) the hinge ranks above the driven ones: the prior's
+    /// obstacles and, within `shadow_depth`, the unobserved cells in their shadow.
+    pub fn ranked_cells(&self, prior: &PriorConfig, grid: &FeatureGrid, cells: &[usize]) -> Vec<bool> {
+        let obstacle = prior.obstacles(grid);
+        if self.shadow_depth <= 0.0 {
+            return cells.iter().map(|&k| obstacle[k]).collect();
+        }
+        let observed: Vec<bool> = grid.channel(channel::OBSERVED).iter().map(|&o| o > 0.0).collect();
+        let shadow = shadowed(grid.spec, &observed, &obstacle, self.shadow_depth, cells);
+        cells.iter().zip(shadow).map(|(&k, s)| obstacle[k] || s).collect()
+    }
+
     /// The hinge and its gradient over a `rows` x `cols` window of costs (row-major):
     /// `weight` times the mean over the constrained obstacle cells of
     /// max(0, margin + mean demo cost - cost)^2. `obstacle` marks the prior's obstacle cells,
@@ -83,7 +101,7 @@ mod tests {
     }
 
     fn config() -> RankingConfig {
-        RankingConfig { weight: 10.0, margin: 0.3, demo_clearance: 0.6 }
+        RankingConfig { weight: 10.0, margin: 0.3, demo_clearance: 0.6, shadow_depth: 0.0 }
     }
 
     #[test]
@@ -136,5 +154,29 @@ mod tests {
         let cost = vec![0.2; ROWS * COLS];
         let off = RankingConfig { weight: 0.0, ..config() };
         assert_eq!(off.loss(&cost, ROWS, COLS, &obstacle, &demo, 0.25), (0.0, vec![0.0; ROWS * COLS]));
+    }
+
+    #[test]
+    fn the_shadow_behind_an_observed_obstacle_is_ranked_with_it() {
+        use crate::grid::GridSpec;
+        use crate::msgs::std_msgs::Header;
+        // 21 x 21 cells of 0.25 m, the vehicle in the middle; observed up to a tall wall in
+        // column 15 (1.25 m ahead), nothing beyond it.
+        let spec = GridSpec { rows: 21, cols: 21, resolution: 0.25 };
+        let mut grid = FeatureGrid::empty(Header::default(), spec);
+        for k in (0..spec.cells()).filter(|k| k % 21 <= 15) {
+            grid.channel_mut(channel::OBSERVED)[k] = 1.0;
+            grid.channel_mut(channel::RANGE_Z)[k] = if k % 21 == 15 { 2.0 } else { 0.0 };
+        }
+        let prior = PriorConfig::default();
+        let (wall, behind, far_behind) = (10 * 21 + 15, 10 * 21 + 17, 10 * 21 + 20);
+        let all: Vec<usize> = (0..spec.cells()).collect();
+        let alone = config().ranked_cells(&prior, &grid, &all);
+        assert!(alone[wall] && !alone[behind], "without a shadow depth: the observed obstacles only");
+        assert_eq!(alone, prior.obstacles(&grid));
+        let with_shadow = RankingConfig { shadow_depth: 1.0, ..config() }.ranked_cells(&prior, &grid, &all);
+        assert!(with_shadow[wall] && with_shadow[behind], "the wall and the 0.5 m behind it");
+        assert!(!with_shadow[far_behind], "1.25 m behind it is beyond the shadow depth");
+        assert!(!with_shadow[10 * 21 + 12], "observed free ground in front of the wall");
     }
 }

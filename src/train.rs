@@ -226,10 +226,10 @@ impl TrainConfig {
             return Err(TrainError::Config(format!("threshold_recall {} must be in (0, 1]", self.threshold_recall)));
         }
         let r = &self.ranking;
-        if ![r.weight, r.margin, r.demo_clearance].iter().all(|v| *v >= 0.0 && v.is_finite()) {
+        if ![r.weight, r.margin, r.demo_clearance, r.shadow_depth].iter().all(|v| *v >= 0.0 && v.is_finite()) {
             return Err(TrainError::Config(format!(
-                "ranking weight ({}), margin ({}) and demo_clearance ({}) must be 0 or more",
-                r.weight, r.margin, r.demo_clearance
+                "ranking weight ({}), margin ({}), demo_clearance ({}) and shadow_depth ({}) must be 0 or more",
+                r.weight, r.margin, r.demo_clearance, r.shadow_depth
             )));
         }
         Ok(())
@@ -800,7 +800,8 @@ pub fn medirl_step(
 /// value and adds its gradient to `grad` (over `part`, the cells the step computed).
 fn add_ranking(demo_mdp: &DemoMdp, cost: &[f32], part: &Window, sample: &Sample, config: &TrainConfig, grad: &mut [f32]) -> f32 {
     let window = &demo_mdp.window;
-    let obstacle = window.crop(&part.crop(&config.prior.obstacles(&sample.features)));
+    let cells: Vec<usize> = (0..window.rows * window.cols).map(|k| part.global(window.global(k))).collect();
+    let obstacle = config.ranking.ranked_cells(&config.prior, &sample.features, &cells);
     let (hinge, hinge_grad) =
         config.ranking.loss(&window.crop(cost), window.rows, window.cols, &obstacle, &demo_mdp.demo, sample.features.spec.resolution);
     for (k, g) in hinge_grad.iter().enumerate() {
@@ -832,6 +833,13 @@ mod tests {
         assert_eq!(ranking, defaults);
         ranking.ranking.margin = -0.1;
         assert!(matches!(ranking.validate(), Err(TrainError::Config(m)) if m.contains("margin (-0.1)")));
+        let mut shadow = layered("ranking_shadow.yaml");
+        assert_eq!((shadow.ranking.weight, shadow.ranking.shadow_depth), (100.0, 1.0), "the hinge, with the shadows");
+        (shadow.ranking.weight, shadow.ranking.shadow_depth) = (defaults.ranking.weight, defaults.ranking.shadow_depth);
+        assert_eq!(shadow, defaults);
+        ranking.ranking.margin = defaults.ranking.margin;
+        ranking.ranking.shadow_depth = f32::NAN;
+        assert!(matches!(ranking.validate(), Err(TrainError::Config(m)) if m.contains("shadow_depth (NaN)")));
     }
 
     #[test]

@@ -11,6 +11,7 @@ mod distance;
 mod features;
 mod grid_map;
 mod point_cloud;
+mod shadow;
 mod window;
 
 pub use accumulate::{AccumulationConfig, AccumulationError, CloudAccumulator, GroundPose, OutOfOrder, ScanHistory};
@@ -18,6 +19,7 @@ pub use distance::distance_transform;
 pub use features::{grid_points, Accumulator};
 pub use grid_map::MAX_GRID_CELLS;
 pub use point_cloud::{point_cloud, CloudPoints};
+pub use shadow::shadowed;
 pub use window::Window;
 
 use crate::msgs::geometry_msgs::{Point, Pose, Quaternion};
