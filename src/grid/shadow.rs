@@ -10,10 +10,13 @@ use super::GridSpec;
 /// observed cell on the way ends the shadow: the lidar saw past the obstacle there.
 pub fn shadowed(spec: GridSpec, observed: &[bool], obstacle: &[bool], depth: f32, cells: &[usize]) -> Vec<bool> {
     assert!(observed.len() == spec.cells() && obstacle.len() == spec.cells(), "masks must be rows x cols");
+    if depth <= 0.0 {
+        return vec![false; cells.len()];
+    }
     // Half-cell steps along the line of sight: no cell is skipped over.
     let step = spec.resolution / 2.0;
     let in_shadow = |k: usize| {
-        if observed[k] || depth <= 0.0 {
+        if observed[k] {
             return false;
         }
         let (x, y) = spec.center_of(k);

@@ -61,7 +61,7 @@ impl Window {
     }
 
     /// The window's part of a row-major grid of values.
-    pub fn crop<T: Copy>(&self, grid: &[T]) -> Vec<T> {
+    pub fn crop(&self, grid: &[f32]) -> Vec<f32> {
         (0..self.rows).flat_map(|r| &grid[(self.row0 + r) * self.grid_cols + self.col0..][..self.cols]).copied().collect()
     }
 
