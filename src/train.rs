@@ -258,15 +258,21 @@ fn checkpoint_error(path: &Path, why: impl std::fmt::Display) -> TrainError {
     TrainError::Checkpoint { path: path.into(), why: why.to_string() }
 }
 
-/// Beside the model file `out`: the checkpoint's live weights, optimiser state, run state and
-/// moving average of the weights.
-fn checkpoint_paths(out: &Path) -> [PathBuf; 4] {
+/// Beside the model file `out`: the checkpoint's live weights, optimiser state, run state,
+/// moving average of the weights and best model so far (not yet calibrated).
+fn checkpoint_paths(out: &Path) -> [PathBuf; 5] {
     let with = |ext: &str| {
         let mut p = out.as_os_str().to_owned();
         p.push(ext);
         PathBuf::from(p)
     };
-    [with(".checkpoint.safetensors"), with(".checkpoint.optim"), with(".checkpoint.json"), with(".checkpoint.average.safetensors")]
+    [
+        with(".checkpoint.safetensors"),
+        with(".checkpoint.optim"),
+        with(".checkpoint.json"),
+        with(".checkpoint.average.safetensors"),
+        with(".checkpoint.best.safetensors"),
+    ]
 }
 
 /// Where a run writes, and how it starts.
@@ -309,7 +315,7 @@ pub fn train(
     }
     let prior_val_nll = mean_nll(val, |s, window| Ok(window.crop(&config.prior.cost(&s.features))), &config.mdp)?;
 
-    let [ckpt_model, ckpt_optim, ckpt_state, ckpt_average] = checkpoint_paths(out);
+    let [ckpt_model, ckpt_optim, ckpt_state, ckpt_average, ckpt_best] = checkpoint_paths(out);
     if let Some(dir) = files.epoch_models {
         std::fs::create_dir_all(dir).map_err(|e| checkpoint_error(dir, e))?;
     }
@@ -405,17 +411,17 @@ pub fn train(
                 state.bad_epochs += 1;
             }
         }
-        let kept = files.epoch_models.filter(|_| !pretraining);
-        if best || kept.is_some() {
-            judged.header.training.best_val_nll = if best { state.best_val_nll } else { None };
-            judged.header.training.average_decay = average.is_some().then_some(decay);
-            calibrate(&mut judged, train, config)?;
-        }
+        judged.header.training.best_val_nll = if best { state.best_val_nll } else { None };
+        judged.header.training.average_decay = average.is_some().then_some(decay);
         if best {
-            judged.save(out)?;
+            // Calibrated once, at the end: a calibration is a forward pass over every training
+            // demonstration, a quarter of a MEDIRL epoch, and most epochs are best.
+            judged.save(&ckpt_best)?;
         }
-        if let Some(dir) = kept {
-            judged.save(&dir.join(format!("epoch_{:02}.safetensors", state.medirl_done)))?;
+        if let Some(dir) = files.epoch_models.filter(|_| !pretraining) {
+            let mut kept = judged.clone();
+            calibrate(&mut kept, train, config)?;
+            kept.save(&dir.join(format!("epoch_{:02}.safetensors", state.medirl_done)))?;
         }
         let report = EpochReport {
             phase: phase.into(),
@@ -437,6 +443,9 @@ pub fn train(
             .map_err(|e| checkpoint_error(&ckpt_state, e))?;
     }
     let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
+    let mut best = CostModel::load(&ckpt_best, device)?;
+    calibrate(&mut best, train, config)?;
+    best.save(out)?;
     let medirl_start_val_nll = state.medirl_start_val_nll.expect("set before the first MEDIRL epoch");
     Ok(TrainOutcome { prior_val_nll, medirl_start_val_nll, best_val_nll, history: state.history })
 }
@@ -485,7 +494,7 @@ fn train_epoch(
 ) -> Result<f32, TrainError> {
     let mut loss_sum = 0.0f32;
     for batch in order.chunks(config.batch_size) {
-        let samples = batch.iter().map(|&i| train.get(i)).collect::<Result<Vec<_>, _>>()?;
+        let samples = batch.par_iter().map(|&i| train.get(i)).collect::<Result<Vec<_>, _>>()?;
         let samples: Vec<&Sample> = samples.iter().map(|s| s.as_ref()).collect();
         let (net, loss) = match config.mode {
             _ if pretraining => pretrain_step(model, optim, &samples, config)?,
@@ -553,7 +562,7 @@ pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainC
 /// enough to correct them (the main job's model: with them its free cells published at a
 /// median of 34, not 1, and it refused more routes; E41).
 pub fn calibration(
-    cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError> + Copy,
+    cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError> + Copy + Sync,
     samples: &dyn SampleSet,
     recall: f32,
     footprint_radius: f32,
@@ -575,27 +584,37 @@ pub fn calibration(
 /// less the median of them all; none if no band holds enough of them. `cost(grid, window)`
 /// gives the costs of a window of the grid (row-major): the square around the vehicle.
 pub fn range_offsets(
-    cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError>,
+    cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError> + Sync,
     samples: &dyn SampleSet,
     footprint_radius: f32,
 ) -> Result<RangeOffsets, TrainError> {
+    // Per grid, its observed cells' (band, sector, cost); the grids in parallel.
+    let per_grid = (0..samples.len())
+        .into_par_iter()
+        .step_by(samples.len().div_ceil(OFFSET_SAMPLES).max(1))
+        .map(|i| {
+            let s = samples.get(i)?;
+            let spec = s.features.spec;
+            let reach = (RANGE_BANDS as f32 * RANGE_BAND / spec.resolution).ceil() as usize;
+            let window = Window::around(&[spec.rows / 2 * spec.cols + spec.cols / 2], spec.rows, spec.cols, reach);
+            let cost = cost(&s.features, &window)?;
+            let observed = s.features.channel(channel::OBSERVED);
+            Ok(cost
+                .iter()
+                .enumerate()
+                .filter_map(|(local, &c)| {
+                    let k = window.global(local);
+                    let (x, y) = spec.center_of(k);
+                    let distance = range(x, y);
+                    (observed[k] > 0.0 && distance >= footprint_radius && distance < RANGE_BANDS as f32 * RANGE_BAND)
+                        .then(|| (RangeOffsets::bucket(x, y, distance), c))
+                })
+                .collect())
+        })
+        .collect::<Result<Vec<Vec<_>>, TrainError>>()?;
     let mut buckets: Vec<[Vec<f32>; RANGE_SECTORS]> = vec![Default::default(); RANGE_BANDS];
-    for i in (0..samples.len()).step_by(samples.len().div_ceil(OFFSET_SAMPLES).max(1)) {
-        let s = samples.get(i)?;
-        let spec = s.features.spec;
-        let reach = (RANGE_BANDS as f32 * RANGE_BAND / spec.resolution).ceil() as usize;
-        let window = Window::around(&[spec.rows / 2 * spec.cols + spec.cols / 2], spec.rows, spec.cols, reach);
-        let cost = cost(&s.features, &window)?;
-        let observed = s.features.channel(channel::OBSERVED);
-        for (local, &c) in cost.iter().enumerate() {
-            let k = window.global(local);
-            let (x, y) = spec.center_of(k);
-            let distance = range(x, y);
-            if observed[k] > 0.0 && distance >= footprint_radius && distance < RANGE_BANDS as f32 * RANGE_BAND {
-                let (band, sector) = RangeOffsets::bucket(x, y, distance);
-                buckets[band][sector].push(c);
-            }
-        }
+    for ((band, sector), c) in per_grid.into_iter().flatten() {
+        buckets[band][sector].push(c);
     }
     // Unset only where no cell was observed, and then no band is calibrated.
     let everywhere = median(buckets.iter().flatten().flatten().copied().collect()).unwrap_or(0.0);
@@ -625,7 +644,7 @@ pub fn range_offsets(
 /// demonstration's bounding box, all that is read, so that the network need not run on the
 /// whole grid.
 pub fn demo_levels(
-    cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError>,
+    cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError> + Sync,
     samples: &dyn SampleSet,
     recall: f32,
     footprint_radius: f32,
@@ -634,6 +653,7 @@ pub fn demo_levels(
     let every = samples.len().div_ceil(THRESHOLD_SAMPLES).max(1);
     // Each demonstration's cells beyond the footprint, their offsets taken off.
     let demo_costs = (0..samples.len())
+        .into_par_iter()
         .step_by(every)
         .map(|i| {
             let s = samples.get(i)?;
@@ -661,6 +681,7 @@ pub fn demo_levels(
 /// Mean MSE of the model's costs to the ground truth over the validation samples.
 fn validation_truth_mse(model: &CostModel, val: &dyn SampleSet) -> Result<f32, TrainError> {
     let losses = (0..val.len())
+        .into_par_iter()
         .map(|i| {
             let s = val.get(i)?;
             let cost = model.cost(&s.features)?;
@@ -691,7 +712,7 @@ fn step(
     optim: &mut ModuleOptimizer,
     lr: f64,
     samples: &[&Sample],
-    region: impl Fn(&Sample) -> Option<Window>,
+    region: impl Fn(&Sample) -> Option<Window> + Sync,
     loss: impl Fn(usize, &[f32], &Window) -> Result<SampleLoss, TrainError> + Sync,
 ) -> Result<(MsFcn, f32), TrainError> {
     let spec = samples[0].features.spec;
@@ -705,24 +726,32 @@ fn step(
             (0..samples.len()).into_par_iter().map(|b| loss(b, &values[b * n..(b + 1) * n], &whole)).collect::<Result<Vec<_>, _>>()?;
         let g: Vec<f32> = losses.iter().flat_map(|(_, g)| g.iter().map(|v| v * scale)).collect();
         let g = Tensor::<4>::from_data(TensorData::new(g, [samples.len(), 1, spec.rows, spec.cols]), &model.device);
-        (losses, GradientsParams::from_grads((cost * g).sum().backward(), &model.net))
+        (losses.iter().map(|(loss, _)| *loss).collect::<Vec<f32>>(), GradientsParams::from_grads((cost * g).sum().backward(), &model.net))
     } else {
         let cpu = CpuNet::new(&model.net);
-        let mut passes = Vec::with_capacity(samples.len());
-        for s in samples {
-            // The costs inside the region equal the whole grid's when the network sees its
-            // input window.
-            let window = region(s).map_or(whole, |w| input_window(&w));
-            passes.push((cpu.forward_pass(&model.normalized_window(&s.features, &window)?, window.rows, window.cols), window));
-        }
-        let losses = passes.par_iter().enumerate().map(|(b, (pass, window))| loss(b, &pass.cost, window)).collect::<Result<Vec<_>, _>>()?;
+        // Each sample forward, through its loss and back on its own (the batch's samples in
+        // parallel, not only the rows of each layer: two cores idled at a third of the time
+        // between the layers of one window); their gradients are then added in the batch's
+        // order, which gives the same sums as adding each into one accumulator in turn.
+        let per_sample = samples
+            .par_iter()
+            .enumerate()
+            .map(|(b, s)| {
+                // The costs inside the region equal the whole grid's when the network sees its
+                // input window.
+                let window = region(s).map_or(whole, |w| input_window(&w));
+                let pass = cpu.forward_pass(&model.normalized_window(&s.features, &window)?, window.rows, window.cols);
+                let (loss, g) = loss(b, &pass.cost, &window)?;
+                let mut grads = NetGradients::zeros(&cpu);
+                cpu.backward(&pass, &g, &mut grads);
+                Ok((loss, grads))
+            })
+            .collect::<Result<Vec<_>, TrainError>>()?;
         let mut grads = NetGradients::zeros(&cpu);
-        for ((pass, _), (_, g)) in passes.iter().zip(&losses) {
-            cpu.backward(pass, g, &mut grads);
-        }
-        (losses, model.net.gradients_params(&grads, scale))
+        per_sample.iter().for_each(|(_, g)| grads.add(g));
+        (per_sample.iter().map(|(loss, _)| *loss).collect(), model.net.gradients_params(&grads, scale))
     };
-    let mean = losses.iter().map(|(l, _)| l).sum::<f32>() * scale;
+    let mean = losses.iter().sum::<f32>() * scale;
     Ok((optim.step(lr, model.net.clone(), grads), mean))
 }
 

@@ -66,6 +66,22 @@ impl NetGradients {
             out_1x1: ConvGradient::zeros(&net.out_1x1),
         }
     }
+
+    /// Adds `other`'s gradients to these, weight by weight.
+    pub fn add(&mut self, other: &NetGradients) {
+        let pairs = [
+            (&mut self.full_5x5, &other.full_5x5),
+            (&mut self.full_3x3, &other.full_3x3),
+            (&mut self.coarse_3x3_a, &other.coarse_3x3_a),
+            (&mut self.coarse_3x3_b, &other.coarse_3x3_b),
+            (&mut self.mix_1x1, &other.mix_1x1),
+            (&mut self.out_1x1, &other.out_1x1),
+        ];
+        for (sum, g) in pairs {
+            sum.weight.iter_mut().zip(&g.weight).for_each(|(s, v)| *s += v);
+            sum.bias.iter_mut().zip(&g.bias).for_each(|(s, v)| *s += v);
+        }
+    }
 }
 
 impl CpuNet {

@@ -458,7 +458,7 @@ pub enum ModelError {
 }
 
 /// A trained cost model: the network with its header, on a device.
-#[derive(Debug)]
+#[derive(Debug, Clone)]
 pub struct CostModel {
     pub header: ModelHeader,
     pub net: MsFcn,
@@ -481,21 +481,9 @@ impl CostModel {
 
     /// The grids' channels, normalised, one after the other.
     fn normalized(&self, grids: &[&FeatureGrid]) -> Result<Vec<f32>, ModelError> {
-        let spec = grids[0].spec;
-        let mut data = Vec::with_capacity(grids.len() * CHANNELS.len() * spec.cells());
+        let mut data = Vec::with_capacity(grids.len() * CHANNELS.len() * grids[0].spec.cells());
         for g in grids {
-            if (g.spec.resolution - self.header.grid.resolution).abs() > 1e-6 {
-                return Err(ModelError::Resolution { model: self.header.grid.resolution, input: g.spec.resolution });
-            }
-            for (c, name) in CHANNELS.iter().enumerate() {
-                let (m, s) = (self.header.normalization.mean[c], self.header.normalization.std[c]);
-                for (cell, &v) in g.channel(c).iter().enumerate() {
-                    if !v.is_finite() {
-                        return Err(ModelError::NonFinite { channel: name, cell });
-                    }
-                    data.push((v - m) / s);
-                }
-            }
+            data.extend(self.normalized_window(g, &Window::whole(g.spec.rows, g.spec.cols))?);
         }
         Ok(data)
     }
@@ -524,9 +512,21 @@ impl CostModel {
     }
 
     /// The normalised input (as [`CpuNet::forward`] takes it) of `window` of `grid`.
+    /// Any non-finite value of the grid is an error, inside the window or not.
     pub(crate) fn normalized_window(&self, grid: &FeatureGrid, window: &Window) -> Result<Vec<f32>, ModelError> {
-        let input = self.normalized(&[grid])?;
-        Ok(input.chunks(grid.spec.cells()).flat_map(|channel| window.crop(channel)).collect())
+        if (grid.spec.resolution - self.header.grid.resolution).abs() > 1e-6 {
+            return Err(ModelError::Resolution { model: self.header.grid.resolution, input: grid.spec.resolution });
+        }
+        let mut data = Vec::with_capacity(CHANNELS.len() * window.rows * window.cols);
+        for (c, name) in CHANNELS.iter().enumerate() {
+            let channel = grid.channel(c);
+            if let Some(cell) = channel.iter().position(|v| !v.is_finite()) {
+                return Err(ModelError::NonFinite { channel: name, cell });
+            }
+            let (m, s) = (self.header.normalization.mean[c], self.header.normalization.std[c]);
+            data.extend(window.crop(channel).into_iter().map(|v| (v - m) / s));
+        }
+        Ok(data)
     }
 
     /// Writes the model file: the same model gives the same bytes.
