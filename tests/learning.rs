@@ -346,8 +346,11 @@ fn training_resumes_from_its_checkpoint() {
     // The optimiser's state comes back with the weights: the same second epoch as without the
     // interruption (its Adam moments once stayed behind, keyed by parameter ids that a loaded
     // model did not have).
-    let straight =
-        train(&more, &split.train, &split.val, &RunFiles::to(&dir.path().join("straight.safetensors")), &device, &mut Quiet).unwrap();
+    let straight_out = dir.path().join("straight.safetensors");
+    let straight = train(&more, &split.train, &split.val, &RunFiles::to(&straight_out), &device, &mut Quiet).unwrap();
     let epoch2 = |h: &[EpochReport]| (h[1].train_loss, h[1].val_nll);
     assert_eq!(epoch2(&resumed.history), epoch2(&straight.history));
+    // The best model is calibrated when the run ends, interrupted or not: the same file.
+    assert_eq!(CostModel::load(&out, &irl_costmap::device()).unwrap().header.training.threshold_recall, Some(config.threshold_recall));
+    assert!(std::fs::read(&out).unwrap() == std::fs::read(&straight_out).unwrap(), "the resumed run writes the straight run's model");
 }
