@@ -443,7 +443,8 @@ pub fn train(
             .map_err(|e| checkpoint_error(&ckpt_state, e))?;
     }
     let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
-    let mut best = CostModel::load(&ckpt_best, device)?;
+    // A checkpoint of a version before this file kept its best model, calibrated, at `out`.
+    let mut best = CostModel::load(if ckpt_best.exists() { &ckpt_best } else { out }, device)?;
     calibrate(&mut best, train, config)?;
     best.save(out)?;
     let medirl_start_val_nll = state.medirl_start_val_nll.expect("set before the first MEDIRL epoch");
