@@ -1,18 +1,19 @@
 #!/usr/bin/env bash
-# The paper's comparison on simulator data, on three simulator seeds. Per seed s: thirteen 50 s
-# city drives (13 drivers) and three 50 s drives of each corner-case scene of seed s+2 to train
-# on (all of them: the test drives are other seeds'); validation (early stopping, calibration) on
+# The paper's comparison on simulator data, on three simulator seeds. Per seed s: thirteen 100 s
+# city drives (13 drivers) and three 80 s drives of each corner-case scene of seed s+2 to train
+# on (about 2,150 samples, all of them trained on: the test drives are other seeds'); validation (early stopping, calibration) on
 # places never trained on: two 50 s city drives of seed s+4 and one 50 s drive of each
 # corner-case scene of seed s+5 (`--val-bags`); evaluated on scenes of seeds never trained or
 # validated on: three 50 s city drives of seed s+3 and two 20 s drives of each corner-case scene
 # of seed s+1. Models: the manual prior, a scratch model, a pretrained model (the prior
 # regression, then MEDIRL) and the supervised oracle (regression to the ground truth: what the
 # features allow, never shipped), evaluated side by side; then the seeds pooled (paired
-# bootstrap intervals over all their held-out demonstrations). MEDIRL runs at most 24 epochs
-# (patience 8 may end a run sooner: at 8987fb4 seed 31's two stopped at 12 and 14; 92 min in
-# all, with 8-29 % of the CPU lost to steal); the oracle 6: its fit
-# to the truth improves by under 2 % an epoch after the 6th, so it would use any budget, and its
-# whole-grid regression is the costliest training.
+# bootstrap intervals over all their held-out demonstrations). MEDIRL runs at most 12 epochs,
+# after 2 of the prior's regression for pretrained: as many steps as the 24 and 3 of the table
+# before, on 50 s drives (1,111-1,142 samples; patience 8 then stopped seed 31's two at 12 and
+# 14, and the script took 92 min); the oracle 4: on those drives its fit to the truth improved
+# by under 2 % an epoch after the 6th (6,900 sample steps; 4 epochs now are 8,800), so it
+# would use any budget, and its whole-grid regression is the costliest training.
 # SEEDS="21" runs one seed; TRAIN_PARAMS=FILE trains with that parameter file instead of
 # params/train.yaml (the manual row and the reports keep the defaults).
 # Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
@@ -26,20 +27,27 @@ start=$(date +%s)
 seeds=${SEEDS:-11 21 31}
 for seed in $seeds; do
   s=$out/s$seed
-  $bin/costmap_sim --scene city --seed $seed --duration 50 --drivers 13 --out $s/train
+  $bin/costmap_sim --scene city --seed $seed --duration 100 --drivers 13 --out $s/train
   $bin/costmap_sim --scene city --seed $((seed + 4)) --duration 50 --drivers 2 --out $s/val
   $bin/costmap_sim --scene city --seed $((seed + 3)) --duration 50 --drivers 3 --out $s/city
+  # The corner scenes side by side, each scene's three sets in turn: a simulation runs its
+  # drivers in parallel, and one, two or three drivers leave a core idle.
+  pids=()
   for scene in stairs bollards grass underpass slope; do
-    $bin/costmap_sim --scene $scene --seed $((seed + 2)) --duration 50 --drivers 3 --out $s/train
-    $bin/costmap_sim --scene $scene --seed $((seed + 5)) --duration 50 --drivers 1 --out $s/val
-    $bin/costmap_sim --scene $scene --seed $((seed + 1)) --duration 20 --drivers 2 --out $s/corners
+    (
+      $bin/costmap_sim --scene $scene --seed $((seed + 2)) --duration 80 --drivers 3 --out $s/train
+      $bin/costmap_sim --scene $scene --seed $((seed + 5)) --duration 50 --drivers 1 --out $s/val
+      $bin/costmap_sim --scene $scene --seed $((seed + 1)) --duration 20 --drivers 2 --out $s/corners
+    ) &
+    pids+=($!)
   done
+  for pid in "${pids[@]}"; do wait "$pid"; done
   # One sample cache for the seed's models (the oracle reads the bags: the caches hold no truth).
   for mode in scratch pretrained supervised; do
-    epochs=24
-    [ $mode = supervised ] && epochs=6
+    epochs=12
+    [ $mode = supervised ] && epochs=4
     $bin/costmap_train train --mode $mode --bags $s/train --val-bags $s/val --test-fraction 0 --cache $s/samples --out $s/$mode.safetensors \
-      --epochs $epochs --pretrain-epochs 3 --seed $seed ${TRAIN_PARAMS:+--params params/train.yaml --params "$TRAIN_PARAMS"}
+      --epochs $epochs --pretrain-epochs 2 --seed $seed ${TRAIN_PARAMS:+--params params/train.yaml --params "$TRAIN_PARAMS"}
   done
   models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors
   $bin/costmap_train report --split all --models $models --bags $s/city --out $s/report_city
