@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The paper's comparison on simulator data, on three simulator seeds. Per seed s: thirteen 100 s
 # city drives (13 drivers) and three 80 s drives of each corner-case scene of seed s+2 to train
-# on (about 2,150 samples, all of them trained on: the test drives are other seeds'); validation (early stopping, calibration) on
+# on (2,209-2,237 samples at E74, all of them trained on: the test drives are other seeds');
+# validation (early stopping, calibration) on
 # places never trained on: two 50 s city drives of seed s+4 and one 50 s drive of each
 # corner-case scene of seed s+5 (`--val-bags`); evaluated on scenes of seeds never trained or
 # validated on: three 50 s city drives of seed s+3 and two 20 s drives of each corner-case scene

@@ -62,7 +62,13 @@ impl Window {
 
     /// The window's part of a row-major grid of values.
     pub fn crop(&self, grid: &[f32]) -> Vec<f32> {
-        (0..self.rows).flat_map(|r| &grid[(self.row0 + r) * self.grid_cols + self.col0..][..self.cols]).copied().collect()
+        self.values(grid).copied().collect()
+    }
+
+    /// The window's values of a row-major grid, row by row, without a copy.
+    pub fn values<'a>(&self, grid: &'a [f32]) -> impl Iterator<Item = &'a f32> + 'a {
+        let (row0, col0, cols, grid_cols) = (self.row0, self.col0, self.cols, self.grid_cols);
+        (0..self.rows).flat_map(move |r| &grid[(row0 + r) * grid_cols + col0..][..cols])
     }
 
     /// Window values into `grid` (the rest of which is left as it is).

@@ -524,7 +524,7 @@ impl CostModel {
                 return Err(ModelError::NonFinite { channel: name, cell });
             }
             let (m, s) = (self.header.normalization.mean[c], self.header.normalization.std[c]);
-            data.extend(window.crop(channel).into_iter().map(|v| (v - m) / s));
+            data.extend(window.values(channel).map(|v| (v - m) / s));
         }
         Ok(data)
     }
