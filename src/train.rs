@@ -867,6 +867,15 @@ mod tests {
         assert_eq!((shadow.ranking.weight, shadow.ranking.shadow_depth), (100.0, 1.0), "the hinge, with the shadows");
         (shadow.ranking.weight, shadow.ranking.shadow_depth) = (defaults.ranking.weight, defaults.ranking.shadow_depth);
         assert_eq!(shadow, defaults);
+        let mut observed = layered("ranking_shadow2_observed.yaml");
+        assert_eq!(
+            (observed.ranking.weight, observed.ranking.shadow_depth, observed.pretrain_cells),
+            (100.0, 2.0, PretrainCells::Observed),
+            "the hinge, 2 m shadows, the prior fitted on observed cells"
+        );
+        (observed.ranking.weight, observed.ranking.shadow_depth, observed.pretrain_cells) =
+            (defaults.ranking.weight, defaults.ranking.shadow_depth, defaults.pretrain_cells);
+        assert_eq!(observed, defaults);
         ranking.ranking.margin = defaults.ranking.margin;
         ranking.ranking.shadow_depth = f32::NAN;
         assert!(matches!(ranking.validate(), Err(TrainError::Config(m)) if m.contains("shadow_depth (NaN)")));
