@@ -38,6 +38,12 @@ pub struct CornerCost {
     /// Mean published value (0..100).
     pub mean_published: Option<f32>,
     pub cells: usize,
+    /// Share published lethal of those within the demonstration radius, where the lidar sees
+    /// them densely (far cells are seen by a ring or two; none in reports that predate it).
+    #[serde(default)]
+    pub lethal_share_inside: Option<f32>,
+    #[serde(default)]
+    pub cells_inside: usize,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -131,7 +137,7 @@ pub fn report(entries: &[Entry], drives: &[Drive], eval: &EvalConfig, out: &Path
         let maps: Result<Vec<Vec<f32>>, _> = samples.iter().map(|s| entry.source.cost(&s.features)).collect();
         let maps = maps?;
         let output = entry.source.output();
-        let corner_cases = CornerCase::ALL.iter().map(|&case| corner_cost(case, samples, &maps, &output)).collect();
+        let corner_cases = CornerCase::ALL.iter().map(|&case| corner_cost(case, samples, &maps, &output, eval.demo_radius)).collect();
         reports.push(ModelReport { metrics, corner_cases });
         costs.push((maps, output));
     }
@@ -172,8 +178,9 @@ fn case_cells(sample: &Sample, case: CornerCase) -> impl Iterator<Item = usize> 
     labels.iter().enumerate().filter(move |&(k, &l)| CornerCase::from_code(l) == case && observed[k] > 0.0).map(|(k, _)| k)
 }
 
-fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output: &OutputConfig) -> CornerCost {
+fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output: &OutputConfig, demo_radius: f32) -> CornerCost {
     let (mut cost, mut published, mut lethal, mut cells) = (0.0f64, 0.0f64, 0usize, 0usize);
+    let (mut lethal_inside, mut cells_inside) = (0usize, 0usize);
     for (s, map) in samples.iter().zip(maps) {
         let spec = s.features.spec;
         for k in case_cells(s, case) {
@@ -182,6 +189,10 @@ fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output:
             published += value as f64;
             lethal += (value == 100) as usize;
             cells += 1;
+            if spec.distance_from_vehicle(k) <= demo_radius {
+                lethal_inside += (value == 100) as usize;
+                cells_inside += 1;
+            }
         }
     }
     let mean = |sum: f64| (cells > 0).then(|| (sum / cells as f64) as f32);
@@ -192,6 +203,8 @@ fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output:
         lethal_share: mean(lethal as f64),
         mean_published: mean(published),
         cells,
+        lethal_share_inside: (cells_inside > 0).then(|| lethal_inside as f32 / cells_inside as f32),
+        cells_inside,
     }
 }
 
@@ -269,7 +282,7 @@ fn markdown(report: &Report, samples: usize) -> String {
     observation_table(&mut md, reports);
     let _ = write!(md, "| corner case (observed cells) | truth |");
     for r in reports {
-        let _ = write!(md, " {}: mean cost, lethal, mean value |", r.metrics.model);
+        let _ = write!(md, " {}: mean cost, lethal (within the radius), mean value |", r.metrics.model);
     }
     let _ = write!(md, "\n|---|---|");
     for _ in reports {
@@ -281,7 +294,8 @@ fn markdown(report: &Report, samples: usize) -> String {
         let _ = write!(md, "| {} ({cells}) | {} |", case.name(), if case.lethal() { "lethal (high)" } else { "free (low)" });
         for r in reports {
             let c = &r.corner_cases[i];
-            let share = c.lethal_share.map_or("n/a".into(), |s| format!("{:.0} %", 100.0 * s));
+            let percent = |s: Option<f32>| s.map_or("n/a".into(), |s| format!("{:.0} %", 100.0 * s));
+            let share = format!("{} ({})", percent(c.lethal_share), percent(c.lethal_share_inside));
             let value = c.mean_published.map_or("n/a".into(), |v| format!("{v:.0}"));
             let _ = write!(md, " {}, {share}, {value} |", three_places(c.mean_cost));
         }
@@ -542,9 +556,13 @@ fn pool_corner_cases(all: &[&ModelReport]) -> Vec<CornerCost> {
         .map(|k| {
             let parts: Vec<&CornerCost> = all.iter().map(|r| &r.corner_cases[k]).collect();
             let cells: usize = parts.iter().map(|c| c.cells).sum();
+            let cells_inside: usize = parts.iter().map(|c| c.cells_inside).sum();
             let weighted = |f: fn(&CornerCost) -> Option<f32>| {
                 (cells > 0).then(|| parts.iter().filter_map(|c| f(c).map(|v| v * c.cells as f32)).sum::<f32>() / cells as f32)
             };
+            let share_inside = (cells_inside > 0).then(|| {
+                parts.iter().filter_map(|c| c.lethal_share_inside.map(|v| v * c.cells_inside as f32)).sum::<f32>() / cells_inside as f32
+            });
             CornerCost {
                 case: parts[0].case.clone(),
                 lethal: parts[0].lethal,
@@ -552,6 +570,8 @@ fn pool_corner_cases(all: &[&ModelReport]) -> Vec<CornerCost> {
                 lethal_share: weighted(|c| c.lethal_share),
                 mean_published: weighted(|c| c.mean_published),
                 cells,
+                lethal_share_inside: share_inside,
+                cells_inside,
             }
         })
         .collect()

@@ -228,6 +228,8 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     let (g1, g2) = (grass(a), grass(b));
     assert!(g1.cells > 0 && g2.cells == 2 * g1.cells);
     assert_eq!(g2.lethal_share, g1.lethal_share);
+    assert!(g1.cells_inside > 0 && g1.cells_inside < g1.cells && g2.cells_inside == 2 * g1.cells_inside, "{g1:?}");
+    assert_eq!(g2.lethal_share_inside, g1.lethal_share_inside);
     let (c1, c2) = (&a.metrics.free_by_clearance, &b.metrics.free_by_clearance);
     assert!(!c1.is_empty() && c1.len() == c2.len());
     let (d1, d2) = (&a.metrics.lethal_by_depth, &b.metrics.lethal_by_depth);
