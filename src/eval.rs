@@ -5,7 +5,7 @@
 
 use crate::dataset::Sample;
 use crate::demo::rasterize;
-use crate::grid::{distance_transform, range};
+use crate::grid::{distance_transform, range, GridSpec};
 use crate::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::ModelError;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -328,16 +328,44 @@ pub fn roc_auc(scores: &[f32], labels: &[bool]) -> Option<f32> {
     (pos > 0.0 && neg > 0.0).then(|| ((rank_sum - pos * (pos + 1.0) / 2.0) / (pos * neg)) as f32)
 }
 
-/// A smooth trajectory of `length` metres from the vehicle of the given kind: arcs of random
-/// heading and curvature, the first that qualifies. `None` if none does (or the sample lacks
-/// the ground truth the kind needs).
+/// A smooth trajectory of `length` metres from the vehicle of the given kind. `None` if none
+/// qualifies (or the sample lacks the ground truth the kind needs).
 fn negative_trajectory(sample: &Sample, kind: NegativeKind, length: f32, tries: usize, rng: &mut impl Rng) -> Option<Vec<usize>> {
     let truth = sample.truth.as_ref()?;
     let corner_cases = sample.corner_cases.as_ref();
     if kind == NegativeKind::CornerCase && corner_cases.is_none() {
         return None;
     }
+    arc_from_vehicle(sample.features.spec, length, tries, rng, |cells| {
+        let lethal = cells.iter().filter(|&&k| truth.data[k] == 100).count();
+        match kind {
+            NegativeKind::Collision => lethal > 0,
+            NegativeKind::Graze => (1..=2).contains(&lethal),
+            NegativeKind::CornerCase => {
+                let labels = &corner_cases.expect("checked above").data;
+                cells.iter().any(|&k| CornerCase::from_code(labels[k]).lethal())
+            }
+        }
+    })
+}
+
+/// How far the sample's demonstration goes (m), cell centre to cell centre: the length of its
+/// negatives.
+pub(crate) fn demo_length(sample: &Sample) -> f32 {
     let spec = sample.features.spec;
+    let points: Vec<(f32, f32)> = sample.demo.iter().map(|&k| spec.center_of(k)).collect();
+    points.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum()
+}
+
+/// The cells of a smooth arc of `length` metres from the vehicle (random heading and
+/// curvature), the first of `tries` whose cells satisfy `qualifies`.
+pub(crate) fn arc_from_vehicle(
+    spec: GridSpec,
+    length: f32,
+    tries: usize,
+    rng: &mut impl Rng,
+    qualifies: impl Fn(&[usize]) -> bool,
+) -> Option<Vec<usize>> {
     let step = spec.resolution * 0.5;
     for _ in 0..tries {
         let (mut heading, curvature) = (rng.random_range(-1.6f32..1.6), rng.random_range(-0.15f32..0.15));
@@ -352,16 +380,7 @@ fn negative_trajectory(sample: &Sample, kind: NegativeKind, length: f32, tries: 
             points.push((x, y));
         }
         let cells = rasterize(&points, &spec);
-        let lethal = cells.iter().filter(|&&k| truth.data[k] == 100).count();
-        let qualifies = match kind {
-            NegativeKind::Collision => lethal > 0,
-            NegativeKind::Graze => (1..=2).contains(&lethal),
-            NegativeKind::CornerCase => {
-                let labels = &corner_cases.expect("checked above").data;
-                cells.iter().any(|&k| CornerCase::from_code(labels[k]).lethal())
-            }
-        };
-        if cells.len() > 1 && qualifies {
+        if cells.len() > 1 && qualifies(&cells) {
             return Some(cells);
         }
     }
@@ -506,7 +525,7 @@ fn evaluate_demo(
         .sum::<f32>()
         / config.mhd_samples.max(1) as f32;
     let max_cost = |cells: &[usize]| cells.iter().map(|&k| cost[k]).fold(0.0f32, f32::max);
-    let length = demo_m.windows(2).map(|w| (w[1].0 - w[0].0).hypot(w[1].1 - w[0].1)).sum::<f32>();
+    let length = demo_length(sample);
     let negatives = NegativeKind::ALL
         .iter()
         .filter_map(|&kind| negative_trajectory(sample, kind, length, config.collision_tries, &mut rng).map(|t| (kind, 1.0 - max_cost(&t))))

@@ -2,18 +2,20 @@
 //! held-out samples, as a Markdown table and JSON with paired bootstrap intervals on the
 //! differences, the PR curves on one plot, and the corner cases: a picture per case and model
 //! (what the node publishes) beside the ground truth, and per case the mean cost, the share
-//! published lethal and the mean published value.
+//! published lethal, the mean published value and the share of arcs across it the map bars.
 
 use crate::dataset::{Drive, Sample, Split};
 use crate::eval::{
-    band_end, evaluate, paired_bootstrap, CellGroup, DistanceBand, EvalConfig, EvalError, EvalReport, Interval, Published, Spread,
-    CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, DEPTH_BANDS_M, OBSERVATION_GROUPS,
+    arc_from_vehicle, band_end, demo_length, evaluate, paired_bootstrap, CellGroup, DistanceBand, EvalConfig, EvalError, EvalReport,
+    Interval, Published, Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, DEPTH_BANDS_M, OBSERVATION_GROUPS,
 };
 use crate::mdp::MdpConfig;
 use crate::pipeline::{CostFunction, OutputConfig};
 use crate::topics::CornerCase;
 use crate::viz;
 use plotters::prelude::*;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -44,6 +46,14 @@ pub struct CornerCost {
     pub lethal_share_inside: Option<f32>,
     #[serde(default)]
     pub cells_inside: usize,
+    /// Arcs of a demonstration's length from the vehicle across the case's observed cells (one
+    /// per sample that has them, the same arcs for every model): how many, and the share the
+    /// node's map bars, publishing one of the arc's cells of the case lethal. What a planner
+    /// meets: a flight of stairs is barred by one lethal line across it.
+    #[serde(default)]
+    pub arcs: usize,
+    #[serde(default)]
+    pub arcs_barred: Option<f32>,
 }
 
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -137,7 +147,7 @@ pub fn report(entries: &[Entry], drives: &[Drive], eval: &EvalConfig, out: &Path
         let maps: Result<Vec<Vec<f32>>, _> = samples.iter().map(|s| entry.source.cost(&s.features)).collect();
         let maps = maps?;
         let output = entry.source.output();
-        let corner_cases = CornerCase::ALL.iter().map(|&case| corner_cost(case, samples, &maps, &output, eval.demo_radius)).collect();
+        let corner_cases = CornerCase::ALL.iter().map(|&case| corner_cost(case, samples, &maps, &output, eval)).collect();
         reports.push(ModelReport { metrics, corner_cases });
         costs.push((maps, output));
     }
@@ -178,21 +188,26 @@ fn case_cells(sample: &Sample, case: CornerCase) -> impl Iterator<Item = usize> 
     labels.iter().enumerate().filter(move |&(k, &l)| CornerCase::from_code(l) == case && observed[k] > 0.0).map(|(k, _)| k)
 }
 
-fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output: &OutputConfig, demo_radius: f32) -> CornerCost {
+fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output: &OutputConfig, eval: &EvalConfig) -> CornerCost {
     let (mut cost, mut published, mut lethal, mut cells) = (0.0f64, 0.0f64, 0usize, 0usize);
-    let (mut lethal_inside, mut cells_inside) = (0usize, 0usize);
-    for (s, map) in samples.iter().zip(maps) {
+    let (mut lethal_inside, mut cells_inside, mut arcs, mut barred) = (0usize, 0usize, 0usize, 0usize);
+    for (i, (s, map)) in samples.iter().zip(maps).enumerate() {
         let spec = s.features.spec;
+        let lethal_at = |k: usize| output.observed_value(map[k], spec.center_of(k)) == 100;
         for k in case_cells(s, case) {
             let value = output.observed_value(map[k], spec.center_of(k));
             cost += map[k] as f64;
             published += value as f64;
             lethal += (value == 100) as usize;
             cells += 1;
-            if spec.distance_from_vehicle(k) <= demo_radius {
+            if spec.distance_from_vehicle(k) <= eval.demo_radius {
                 lethal_inside += (value == 100) as usize;
                 cells_inside += 1;
             }
+        }
+        if let Some(arc) = case_arc(s, case, i, eval) {
+            arcs += 1;
+            barred += arc.iter().any(|&k| lethal_at(k)) as usize;
         }
     }
     let mean = |sum: f64| (cells > 0).then(|| (sum / cells as f64) as f32);
@@ -205,7 +220,22 @@ fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output:
         cells,
         lethal_share_inside: (cells_inside > 0).then(|| lethal_inside as f32 / cells_inside as f32),
         cells_inside,
+        arcs,
+        arcs_barred: (arcs > 0).then(|| barred as f32 / arcs as f32),
     }
+}
+
+/// The observed cells of `case` on an arc of the demonstration's length from the vehicle that
+/// crosses some (drawn by sample index, so every model meets the same arcs); `None` if the
+/// sample has none or no arc finds them.
+fn case_arc(sample: &Sample, case: CornerCase, index: usize, eval: &EvalConfig) -> Option<Vec<usize>> {
+    let labels = &sample.corner_cases.as_ref()?.data;
+    let observed = sample.features.channel(crate::grid::channel::OBSERVED);
+    let on_case = |k: usize| CornerCase::from_code(labels[k]) == case && observed[k] > 0.0;
+    let spec = sample.features.spec;
+    let mut rng = ChaCha8Rng::seed_from_u64(eval.seed ^ (index as u64).wrapping_mul(0x9e37_79b9) ^ ((case as u64) << 56));
+    let arc = arc_from_vehicle(spec, demo_length(sample), eval.collision_tries, &mut rng, |cells| cells.iter().any(|&k| on_case(k)))?;
+    Some(arc.into_iter().filter(|&k| on_case(k)).collect())
 }
 
 fn markdown(report: &Report, samples: usize) -> String {
@@ -282,7 +312,7 @@ fn markdown(report: &Report, samples: usize) -> String {
     observation_table(&mut md, reports);
     let _ = write!(md, "| corner case (observed cells) | truth |");
     for r in reports {
-        let _ = write!(md, " {}: mean cost, lethal (within the radius), mean value |", r.metrics.model);
+        let _ = write!(md, " {}: mean cost, lethal (within the radius), mean value, arcs barred |", r.metrics.model);
     }
     let _ = write!(md, "\n|---|---|");
     for _ in reports {
@@ -290,14 +320,14 @@ fn markdown(report: &Report, samples: usize) -> String {
     }
     md.push('\n');
     for (i, case) in CornerCase::ALL.iter().enumerate() {
-        let cells = reports.first().map_or(0, |r| r.corner_cases[i].cells);
-        let _ = write!(md, "| {} ({cells}) | {} |", case.name(), if case.lethal() { "lethal (high)" } else { "free (low)" });
+        let (cells, arcs) = reports.first().map_or((0, 0), |r| (r.corner_cases[i].cells, r.corner_cases[i].arcs));
+        let _ = write!(md, "| {} ({cells}, {arcs} arcs) | {} |", case.name(), if case.lethal() { "lethal (high)" } else { "free (low)" });
         for r in reports {
             let c = &r.corner_cases[i];
             let percent = |s: Option<f32>| s.map_or("n/a".into(), |s| format!("{:.0} %", 100.0 * s));
             let share = format!("{} ({})", percent(c.lethal_share), percent(c.lethal_share_inside));
             let value = c.mean_published.map_or("n/a".into(), |v| format!("{v:.0}"));
-            let _ = write!(md, " {}, {share}, {value} |", three_places(c.mean_cost));
+            let _ = write!(md, " {}, {share}, {value}, {} |", three_places(c.mean_cost), percent(c.arcs_barred));
         }
         md.push('\n');
     }
@@ -555,23 +585,24 @@ fn pool_corner_cases(all: &[&ModelReport]) -> Vec<CornerCost> {
     (0..all[0].corner_cases.len())
         .map(|k| {
             let parts: Vec<&CornerCost> = all.iter().map(|r| &r.corner_cases[k]).collect();
-            let cells: usize = parts.iter().map(|c| c.cells).sum();
-            let cells_inside: usize = parts.iter().map(|c| c.cells_inside).sum();
-            let weighted = |f: fn(&CornerCost) -> Option<f32>| {
-                (cells > 0).then(|| parts.iter().filter_map(|c| f(c).map(|v| v * c.cells as f32)).sum::<f32>() / cells as f32)
+            let total = |count: fn(&CornerCost) -> usize| parts.iter().map(|c| count(c)).sum::<usize>();
+            // A seed's mean, weighted by the seed's count of what it is a mean over.
+            let weighted = |count: fn(&CornerCost) -> usize, mean: fn(&CornerCost) -> Option<f32>| {
+                let n = total(count);
+                (n > 0).then(|| parts.iter().filter_map(|c| mean(c).map(|v| v * count(c) as f32)).sum::<f32>() / n as f32)
             };
-            let share_inside = (cells_inside > 0).then(|| {
-                parts.iter().filter_map(|c| c.lethal_share_inside.map(|v| v * c.cells_inside as f32)).sum::<f32>() / cells_inside as f32
-            });
+            let cells = |c: &CornerCost| c.cells;
             CornerCost {
                 case: parts[0].case.clone(),
                 lethal: parts[0].lethal,
-                mean_cost: weighted(|c| c.mean_cost),
-                lethal_share: weighted(|c| c.lethal_share),
-                mean_published: weighted(|c| c.mean_published),
-                cells,
-                lethal_share_inside: share_inside,
-                cells_inside,
+                mean_cost: weighted(cells, |c| c.mean_cost),
+                lethal_share: weighted(cells, |c| c.lethal_share),
+                mean_published: weighted(cells, |c| c.mean_published),
+                cells: total(cells),
+                lethal_share_inside: weighted(|c| c.cells_inside, |c| c.lethal_share_inside),
+                cells_inside: total(|c| c.cells_inside),
+                arcs: total(|c| c.arcs),
+                arcs_barred: weighted(|c| c.arcs, |c| c.arcs_barred),
             }
         })
         .collect()
@@ -645,4 +676,46 @@ fn pr_plot(reports: &[ModelReport], path: &Path) -> Result<(), String> {
         root.present().map_err(|e| e.to_string())?;
     }
     image::RgbImage::from_raw(w, h, pixels).expect("buffer of w x h x 3").save(path).map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::{channel, FeatureGrid, GridSpec};
+    use crate::msgs::nav_msgs::OccupancyGrid;
+    use crate::msgs::std_msgs::Header;
+
+    #[test]
+    fn one_lethal_line_across_a_corner_case_bars_every_arc_that_crosses_it() {
+        // 80 x 80 cells of 0.25 m around the vehicle; stairs 4-6 m ahead of it, across the whole
+        // grid, published lethal only along their first column of cells (4.0-4.25 m).
+        let spec = GridSpec { rows: 80, cols: 80, resolution: 0.25 };
+        let mut features = FeatureGrid::empty(Header::default(), spec);
+        features.channel_mut(channel::OBSERVED).fill(1.0);
+        let (mut labels, mut edge) = (vec![0i8; spec.cells()], vec![0.0f32; spec.cells()]);
+        for k in 0..spec.cells() {
+            let (x, _) = spec.center_of(k);
+            if (4.0..6.0).contains(&x) {
+                labels[k] = CornerCase::Stairs as i8;
+            }
+            if (4.0..4.25).contains(&x) {
+                edge[k] = 1.0;
+            }
+        }
+        let demo: Vec<usize> = (40..72).map(|col| 40 * 80 + col).collect(); // 8 m ahead
+        let corner_cases = Some(OccupancyGrid { data: labels, ..Default::default() });
+        let sample = Sample { features, demo, demo_path: Vec::new(), truth: None, corner_cases };
+        let samples = vec![&sample; 50]; // 50 demonstrations: 50 different arcs
+        let output = OutputConfig { footprint_radius: 0.0, ..Default::default() };
+        let stairs = |cost: &[f32]| corner_cost(CornerCase::Stairs, &samples, &vec![cost.to_vec(); 50], &output, &EvalConfig::default());
+
+        let striped = stairs(&edge);
+        assert_eq!(striped.lethal_share, Some(0.125), "one column of the flight's eight");
+        assert_eq!((striped.arcs, striped.arcs_barred), (50, Some(1.0)), "the line bars every arc");
+        let free = stairs(&vec![0.0; spec.cells()]);
+        assert_eq!((free.arcs, free.arcs_barred, free.lethal_share), (50, Some(0.0), Some(0.0)));
+        // Nothing of the case in view, no arcs.
+        let none = corner_cost(CornerCase::Grass, &samples, &vec![edge.clone(); 50], &output, &EvalConfig::default());
+        assert_eq!((none.arcs, none.arcs_barred, none.cells), (0, None, 0));
+    }
 }

@@ -230,6 +230,8 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     assert_eq!(g2.lethal_share, g1.lethal_share);
     assert!(g1.cells_inside > 0 && g1.cells_inside < g1.cells && g2.cells_inside == 2 * g1.cells_inside, "{g1:?}");
     assert_eq!(g2.lethal_share_inside, g1.lethal_share_inside);
+    assert!(g1.arcs > 0 && g2.arcs == 2 * g1.arcs && g1.arcs_barred.is_some(), "{g1:?}");
+    assert_eq!(g2.arcs_barred, g1.arcs_barred);
     let (c1, c2) = (&a.metrics.free_by_clearance, &b.metrics.free_by_clearance);
     assert!(!c1.is_empty() && c1.len() == c2.len());
     let (d1, d2) = (&a.metrics.lethal_by_depth, &b.metrics.lethal_by_depth);
