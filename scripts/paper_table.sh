@@ -17,7 +17,8 @@
 # would use any budget, and its whole-grid regression is the costliest training.
 # SEEDS="21" runs one seed; TRAIN_PARAMS=FILE trains with that parameter file instead of
 # params/train.yaml (the manual row and the reports keep the defaults).
-# Results in out/eval/: s<seed>/report_{city,corners}, pooled_*.
+# Results in out/eval/: s<seed>/report_{city,corners}, pooled_*. A seed's bags and sample caches
+# take about 8 GB (its training drives 5.8 GB): the three seeds need about 25 GB of free disk.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bin costmap_sim --bin costmap_train
