@@ -140,6 +140,8 @@ pub fn report(entries: &[Entry], drives: &[Drive], eval: &EvalConfig, out: &Path
             demos: d.samples.len(),
         })
         .collect();
+    // The arcs across each corner case, drawn once: every model meets the same ones.
+    let arcs: Vec<Vec<Option<Vec<usize>>>> = CornerCase::ALL.iter().map(|&case| case_arcs(case, samples, eval)).collect();
     let mut reports = Vec::new();
     let mut costs: Vec<(Vec<Vec<f32>>, OutputConfig)> = Vec::new();
     for entry in entries {
@@ -147,7 +149,11 @@ pub fn report(entries: &[Entry], drives: &[Drive], eval: &EvalConfig, out: &Path
         let maps: Result<Vec<Vec<f32>>, _> = samples.iter().map(|s| entry.source.cost(&s.features)).collect();
         let maps = maps?;
         let output = entry.source.output();
-        let corner_cases = CornerCase::ALL.iter().map(|&case| corner_cost(case, samples, &maps, &output, eval)).collect();
+        let corner_cases = CornerCase::ALL
+            .iter()
+            .zip(&arcs)
+            .map(|(&case, arcs)| corner_cost(case, samples, &maps, &output, arcs, eval.demo_radius))
+            .collect();
         reports.push(ModelReport { metrics, corner_cases });
         costs.push((maps, output));
     }
@@ -188,28 +194,34 @@ fn case_cells(sample: &Sample, case: CornerCase) -> impl Iterator<Item = usize> 
     labels.iter().enumerate().filter(move |&(k, &l)| CornerCase::from_code(l) == case && observed[k] > 0.0).map(|(k, _)| k)
 }
 
-fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output: &OutputConfig, eval: &EvalConfig) -> CornerCost {
+/// One model's numbers on `case`, with `arcs[i]` the arc across it of sample `i` ([`case_arcs`]).
+fn corner_cost(
+    case: CornerCase,
+    samples: &[&Sample],
+    maps: &[Vec<f32>],
+    output: &OutputConfig,
+    arcs: &[Option<Vec<usize>>],
+    demo_radius: f32,
+) -> CornerCost {
     let (mut cost, mut published, mut lethal, mut cells) = (0.0f64, 0.0f64, 0usize, 0usize);
-    let (mut lethal_inside, mut cells_inside, mut arcs, mut barred) = (0usize, 0usize, 0usize, 0usize);
-    for (i, (s, map)) in samples.iter().zip(maps).enumerate() {
+    let (mut lethal_inside, mut cells_inside, mut barred) = (0usize, 0usize, 0usize);
+    for ((s, map), arc) in samples.iter().zip(maps).zip(arcs) {
         let spec = s.features.spec;
-        let lethal_at = |k: usize| output.observed_value(map[k], spec.center_of(k)) == 100;
+        let value_at = |k: usize| output.observed_value(map[k], spec.center_of(k));
         for k in case_cells(s, case) {
-            let value = output.observed_value(map[k], spec.center_of(k));
+            let value = value_at(k);
             cost += map[k] as f64;
             published += value as f64;
             lethal += (value == 100) as usize;
             cells += 1;
-            if spec.distance_from_vehicle(k) <= eval.demo_radius {
+            if spec.distance_from_vehicle(k) <= demo_radius {
                 lethal_inside += (value == 100) as usize;
                 cells_inside += 1;
             }
         }
-        if let Some(arc) = case_arc(s, case, i, eval) {
-            arcs += 1;
-            barred += arc.iter().any(|&k| lethal_at(k)) as usize;
-        }
+        barred += arc.as_ref().is_some_and(|arc| arc.iter().any(|&k| value_at(k) == 100)) as usize;
     }
+    let arcs = arcs.iter().flatten().count();
     let mean = |sum: f64| (cells > 0).then(|| (sum / cells as f64) as f32);
     CornerCost {
         case: case.name().into(),
@@ -225,9 +237,13 @@ fn corner_cost(case: CornerCase, samples: &[&Sample], maps: &[Vec<f32>], output:
     }
 }
 
-/// The observed cells of `case` on an arc of the demonstration's length from the vehicle that
-/// crosses some (drawn by sample index, so every model meets the same arcs); `None` if the
-/// sample has none or no arc finds them.
+/// Per sample, the observed cells of `case` on an arc of the demonstration's length from the
+/// vehicle that crosses some; `None` where the sample has none or no arc finds them.
+fn case_arcs(case: CornerCase, samples: &[&Sample], eval: &EvalConfig) -> Vec<Option<Vec<usize>>> {
+    samples.iter().enumerate().map(|(i, s)| case_arc(s, case, i, eval)).collect()
+}
+
+/// The arc of [`case_arcs`] for sample `index`, drawn from a generator seeded by it.
 fn case_arc(sample: &Sample, case: CornerCase, index: usize, eval: &EvalConfig) -> Option<Vec<usize>> {
     let labels = &sample.corner_cases.as_ref()?.data;
     let observed = sample.features.channel(crate::grid::channel::OBSERVED);
@@ -707,7 +723,11 @@ mod tests {
         let sample = Sample { features, demo, demo_path: Vec::new(), truth: None, corner_cases };
         let samples = vec![&sample; 50]; // 50 demonstrations: 50 different arcs
         let output = OutputConfig { footprint_radius: 0.0, ..Default::default() };
-        let stairs = |cost: &[f32]| corner_cost(CornerCase::Stairs, &samples, &vec![cost.to_vec(); 50], &output, &EvalConfig::default());
+        let eval = EvalConfig::default();
+        let corner = |case: CornerCase, cost: &[f32]| {
+            corner_cost(case, &samples, &vec![cost.to_vec(); 50], &output, &case_arcs(case, &samples, &eval), eval.demo_radius)
+        };
+        let stairs = |cost: &[f32]| corner(CornerCase::Stairs, cost);
 
         let striped = stairs(&edge);
         assert_eq!(striped.lethal_share, Some(0.125), "one column of the flight's eight");
@@ -715,7 +735,7 @@ mod tests {
         let free = stairs(&vec![0.0; spec.cells()]);
         assert_eq!((free.arcs, free.arcs_barred, free.lethal_share), (50, Some(0.0), Some(0.0)));
         // Nothing of the case in view, no arcs.
-        let none = corner_cost(CornerCase::Grass, &samples, &vec![edge.clone(); 50], &output, &EvalConfig::default());
+        let none = corner(CornerCase::Grass, &edge);
         assert_eq!((none.arcs, none.arcs_barred, none.cells), (0, None, 0));
     }
 }
