@@ -142,6 +142,22 @@ pub struct CellGroup {
 /// The groups of [`EvalReport::inside_by_observation`], (lethal, observed), in their order.
 pub const OBSERVATION_GROUPS: [(bool, bool); 4] = [(true, true), (true, false), (false, true), (false, false)];
 
+/// How often one corner case is stepped on, over the demonstrations whose MDP window holds some
+/// of its cells: by the drivers, and by the paths sampled from the model's policy (the MHD's).
+/// MEDIRL's gradient on a cell's cost is alpha (mu_D - E[mu]): where both shares are near 0 the
+/// demonstrations no longer say what the case's cells cost, and they keep what the network's
+/// generalisation gave them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CaseSteps {
+    pub case: String,
+    /// Demonstrations whose window holds a cell of the case.
+    pub demos: usize,
+    /// Share of them that step on one of its cells.
+    pub demos_stepping: Option<f32>,
+    /// Share of their policy's sampled paths that do.
+    pub policy_stepping: Option<f32>,
+}
+
 /// Every number of an evaluation, with its sample counts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EvalReport {
@@ -189,6 +205,10 @@ pub struct EvalReport {
     /// would refuse those on a perfect map too (none without ground truth).
     #[serde(default)]
     pub n_demos_on_truly_lethal: Option<usize>,
+    /// Per corner case, how often the drivers and the policy step on it ([`CornerCase::ALL`]'s
+    /// order; none without corner-case labels or in reports that predate it).
+    #[serde(default)]
+    pub case_steps: Vec<CaseSteps>,
     pub n_collision_trajectories: usize,
     pub n_sampled_paths: usize,
     pub n_gt_cells_inside: usize,
@@ -495,6 +515,22 @@ struct DemoEvaluation {
     crosses_lethal: bool,
     /// Whether it steps on a truly lethal cell (none without ground truth).
     on_truly_lethal: Option<bool>,
+    /// With corner-case labels: the cases its window holds and the demonstration steps on.
+    cases: Option<DemoCases>,
+}
+
+/// The corner cases of one demonstration, as sets of [`CornerCase`] codes (bit `1 << code`).
+#[derive(Debug, Clone, Copy)]
+struct DemoCases {
+    in_window: u8,
+    stepped: u8,
+    /// Per code, how many of the policy's sampled paths step on the case.
+    policy_paths: [u32; 8],
+}
+
+/// The set of corner cases (bit `1 << code`) that `cells` step on.
+fn cases_of(cells: impl Iterator<Item = usize>, labels: &[i8]) -> u8 {
+    cells.fold(0, |set, k| set | 1 << (CornerCase::from_code(labels[k]) as u8)) & !1
 }
 
 /// Evaluates `source` on demonstration `index` of the set, `sample`.
@@ -514,12 +550,22 @@ fn evaluate_demo(
     let policy = window.mdp.policy(&values);
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed ^ (index as u64).wrapping_mul(0x9e37_79b9));
     let demo_m: Vec<(f32, f32)> = sample.demo.iter().map(|&k| spec.center_of(k)).collect();
+    let labels = sample.corner_cases.as_ref().map(|c| c.data.as_slice());
+    let mut cases = labels.map(|labels| DemoCases {
+        in_window: cases_of((0..window.window.rows * window.window.cols).map(|k| window.window.global(k)), labels),
+        stepped: cases_of(sample.demo.iter().copied(), labels),
+        policy_paths: [0; 8],
+    });
     // MHD: the mean over paths sampled from the policy, from the start to the goal.
     let max_steps = (mdp.svf_steps_per_demo_cell * sample.demo.len() as f32).ceil() as usize;
     let mhd = (0..config.mhd_samples)
         .map(|_| {
-            let path: Vec<(f32, f32)> =
-                policy.sample(window.demo[0], max_steps, &mut rng).iter().map(|&k| spec.center_of(window.window.global(k))).collect();
+            let cells: Vec<usize> = policy.sample(window.demo[0], max_steps, &mut rng).iter().map(|&k| window.window.global(k)).collect();
+            if let (Some(cases), Some(labels)) = (cases.as_mut(), labels) {
+                let stepped = cases_of(cells.iter().copied(), labels);
+                (0..8).filter(|code| stepped & 1 << code != 0).for_each(|code| cases.policy_paths[code] += 1);
+            }
+            let path: Vec<(f32, f32)> = cells.iter().map(|&k| spec.center_of(k)).collect();
             modified_hausdorff(&path, &demo_m)
         })
         .sum::<f32>()
@@ -543,7 +589,31 @@ fn evaluate_demo(
         observed_costs,
         crosses_lethal: sample.demo.iter().any(|&k| output.published_value(&sample.features, &cost, k) == 100),
         on_truly_lethal: sample.truth.as_ref().map(|truth| sample.demo.iter().any(|&k| truth.data[k] == 100)),
+        cases,
     })
+}
+
+/// Per corner case, the shares of [`CaseSteps`] over the demonstrations that carry labels.
+fn case_steps(demos: &[DemoEvaluation], paths_per_demo: usize) -> Vec<CaseSteps> {
+    let labelled: Vec<DemoCases> = demos.iter().filter_map(|d| d.cases).collect();
+    if labelled.is_empty() {
+        return Vec::new();
+    }
+    CornerCase::ALL
+        .iter()
+        .map(|&case| {
+            let bit = 1u8 << case as u8;
+            let near: Vec<&DemoCases> = labelled.iter().filter(|d| d.in_window & bit != 0).collect();
+            let n = near.len();
+            let share = |count: f32, of: usize| (of > 0).then(|| count / of as f32);
+            CaseSteps {
+                case: case.name().to_string(),
+                demos: n,
+                demos_stepping: share(near.iter().filter(|d| d.stepped & bit != 0).count() as f32, n),
+                policy_stepping: share(near.iter().map(|d| d.policy_paths[case as usize] as f32).sum(), n * paths_per_demo),
+            }
+        })
+        .collect()
 }
 
 /// The cells of `sample` with ground truth (none without), with their `cost`.
@@ -651,6 +721,7 @@ pub fn evaluate(
         n_demos: demos.len(),
         n_demos_crossing_lethal: Some(demos.iter().filter(|d| d.crosses_lethal).count()),
         n_demos_on_truly_lethal: demos.iter().map(|d| d.on_truly_lethal.map(usize::from)).sum(),
+        case_steps: case_steps(&demos, config.mhd_samples),
         n_collision_trajectories: collision.negatives,
         n_sampled_paths: demos.len() * config.mhd_samples,
         n_gt_cells_inside: n_in,
@@ -778,6 +849,42 @@ mod tests {
         assert_eq!(precision_at_recall(&curve, 0.9), 1.0);
         let worst = pr_curve(&[0.1, 0.2], &[0.8, 0.9]);
         assert!(pr_auc(&worst) < 0.5);
+    }
+
+    #[test]
+    fn every_path_across_a_full_line_of_stairs_steps_on_it() {
+        // 40 x 40 cells, no observations (the prior's one unknown cost everywhere); the
+        // demonstration runs along row 20 from column 5 to 35, stairs fill column 20 (every
+        // 8-connected path from the start to the goal crosses it), grass the two top rows.
+        use crate::grid::{FeatureGrid, GridSpec};
+        use crate::msgs::nav_msgs::OccupancyGrid;
+        use crate::msgs::std_msgs::Header;
+        let spec = GridSpec { rows: 40, cols: 40, resolution: 0.25 };
+        let labels: Vec<i8> = (0..spec.cells())
+            .map(|k| match (k / 40, k % 40) {
+                (_, 20) => CornerCase::Stairs as i8,
+                (0..=1, _) => CornerCase::Grass as i8,
+                _ => 0,
+            })
+            .collect();
+        let demo: Vec<usize> = (5..=35).map(|col| 20 * 40 + col).collect();
+        let corner_cases = Some(OccupancyGrid { data: labels, ..Default::default() });
+        let sample =
+            Sample { features: FeatureGrid::empty(Header::default(), spec), demo, demo_path: Vec::new(), truth: None, corner_cases };
+        let config = EvalConfig { mhd_samples: 20, ..Default::default() };
+        let source = CostFunction::Manual(crate::prior::PriorConfig::default());
+        let report = evaluate("manual", &source, &MdpConfig::default(), &[&sample, &sample], &config).unwrap();
+        let steps = |case: CornerCase| report.case_steps.iter().find(|s| s.case == case.name()).unwrap().clone();
+        let stairs = steps(CornerCase::Stairs);
+        assert_eq!((stairs.demos, stairs.demos_stepping, stairs.policy_stepping), (2, Some(1.0), Some(1.0)));
+        let grass = steps(CornerCase::Grass);
+        assert_eq!((grass.demos, grass.demos_stepping), (2, Some(0.0)), "in the window, off the demonstration");
+        assert!(grass.policy_stepping.unwrap() < 0.1, "18 rows off the straight way: {grass:?}");
+        let core = steps(CornerCase::BollardCore);
+        assert_eq!((core.demos, core.demos_stepping, core.policy_stepping), (0, None, None), "no bollards");
+        assert_eq!(report.case_steps.len(), CornerCase::ALL.len());
+        let unlabelled = Sample { corner_cases: None, ..sample.clone() };
+        assert!(evaluate("manual", &source, &MdpConfig::default(), &[&unlabelled], &config).unwrap().case_steps.is_empty());
     }
 
     #[test]

@@ -6,8 +6,8 @@
 
 use crate::dataset::{Drive, Sample, Split};
 use crate::eval::{
-    arc_from_vehicle, band_end, demo_length, evaluate, paired_bootstrap, CellGroup, DistanceBand, EvalConfig, EvalError, EvalReport,
-    Interval, Published, Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, DEPTH_BANDS_M, OBSERVATION_GROUPS,
+    arc_from_vehicle, band_end, demo_length, evaluate, paired_bootstrap, CaseSteps, CellGroup, DistanceBand, EvalConfig, EvalError,
+    EvalReport, Interval, Published, Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, DEPTH_BANDS_M, OBSERVATION_GROUPS,
 };
 use crate::mdp::MdpConfig;
 use crate::pipeline::{CostFunction, OutputConfig};
@@ -347,8 +347,28 @@ fn markdown(report: &Report, samples: usize) -> String {
         }
         md.push('\n');
     }
+    case_steps_table(&mut md, reports);
     drive_table(&mut md, report);
     md
+}
+
+/// Per corner case, how often the drivers and each model's policy step on it: where both are
+/// rare, the demonstrations no longer decide the case's cost ([`CaseSteps`]).
+fn case_steps_table(md: &mut String, reports: &[ModelReport]) {
+    let Some(first) = reports.first().filter(|r| !r.metrics.case_steps.is_empty()) else { return };
+    let _ = write!(md, "\n| corner case (demonstrations whose window holds it) | the drivers step on it |");
+    for r in reports {
+        let _ = write!(md, " {}: the policy's paths |", r.metrics.model);
+    }
+    let _ = writeln!(md, "\n|---|---|{}", "---|".repeat(reports.len()));
+    let percent = |s: Option<f32>| s.map_or("n/a".into(), |s| format!("{:.1} %", 100.0 * s));
+    for (i, steps) in first.metrics.case_steps.iter().enumerate() {
+        let _ = write!(md, "| {} ({}) | {} |", steps.case, steps.demos, percent(steps.demos_stepping));
+        for r in reports {
+            let _ = write!(md, " {} |", percent(r.metrics.case_steps.get(i).and_then(|s| s.policy_stepping)));
+        }
+        md.push('\n');
+    }
 }
 
 /// Each drive's mean NLL per trajectory per model: where a model wins or loses.
@@ -532,6 +552,7 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     metrics.free_by_clearance = pool_bands(all, &CLEARANCE_BANDS_M, |m| &m.free_by_clearance);
     metrics.lethal_by_depth = pool_bands(all, &DEPTH_BANDS_M, |m| &m.lethal_by_depth);
     metrics.inside_by_observation = pool_observation(all);
+    metrics.case_steps = pool_case_steps(all);
     for (k, c) in metrics.classification.iter_mut().enumerate() {
         c.pr_auc = mean(all.iter().map(|r| r.metrics.classification[k].pr_auc).collect());
         c.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.classification[k].precision_at_90_recall).collect());
@@ -586,6 +607,29 @@ fn pool_observation(all: &[&ModelReport]) -> Vec<CellGroup> {
                 mean_cost: cell_weighted(&parts, |g| g.cells, |g| g.mean_cost),
                 ..*first
             })
+        })
+        .collect()
+}
+
+/// One model's corner-case steps over the seeds, the shares weighted by the seed's
+/// demonstrations (none when a report lacks them).
+fn pool_case_steps(all: &[&ModelReport]) -> Vec<CaseSteps> {
+    if all.iter().any(|r| r.metrics.case_steps.len() != all[0].metrics.case_steps.len()) {
+        return Vec::new();
+    }
+    (0..all[0].metrics.case_steps.len())
+        .map(|k| {
+            let parts: Vec<&CaseSteps> = all.iter().map(|r| &r.metrics.case_steps[k]).collect();
+            let demos: usize = parts.iter().map(|p| p.demos).sum();
+            let share = |of: fn(&CaseSteps) -> Option<f32>| {
+                (demos > 0).then(|| parts.iter().filter_map(|p| of(p).map(|v| v * p.demos as f32)).sum::<f32>() / demos as f32)
+            };
+            CaseSteps {
+                case: parts[0].case.clone(),
+                demos,
+                demos_stepping: share(|p| p.demos_stepping),
+                policy_stepping: share(|p| p.policy_stepping),
+            }
         })
         .collect()
 }

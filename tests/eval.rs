@@ -232,6 +232,10 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     assert_eq!(g2.lethal_share_inside, g1.lethal_share_inside);
     assert!(g1.arcs > 0 && g2.arcs == 2 * g1.arcs && g1.arcs_barred.is_some(), "{g1:?}");
     assert_eq!(g2.arcs_barred, g1.arcs_barred);
+    let steps = |r: &irl_costmap::report::ModelReport| r.metrics.case_steps.iter().find(|c| c.case == "grass").unwrap().clone();
+    let (s1, s2) = (steps(a), steps(b));
+    assert!(s1.demos > 0 && s2.demos == 2 * s1.demos && s1.policy_stepping.is_some(), "{s1:?}");
+    assert_eq!((s2.demos_stepping, s2.policy_stepping), (s1.demos_stepping, s1.policy_stepping));
     let (c1, c2) = (&a.metrics.free_by_clearance, &b.metrics.free_by_clearance);
     assert!(!c1.is_empty() && c1.len() == c2.len());
     let (d1, d2) = (&a.metrics.lethal_by_depth, &b.metrics.lethal_by_depth);
@@ -251,6 +255,7 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     let md = std::fs::read_to_string(pooled.join("pooled.md")).unwrap();
     assert!(md.contains("| truly free cells by clearance") && md.contains("| manual | "), "{md}");
     assert!(md.contains("| truth cells inside the demonstration radius: mean cost |"), "{md}");
+    assert!(md.contains("| grass (") && md.contains("| the drivers step on it | manual: the policy's paths |"), "{md}");
     // Three drives, twice; each one's demonstrations in order, and their NLL is the model's.
     assert_eq!(one.drives.len(), 3, "{:?}", one.drives);
     assert_eq!(two.drives.len(), 6);
