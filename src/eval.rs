@@ -146,7 +146,8 @@ pub const OBSERVATION_GROUPS: [(bool, bool); 4] = [(true, true), (true, false), 
 /// of its cells: by the drivers, and by the paths sampled from the model's policy (the MHD's).
 /// MEDIRL's gradient on a cell's cost is alpha (mu_D - E[mu]): where both shares are near 0 the
 /// demonstrations no longer say what the case's cells cost, and they keep what the network's
-/// generalisation gave them.
+/// generalisation gave them. Every path starts at the vehicle, so a case under it (an underpass
+/// floor, a bollard's surroundings) counts for the drivers and the policy alike.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CaseSteps {
     pub case: String,
