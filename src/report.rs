@@ -620,13 +620,10 @@ fn pool_case_steps(all: &[&ModelReport]) -> Vec<CaseSteps> {
     (0..all[0].metrics.case_steps.len())
         .map(|k| {
             let parts: Vec<&CaseSteps> = all.iter().map(|r| &r.metrics.case_steps[k]).collect();
-            let demos: usize = parts.iter().map(|p| p.demos).sum();
-            let share = |of: fn(&CaseSteps) -> Option<f32>| {
-                (demos > 0).then(|| parts.iter().filter_map(|p| of(p).map(|v| v * p.demos as f32)).sum::<f32>() / demos as f32)
-            };
+            let share = |of: fn(&CaseSteps) -> Option<f32>| count_weighted(&parts, |p| p.demos, of);
             CaseSteps {
                 case: parts[0].case.clone(),
-                demos,
+                demos: parts.iter().map(|p| p.demos).sum(),
                 demos_stepping: share(|p| p.demos_stepping),
                 policy_stepping: share(|p| p.policy_stepping),
             }
@@ -640,17 +637,20 @@ fn cell_weighted<T>(parts: &[T], cells: impl Fn(&T) -> usize, value: impl Fn(&T)
     parts.iter().map(|p| value(p) * cells(p) as f32).sum::<f32>() / total as f32
 }
 
+/// The seeds' `mean`s, each weighted by the seed's `count` of what it is a mean over; none where
+/// no seed counts any.
+fn count_weighted<T>(parts: &[&T], count: impl Fn(&T) -> usize, mean: impl Fn(&T) -> Option<f32>) -> Option<f32> {
+    let n: usize = parts.iter().map(|p| count(p)).sum();
+    (n > 0).then(|| parts.iter().filter_map(|p| mean(p).map(|v| v * count(p) as f32)).sum::<f32>() / n as f32)
+}
+
 /// One model's corner cases over the seeds, each number weighted by the seed's cells.
 fn pool_corner_cases(all: &[&ModelReport]) -> Vec<CornerCost> {
     (0..all[0].corner_cases.len())
         .map(|k| {
             let parts: Vec<&CornerCost> = all.iter().map(|r| &r.corner_cases[k]).collect();
             let total = |count: fn(&CornerCost) -> usize| parts.iter().map(|c| count(c)).sum::<usize>();
-            // A seed's mean, weighted by the seed's count of what it is a mean over.
-            let weighted = |count: fn(&CornerCost) -> usize, mean: fn(&CornerCost) -> Option<f32>| {
-                let n = total(count);
-                (n > 0).then(|| parts.iter().filter_map(|c| mean(c).map(|v| v * count(c) as f32)).sum::<f32>() / n as f32)
-            };
+            let weighted = |count: fn(&CornerCost) -> usize, mean: fn(&CornerCost) -> Option<f32>| count_weighted(&parts, count, mean);
             let cells = |c: &CornerCost| c.cells;
             CornerCost {
                 case: parts[0].case.clone(),
