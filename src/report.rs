@@ -620,7 +620,7 @@ fn pool_case_steps(all: &[&ModelReport]) -> Vec<CaseSteps> {
     (0..all[0].metrics.case_steps.len())
         .map(|k| {
             let parts: Vec<&CaseSteps> = all.iter().map(|r| &r.metrics.case_steps[k]).collect();
-            let share = |of: fn(&CaseSteps) -> Option<f32>| count_weighted(&parts, |p| p.demos, of);
+            let share = |of: fn(&CaseSteps) -> Option<f32>| count_weighted(&parts, |p| p.demos, |p| of(p));
             CaseSteps {
                 case: parts[0].case.clone(),
                 demos: parts.iter().map(|p| p.demos).sum(),
@@ -631,16 +631,15 @@ fn pool_case_steps(all: &[&ModelReport]) -> Vec<CaseSteps> {
         .collect()
 }
 
-/// The mean of `value` over `parts`, each weighted by its `cells`.
+/// The mean of `value` over `parts`, each weighted by its `cells` (NaN where none has any).
 fn cell_weighted<T>(parts: &[T], cells: impl Fn(&T) -> usize, value: impl Fn(&T) -> f32) -> f32 {
-    let total: usize = parts.iter().map(&cells).sum();
-    parts.iter().map(|p| value(p) * cells(p) as f32).sum::<f32>() / total as f32
+    count_weighted(parts, cells, |p| Some(value(p))).unwrap_or(f32::NAN)
 }
 
 /// The seeds' `mean`s, each weighted by the seed's `count` of what it is a mean over; none where
 /// no seed counts any.
-fn count_weighted<T>(parts: &[&T], count: impl Fn(&T) -> usize, mean: impl Fn(&T) -> Option<f32>) -> Option<f32> {
-    let n: usize = parts.iter().map(|p| count(p)).sum();
+fn count_weighted<T>(parts: &[T], count: impl Fn(&T) -> usize, mean: impl Fn(&T) -> Option<f32>) -> Option<f32> {
+    let n: usize = parts.iter().map(&count).sum();
     (n > 0).then(|| parts.iter().filter_map(|p| mean(p).map(|v| v * count(p) as f32)).sum::<f32>() / n as f32)
 }
 
@@ -650,7 +649,8 @@ fn pool_corner_cases(all: &[&ModelReport]) -> Vec<CornerCost> {
         .map(|k| {
             let parts: Vec<&CornerCost> = all.iter().map(|r| &r.corner_cases[k]).collect();
             let total = |count: fn(&CornerCost) -> usize| parts.iter().map(|c| count(c)).sum::<usize>();
-            let weighted = |count: fn(&CornerCost) -> usize, mean: fn(&CornerCost) -> Option<f32>| count_weighted(&parts, count, mean);
+            let weighted =
+                |count: fn(&CornerCost) -> usize, mean: fn(&CornerCost) -> Option<f32>| count_weighted(&parts, |c| count(c), |c| mean(c));
             let cells = |c: &CornerCost| c.cells;
             CornerCost {
                 case: parts[0].case.clone(),
