@@ -7,7 +7,7 @@
 #[path = "common/table.rs"]
 mod table;
 
-use irl_costmap::mdp::{GridMdp, MdpConfig};
+use irl_costmap::learn::mdp::{GridMdp, MdpConfig};
 use rayon::prelude::*;
 use std::process::Command;
 use std::time::Instant;

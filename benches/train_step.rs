@@ -17,10 +17,10 @@ mod table;
 use burn::optim::decay::WeightDecayConfig;
 use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
 use burn::tensor::{Distribution, Tensor};
-use irl_costmap::dataset::{DatasetConfig, Sample};
+use irl_costmap::learn::dataset::{DatasetConfig, Sample};
+use irl_costmap::learn::train::TrainConfig;
 use irl_costmap::model::{CostModel, CpuNet, MsFcn, MsFcnConfig, NetGradients};
 use irl_costmap::sim::SimConfig;
-use irl_costmap::train::TrainConfig;
 use std::process::Command;
 use std::time::Instant;
 
@@ -142,7 +142,7 @@ fn main() {
     let batches: Vec<&[&Sample]> = samples.chunks(batch).filter(|b| b.len() == batch).collect();
     let start = Instant::now();
     for b in &batches {
-        let (net, _) = irl_costmap::train::medirl_step(&model, &mut optim, b, &train).unwrap();
+        let (net, _) = irl_costmap::learn::train::medirl_step(&model, &mut optim, b, &train).unwrap();
         model.net = net;
     }
     let per_sample = start.elapsed().as_secs_f64() / (batches.len() * batch) as f64;

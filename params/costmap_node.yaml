@@ -1,54 +1,64 @@
-# Parameters of costmap_node (node name irl_costmap). Use with
+# Parameters of costmap_node (node name irl_costmap), every one with its default; written by
+# `costmap_node parameters --yaml` from the node's own table (docs/node.md has it too). Use with
 #   costmap_node --ros-args --params-file params/costmap_node.yaml [-p name:=value ...]
 # `-p` overrides win over this file; a `/**:` section applies to every node.
 irl_costmap:
   ros__parameters:
-    # A model file (trained by costmap_train), or `manual` for the hand-made prior alone.
-    # Relative paths are relative to the working directory; launch files pass absolute ones.
+    # A model file trained by costmap_train, or `manual` for the hand-made prior alone. Relative
+    # paths are relative to the working directory; launch files pass absolute ones.
     model: models/city_pretrained.safetensors
     input:
-      # grid_map: grid_map_msgs/GridMap on /lidar/grid, layers max_z, min_z, mean_z, range_z,
-      #   count, intensity, observed, recency (an accumulated grid, as costmap_sim records it).
-      #   point_cloud: sensor_msgs/PointCloud2 on /lidar/points (x, y, z, intensity), accumulated
-      #   with nav_msgs/Odometry on /odom and gridded in the node. Remap the topics with -r.
+      # grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an
+      # accumulated grid, as costmap_sim records it); point_cloud: sensor_msgs/PointCloud2 on
+      # /lidar/points (x, y, z, intensity), accumulated with nav_msgs/Odometry on /odom and gridded
+      # in the node. Remap the topics with -r.
       kind: grid_map
-      # Height of the ground plane in the point cloud's frame (m), for point_cloud input.
+      # Height of the ground plane in a point cloud's frame (m), for point_cloud input.
       ground_z: 0.0
-      # The past revolutions a grid holds: point clouds are accumulated over this window; a
-      # GridMap is declared to hold it. Absent: the model file's (2 s for the shipped model); a
-      # window other than the model's is refused at start.
-      # accumulation: {window: 2.0, max_scans: 32}
+      accumulation:
+        # Seconds of past lidar revolutions fused into each grid: point clouds are accumulated over
+        # it, a GridMap is declared to hold it. Absent: the model file's; a window other than the
+        # model's is refused at start.
+        # window: 2.0
+        # At most this many revolutions are kept, whatever the lidar's rate.
+        # max_scans: 32
       # A point cloud without odometry within this many seconds of its stamp is dropped (s).
       odom_tolerance: 0.1
-    # The grid every frame must have (frames of another size are dropped); point clouds are
-    # gridded on it. Absent: the model file's grid (200 x 200 at 0.25 m for `manual`).
-    # grid: {rows: 200, cols: 200, resolution: 0.25}
+    grid:
+      # Cells along y of every frame (frames of another size are dropped; point clouds are gridded
+      # so). Absent: the model file's grid (200 x 200 at 0.25 m for `manual`).
+      # rows: 200
+      # Cells along x of every frame.
+      # cols: 200
+      # Metres per cell: the model's.
+      # resolution: 0.25
     # Cost at and above which a cell is lethal (100). Absent: the model file's (costmap_train
-    # calibrates it on the training demonstrations: 0.141 for the shipped model), or 1 for
-    # `manual` (its obstacles; its unobserved cells, 0.5, are then graded 49).
+    # calibrates it on the training demonstrations), or 1 for `manual` (its obstacles; its
+    # unobserved cells, 0.5, are then graded 49).
     # threshold: 0.5
     # Cost at and below which a cell is free (0); graded values 0..98 spread from here to the
-    # threshold. Absent: the model file's (the median cost of the training demonstrations'
-    # cells), or 0 for `manual`.
+    # threshold. Absent: the model file's (the median cost of the training demonstrations' cells),
+    # or 0 for `manual`.
     # free_level: 0.1
     # Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap: true).
     trinary: false
     # Unobserved cells farther than this from the vehicle (m) are unknown (-1).
     trust_radius: 10.0
-    # Cells within this of the vehicle (m) are never lethal (at most 98): the vehicle stands
-    # there (Nav2 clears a robot's footprint the same way), the lidar's blind ring is there,
-    # and every demonstration starts there, so the model's threshold is calibrated beyond it.
+    # Cells within this of the vehicle (m) are never lethal (at most 98): the vehicle stands there
+    # (Nav2 clears a robot's footprint the same way), the lidar's blind ring is there, and every
+    # demonstration starts there, so a model's threshold is calibrated beyond it.
     footprint_radius: 2.0
     # Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw.
     publish_raw: false
-    # Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock). Cost maps always carry
-    # their input's stamp.
+    # Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock) instead of the wall clock. Cost
+    # maps always carry their input's stamp.
     use_sim_time: false
     # Seconds between diagnostic_msgs/DiagnosticArray messages on /diagnostics.
     diagnostics_period: 1.0
-    # The manual prior (model: manual): range_z above height_threshold (m) is an obstacle,
-    # inflated by inflation_radius (m); unknown_cost for unobserved cells.
     prior:
+      # The manual prior (model: manual): range_z above this is an obstacle (m).
       height_threshold: 0.3
+      # The manual prior: obstacles are inflated by this (m), the vehicle's half width.
       inflation_radius: 0.6
+      # The manual prior: the cost of unobserved cells that no inflation reaches.
       unknown_cost: 0.5

@@ -1,4 +1,4 @@
-# The manual cost function, the human prior (DESIGN.md section 3).
+# The manual cost function, the human prior (docs/design.md section 3).
 /**:
   ros__parameters:
     height_threshold: 0.3   # a cell is an obstacle when range_z exceeds this (m)

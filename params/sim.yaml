@@ -1,4 +1,4 @@
-# costmap_sim: synthetic drives (DESIGN.md section 4). Flags override these.
+# costmap_sim: synthetic drives (docs/design.md section 4). Flags override these.
 costmap_sim:
   ros__parameters:
     scene: city            # city | stairs | bollards | grass | underpass | slope
@@ -12,7 +12,7 @@ costmap_sim:
     accumulation:          # each /lidar/grid fuses the revolutions of this window with the odometry
       window: 2.0          # seconds before the newest revolution (0: one revolution alone)
       max_scans: 32        # revolutions kept at most
-    grid:                  # the egocentric feature grid (DESIGN.md section 2)
+    grid:                  # the egocentric feature grid (docs/design.md section 2)
       rows: 200            # cells along y
       cols: 200            # cells along x
       resolution: 0.25     # metres per cell

@@ -1,4 +1,4 @@
-# costmap_train train: learning the cost map (DESIGN.md section 3). Flags override these.
+# costmap_train train: learning the cost map (docs/design.md section 3). Flags override these.
 costmap_train:
   ros__parameters:
     mode: pretrained        # scratch (MEDIRL from random init) | pretrained (prior regression, then MEDIRL)
@@ -19,7 +19,7 @@ costmap_train:
                             # of three seeds (README, Learning the cost map); 0.95 published half as many
                             # truly lethal cells lethal
     range_offsets: true     # calibrate the cost MEDIRL leaves by place around the vehicle, which the node
-                            # takes off (docs/decisions/0012-range-offsets.md); false: DESIGN.md section 2's
+                            # takes off (docs/decisions/0012-range-offsets.md); false: docs/design.md section 2's
                             # published values exactly
     # threshold: 0.5        # a fixed lethal threshold instead
     net:                    # the MS-FCN
@@ -27,7 +27,7 @@ costmap_train:
       width: 16             # channels of every hidden layer
       activation: sigmoid   # sigmoid (as in the paper) | relu
     mdp:                    # the MaxEnt MDP on the grid
-      alpha: 10.0           # weight of the cost in a step's reward (DESIGN.md's default; params/alpha20.yaml
+      alpha: 10.0           # weight of the cost in a step's reward (docs/design.md's default; params/alpha20.yaml
                             # layers 20 over this file: docs/decisions/0011-the-cost-weight-alpha.md)
       beta: 2.0             # cost per unit length; needs 4 e^-beta + 4 e^-(sqrt2 beta) < 1 (beta > 1.78)
       vi_max_iters: 1000    # most soft value iteration sweeps
@@ -57,7 +57,7 @@ costmap_train:
       demo_length: 15.0     # metres of future path that make a demonstration
       frame_stride: 10      # every n-th grid frame becomes a sample (1 s at 10 Hz)
       ground_z: 0.0         # ground plane height in the point clouds' frame (m)
-      accumulation:         # past revolutions fused into each grid with the odometry (DESIGN.md section 2):
+      accumulation:         # past revolutions fused into each grid with the odometry (docs/design.md section 2):
         window: 2.0         # seconds; what the bags' grids hold (costmap_sim's default), and how point
                             # clouds are accumulated; recorded in the model file
         max_scans: 32       # revolutions kept at most

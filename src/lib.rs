@@ -4,34 +4,32 @@
 //! bag/DDS. Each stage is a module of plain code; the binaries in `src/bin/` only parse
 //! arguments and call into it.
 //!
-//! - [`msgs`]: the ROS 2 messages, CDR encoding and the schema text written into bags.
+//! The online half, what the node runs:
+//! - [`msgs`]: the ROS 2 messages, their cell values, CDR encoding and the schema text
+//!   written into bags.
 //! - [`bag`]: rosbag2 MCAP bags, read as a bounded-memory stream and written as rosbag2 does.
-//! - [`eval`]: NLL, MHD, trajectory classification and ground-truth metrics.
-//! - [`grid`]: PointCloud2 -> per-cell lidar features, and those features <-> GridMap.
-//! - [`mdp`]: the MaxEnt MDP on the cost grid: soft values, policy, visitations, NLL, gradient.
-//! - [`model`]: the MS-FCN in burn and the model file.
+//! - [`grid`]: PointCloud2 -> per-cell lidar features (accumulated with odometry), and those
+//!   features <-> GridMap.
 //! - [`prior`]: the manual cost function (the human prior).
-//! - [`ranking`]: the prior's obstacles ranked above the driven cells, a hinge beside MEDIRL.
-//! - [`report`]: the comparison of models: table, PR curves, corner cases.
-//! - [`sim`]: the synthetic world, lidar and drivers that make our data set, with ground truth.
-//! - [`dataset`]: training samples from bags, split by drive.
-//! - [`demo`]: demonstrations: the driven path from odometry, in a grid's frame.
-//! - [`train`]: pretraining to the prior and MEDIRL refinement, early stopping, checkpoints.
-//! - [`viz`]: pictures of feature grids, cost maps and paths.
+//! - [`model`]: the MS-FCN in burn, its plain-Rust passes and the model file.
 //! - [`pipeline`]: one frame in, its cost maps out: features, costs (model or prior),
 //!   OccupancyGrid / Nav2 Costmap with the input's stamp and frame.
-//! - [`node`]: the ROS 2 node (DDS, `--ros-args`, sim time, diagnostics) and bag replay, both
-//!   thin adapters around the pipeline.
-//! - [`params`]: ROS 2 parameter files into typed configs.
-//! - [`progress`]: progress bars for long work.
+//! - [`node`]: the ROS 2 node (DDS, `--ros-args`, parameters, sim time, diagnostics) and bag
+//!   replay, both thin adapters around the pipeline.
+//!
+//! The offline half, what makes and judges the models:
+//! - [`sim`]: the synthetic world, lidar and drivers that make our data set, with ground truth.
+//! - [`learn`]: samples and demonstrations from bags, the MaxEnt MDP, training and calibration.
+//! - [`eval`]: metrics, the comparison of models, pictures.
+//!
+//! Shared by both: [`params`] (ROS 2 parameter files into typed configs, and the ranges their
+//! values keep), [`topics`], [`pose`], [`progress`].
 
 pub mod bag;
-pub mod dataset;
-pub mod demo;
 pub mod eval;
 mod fastmath;
 pub mod grid;
-pub mod mdp;
+pub mod learn;
 pub mod model;
 pub mod msgs;
 pub mod node;
@@ -40,12 +38,8 @@ pub mod pipeline;
 pub mod pose;
 pub mod prior;
 pub mod progress;
-pub mod ranking;
-pub mod report;
 pub mod sim;
 pub mod topics;
-pub mod train;
-pub mod viz;
 
 /// The compute device for the network: with the `wgpu` feature the GPU wgpu picks (burn's
 /// wgpu runtime; `CUBECL_WGPU_DEFAULT_DEVICE` overrides), otherwise burn's pure-Rust CPU

@@ -15,6 +15,56 @@ pub enum ParamsError {
     NoSection { path: PathBuf, node: String },
 }
 
+/// The values a number parameter may take: each rule written once, for the checks at start,
+/// on a change while the node runs, in model files and training configs, and for the range
+/// the parameter services and the docs show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Range {
+    /// 0 or more, finite: radii, tolerances, windows.
+    NonNegative,
+    /// More than 0, finite: periods, counts, resolutions.
+    Positive,
+    /// In (0, 1]: a lethal threshold (costs are sigmoids), a recall.
+    UnitInterval,
+    /// In [0, 1]: a cost.
+    Cost,
+}
+
+impl Range {
+    /// `value` if it lies in the range, else why not ("1.5: must be in (0, 1]").
+    pub fn check(self, value: f64) -> Result<f64, String> {
+        let ok = match self {
+            Range::NonNegative => value >= 0.0 && value.is_finite(),
+            Range::Positive => value > 0.0 && value.is_finite(),
+            Range::UnitInterval => value > 0.0 && value <= 1.0,
+            Range::Cost => (0.0..=1.0).contains(&value),
+        };
+        match ok {
+            true => Ok(value),
+            false => Err(format!("{value}: must be {}", self.describe())),
+        }
+    }
+
+    /// The rule in words, as an error and the parameter services say it.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Range::NonNegative => "a non-negative number",
+            Range::Positive => "a positive number",
+            Range::UnitInterval => "in (0, 1]",
+            Range::Cost => "in [0, 1]",
+        }
+    }
+
+    /// The interval, for `rcl_interfaces/FloatingPointRange` (bounds included; an open bound
+    /// is shown closed, as ROS cannot say otherwise). None where it is unbounded.
+    pub fn bounds(self) -> Option<(f64, f64)> {
+        match self {
+            Range::NonNegative | Range::Positive => None,
+            Range::UnitInterval | Range::Cost => Some((0.0, 1.0)),
+        }
+    }
+}
+
 /// Sets `value` to a command-line flag's when the flag was given: flags beat the params file.
 pub fn set_from_flag<T>(value: &mut T, flag: Option<T>) {
     if let Some(flag) = flag {

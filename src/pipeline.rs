@@ -1,4 +1,4 @@
-//! The cost-map pipeline, plain code with no DDS and no files (DESIGN.md section 2): input
+//! The cost-map pipeline, plain code with no DDS and no files (docs/design.md section 2): input
 //! messages -> lidar features ([`FeatureSource`]: GridMaps as they are, point clouds
 //! accumulated with the odometry) -> costs (a model, or the manual prior) ->
 //! `nav_msgs/OccupancyGrid` (and Nav2's `nav2_msgs/Costmap`) ([`CostMapper`]). The node and
@@ -7,8 +7,8 @@
 use crate::grid::{channel, range, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
 use crate::model::{CostModel, ModelError, RangeOffsets};
 use crate::msgs::grid_map_msgs::GridMap;
-use crate::msgs::nav2_msgs::{Costmap, CostmapMetaData};
-use crate::msgs::nav_msgs::{MapMetaData, OccupancyGrid, Odometry};
+use crate::msgs::nav2_msgs::{cost, Costmap, CostmapMetaData};
+use crate::msgs::nav_msgs::{occupancy, MapMetaData, OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::prior::PriorConfig;
 use serde::{Deserialize, Serialize};
@@ -132,26 +132,6 @@ impl Default for OutputConfig {
     }
 }
 
-impl OutputConfig {
-    /// The first setting out of its range, by its parameter name, and why: checked at start
-    /// and on every change while the node runs.
-    pub fn validate(&self) -> Result<(), (&'static str, String)> {
-        if !(self.threshold > 0.0 && self.threshold <= 1.0) {
-            return Err(("threshold", format!("{}: must be in (0, 1]", self.threshold)));
-        }
-        if !(self.free_level >= 0.0 && self.free_level < self.threshold) {
-            return Err(("free_level", format!("{}: must be in [0, threshold {})", self.free_level, self.threshold)));
-        }
-        if !(self.trust_radius >= 0.0 && self.trust_radius.is_finite()) {
-            return Err(("trust_radius", format!("{} m: must be a non-negative number", self.trust_radius)));
-        }
-        if !(self.footprint_radius >= 0.0 && self.footprint_radius.is_finite()) {
-            return Err(("footprint_radius", format!("{} m: must be a non-negative number", self.footprint_radius)));
-        }
-        Ok(())
-    }
-}
-
 /// What each output cell is, before it is encoded for a message type.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Cell {
@@ -165,9 +145,9 @@ impl Cell {
     /// Its `nav_msgs/OccupancyGrid` value.
     fn occupancy(self) -> i8 {
         match self {
-            Cell::Unknown => -1,
-            Cell::Lethal => 100,
-            Cell::Free(f) => (98.0 * f).round() as i8,
+            Cell::Unknown => occupancy::UNKNOWN,
+            Cell::Lethal => occupancy::LETHAL,
+            Cell::Free(f) => (f32::from(occupancy::MAX_GRADED) * f).round() as i8,
         }
     }
 }
@@ -250,9 +230,9 @@ impl OutputConfig {
     /// Nav2's raw costmap of `cost`: 0..252 graded, 254 lethal, 255 unknown.
     pub fn nav2_costmap(&self, grid: &FeatureGrid, cost: &[f32]) -> Costmap {
         let data = self.encoded(grid, cost, |c| match c {
-            Cell::Unknown => 255,
-            Cell::Lethal => 254,
-            Cell::Free(f) => (252.0 * f).round() as u8,
+            Cell::Unknown => cost::NO_INFORMATION,
+            Cell::Lethal => cost::LETHAL_OBSTACLE,
+            Cell::Free(f) => (f32::from(cost::MAX_NON_OBSTACLE) * f).round() as u8,
         });
         Costmap {
             header: grid.header.clone(),

@@ -1,4 +1,4 @@
-//! The manual cost function, the human prior (DESIGN.md section 3): a cell is an obstacle when
+//! The manual cost function, the human prior (docs/design.md section 3): a cell is an obstacle when
 //! its height range exceeds a threshold; obstacles are inflated by the vehicle's half width;
 //! cost 1 for obstacles and inflated cells, 0 elsewhere, `unknown_cost` where unobserved.
 //!

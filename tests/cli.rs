@@ -88,7 +88,7 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
     };
     let calibrate = |recall: &str| calibrate_with(recall, &[]);
     let device = irl_costmap::device();
-    let frame = irl_costmap::dataset::DatasetConfig::default().frame(&bags[0], 50).unwrap().unwrap().features;
+    let frame = irl_costmap::learn::dataset::DatasetConfig::default().frame(&bags[0], 50).unwrap().unwrap().features;
     let cost_before = CostModel::load(&model, &device).unwrap().cost(&frame).unwrap();
 
     let shipped = read_header(&model).unwrap();
@@ -106,10 +106,10 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
     assert_eq!(CostModel::load(&model, &device).unwrap().cost(&frame).unwrap(), cost_before, "weights unchanged");
 
     let (ok, said) = calibrate("1.5");
-    assert!(!ok && said.contains("threshold_recall 1.5 must be in (0, 1]"), "{said}");
+    assert!(!ok && said.contains("threshold_recall 1.5: must be in (0, 1]"), "{said}");
 
     // A model trained with --val-bags trained on BAGS' validation share too: calibrated on it.
-    let config: irl_costmap::train::TrainConfig =
+    let config: irl_costmap::learn::train::TrainConfig =
         irl_costmap::params::load(format!("{root}/params/train.yaml").as_ref(), "costmap_train").unwrap();
     let split = config.dataset.split_by_drive(bags.clone(), |b| b.as_path()).unwrap();
     assert!(!split.val.is_empty(), "the case needs a validation share");

@@ -1,14 +1,14 @@
-//! Evaluation against independent computations from the DESIGN.md definitions.
+//! Evaluation against independent computations from the docs/design.md definitions.
 
-use irl_costmap::dataset::{DatasetConfig, Sample};
-use irl_costmap::eval::{evaluate, EvalConfig};
+use irl_costmap::eval::metrics::{evaluate, EvalConfig};
+use irl_costmap::eval::report::Report;
 use irl_costmap::grid::channel;
-use irl_costmap::mdp::MdpConfig;
+use irl_costmap::learn::dataset::{DatasetConfig, Sample};
+use irl_costmap::learn::mdp::MdpConfig;
+use irl_costmap::learn::train::TrainConfig;
 use irl_costmap::pipeline::CostFunction;
 use irl_costmap::prior::PriorConfig;
-use irl_costmap::report::Report;
 use irl_costmap::sim::{Scene, SimConfig};
-use irl_costmap::train::TrainConfig;
 use std::process::Command;
 
 /// The NLL of a demonstration by the book: soft value iteration in f64, Jacobi sweeps until
@@ -172,7 +172,7 @@ fn eval_command_writes_every_named_number() {
     let samples: Vec<&Sample> = drives.iter().flat_map(|d| d.samples.iter()).collect();
     let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
     let manual = CostFunction::Manual(prior);
-    let expected = evaluate("manual", &manual, &irl_costmap::eval::mdp_of(&manual, config.mdp), &samples, &eval).unwrap();
+    let expected = evaluate("manual", &manual, &irl_costmap::eval::metrics::mdp_of(&manual, config.mdp), &samples, &eval).unwrap();
     // Through text, as the command wrote it (f32 numbers at their shortest).
     let expected: serde_json::Value = serde_json::from_str(&serde_json::to_string(&expected).unwrap()).unwrap();
     for key in [
@@ -224,7 +224,7 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     assert!((b.metrics.nll_per_trajectory - a.metrics.nll_per_trajectory).abs() < 1e-3 * a.metrics.nll_per_trajectory);
     assert!((b.metrics.mhd_m - a.metrics.mhd_m).abs() < 1e-4);
     assert_eq!(b.metrics.pr_auc, a.metrics.pr_auc);
-    let grass = |r: &irl_costmap::report::ModelReport| r.corner_cases.iter().find(|c| c.case == "grass").unwrap().clone();
+    let grass = |r: &irl_costmap::eval::report::ModelReport| r.corner_cases.iter().find(|c| c.case == "grass").unwrap().clone();
     let (g1, g2) = (grass(a), grass(b));
     assert!(g1.cells > 0 && g2.cells == 2 * g1.cells);
     assert_eq!(g2.lethal_share, g1.lethal_share);
@@ -232,7 +232,7 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     assert_eq!(g2.lethal_share_inside, g1.lethal_share_inside);
     assert!(g1.arcs > 0 && g2.arcs == 2 * g1.arcs && g1.arcs_barred.is_some(), "{g1:?}");
     assert_eq!(g2.arcs_barred, g1.arcs_barred);
-    let steps = |r: &irl_costmap::report::ModelReport| r.metrics.case_steps.iter().find(|c| c.case == "grass").unwrap().clone();
+    let steps = |r: &irl_costmap::eval::report::ModelReport| r.metrics.case_steps.iter().find(|c| c.case == "grass").unwrap().clone();
     let (s1, s2) = (steps(a), steps(b));
     assert!(s1.demos > 0 && s2.demos == 2 * s1.demos && s1.policy_stepping.is_some(), "{s1:?}");
     assert_eq!((s2.demos_stepping, s2.policy_stepping), (s1.demos_stepping, s1.policy_stepping));

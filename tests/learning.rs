@@ -3,12 +3,12 @@
 //! bad inputs are clear errors.
 
 use irl_costmap::bag::{BagWriter, Qos};
-use irl_costmap::dataset::{DatasetConfig, DatasetError, Split};
 use irl_costmap::grid::{channel, CHANNELS};
+use irl_costmap::learn::dataset::{DatasetConfig, DatasetError, Split};
+use irl_costmap::learn::train::{train, EpochReport, Mode, Progress, RunFiles, TrainConfig};
 use irl_costmap::model::{CostModel, ModelError};
 use irl_costmap::msgs::rosgraph_msgs::Clock;
 use irl_costmap::sim::{Scene, SimConfig};
-use irl_costmap::train::{train, EpochReport, Mode, Progress, RunFiles, TrainConfig};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
@@ -40,7 +40,7 @@ fn split() -> &'static (tempfile::TempDir, Split, DatasetConfig) {
 /// so each initialisation is the one its seed gives.
 static INIT: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn run(mode: Mode, out: &Path) -> irl_costmap::train::TrainOutcome {
+fn run(mode: Mode, out: &Path) -> irl_costmap::learn::train::TrainOutcome {
     let (_, split, dataset) = split();
     let config = TrainConfig { mode, epochs: 3, pretrain_epochs: 2, patience: 3, dataset: dataset.clone(), ..Default::default() };
     let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
@@ -74,7 +74,8 @@ fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
                 device.seed(seed);
                 CostModel::new(header.clone(), &device)
             };
-            irl_costmap::train::mean_nll(&split.val, |s, window| Ok(model.cost_in(&s.features, window)?), &Default::default()).unwrap()
+            irl_costmap::learn::train::mean_nll(&split.val, |s, window| Ok(model.cost_in(&s.features, window)?), &Default::default())
+                .unwrap()
         })
         .sum();
     total / n as f32
@@ -178,7 +179,7 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     assert!(before.iter().all(|c| *c > 0.0 && *c < 1.0));
     // The costs of a demonstration's MDP window, with the network run only around it.
     let sample = &split.test[0].samples[0];
-    let window = irl_costmap::mdp::MdpConfig::default().window(&sample.demo, grid.spec.rows, grid.spec.cols);
+    let window = irl_costmap::learn::mdp::MdpConfig::default().window(&sample.demo, grid.spec.rows, grid.spec.cols);
     let part = loaded.cost_in(grid, &window).unwrap();
     let worst = part.iter().zip(window.crop(&after)).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
     assert!(window.rows * window.cols < grid.spec.cells() && worst < 1e-6, "{window:?}: {worst}");

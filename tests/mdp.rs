@@ -1,8 +1,8 @@
-//! The MDP's invariants and its gradient, checked against the definitions of DESIGN.md
+//! The MDP's invariants and its gradient, checked against the definitions of docs/design.md
 //! section 3.
 
-use irl_costmap::demo::rasterize;
-use irl_costmap::mdp::{demo_visitation, GridMdp, MdpConfig, MdpError, ACTIONS};
+use irl_costmap::learn::demo::rasterize;
+use irl_costmap::learn::mdp::{demo_visitation, GridMdp, MdpConfig, MdpError, ACTIONS};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -250,8 +250,8 @@ fn sampled_paths_reach_the_goal_and_demos_rasterise_8_connected() {
 /// window agree to 1e-3, and the whole grid's gradient outside the window is below 1e-3 too.
 #[test]
 fn the_demonstration_window_solves_real_samples_as_the_whole_grid() {
-    use irl_costmap::dataset::DatasetConfig;
-    use irl_costmap::mdp::DemoMdp;
+    use irl_costmap::learn::dataset::DatasetConfig;
+    use irl_costmap::learn::mdp::DemoMdp;
     use irl_costmap::sim::{Scene, SimConfig};
     let dir = tempfile::tempdir().unwrap();
     let config = DatasetConfig { frame_stride: 25, ..Default::default() };

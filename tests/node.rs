@@ -1,5 +1,5 @@
 //! costmap_node end to end: over real DDS with an Eclipse Cyclone DDS peer and with real rclpy on
-//! Fast DDS (each in a private network namespace, DESIGN.md section 5), and `replay`.
+//! Fast DDS (each in a private network namespace, docs/design.md section 5), and `replay`.
 
 mod common;
 
@@ -317,7 +317,7 @@ fn replayed_point_clouds_accumulate_into_the_simulators_grids() {
 /// joiner gets the last map; diagnostics follow `/clock`; the change is on `/rosout`.
 #[test]
 fn the_node_serves_rclpy_on_fast_dds() {
-    use irl_costmap::node::{configure, parameters::ParameterTable, ros_args};
+    use irl_costmap::node::{configure, ros_args};
     let dir = tempfile::tempdir().unwrap();
     let bag = points_bag(dir.path(), 1.0);
     let params = [format!("model:={MODEL}"), "input.kind:=point_cloud".into(), "use_sim_time:=true".into()];
@@ -370,7 +370,7 @@ fn the_node_serves_rclpy_on_fast_dds() {
     // Every parameter the node runs with, as the library's table has it, and its description.
     let line = format!("n --ros-args {}", params.iter().map(|p| format!("-p {p}")).collect::<Vec<_>>().join(" "));
     let (_, ros) = ros_args::split(line.split_whitespace().map(Into::into)).unwrap();
-    let table = ParameterTable::new(configure(&ros, &irl_costmap::device()).unwrap().params);
+    let table = configure(&ros, &irl_costmap::device()).unwrap().parameters;
     let listed = r["parameters"].as_object().unwrap();
     assert_eq!(listed.keys().map(String::as_str).collect::<Vec<_>>(), table.names().collect::<Vec<_>>());
     assert_eq!(listed["model"]["value"], MODEL);

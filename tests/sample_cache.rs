@@ -2,8 +2,8 @@
 //! precision), used again while it is fresh, rebuilt with the reason when the bag or the
 //! dataset parameters change or the file is damaged.
 
-use irl_costmap::dataset::{CacheState, DatasetConfig, DatasetError, SampleCache};
 use irl_costmap::grid::CHANNELS;
+use irl_costmap::learn::dataset::{CacheState, DatasetConfig, DatasetError, SampleCache};
 use irl_costmap::sim::{Scene, SimConfig};
 
 #[test]

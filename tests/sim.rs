@@ -218,7 +218,7 @@ fn drivers_chain_routes_without_stopping_to_pivot() {
     let dir = tempfile::tempdir().unwrap();
     for bag in simulate(dir.path(), Scene::City, 13, 60.0, 3, false) {
         let reader = BagReader::open(&bag).unwrap();
-        let trajectory = irl_costmap::demo::Trajectory::from_bag(&reader, "/odom").unwrap();
+        let trajectory = irl_costmap::learn::demo::Trajectory::from_bag(&reader, "/odom").unwrap();
         // Speed over each second after the first two (the start from standstill).
         let poses = &trajectory.poses;
         let slow: Vec<usize> =

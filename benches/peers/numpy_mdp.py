@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Peer of benches/mdp.rs: soft value iteration + policy + forward pass on the 8-connected grid
-in vectorised numpy, with the definitions of DESIGN.md section 3.
+in vectorised numpy, with the definitions of docs/design.md section 3.
 
     numpy_mdp.py COST.f32 ROWS COLS PATH.u32 ALPHA BETA RUNS
 prints "<median seconds> <nll> <sweeps>".

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Peer of benches/forward.rs: the node's published values (DESIGN.md section 2, with a model's
+"""Peer of benches/forward.rs: the node's published values (docs/design.md section 2, with a model's
 range offsets) in numpy, the OccupancyGrid and Nav2's raw costmap of one frame's costs.
 
     numpy_publish.py COST.f32 OBSERVED.f32 OFFSETS.f32 ROWS COLS RES THRESHOLD FREE TRUST FOOTPRINT RUNS OUT.i8

@@ -1,7 +1,7 @@
 //! rosbag2 bags in MCAP storage: a directory with `metadata.yaml` (version 9) and one or more
 //! `.mcap` files, as `ros2 bag` and the `rosbags` Python library write and read them.
 //!
-//! The format rules that make the three agree (DESIGN.md section 5): MCAP profile `ros2`;
+//! The format rules that make the three agree (docs/design.md section 5): MCAP profile `ros2`;
 //! schema name `pkg/msg/Type`, encoding `ros2msg`, text from [`crate::msgs::schema_text`];
 //! channel encoding `cdr`; payloads with the 4-byte CDR encapsulation header; every topic in
 //! `metadata.yaml` with `offered_qos_profiles` equal to its channel's metadata.

@@ -13,7 +13,8 @@ use std::sync::Arc;
 /// publishes nav_msgs/OccupancyGrid on ~/costmap (reliable, transient local).
 ///
 /// ROS arguments follow `--ros-args`: `-p name:=value`, `--params-file FILE`, `-r from:=to`,
-/// `-r __node:=NAME`, `-r __ns:=NS`, `--log-level LEVEL`. See params/costmap_node.yaml.
+/// `-r __node:=NAME`, `-r __ns:=NS`, `--log-level LEVEL`. `costmap_node parameters` lists every
+/// parameter.
 #[derive(Parser)]
 #[command(version, after_help = "Example: costmap_node --ros-args --params-file params/costmap_node.yaml -p use_sim_time:=true")]
 struct Cli {
@@ -33,6 +34,12 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Prints every parameter with its default, the values it takes and what it does: a
+    /// Markdown table, or with --yaml the complete params file (params/costmap_node.yaml).
+    Parameters {
+        #[arg(long)]
+        yaml: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -47,16 +54,16 @@ fn main() -> ExitCode {
 
 fn run() -> anyhow::Result<()> {
     let (own, ros) = ros_args::split(std::env::args_os())?;
-    let cli = Cli::parse_from(own);
-    let mut configured = node::configure(&ros, &irl_costmap::device())?;
-    match cli.command {
+    let configure = || node::configure(&ros, &irl_costmap::device());
+    match Cli::parse_from(own).command {
         None => {
             let shutdown = Arc::new(AtomicBool::new(false));
             let flag = shutdown.clone();
             ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
-            dds::run(configured, ros.log_level.unwrap_or(ros_args::LogLevel::Info), shutdown)?;
+            dds::run(configure()?, ros.log_level.unwrap_or(ros_args::LogLevel::Info), shutdown)?;
         }
         Some(Command::Replay { bag, out }) => {
+            let mut configured = configure()?;
             for file in &configured.files_without_section {
                 eprintln!(
                     "costmap_node: warning: params file {} has no section for {} or /**",
@@ -83,6 +90,8 @@ fn run() -> anyhow::Result<()> {
                 summary.dropped.len()
             );
         }
+        Some(Command::Parameters { yaml: true }) => print!("{}", node::parameters::params_file("models/city_pretrained.safetensors")),
+        Some(Command::Parameters { yaml: false }) => print!("{}", node::parameters::markdown_table()),
     }
     Ok(())
 }

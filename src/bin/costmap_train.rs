@@ -4,12 +4,12 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
-use irl_costmap::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache, Split};
-use irl_costmap::eval::{EvalConfig, CLEAR_OF_LETHAL_M};
+use irl_costmap::eval::metrics::{EvalConfig, CLEAR_OF_LETHAL_M};
 use irl_costmap::grid::AccumulationConfig;
+use irl_costmap::learn::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache, Split};
+use irl_costmap::learn::train::{EpochReport, Mode, PretrainCells, Progress, RunFiles, TrainConfig};
 use irl_costmap::params::set_from_flag;
 use irl_costmap::pipeline::CostFunction;
-use irl_costmap::train::{EpochReport, Mode, PretrainCells, Progress, RunFiles, TrainConfig};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -197,7 +197,7 @@ impl EvalData {
     /// The training config, the cost functions of `models` (`manual` or model files; each one
     /// checked against the data's accumulation before a bag is read) and the drives to
     /// evaluate on.
-    fn load(&self, models: &[String]) -> anyhow::Result<(TrainConfig, Vec<CostFunction>, Vec<irl_costmap::dataset::Drive>)> {
+    fn load(&self, models: &[String]) -> anyhow::Result<(TrainConfig, Vec<CostFunction>, Vec<irl_costmap::learn::dataset::Drive>)> {
         let config = self.params.load()?;
         let prior = irl_costmap::params::load(&self.prior, "costmap_train")?;
         let device = irl_costmap::device();
@@ -255,7 +255,7 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     let before = (model.header.threshold, model.header.free_level);
     let train_bags = args.split.split(&config.dataset, DatasetConfig::find_bags(&args.bags)?)?.train;
     let train = load_drives(&config.dataset, &train_bags)?;
-    irl_costmap::train::calibrate(&mut model, &train, &config)?;
+    irl_costmap::learn::calibrate::calibrate(&mut model, &train, &config)?;
     model.save(&args.model)?;
     println!(
         "{}: lethal threshold {} -> {}, free level {} -> {}, range offsets {} (recall {}, {} training drives)",
@@ -285,18 +285,18 @@ struct ReportArgs {
 
 fn run_report(args: ReportArgs) -> anyhow::Result<()> {
     let (config, sources, drives) = args.data.load(&args.models)?;
-    let entries: Vec<irl_costmap::report::Entry> = args
+    let entries: Vec<irl_costmap::eval::report::Entry> = args
         .models
         .iter()
         .zip(sources)
         .map(|(name, source)| {
             // A model is named by its file's stem, so that reports of several seeds pool by name.
             let short = Path::new(name).file_stem().map_or(name.clone(), |s| s.to_string_lossy().into_owned());
-            irl_costmap::report::Entry { name: short, mdp: irl_costmap::eval::mdp_of(&source, config.mdp), source }
+            irl_costmap::eval::report::Entry { name: short, mdp: irl_costmap::eval::metrics::mdp_of(&source, config.mdp), source }
         })
         .collect();
     let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
-    irl_costmap::report::report(&entries, &drives, &eval, &args.out)?;
+    irl_costmap::eval::report::report(&entries, &drives, &eval, &args.out)?;
     let md = args.out.join("report.md");
     print!("{}", std::fs::read_to_string(&md).with_context(|| md.display().to_string())?);
     Ok(())
@@ -334,7 +334,7 @@ fn open_caches(config: &DatasetConfig, dir: &std::path::Path, bags: &[PathBuf]) 
 }
 
 /// Reads every bag into drives, with a progress bar.
-fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<irl_costmap::dataset::Drive>> {
+fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<irl_costmap::learn::dataset::Drive>> {
     let bags = DatasetConfig::find_bags(paths)?;
     let bar = irl_costmap::progress::count_bar(bags.len() as u64, "reading bags");
     let mut drives = Vec::new();
@@ -350,9 +350,9 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     let name = args.model.as_ref().map_or("manual".to_string(), |m| m.display().to_string());
     let (config, sources, drives) = args.data.load(std::slice::from_ref(&name))?;
     let source = sources.into_iter().next().expect("one cost function per name");
-    let samples: Vec<&irl_costmap::dataset::Sample> = Split::samples(&drives).collect();
-    let mdp = irl_costmap::eval::mdp_of(&source, config.mdp);
-    let report = irl_costmap::eval::evaluate(
+    let samples: Vec<&irl_costmap::learn::dataset::Sample> = Split::samples(&drives).collect();
+    let mdp = irl_costmap::eval::metrics::mdp_of(&source, config.mdp);
+    let report = irl_costmap::eval::metrics::evaluate(
         &name,
         &source,
         &mdp,
@@ -364,7 +364,7 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
         std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
         for (i, s) in samples.iter().take(6).enumerate() {
             let png = dir.join(format!("frame_{i:02}.png"));
-            irl_costmap::viz::sample_picture(s, &source.cost(&s.features)?, &source.output())
+            irl_costmap::eval::viz::sample_picture(s, &source.cost(&s.features)?, &source.output())
                 .save(&png)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
         }
@@ -494,7 +494,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let outcome = if config.mode == Mode::Supervised {
         // The oracle needs the ground truth, which the sample caches leave out: in memory.
         let (train, val) = (load_drives(&config.dataset, &train_bags)?, load_drives(&config.dataset, &val_bags)?);
-        let samples = |d: &[irl_costmap::dataset::Drive]| d.iter().map(|d| d.samples.len()).sum::<usize>();
+        let samples = |d: &[irl_costmap::learn::dataset::Drive]| d.iter().map(|d| d.samples.len()).sum::<usize>();
         eprintln!(
             "{n_bags} bags: train {} drives / {} samples, validation {} / {}, test {} drives (in memory, with ground truth)",
             train.len(),
@@ -504,7 +504,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             test_bags.len()
         );
         eprintln!("{held_out}");
-        irl_costmap::train::train(&config, &train, &val, &files, &device, &mut bars)?
+        irl_costmap::learn::train::train(&config, &train, &val, &files, &device, &mut bars)?
     } else {
         let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
         let train = open_caches(&config.dataset, &cache_dir, &train_bags)?;
@@ -519,7 +519,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             cache_dir.display()
         );
         eprintln!("{held_out}");
-        irl_costmap::train::train(&config, &train, &val, &files, &device, &mut bars)?
+        irl_costmap::learn::train::train(&config, &train, &val, &files, &device, &mut bars)?
     };
     println!(
         "best validation NLL {:.3} per demonstration (MEDIRL started at {:.3}; manual prior {:.3}), {} mode -> {}",
@@ -549,7 +549,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Calibrate(args) => run_calibrate(args)?,
         Command::Report(args) => run_report(args)?,
         Command::Pool { reports, out } => {
-            irl_costmap::report::pool(&reports, &out)?;
+            irl_costmap::eval::report::pool(&reports, &out)?;
             let md = out.join("pooled.md");
             print!("{}", std::fs::read_to_string(&md).with_context(|| md.display().to_string())?);
         }
@@ -574,11 +574,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let config = DatasetConfig { demo_length, accumulation, ..DatasetConfig::default() };
             let frame = config.frame(&bag, index)?.ok_or_else(|| anyhow::anyhow!("{} has no input frame #{index}", bag.display()))?;
             let features = &frame.features;
-            let mut panels = vec![irl_costmap::viz::cost_image(features.spec, &prior.cost(features))];
+            let mut panels = vec![irl_costmap::eval::viz::cost_image(features.spec, &prior.cost(features))];
             if let Some(model) = &model {
-                panels.push(irl_costmap::viz::published_image(features, &model.cost(features)?, &model.output()));
+                panels.push(irl_costmap::eval::viz::published_image(features, &model.cost(features)?, &model.output()));
             }
-            let picture = irl_costmap::viz::frame_picture(&frame, panels);
+            let picture = irl_costmap::eval::viz::frame_picture(&frame, panels);
             picture.save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
             println!("{}", png.display());
         }

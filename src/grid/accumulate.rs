@@ -1,4 +1,4 @@
-//! Fusing the last lidar revolutions into the current egocentric grid (DESIGN.md section 2,
+//! Fusing the last lidar revolutions into the current egocentric grid (docs/design.md section 2,
 //! accumulation), as an elevation-mapping node upstream of a cost-map node provides it: one
 //! revolution observes a few per cent of the cells, a couple of seconds of driving most of
 //! those near the vehicle. The simulator's `/lidar/grid`, the trainer's point-cloud bags and

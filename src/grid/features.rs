@@ -1,4 +1,4 @@
-//! Points -> per-cell lidar features (DESIGN.md section 2): the one gridding used by the
+//! Points -> per-cell lidar features (docs/design.md section 2): the one gridding used by the
 //! simulator, the trainer and the node.
 
 use super::{channel, CloudPoints, FeatureGrid, GridError, GridSpec, CHANNELS};

@@ -1,7 +1,7 @@
 //! The egocentric lidar grid: per-cell feature channels computed from a point cloud, and
 //! their exchange as a `grid_map_msgs/GridMap`.
 //!
-//! Frame (DESIGN.md section 2): `rows` x `cols` cells of `resolution` metres, the vehicle at
+//! Frame (docs/design.md section 2): `rows` x `cols` cells of `resolution` metres, the vehicle at
 //! the centre driving toward +x. Cell (i, j) is row i (along y) and column j (along x),
 //! stored row-major with cell (0, 0) at the grid's min-x/min-y corner, exactly as
 //! `nav_msgs/OccupancyGrid` lays out its data.

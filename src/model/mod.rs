@@ -20,7 +20,7 @@ pub use backward::{ConvGradient, NetGradients};
 pub use cpu::{CpuNet, ForwardPass};
 
 use crate::grid::{AccumulationConfig, FeatureGrid, GridSpec, Window, CHANNELS};
-use crate::mdp::MdpConfig;
+use crate::learn::mdp::MdpConfig;
 use burn::module::{Module, Param, ParamId};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
 use burn::nn::interpolate::{Interpolate2d, Interpolate2dConfig, InterpolateMode};
@@ -141,7 +141,7 @@ impl MsFcn {
 }
 
 /// An exponential moving average of a network's weights, the one training judges and saves
-/// ([`crate::train::TrainConfig::average_epochs`]). Kept as plain numbers: an update is one copy
+/// ([`crate::learn::train::TrainConfig::average_epochs`]). Kept as plain numbers: an update is one copy
 /// of the live weights out of burn and a multiply-add per weight, where blending burn tensors
 /// took five tensor ops per parameter every step (about a tenth of a step).
 #[derive(Debug, Clone)]
@@ -398,9 +398,7 @@ impl ModelHeader {
         if grid.rows == 0 || grid.cols == 0 || !(grid.resolution.is_finite() && grid.resolution > 0.0) {
             return Err(format!("a grid of {grid}"));
         }
-        if !(self.threshold > 0.0 && self.threshold <= 1.0) {
-            return Err(format!("a lethal threshold of {}, not in (0, 1]", self.threshold));
-        }
+        crate::params::Range::UnitInterval.check(self.threshold.into()).map_err(|why| format!("a lethal threshold of {why}"))?;
         if !(self.free_level >= 0.0 && self.free_level < self.threshold) {
             return Err(format!("a free level of {}, not in [0, the threshold {})", self.free_level, self.threshold));
         }
@@ -432,7 +430,7 @@ pub struct TrainingRecord {
     pub average_decay: Option<f32>,
     /// The ranking hinge beside MEDIRL, when it was on; absent otherwise and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub ranking: Option<crate::ranking::RankingConfig>,
+    pub ranking: Option<crate::learn::ranking::RankingConfig>,
 }
 
 /// Version 2: accumulated grids (the `recency` channel, `accumulation`) and a `free_level`.

@@ -4,6 +4,16 @@ use super::geometry_msgs::Pose;
 use super::std_msgs::Header;
 use serde::{Deserialize, Serialize};
 
+/// The cell values of a [`Costmap`], as Nav2's `nav2_costmap_2d/cost_values.hpp` names them.
+pub mod cost {
+    /// An obstacle.
+    pub const LETHAL_OBSTACLE: u8 = 254;
+    /// Not known.
+    pub const NO_INFORMATION: u8 = 255;
+    /// The costliest value that is not an obstacle: graded costs spread over `0..=MAX_NON_OBSTACLE`.
+    pub const MAX_NON_OBSTACLE: u8 = 252;
+}
+
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct CostmapMetaData {
     pub map_load_time: Time,

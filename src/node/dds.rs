@@ -4,9 +4,10 @@
 //! accumulated) and leaves the newest in a [`LatestSlot`]; the model runs on its own thread, so
 //! a slow model never blocks DDS and nothing queues without bound.
 
+use super::endpoint::{dds, domain_id, publisher, subscription, NodeError, DIAGNOSTICS, LATCHED, SENSOR};
 use super::log::{warn_throttled, RosClock, RosLog, Throttle};
 use super::parameter_services::{service_mapping, ParameterServices};
-use super::parameters::{ParameterTable, Tunables};
+use super::parameters::Tunables;
 use super::ros_args::LogLevel;
 use super::{
     Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC, ODOM_TOPIC,
@@ -19,29 +20,14 @@ use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::rosgraph_msgs::Clock;
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
-use crate::msgs::RosMessage;
 use crate::pipeline::{CostMapper, FeatureSource, Input};
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
-use ros2_client::qos::{Durability, History, Reliability, WhenFull};
-use ros2_client::{Context, ContextOptions, MessageTypeName, Name, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
+use ros2_client::qos::History;
+use ros2_client::{Context, ContextOptions, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use serde::de::DeserializeOwned;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
-
-#[derive(Debug, thiserror::Error)]
-pub enum NodeError {
-    #[error("ROS_DOMAIN_ID `{0}`: expected a number from 0 to 232")]
-    DomainId(String),
-    #[error("{what}: {why}")]
-    Dds { what: String, why: String },
-    #[error(transparent)]
-    Names(#[from] super::ros_args::RosArgsError),
-    #[error("the inference thread ended ({0}): no cost maps can be published any more")]
-    InferenceEnded(String),
-    #[error("RMW_IMPLEMENTATION `{0}`: this node speaks DDS with rmw_fastrtps_cpp (Fast DDS), rmw_cyclonedds_cpp and rmw_connextdds")]
-    Rmw(String),
-}
 
 /// Why a thread that should run until shutdown has ended: its panic message, if it panicked.
 fn why_it_ended(thread: std::thread::JoinHandle<()>) -> String {
@@ -55,35 +41,6 @@ fn why_it_ended(thread: std::thread::JoinHandle<()>) -> String {
     }
 }
 
-pub(super) fn dds(what: impl Into<String>, why: impl std::fmt::Display) -> NodeError {
-    NodeError::Dds { what: what.into(), why: why.to_string() }
-}
-
-/// The DDS domain from `ROS_DOMAIN_ID` (unset or empty: 0).
-pub fn domain_id() -> Result<u16, NodeError> {
-    match std::env::var("ROS_DOMAIN_ID") {
-        Ok(v) if v.trim().is_empty() => Ok(0),
-        Ok(v) => v.trim().parse::<u16>().ok().filter(|&d| d <= 232).ok_or(NodeError::DomainId(v)),
-        Err(_) => Ok(0),
-    }
-}
-
-/// What the cost map topic needs for Nav2's StaticLayer and rviz2: reliable, transient local,
-/// the last map only.
-pub const LATCHED: QosProfile = QosProfile {
-    reliability: Reliability::Reliable { when_full: WhenFull::DEFAULT },
-    durability: Durability::TransientLocal,
-    history: History::KeepLast { depth: 1 },
-    ..QosProfile::subscription_default()
-};
-
-/// Inputs and `/clock`: best effort, the newest sample (matches reliable and best-effort
-/// publishers alike, as rclcpp's SensorDataQoS and ClockQoS do).
-const SENSOR: QosProfile = QosProfile::subscription_default();
-
-/// `/diagnostics` as rclcpp publishes it: reliable, volatile, depth 10.
-const DIAGNOSTICS: QosProfile = QosProfile { history: History::KeepLast { depth: 10 }, ..QosProfile::publisher_default() };
-
 const INPUT: Token = Token(0);
 const CLOCK: Token = Token(1);
 const ODOM: Token = Token(2);
@@ -95,31 +52,6 @@ const WARN_EVERY: Duration = Duration::from_secs(5);
 struct Frame {
     features: FeatureGrid,
     received: Instant,
-}
-
-fn topic<M: RosMessage>(node: &Node, name: &str, qos: &QosProfile) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
-    typed_topic(node, name, M::type_parts(), qos)
-}
-
-/// The topic `name` of the message type (`pkg`, `Type`), also for types that are not our own.
-pub(super) fn typed_topic(
-    node: &Node,
-    name: &str,
-    (pkg, ty): (&str, &str),
-    qos: &QosProfile,
-) -> Result<ros2_client::dds::rustdds::Topic, NodeError> {
-    let ros_name = Name::parse(name).map_err(|e| dds(format!("topic {name}"), format!("{e:?}")))?;
-    node.create_topic(&ros_name, MessageTypeName::new(pkg, ty), qos).map_err(|e| dds(format!("topic {name}"), e))
-}
-
-fn publisher<M: RosMessage>(node: &mut Node, name: &str, qos: QosProfile) -> Result<Publisher<M>, NodeError> {
-    let t = topic::<M>(node, name, &qos)?;
-    node.create_publisher(&t, Some(qos)).map_err(|e| dds(format!("publisher on {name}"), e))
-}
-
-fn subscription<M: RosMessage + 'static>(node: &mut Node, name: &str, qos: QosProfile) -> Result<Subscription<M>, NodeError> {
-    let t = topic::<M>(node, name, &qos)?;
-    node.create_subscription(&t, Some(qos)).map_err(|e| dds(format!("subscription to {name}"), e))
 }
 
 /// The node's publishers and subscriptions.
@@ -206,7 +138,8 @@ fn start_message(
 /// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary).
 pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool>) -> Result<(), NodeError> {
     let input_topic = configured.input_topic()?;
-    let Configured { names, params, mut source, mapper, files_without_section } = configured;
+    let Configured { names, parameters: mut table, mut source, mapper, files_without_section } = configured;
+    let params = table.params().clone();
     let fq_name = names.fully_qualified();
     let mapping = service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref())?;
     let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| dds("DDS participant", e))?;
@@ -223,7 +156,6 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     }
     let mut endpoints = Endpoints::create(&mut node, &names, &params, &input_topic)?;
     let mut services = ParameterServices::create(&mut node, &fq_name, mapping)?;
-    let mut table = ParameterTable::new(params.clone());
     log::info!("{}", start_message(&params, &source, &mapper, &input_topic, &endpoints));
     let mut poll = Poll::new().map_err(|e| dds("poll", e))?;
     endpoints.register(&poll)?;

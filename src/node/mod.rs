@@ -5,6 +5,7 @@
 //! replayed bag shows exactly what the node would have published.
 
 pub mod dds;
+mod endpoint;
 mod latest;
 mod log;
 mod parameter_services;
@@ -13,6 +14,7 @@ pub mod replay;
 pub mod ros_args;
 mod stats;
 
+pub use endpoint::NodeError;
 pub use latest::LatestSlot;
 pub use stats::PipelineStats;
 
@@ -22,6 +24,7 @@ use crate::params::ParamsError;
 use crate::pipeline::{CostFunction, CostMapper, FeatureSource, OutputConfig};
 use crate::prior::PriorConfig;
 use crate::topics;
+use parameters::ParameterTable;
 use ros_args::{NodeNames, RosArgs, RosArgsError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
@@ -69,7 +72,8 @@ impl Default for InputParams {
     }
 }
 
-/// Every parameter of the node (`params/costmap_node.yaml` documents each).
+/// Every parameter of the node; [`parameters::PARAMETERS`] describes each, and this struct's
+/// [`Default`] is each one's default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct NodeParams {
@@ -152,8 +156,8 @@ pub enum StartError {
 pub struct Configured {
     pub names: NodeNames,
     /// Every parameter as the node runs with it (the model file's threshold, free level, grid
-    /// and window filled in).
-    pub params: NodeParams,
+    /// and window filled in), each checked against its rule.
+    pub parameters: ParameterTable,
     /// Input messages -> features (stateful: point clouds accumulate).
     pub source: FeatureSource,
     pub mapper: CostMapper,
@@ -162,9 +166,13 @@ pub struct Configured {
 }
 
 impl Configured {
+    pub fn params(&self) -> &NodeParams {
+        self.parameters.params()
+    }
+
     /// The input topic for the configured `input.kind`, resolved and remapped.
     pub fn input_topic(&self) -> Result<String, RosArgsError> {
-        self.names.resolve(match self.params.input.kind {
+        self.names.resolve(match self.params().input.kind {
             InputKind::GridMap => GRID_TOPIC,
             InputKind::PointCloud => POINTS_TOPIC,
         })
@@ -178,38 +186,12 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     let (layers, files_without_section) = ros.params(&names.fully_qualified())?;
     let params: NodeParams = layers.parse().map_err(|source| StartError::Params { node: names.fully_qualified(), source })?;
     let invalid = |name, why: String| Err(StartError::Invalid { name, why });
-    if !(params.diagnostics_period > 0.0 && params.diagnostics_period.is_finite()) {
-        return invalid("diagnostics_period", format!("{} s: must be a positive number", params.diagnostics_period));
-    }
     let cost = CostFunction::load(&params.model, params.prior, device)?;
     let output = params.output(cost.output());
-    if let Err((name, why)) = output.validate() {
-        return invalid(name, why);
-    }
-    if !(params.input.odom_tolerance >= 0.0 && params.input.odom_tolerance.is_finite()) {
-        return invalid("input.odom_tolerance", format!("{} s: must be a non-negative number", params.input.odom_tolerance));
-    }
     let accumulation = params.input.accumulation.unwrap_or(cost.accumulation(AccumulationConfig::default()));
-    if let Err(why) = accumulation.validate() {
-        return invalid("input.accumulation", why);
-    }
-    let trained = cost.accumulation(accumulation);
-    if let Err(why) = accumulation.accepts(&trained) {
-        return invalid("input.accumulation", why);
-    }
     let grid = params.grid.unwrap_or(cost.grid());
-    if grid.rows == 0 || grid.cols == 0 || grid.cells() > crate::grid::MAX_GRID_CELLS || !(grid.resolution > 0.0) {
-        return invalid("grid", grid.to_string());
-    }
-    if (grid.resolution - cost.grid().resolution).abs() > 1e-6 && matches!(cost, CostFunction::Model(_)) {
-        return invalid(
-            "grid.resolution",
-            format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution),
-        );
-    }
-    let source = FeatureSource::new(grid, accumulation, params.input.ground_z, params.input.odom_tolerance);
-    let mapper = CostMapper { cost, output, publish_raw: params.publish_raw };
-    // What the node runs with, the model file's values filled in: what its parameter services show.
+    // What the node runs with, the model file's values filled in: what its parameter services
+    // show, and what every parameter's rule is checked on.
     let params = NodeParams {
         threshold: Some(output.threshold),
         free_level: Some(output.free_level),
@@ -217,7 +199,24 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
         input: InputParams { accumulation: Some(accumulation), ..params.input },
         ..params
     };
-    Ok(Configured { names, params, source, mapper, files_without_section })
+    let parameters = ParameterTable::new(params).map_err(|(name, why)| StartError::Invalid { name, why })?;
+    let trained = cost.accumulation(accumulation);
+    if let Err(why) = accumulation.accepts(&trained) {
+        return invalid("input.accumulation.window", why);
+    }
+    if grid.cells() > crate::grid::MAX_GRID_CELLS {
+        return invalid("grid", format!("{grid}: more than {} cells", crate::grid::MAX_GRID_CELLS));
+    }
+    if (grid.resolution - cost.grid().resolution).abs() > 1e-6 && matches!(cost, CostFunction::Model(_)) {
+        return invalid(
+            "grid.resolution",
+            format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution),
+        );
+    }
+    let input = parameters.params().input;
+    let source = FeatureSource::new(grid, accumulation, input.ground_z, input.odom_tolerance);
+    let mapper = CostMapper { cost, output, publish_raw: parameters.params().publish_raw };
+    Ok(Configured { names, parameters, source, mapper, files_without_section })
 }
 
 #[cfg(test)]
@@ -236,7 +235,7 @@ mod tests {
             configure_line(&format!("n --ros-args --params-file {file} -p model:=manual -p input.kind:=point_cloud -p grid.rows:=100"))
                 .unwrap();
         assert!(node.files_without_section.is_empty());
-        assert_eq!(node.params.input.kind, InputKind::PointCloud);
+        assert_eq!(node.params().input.kind, InputKind::PointCloud);
         assert_eq!((node.source.grid.rows, node.source.grid.cols), (100, 200));
         assert_eq!(node.input_topic().unwrap(), "/lidar/points");
         // The file's values, every one spelled out, are the defaults.

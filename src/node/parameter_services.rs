@@ -10,7 +10,7 @@
 //! (`Cyclone`). A server speaks one of them, so the node picks it from `RMW_IMPLEMENTATION`,
 //! the variable a ROS 2 system sets for all its nodes (unset: Fast DDS, ROS 2's default).
 
-use super::dds::{dds, typed_topic, NodeError};
+use super::endpoint::{dds, typed_topic, NodeError};
 use super::log::{warn_throttled, Throttle};
 use super::parameters::{ParameterTable, Tunables};
 use crate::msgs::builtin_interfaces::Time;

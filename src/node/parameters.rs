@@ -1,18 +1,104 @@
-//! The node's parameters as the ROS 2 parameter services show them (`ros2 param list`, `get`,
-//! `describe`, `set`): every leaf of [`NodeParams`] by its dotted name (`input.kind`), with the
-//! value the node runs with, a description, and whether it may change while the node runs.
+//! The node's parameters, each defined once: [`PARAMETERS`] gives every leaf of
+//! [`NodeParams`] by its dotted name (`input.kind`) with its description, its range and
+//! whether it may change while the node runs; its default is [`NodeParams::default`]'s. From
+//! them come the ROS 2 parameter services' answers (`ros2 param list`, `get`, `describe`,
+//! `set`), the checks at start and on every change, `params/costmap_node.yaml`
+//! ([`params_file`]) and the table of docs/node.md ([`markdown_table`]); tests hold the two
+//! files to what these functions write.
 //!
 //! The output parameters ([`Tunables`]) take effect on the next map; the others shape the model,
 //! the input and the grid the node was built with, and are read only. Plain code: the DDS
-//! services in [`super::dds`] only carry requests here and the answers back.
+//! services in [`super::parameter_services`] only carry requests here and the answers back.
 
 use super::NodeParams;
+use crate::params::Range;
 use crate::pipeline::{CostMapper, OutputConfig};
 use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces::ListParametersResult;
 use ros2_client::{Parameter, ParameterValue};
 use serde_yaml_ng::Value;
 use std::collections::BTreeMap;
+
+/// One parameter of the node.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamSpec {
+    /// The dotted name, as `-p`, params files and the services spell it.
+    pub name: &'static str,
+    /// What it does, in a sentence or two: the services' description and the files' comment.
+    pub description: &'static str,
+    /// The values it takes.
+    pub rule: Rule,
+    /// Whether it may change while the node runs (on the next map).
+    pub tunable: bool,
+    /// For a parameter that is unset by default (the model file's value then): the value the
+    /// params file shows, commented out.
+    pub example: Option<&'static str>,
+}
+
+/// The values a parameter takes beyond its type.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Any value of its type.
+    Any,
+    /// A number in a range.
+    Range(Range),
+    /// A number from 0 up to, not including, the named parameter's value.
+    Below(&'static str),
+}
+
+impl Rule {
+    fn describe(self) -> String {
+        match self {
+            Rule::Any => String::new(),
+            Rule::Range(range) => range.describe().into(),
+            Rule::Below(other) => format!("in [0, {other})"),
+        }
+    }
+}
+
+const fn param(name: &'static str, rule: Rule, description: &'static str) -> ParamSpec {
+    ParamSpec { name, description, rule, tunable: false, example: None }
+}
+
+const fn tunable(name: &'static str, rule: Rule, description: &'static str) -> ParamSpec {
+    ParamSpec { name, description, rule, tunable: true, example: None }
+}
+
+const fn unset(spec: ParamSpec, example: &'static str) -> ParamSpec {
+    ParamSpec { example: Some(example), ..spec }
+}
+
+const NON_NEGATIVE: Rule = Rule::Range(Range::NonNegative);
+const POSITIVE: Rule = Rule::Range(Range::Positive);
+
+/// Every parameter of the node, in the order of its params file.
+pub const PARAMETERS: [ParamSpec; 20] = [
+    param("model", Rule::Any, "A model file trained by costmap_train, or `manual` for the hand-made prior alone. Relative paths are relative to the working directory; launch files pass absolute ones."),
+    param("input.kind", Rule::Any, "grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an accumulated grid, as costmap_sim records it); point_cloud: sensor_msgs/PointCloud2 on /lidar/points (x, y, z, intensity), accumulated with nav_msgs/Odometry on /odom and gridded in the node. Remap the topics with -r."),
+    param("input.ground_z", Rule::Any, "Height of the ground plane in a point cloud's frame (m), for point_cloud input."),
+    unset(param("input.accumulation.window", NON_NEGATIVE, "Seconds of past lidar revolutions fused into each grid: point clouds are accumulated over it, a GridMap is declared to hold it. Absent: the model file's; a window other than the model's is refused at start."), "2.0"),
+    unset(param("input.accumulation.max_scans", POSITIVE, "At most this many revolutions are kept, whatever the lidar's rate."), "32"),
+    param("input.odom_tolerance", NON_NEGATIVE, "A point cloud without odometry within this many seconds of its stamp is dropped (s)."),
+    unset(param("grid.rows", POSITIVE, "Cells along y of every frame (frames of another size are dropped; point clouds are gridded so). Absent: the model file's grid (200 x 200 at 0.25 m for `manual`)."), "200"),
+    unset(param("grid.cols", POSITIVE, "Cells along x of every frame."), "200"),
+    unset(param("grid.resolution", POSITIVE, "Metres per cell: the model's."), "0.25"),
+    unset(tunable("threshold", Rule::Range(Range::UnitInterval), "Cost at and above which a cell is lethal (100). Absent: the model file's (costmap_train calibrates it on the training demonstrations), or 1 for `manual` (its obstacles; its unobserved cells, 0.5, are then graded 49)."), "0.5"),
+    unset(tunable("free_level", Rule::Below("threshold"), "Cost at and below which a cell is free (0); graded values 0..98 spread from here to the threshold. Absent: the model file's (the median cost of the training demonstrations' cells), or 0 for `manual`."), "0.1"),
+    tunable("trinary", Rule::Any, "Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap: true)."),
+    tunable("trust_radius", NON_NEGATIVE, "Unobserved cells farther than this from the vehicle (m) are unknown (-1)."),
+    tunable("footprint_radius", NON_NEGATIVE, "Cells within this of the vehicle (m) are never lethal (at most 98): the vehicle stands there (Nav2 clears a robot's footprint the same way), the lidar's blind ring is there, and every demonstration starts there, so a model's threshold is calibrated beyond it."),
+    tunable("publish_raw", Rule::Any, "Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw."),
+    param("use_sim_time", Rule::Any, "Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock) instead of the wall clock. Cost maps always carry their input's stamp."),
+    param("diagnostics_period", POSITIVE, "Seconds between diagnostic_msgs/DiagnosticArray messages on /diagnostics."),
+    param("prior.height_threshold", NON_NEGATIVE, "The manual prior (model: manual): range_z above this is an obstacle (m)."),
+    param("prior.inflation_radius", NON_NEGATIVE, "The manual prior: obstacles are inflated by this (m), the vehicle's half width."),
+    param("prior.unknown_cost", Rule::Range(Range::Cost), "The manual prior: the cost of unobserved cells that no inflation reaches."),
+];
+
+/// The spec of `name`, if it is a parameter.
+pub fn spec(name: &str) -> Option<&'static ParamSpec> {
+    PARAMETERS.iter().find(|p| p.name == name)
+}
 
 /// The parameters that may change while the node runs, and so what a change yields.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -36,33 +122,6 @@ impl Tunables {
     }
 }
 
-/// The names of [`Tunables`]' parameters (top-level keys of [`NodeParams`]).
-const TUNABLE: [&str; 6] = ["threshold", "free_level", "trinary", "trust_radius", "footprint_radius", "publish_raw"];
-
-/// One line per parameter, as `params/costmap_node.yaml` explains it.
-const DESCRIPTIONS: [(&str, &str); 20] = [
-    ("model", "A model file trained by costmap_train, or `manual` for the hand-made prior alone"),
-    ("input.kind", "grid_map: grid_map_msgs/GridMap on /lidar/grid; point_cloud: sensor_msgs/PointCloud2 on /lidar/points with /odom"),
-    ("input.ground_z", "Height of the ground plane in a point cloud's frame (m)"),
-    ("input.accumulation.window", "Seconds of past lidar revolutions fused into each grid (the model's)"),
-    ("input.accumulation.max_scans", "At most this many revolutions are kept"),
-    ("input.odom_tolerance", "A point cloud without odometry within this many seconds of its stamp is dropped (s)"),
-    ("grid.rows", "Cells along y of every frame (frames of another size are dropped)"),
-    ("grid.cols", "Cells along x of every frame"),
-    ("grid.resolution", "Metres per cell (the model's)"),
-    ("threshold", "Cost at and above which a cell is lethal (100)"),
-    ("free_level", "Cost at and below which a cell is free (0); graded 0..98 from here to the threshold"),
-    ("trinary", "Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap)"),
-    ("trust_radius", "Unobserved cells farther than this from the vehicle are unknown, -1 (m)"),
-    ("footprint_radius", "Cells within this of the vehicle are never lethal, at most 98 (m)"),
-    ("publish_raw", "Also publish nav2_msgs/Costmap on ~/costmap_raw"),
-    ("use_sim_time", "Stamp logs and diagnostics with /clock instead of the wall clock"),
-    ("diagnostics_period", "Seconds between two /diagnostics messages"),
-    ("prior.height_threshold", "The prior: range_z above this is an obstacle (m)"),
-    ("prior.inflation_radius", "The prior: obstacles are inflated by this (m)"),
-    ("prior.unknown_cost", "The prior: cost of unobserved cells no inflation reaches"),
-];
-
 /// The node's parameters, flattened, and the output settings they give.
 #[derive(Debug, Clone)]
 pub struct ParameterTable {
@@ -71,11 +130,20 @@ pub struct ParameterTable {
 }
 
 impl ParameterTable {
-    /// The table of a configured node's parameters (see [`super::Configured::params`]).
-    pub fn new(params: NodeParams) -> ParameterTable {
-        let mut values = BTreeMap::new();
-        flatten("", &serde_yaml_ng::to_value(&params).expect("NodeParams serialize"), &mut values);
-        ParameterTable { params, values }
+    /// The table of a node's parameters (see [`super::Configured::params`]), or the first
+    /// one whose value breaks its rule, and why.
+    pub fn new(params: NodeParams) -> Result<ParameterTable, (&'static str, String)> {
+        let values = flattened(&params);
+        for spec in &PARAMETERS {
+            if let Some(value) = values.get(spec.name) {
+                check(spec, value, &values).map_err(|why| (spec.name, why))?;
+            }
+        }
+        Ok(ParameterTable { params, values })
+    }
+
+    pub fn params(&self) -> &NodeParams {
+        &self.params
     }
 
     pub fn tunables(&self) -> Tunables {
@@ -124,20 +192,23 @@ impl ParameterTable {
     /// The descriptors of `names`; none at all if one is not a parameter (as rclcpp answers).
     pub fn describe(&self, names: &[String]) -> Vec<raw::ParameterDescriptor> {
         self.each(names, |name, value| {
-            let read_only = !TUNABLE.contains(&name);
-            let description = DESCRIPTIONS.iter().find(|(n, _)| *n == name).map_or("", |(_, d)| d);
+            let spec = spec(name).expect("every leaf of NodeParams has its spec (a test checks)");
             raw::ParameterDescriptor {
                 name: name.into(),
                 r#type: ParameterValue::to_parameter_type_raw(value),
-                description: description.into(),
-                additional_constraints: match read_only {
-                    true => "read at start: restart the node to change it".into(),
-                    false => constraint(name).into(),
+                description: spec.description.into(),
+                additional_constraints: match spec.tunable {
+                    false => "read at start: restart the node to change it".into(),
+                    true => spec.rule.describe(),
                 },
-                read_only,
+                read_only: !spec.tunable,
                 dynamic_typing: false,
-                floating_point_range: match name {
-                    "threshold" | "free_level" => vec![raw::FloatingPointRange { from_value: 0.0, to_value: 1.0, step: 0.0 }],
+                floating_point_range: match spec.rule {
+                    Rule::Range(range) => range
+                        .bounds()
+                        .map(|(from_value, to_value)| raw::FloatingPointRange { from_value, to_value, step: 0.0 })
+                        .into_iter()
+                        .collect(),
                     _ => vec![],
                 },
                 integer_range: vec![],
@@ -150,13 +221,13 @@ impl ParameterTable {
     }
 
     /// Sets `changes` all together or not at all: each must name a parameter that may change
-    /// while the node runs, with a value of its type, and the settings they give together must
-    /// be valid. Returns them, or why not.
+    /// while the node runs, with a value of its type, and every parameter must keep to its
+    /// rule with them. Returns the settings they give, or why not.
     pub fn set(&mut self, changes: &[Parameter]) -> Result<Tunables, String> {
         let mut doc = serde_yaml_ng::to_value(&self.params).expect("NodeParams serialize");
         for Parameter { name, value } in changes {
             let current = self.values.get(name).ok_or_else(|| format!("parameter `{name}` is not declared"))?;
-            if !TUNABLE.contains(&name.as_str()) {
+            if !spec(name).is_some_and(|s| s.tunable) {
                 return Err(format!("parameter `{name}` is read only: it is read at start; restart the node to change it"));
             }
             let yaml = match (current, value) {
@@ -173,20 +244,33 @@ impl ParameterTable {
             doc[name.as_str()] = yaml;
         }
         let params: NodeParams = serde_yaml_ng::from_value(doc).map_err(|e| e.to_string())?;
-        let tunables = Tunables::of(&params);
-        tunables.output.validate().map_err(|(name, why)| format!("parameter `{name}`: {why}"))?;
-        *self = ParameterTable::new(params);
-        Ok(tunables)
+        *self = ParameterTable::new(params).map_err(|(name, why)| format!("parameter `{name}`: {why}"))?;
+        Ok(self.tunables())
     }
 }
 
-fn constraint(name: &str) -> &'static str {
-    match name {
-        "threshold" => "in (0, 1]; above free_level",
-        "free_level" => "in [0, threshold)",
-        "trust_radius" | "footprint_radius" => "not negative",
-        _ => "",
+/// Why `value` breaks `spec`'s rule, if it does; `values` holds the other parameters.
+fn check(spec: &ParamSpec, value: &ParameterValue, values: &BTreeMap<String, ParameterValue>) -> Result<(), String> {
+    let number = |v: &ParameterValue| match v {
+        ParameterValue::Double(d) => Some(*d),
+        ParameterValue::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    match (spec.rule, number(value)) {
+        (Rule::Any, _) | (_, None) => Ok(()),
+        (Rule::Range(range), Some(v)) => range.check(v).map(drop),
+        (Rule::Below(other), Some(v)) => match values.get(other).and_then(number) {
+            Some(limit) if !(v >= 0.0 && v < limit) => Err(format!("{v}: must be in [0, {other} {limit})")),
+            _ => Ok(()),
+        },
     }
+}
+
+/// The leaves of `params` by dotted name; unset options are left out.
+fn flattened(params: &NodeParams) -> BTreeMap<String, ParameterValue> {
+    let mut values = BTreeMap::new();
+    flatten("", &serde_yaml_ng::to_value(params).expect("NodeParams serialize"), &mut values);
+    values
 }
 
 fn type_name(ptype: u8) -> &'static str {
@@ -198,6 +282,82 @@ fn type_name(ptype: u8) -> &'static str {
         raw::ParameterType::NOT_SET => "not set",
         _ => "array",
     }
+}
+
+/// A value as a params file and the docs write it: `0.1`, `10.0`, `200`, `true`, `grid_map`.
+fn yaml_text(value: &ParameterValue) -> String {
+    match value {
+        ParameterValue::Double(d) if d.fract() == 0.0 => format!("{d:.1}"),
+        ParameterValue::Double(d) => d.to_string(),
+        ParameterValue::Integer(i) => i.to_string(),
+        ParameterValue::Boolean(b) => b.to_string(),
+        ParameterValue::String(s) => s.clone(),
+        other => format!("{other:?}"),
+    }
+}
+
+/// `params/costmap_node.yaml`: every parameter with its description as a comment and its
+/// default (`model` set to `model`), the unset ones commented out with an example.
+pub fn params_file(model: &str) -> String {
+    let defaults = flattened(&NodeParams { model: model.into(), ..NodeParams::default() });
+    let mut out = String::from(
+        "# Parameters of costmap_node (node name irl_costmap), every one with its default; written by\n\
+         # `costmap_node parameters --yaml` from the node's own table (docs/node.md has it too). Use with\n\
+         #   costmap_node --ros-args --params-file params/costmap_node.yaml [-p name:=value ...]\n\
+         # `-p` overrides win over this file; a `/**:` section applies to every node.\n\
+         irl_costmap:\n  ros__parameters:\n",
+    );
+    let mut open: Vec<&str> = Vec::new();
+    for spec in &PARAMETERS {
+        let parts: Vec<&str> = spec.name.split('.').collect();
+        let (groups, leaf) = parts.split_at(parts.len() - 1);
+        let shared = open.iter().zip(groups).take_while(|(a, b)| a == b).count();
+        open.truncate(shared);
+        for group in &groups[shared..] {
+            out += &format!("{}{group}:\n", "  ".repeat(2 + open.len()));
+            open.push(group);
+        }
+        let indent = "  ".repeat(2 + open.len());
+        for line in wrap(spec.description, 100 - indent.len() - 2) {
+            out += &format!("{indent}# {line}\n");
+        }
+        out += &match (defaults.get(spec.name), spec.example) {
+            (Some(value), _) => format!("{indent}{}: {}\n", leaf[0], yaml_text(value)),
+            (None, Some(example)) => format!("{indent}# {}: {example}\n", leaf[0]),
+            (None, None) => unreachable!("an unset parameter has an example (a test checks)"),
+        };
+    }
+    out
+}
+
+/// The parameters as the Markdown table of docs/node.md.
+pub fn markdown_table() -> String {
+    let defaults = flattened(&NodeParams::default());
+    let mut out = String::from("| parameter | default | values | changes | what it does |\n|---|---|---|---|---|\n");
+    for spec in &PARAMETERS {
+        let default = defaults.get(spec.name).map_or("the model file's".into(), |v| format!("`{}`", yaml_text(v)));
+        let changes = if spec.tunable { "on the next map" } else { "read at start" };
+        out +=
+            &format!("| `{}` | {default} | {} | {changes} | {} |\n", spec.name, spec.rule.describe(), spec.description.replace('|', "\\|"));
+    }
+    out
+}
+
+/// `text` in lines of at most `width` characters, broken at spaces.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split_whitespace() {
+        let line = lines.last_mut().expect("never empty");
+        if !line.is_empty() && line.len() + 1 + word.len() > width {
+            lines.push(word.into());
+        } else {
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+    }
+    lines
 }
 
 /// The leaves of `value` by dotted name; unset options are left out.
@@ -238,7 +398,7 @@ mod tests {
 
     fn table() -> ParameterTable {
         let params = NodeParams { threshold: Some(0.4), free_level: Some(0.1), grid: Some(Default::default()), ..NodeParams::default() };
-        ParameterTable::new(params)
+        ParameterTable::new(params).unwrap()
     }
 
     fn names(v: &[&str]) -> Vec<String> {
@@ -253,9 +413,8 @@ mod tests {
     fn every_parameter_is_listed_described_and_typed() {
         let t = table();
         let all: Vec<String> = t.names().map(String::from).collect();
-        let described: Vec<&str> = DESCRIPTIONS.iter().map(|(n, _)| *n).collect();
-        // Every parameter but the window (unset in this table) has its line, and no line is stale.
-        let mut expected: Vec<&str> = described.iter().copied().filter(|n| !n.starts_with("input.accumulation")).collect();
+        // Every parameter but the window (unset in this table) has its spec, and no spec is stale.
+        let mut expected: Vec<&str> = PARAMETERS.iter().map(|p| p.name).filter(|n| !n.starts_with("input.accumulation")).collect();
         expected.sort();
         assert_eq!(all, expected);
         let d = t.describe(&all);
@@ -330,5 +489,71 @@ mod tests {
         assert!(t.set(&both).unwrap_err().contains("free_level"));
         assert_eq!(t.tunables(), changed, "nothing changed by refused sets");
         assert!(refused(&mut t, param("trust_radius", ParameterValue::Double(f64::NAN))).contains("trust_radius"));
+        let range = t.describe(&names(&["threshold", "free_level", "trust_radius"]));
+        let shown: Vec<(&str, usize)> = range.iter().map(|d| (d.additional_constraints.as_str(), d.floating_point_range.len())).collect();
+        assert_eq!(shown, [("in (0, 1]", 1), ("in [0, threshold)", 0), ("a non-negative number", 0)]);
+    }
+
+    #[test]
+    fn every_leaf_of_the_parameters_has_one_spec_and_every_unset_one_an_example() {
+        let all_set = NodeParams {
+            grid: Some(Default::default()),
+            threshold: Some(0.5),
+            free_level: Some(0.1),
+            input: super::super::InputParams { accumulation: Some(Default::default()), ..Default::default() },
+            ..NodeParams::default()
+        };
+        let leaves: Vec<String> = flattened(&all_set).into_keys().collect();
+        let mut specs: Vec<&str> = PARAMETERS.iter().map(|p| p.name).collect();
+        specs.sort();
+        assert_eq!(leaves, specs);
+        let defaults = flattened(&NodeParams::default());
+        for spec in &PARAMETERS {
+            assert_eq!(defaults.contains_key(spec.name), spec.example.is_none(), "{}: an example exactly when unset", spec.name);
+        }
+        // Each example is a valid value: the file with them uncommented parses and keeps the rules.
+        let uncommented =
+            params_file("manual").replace("# rows:", "rows:").replace("# cols:", "cols:").replace("# resolution:", "resolution:");
+        let doc: Value = serde_yaml_ng::from_str(
+            &uncommented
+                .replace("# window:", "window:")
+                .replace("# max_scans:", "max_scans:")
+                .replace("# threshold:", "threshold:")
+                .replace("# free_level:", "free_level:"),
+        )
+        .unwrap();
+        let parsed: NodeParams = serde_yaml_ng::from_value(doc["irl_costmap"]["ros__parameters"].clone()).unwrap();
+        assert_eq!(parsed.grid, Some(Default::default()));
+        assert!(ParameterTable::new(parsed).is_ok());
+    }
+
+    #[test]
+    fn the_params_file_and_the_docs_table_are_written_from_the_specs() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let file = std::fs::read_to_string(root.join("params/costmap_node.yaml")).unwrap();
+        let want = params_file("models/city_pretrained.safetensors");
+        assert!(file == want, "params/costmap_node.yaml differs: `costmap_node parameters --yaml > params/costmap_node.yaml`\n{want}");
+        let docs = std::fs::read_to_string(root.join("docs/node.md")).unwrap();
+        let table = markdown_table();
+        assert!(docs.contains(&table), "docs/node.md lacks the table of `costmap_node parameters`:\n{table}");
+    }
+
+    #[test]
+    fn a_value_out_of_its_range_is_refused_at_start_with_its_name() {
+        let refused = |params: NodeParams| ParameterTable::new(params).unwrap_err();
+        let base = NodeParams { threshold: Some(0.4), free_level: Some(0.1), ..NodeParams::default() };
+        assert_eq!(
+            refused(NodeParams { diagnostics_period: 0.0, ..base.clone() }),
+            ("diagnostics_period", "0: must be a positive number".into())
+        );
+        assert_eq!(refused(NodeParams { threshold: Some(1.5), ..base.clone() }).0, "threshold");
+        assert_eq!(
+            refused(NodeParams { free_level: Some(0.4), ..base.clone() }),
+            ("free_level", "0.4: must be in [0, threshold 0.4)".into())
+        );
+        let input = super::super::InputParams { odom_tolerance: -1.0, ..Default::default() };
+        assert_eq!(refused(NodeParams { input, ..base.clone() }).0, "input.odom_tolerance");
+        let prior = crate::prior::PriorConfig { unknown_cost: 2.0, ..Default::default() };
+        assert_eq!(refused(NodeParams { prior, ..base }).0, "prior.unknown_cost");
     }
 }

@@ -51,7 +51,7 @@ pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl 
     let mut writer = BagWriter::create(out)?;
     let costmap_topic = node.names.resolve(COSTMAP_TOPIC)?;
     let costmap = writer.add_topic::<OccupancyGrid>(&costmap_topic, &[Qos::latched()])?;
-    let raw = match node.params.publish_raw {
+    let raw = match node.params().publish_raw {
         true => Some(writer.add_topic::<Costmap>(&node.names.resolve(COSTMAP_RAW_TOPIC)?, &[Qos::latched()])?),
         false => None,
     };
@@ -60,11 +60,11 @@ pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl 
         Grid(crate::bag::Topic<GridMap>),
         Points(crate::bag::Topic<PointCloud2>),
     }
-    let copy = match node.params.input.kind {
+    let copy = match node.params().input.kind {
         InputKind::GridMap => InputTopic::Grid(writer.add_topic(&input_topic, &[Qos::sensor_data(5)])?),
         InputKind::PointCloud => InputTopic::Points(writer.add_topic(&input_topic, &[Qos::sensor_data(5)])?),
     };
-    let topics: Vec<&str> = match node.params.input.kind {
+    let topics: Vec<&str> = match node.params().input.kind {
         InputKind::GridMap => vec![&input_topic],
         InputKind::PointCloud => vec![&input_topic, &odom_topic],
     };

@@ -1,4 +1,4 @@
-//! The ROS 2 command line that ros2-client does not parse (DESIGN.md section 5): everything
+//! The ROS 2 command line that ros2-client does not parse (docs/design.md section 5): everything
 //! between `--ros-args` and `--` (or the end) is ROS's, the rest is the program's own.
 //!
 //! Supported, as rcl reads them: `-p/--param name:=value` (the value is YAML),

@@ -1,7 +1,7 @@
 //! Drivers: each with its own style, planning routes on the true cost with noise (soft-optimal
 //! choices), and following them with a kinematic vehicle at 50 Hz.
 //!
-//! Demonstrations must decide something (DESIGN.md section 4): most goals lie where the
+//! Demonstrations must decide something (docs/design.md section 4): most goals lie where the
 //! straight way crosses an obstacle or a corner case, so the driven path shows what the driver
 //! avoids and what it does not; and routes chain without stopping to pivot: before a route
 //! ends, the next is planned from a few metres before its end toward a goal ahead.

@@ -1,5 +1,5 @@
 //! costmap_sim's library side: synthetic drives with the paper's corner cases, recorded as
-//! rosbag2 bags with ground truth (DESIGN.md section 4).
+//! rosbag2 bags with ground truth (docs/design.md section 4).
 //!
 //! A run builds one world for its scene and seed, then simulates each driver's drive on it
 //! (in parallel) into its own bag: `/lidar/grid` (GridMap, 10 Hz), `/ground_truth/cost` and
@@ -22,7 +22,7 @@ use crate::grid::{point_cloud, AccumulationConfig, FeatureGrid, GridSpec, Ground
 use crate::msgs::builtin_interfaces::Time;
 use crate::msgs::geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, Twist, TwistWithCovariance, Vector3};
 use crate::msgs::grid_map_msgs::GridMap;
-use crate::msgs::nav_msgs::{MapMetaData, OccupancyGrid, Odometry};
+use crate::msgs::nav_msgs::{occupancy, MapMetaData, OccupancyGrid, Odometry};
 use crate::msgs::rosgraph_msgs::Clock;
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
@@ -115,7 +115,7 @@ impl SimWorld {
             for col in 0..spec.cols {
                 let (vx, vy) = spec.cell_center(row, col);
                 let (wx, wy) = frame.to_parent(vx, vy);
-                data.push(self.world.cell(wx, wy).map_or(-1, &value));
+                data.push(self.world.cell(wx, wy).map_or(occupancy::UNKNOWN, &value));
             }
         }
         OccupancyGrid {
@@ -133,7 +133,7 @@ impl SimWorld {
 
     /// `/ground_truth/cost`: 100 where the truth is lethal, 0 where it is free.
     pub fn truth_grid(&self, spec: GridSpec, pose: Pose2, header: &Header) -> OccupancyGrid {
-        self.grid_of(spec, pose, header, |k| if self.lethal[k] { 100 } else { 0 })
+        self.grid_of(spec, pose, header, |k| if self.lethal[k] { occupancy::LETHAL } else { occupancy::FREE })
     }
 
     /// `/ground_truth/corner_cases`: the [`CornerCase`] code of each cell.

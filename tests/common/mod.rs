@@ -25,7 +25,7 @@ pub fn rosbags_json(command: &str, bag: &Path) -> serde_json::Value {
 }
 
 /// A private network namespace with only `lo` up, deleted on drop: DDS participants started
-/// in it cannot send a packet off the machine (DESIGN.md section 5).
+/// in it cannot send a packet off the machine (docs/design.md section 5).
 pub struct NetNs {
     name: String,
 }

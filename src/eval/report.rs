@@ -4,15 +4,16 @@
 //! (what the node publishes) beside the ground truth, and per case the mean cost, the share
 //! published lethal, the mean published value and the share of arcs across it the map bars.
 
-use crate::dataset::{Drive, Sample, Split};
-use crate::eval::{
+use crate::eval::metrics::{
     arc_from_vehicle, band_end, demo_length, evaluate, paired_bootstrap, CaseSteps, CellGroup, DistanceBand, EvalConfig, EvalError,
     EvalReport, Interval, Published, Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, DEPTH_BANDS_M, OBSERVATION_GROUPS,
 };
-use crate::mdp::MdpConfig;
+use crate::eval::viz;
+use crate::learn::dataset::{Drive, Sample, Split};
+use crate::learn::mdp::MdpConfig;
+use crate::msgs::nav_msgs::occupancy::LETHAL;
 use crate::pipeline::{CostFunction, OutputConfig};
 use crate::topics::CornerCase;
-use crate::viz;
 use plotters::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -120,7 +121,7 @@ pub enum ReportError {
     Write { path: std::path::PathBuf, why: String },
 }
 
-static FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
+static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// The error of writing `path`.
 fn write_error(path: &Path, why: impl std::fmt::Display) -> ReportError {
@@ -212,14 +213,14 @@ fn corner_cost(
             let value = value_at(k);
             cost += map[k] as f64;
             published += value as f64;
-            lethal += (value == 100) as usize;
+            lethal += (value == LETHAL) as usize;
             cells += 1;
             if spec.distance_from_vehicle(k) <= demo_radius {
-                lethal_inside += (value == 100) as usize;
+                lethal_inside += (value == LETHAL) as usize;
                 cells_inside += 1;
             }
         }
-        barred += arc.as_ref().is_some_and(|arc| arc.iter().any(|&k| value_at(k) == 100)) as usize;
+        barred += arc.as_ref().is_some_and(|arc| arc.iter().any(|&k| value_at(k) == LETHAL)) as usize;
     }
     let arcs = arcs.iter().flatten().count();
     let mean = |sum: f64| (cells > 0).then(|| (sum / cells as f64) as f32);

@@ -120,7 +120,7 @@ pub fn side_by_side(panels: &[RgbImage]) -> RgbImage {
 /// not recorded), then `cost_panels` (cost maps of the frame, e.g. [`cost_image`] or
 /// [`published_image`]); the truth and cost panels with the path driven next (red), every
 /// panel with the vehicle.
-pub fn frame_picture(frame: &crate::dataset::BagFrame, cost_panels: Vec<RgbImage>) -> RgbImage {
+pub fn frame_picture(frame: &crate::learn::dataset::BagFrame, cost_panels: Vec<RgbImage>) -> RgbImage {
     use crate::grid::channel;
     let (features, spec) = (&frame.features, frame.features.spec);
     let mut panels = vec![
@@ -148,7 +148,7 @@ pub fn frame_picture(frame: &crate::dataset::BagFrame, cost_panels: Vec<RgbImage
 
 /// A sample's picture: max_z, the ground truth (if recorded) and what the node publishes for
 /// `cost` with `output`, with the demonstration in red and the vehicle.
-pub fn sample_picture(sample: &crate::dataset::Sample, cost: &[f32], output: &crate::pipeline::OutputConfig) -> RgbImage {
+pub fn sample_picture(sample: &crate::learn::dataset::Sample, cost: &[f32], output: &crate::pipeline::OutputConfig) -> RgbImage {
     let spec = sample.features.spec;
     let mut panels = vec![feature_image(&sample.features, crate::grid::channel::MAX_Z, 0.0, 3.0)];
     if let Some(truth) = &sample.truth {

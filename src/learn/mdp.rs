@@ -1,4 +1,4 @@
-//! The MaxEnt MDP on the cost grid (DESIGN.md section 3), in plain Rust over f32 slices.
+//! The MaxEnt MDP on the cost grid (docs/design.md section 3), in plain Rust over f32 slices.
 //!
 //! States are cells; the 8 actions move to the 8 neighbours (never off the grid). A step from
 //! s to s' earns `r = -len * (beta + alpha * c(s'))`, len 1 straight and sqrt(2) diagonal.
@@ -51,7 +51,7 @@ pub struct MdpConfig {
     /// the soft-optimal routes from start to goal, which leave the demonstration's box where
     /// it crosses costly cells; on simulated city, stairs and bollard samples under the prior
     /// and the shipped model, the NLL moved by up to 9e-3 with 16 cells, 2e-5 with 20 and
-    /// 5e-10 with 24 (6 m at 0.25 m: `tests/mdp.rs`). DESIGN.md section 3.
+    /// 5e-10 with 24 (6 m at 0.25 m: `tests/mdp.rs`). docs/design.md section 3.
     pub window_margin_cells: Option<usize>,
 }
 

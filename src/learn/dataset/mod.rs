@@ -1,14 +1,14 @@
 //! Training samples from bags: each grid frame with the demonstration that follows it
-//! (DESIGN.md section 2), split into train / validation / test by drive, never by frame.
+//! (docs/design.md section 2), split into train / validation / test by drive, never by frame.
 
 mod cache;
 
 pub use cache::{bag_bytes, CacheState, SampleCache};
 
 use crate::bag::{BagError, BagReader};
-use crate::demo::rasterize;
-use crate::demo::Trajectory;
 use crate::grid::{AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
+use crate::learn::demo::rasterize;
+use crate::learn::demo::Trajectory;
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;

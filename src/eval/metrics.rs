@@ -1,13 +1,14 @@
-//! Evaluation metrics (DESIGN.md section 3): NLL of held-out demonstrations, the modified
+//! Evaluation metrics (docs/design.md section 3): NLL of held-out demonstrations, the modified
 //! Hausdorff distance of paths sampled from the policy, trajectory classification (held-out
 //! demonstrations against synthetic collision trajectories, as a precision-recall curve), and,
 //! where the simulator recorded ground truth, per-cell ROC AUC against the true lethal mask.
 
-use crate::dataset::Sample;
-use crate::demo::rasterize;
 use crate::grid::{distance_transform, range, GridSpec};
-use crate::mdp::{DemoMdp, MdpConfig, MdpError};
+use crate::learn::dataset::Sample;
+use crate::learn::demo::rasterize;
+use crate::learn::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::model::ModelError;
+use crate::msgs::nav_msgs::occupancy::LETHAL;
 use crate::pipeline::{CostFunction, OutputConfig};
 use crate::topics::CornerCase;
 use rand::{Rng, SeedableRng};
@@ -358,7 +359,7 @@ fn negative_trajectory(sample: &Sample, kind: NegativeKind, length: f32, tries: 
         return None;
     }
     arc_from_vehicle(sample.features.spec, length, tries, rng, |cells| {
-        let lethal = cells.iter().filter(|&&k| truth.data[k] == 100).count();
+        let lethal = cells.iter().filter(|&&k| truth.data[k] == LETHAL).count();
         match kind {
             NegativeKind::Collision => lethal > 0,
             NegativeKind::Graze => (1..=2).contains(&lethal),
@@ -443,7 +444,7 @@ fn quantile(sorted: &[f32], q: f32) -> f32 {
 
 /// The share of `cells` the node would publish lethal.
 fn lethal_share(cells: &[&TruthCell], output: &OutputConfig) -> f32 {
-    cells.iter().filter(|c| output.observed_value(c.cost, c.position) == 100).count() as f32 / cells.len() as f32
+    cells.iter().filter(|c| output.observed_value(c.cost, c.position) == LETHAL).count() as f32 / cells.len() as f32
 }
 
 /// The observed truth cells within `demo_radius`, truly lethal and truly free: the cells what
@@ -588,8 +589,8 @@ fn evaluate_demo(
         negatives,
         truth: truth_cells(sample, &cost),
         observed_costs,
-        crosses_lethal: sample.demo.iter().any(|&k| output.published_value(&sample.features, &cost, k) == 100),
-        on_truly_lethal: sample.truth.as_ref().map(|truth| sample.demo.iter().any(|&k| truth.data[k] == 100)),
+        crosses_lethal: sample.demo.iter().any(|&k| output.published_value(&sample.features, &cost, k) == LETHAL),
+        on_truly_lethal: sample.truth.as_ref().map(|truth| sample.demo.iter().any(|&k| truth.data[k] == LETHAL)),
         cases,
     })
 }
@@ -622,7 +623,7 @@ fn truth_cells(sample: &Sample, cost: &[f32]) -> Vec<TruthCell> {
     let Some(truth) = &sample.truth else { return Vec::new() };
     let spec = sample.features.spec;
     let observed = sample.features.channel(crate::grid::channel::OBSERVED);
-    let lethal: Vec<bool> = truth.data.iter().map(|&t| t == 100).collect();
+    let lethal: Vec<bool> = truth.data.iter().map(|&t| t == LETHAL).collect();
     let free: Vec<bool> = truth.data.iter().map(|&t| t == 0).collect();
     let (clearance, depth) = (distance_transform(&lethal, spec.rows, spec.cols), distance_transform(&free, spec.rows, spec.cols));
     (0..spec.cells())

@@ -1,5 +1,5 @@
 //! Demonstrations: the vehicle's driven path from `/odom`, and for a grid taken at time t the
-//! path it drove next (until `length` metres), in that grid's frame (DESIGN.md section 2).
+//! path it drove next (until `length` metres), in that grid's frame (docs/design.md section 2).
 
 use crate::bag::{BagError, BagReader};
 use crate::grid::GridSpec;
