@@ -2,12 +2,12 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 2980000000
+    nanoseconds: 1980000000
   starting_time:
     nanoseconds_since_epoch: 1700000000000000000
-  message_count: 390
+  message_count: 260
   topics_with_message_count:
-  - message_count: 30
+  - message_count: 20
     topic_metadata:
       name: /lidar/grid
       type: grid_map_msgs/msg/GridMap
@@ -29,7 +29,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-  - message_count: 30
+  - message_count: 20
     topic_metadata:
       name: /ground_truth/cost
       type: nav_msgs/msg/OccupancyGrid
@@ -51,7 +51,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-  - message_count: 30
+  - message_count: 20
     topic_metadata:
       name: /ground_truth/corner_cases
       type: nav_msgs/msg/OccupancyGrid
@@ -73,7 +73,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-  - message_count: 150
+  - message_count: 100
     topic_metadata:
       name: /odom
       type: nav_msgs/msg/Odometry
@@ -95,7 +95,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: ''
-  - message_count: 150
+  - message_count: 100
     topic_metadata:
       name: /clock
       type: rosgraph_msgs/msg/Clock
@@ -126,7 +126,7 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 1700000000000000000
     duration:
-      nanoseconds: 2980000000
-    message_count: 390
+      nanoseconds: 1980000000
+    message_count: 260
   custom_data: null
   ros_distro: humble
