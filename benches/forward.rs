@@ -98,7 +98,8 @@ fn main() {
 }
 
 /// A frame of the sample bag's -> its OccupancyGrid and raw costmap, with the shipped model's
-/// costs and levels, without range offsets (the shipped model has none) and with a table of them.
+/// costs and levels, without range offsets and with a table of them (random ones, so that
+/// every band and sector differs).
 fn publishing(model: &CostModel, rng: &mut impl Rng, dir: &Path) {
     let bag = BagReader::open(concat!(env!("CARGO_MANIFEST_DIR"), "/bags/city_s7_d00")).unwrap();
     let message = bag.messages(&["/lidar/grid"]).nth(15).unwrap().unwrap();
@@ -107,8 +108,7 @@ fn publishing(model: &CostModel, rng: &mut impl Rng, dir: &Path) {
     let (spec, threshold, free) = (grid.spec, model.header.threshold, model.header.free_level);
     let mut offsets = RangeOffsets::default();
     offsets.0.iter_mut().flatten().for_each(|o| *o = rng.random_range(-0.03..0.03));
-    let none = OutputConfig { threshold, free_level: free, range_offsets: model.header.range_offsets, ..OutputConfig::default() };
-    assert!(none.range_offsets.is_zero(), "the shipped model has no range offsets");
+    let none = OutputConfig { threshold, free_level: free, range_offsets: RangeOffsets::default(), ..OutputConfig::default() };
     for (what, output) in [("without range offsets", none), ("with range offsets", OutputConfig { range_offsets: offsets, ..none })] {
         let mut ours = (Vec::new(), Vec::new());
         let time = time_ms(|| ours = (output.occupancy_grid(&grid, &cost).data, output.nav2_costmap(&grid, &cost).data));

@@ -123,7 +123,7 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
     assert!(ok, "{said}");
     assert_eq!(drives(&said), Some(bags.len()), "{said}");
     let (ok, said) = calibrate_with("0.5", &["--test-fraction", "0"]);
-    assert!(!ok && said.contains("--test-fraction 0 needs --val-bags"), "{said}");
+    assert!(!ok && said.contains("a test fraction of 0 needs validation drives of their own (--val-bags)"), "{said}");
 }
 
 #[test]

@@ -4,10 +4,10 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
-use irl_costmap::eval::metrics::{EvalConfig, CLEAR_OF_LETHAL_M};
+use irl_costmap::eval::metrics::EvalConfig;
 use irl_costmap::grid::AccumulationConfig;
-use irl_costmap::learn::dataset::{bag_bytes, CacheState, DatasetConfig, SampleCache, Split};
-use irl_costmap::learn::train::{EpochReport, Mode, PretrainCells, Progress, RunFiles, TrainConfig};
+use irl_costmap::learn::dataset::{DatasetConfig, SampleCache, Split};
+use irl_costmap::learn::train::{Mode, PretrainCells, RunFiles, TrainConfig};
 use irl_costmap::params::set_from_flag;
 use irl_costmap::pipeline::CostFunction;
 use std::path::{Path, PathBuf};
@@ -209,7 +209,7 @@ impl EvalData {
                 Ok(source)
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
-        let drives = load_drives(&config.dataset, &self.bags)?;
+        let drives = config.dataset.load_drives(&self.bags)?;
         let drives = match self.split {
             SplitChoice::Test => config.dataset.split(drives)?.test,
             SplitChoice::All => drives,
@@ -253,8 +253,9 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
     check_accumulation(&args.model.display().to_string(), model.header.accumulation, &config.dataset, &args.params)?;
     let before = (model.header.threshold, model.header.free_level);
-    let train_bags = args.split.split(&config.dataset, DatasetConfig::find_bags(&args.bags)?)?.train;
-    let train = load_drives(&config.dataset, &train_bags)?;
+    let train_bags =
+        config.dataset.split_bags(DatasetConfig::find_bags(&args.bags)?, &args.split.val_bags, args.split.test_fraction)?.train;
+    let train = config.dataset.load_drives(&train_bags)?;
     irl_costmap::learn::calibrate::calibrate(&mut model, &train, &config)?;
     model.save(&args.model)?;
     println!(
@@ -308,44 +309,6 @@ enum SplitChoice {
     All,
 }
 
-/// The sample caches of `bags` in `dir`, building what is missing or stale (with a bar over
-/// the bytes of the bags read).
-fn open_caches(config: &DatasetConfig, dir: &std::path::Path, bags: &[PathBuf]) -> anyhow::Result<Vec<SampleCache>> {
-    let sizes = bags.iter().map(|bag| bag_bytes(bag)).collect::<Result<Vec<u64>, _>>()?;
-    let bar = irl_costmap::progress::bytes_bar("sample cache");
-    bar.set_length(sizes.iter().sum());
-    let mut caches = Vec::new();
-    for (bag, size) in bags.iter().zip(sizes) {
-        let done = bar.position();
-        let (cache, state) = SampleCache::open(dir, bag, config, |bytes| bar.set_position(done + bytes))?;
-        bar.set_position(done + size);
-        match state {
-            CacheState::Fresh => {}
-            // suspend, not println: the message must show when the bar is hidden (no terminal).
-            CacheState::Built => bar.suspend(|| eprintln!("{}: {} samples cached in {}", bag.display(), cache.len(), cache.path.display())),
-            CacheState::Rebuilt(why) => {
-                bar.suspend(|| eprintln!("{}: the cache was stale ({why}); rebuilt: {} samples", bag.display(), cache.len()))
-            }
-        }
-        caches.push(cache);
-    }
-    bar.finish_and_clear();
-    Ok(caches)
-}
-
-/// Reads every bag into drives, with a progress bar.
-fn load_drives(config: &DatasetConfig, paths: &[PathBuf]) -> anyhow::Result<Vec<irl_costmap::learn::dataset::Drive>> {
-    let bags = DatasetConfig::find_bags(paths)?;
-    let bar = irl_costmap::progress::count_bar(bags.len() as u64, "reading bags");
-    let mut drives = Vec::new();
-    for bag in &bags {
-        drives.push(config.load_drive(bag)?);
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    Ok(drives)
-}
-
 fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     let name = args.model.as_ref().map_or("manual".to_string(), |m| m.display().to_string());
     let (config, sources, drives) = args.data.load(std::slice::from_ref(&name))?;
@@ -361,77 +324,10 @@ fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     )?;
     std::fs::write(&args.json, serde_json::to_string_pretty(&report)?).with_context(|| args.json.display().to_string())?;
     if let Some(dir) = &args.pictures {
-        std::fs::create_dir_all(dir).with_context(|| dir.display().to_string())?;
-        for (i, s) in samples.iter().take(6).enumerate() {
-            let png = dir.join(format!("frame_{i:02}.png"));
-            irl_costmap::eval::viz::sample_picture(s, &source.cost(&s.features)?, &source.output())
-                .save(&png)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
-        }
+        irl_costmap::eval::viz::save_sample_pictures(dir, &samples[..samples.len().min(6)], &source)?;
     }
-    let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
-    println!(
-        "{name}: {} demos; NLL {:.2} per trajectory ({:.3} per step), MHD {:.2} m, PR AUC {:.3}, precision@90%recall {:.3} ({} collision trajectories), GT ROC AUC inside {} ({} with the free cells under {CLEAR_OF_LETHAL_M} m from lethal left out) / outside {}; {} of the demos step on a cell published lethal ({} on a truly lethal one) -> {}",
-        report.n_demos,
-        report.nll_per_trajectory,
-        report.nll_per_step,
-        report.mhd_m,
-        report.pr_auc,
-        report.precision_at_90_recall,
-        report.n_collision_trajectories,
-        opt(report.gt_roc_auc_inside),
-        opt(report.gt_roc_auc_inside_clear),
-        opt(report.gt_roc_auc_outside),
-        report.n_demos_crossing_lethal.map_or("n/a".into(), |n| n.to_string()),
-        report.n_demos_on_truly_lethal.map_or("n/a".into(), |n| n.to_string()),
-        args.json.display()
-    );
+    println!("{} -> {}", report.summary(), args.json.display());
     Ok(())
-}
-
-/// Draws a bar per epoch and a line when it ends.
-struct Bars {
-    bar: Option<indicatif::ProgressBar>,
-    losses: (f32, usize),
-}
-
-impl Progress for Bars {
-    fn start_epoch(&mut self, phase: &str, epoch: usize, samples: usize) {
-        self.bar = Some(irl_costmap::progress::samples_bar(samples as u64, &format!("{phase} epoch {epoch}")));
-        self.losses = (0.0, 0);
-    }
-    fn batch(&mut self, loss: f32, samples: usize) {
-        self.losses = (self.losses.0 + loss, self.losses.1 + 1);
-        if let Some(bar) = &self.bar {
-            bar.set_message(format!("loss {:.4}", self.losses.0 / self.losses.1 as f32));
-            bar.inc(samples as u64);
-        }
-    }
-    fn validate(&mut self, samples: usize) {
-        if let Some(bar) = &self.bar {
-            bar.set_message(format!("validating on {samples} samples"));
-        }
-    }
-    fn end_epoch(&mut self, r: &EpochReport) {
-        if let Some(bar) = self.bar.take() {
-            bar.finish_and_clear();
-        }
-        let loss = match r.phase.as_str() {
-            "pretrain" => "mse to prior",
-            "supervised" => "mse to truth",
-            _ => "train NLL",
-        };
-        eprintln!(
-            "{:>8} epoch {:>3}: {loss} {:.4}, val NLL {:.3}{} ({:.1} s, {:.1} samples/s)",
-            r.phase,
-            r.epoch,
-            r.train_loss,
-            r.val_nll,
-            if r.best { "  * best" } else { "" },
-            r.seconds,
-            r.samples_per_second
-        );
-    }
 }
 
 /// How `train` splits BAGS into training, validation and test drives (and `calibrate` finds
@@ -450,23 +346,6 @@ struct SplitArgs {
     test_fraction: Option<f32>,
 }
 
-impl SplitArgs {
-    /// The drives `bags` split into: by drive, or, with `val_bags`, validating on those and
-    /// training on the rest but the test share.
-    fn split(&self, config: &DatasetConfig, bags: Vec<PathBuf>) -> anyhow::Result<Split<PathBuf>> {
-        let config = DatasetConfig { test_fraction: self.test_fraction.unwrap_or(config.test_fraction), ..config.clone() };
-        Ok(if self.val_bags.is_empty() {
-            anyhow::ensure!(
-                config.test_fraction > 0.0,
-                "--test-fraction 0 needs --val-bags: a split of BAGS alone holds out at least one test drive"
-            );
-            config.split_by_drive(bags, |b| b.as_path())?
-        } else {
-            config.split_validating_on(bags, DatasetConfig::find_bags(&self.val_bags)?)?
-        })
-    }
-}
-
 fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let mut config = args.params.load()?;
     set_from_flag(&mut config.mode, args.mode);
@@ -483,17 +362,18 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
 
     let bags = DatasetConfig::find_bags(&args.bags)?;
     let n_bags = bags.len();
-    let Split { train: train_bags, val: val_bags, test: test_bags } = args.split.split(&config.dataset, bags)?;
+    let Split { train: train_bags, val: val_bags, test: test_bags } =
+        config.dataset.split_bags(bags, &args.split.val_bags, args.split.test_fraction)?;
     let held_out = match test_bags.iter().map(|b| b.display().to_string()).collect::<Vec<_>>() {
         names if names.is_empty() => "test drives: none (all of BAGS train)".to_string(),
         names => format!("test drives (held out): {}", names.join(", ")),
     };
     let device = irl_costmap::device().autodiff();
-    let mut bars = Bars { bar: None, losses: (0.0, 0) };
+    let mut bars = irl_costmap::progress::EpochBars::default();
     let files = RunFiles { out: &args.out, resume: args.resume, epoch_models: args.epoch_models.as_deref() };
     let outcome = if config.mode == Mode::Supervised {
         // The oracle needs the ground truth, which the sample caches leave out: in memory.
-        let (train, val) = (load_drives(&config.dataset, &train_bags)?, load_drives(&config.dataset, &val_bags)?);
+        let (train, val) = (config.dataset.load_drives(&train_bags)?, config.dataset.load_drives(&val_bags)?);
         let samples = |d: &[irl_costmap::learn::dataset::Drive]| d.iter().map(|d| d.samples.len()).sum::<usize>();
         eprintln!(
             "{n_bags} bags: train {} drives / {} samples, validation {} / {}, test {} drives (in memory, with ground truth)",
@@ -507,8 +387,8 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
         irl_costmap::learn::train::train(&config, &train, &val, &files, &device, &mut bars)?
     } else {
         let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
-        let train = open_caches(&config.dataset, &cache_dir, &train_bags)?;
-        let val = open_caches(&config.dataset, &cache_dir, &val_bags)?;
+        let train = SampleCache::open_all(&cache_dir, &train_bags, &config.dataset)?;
+        let val = SampleCache::open_all(&cache_dir, &val_bags, &config.dataset)?;
         let skipped: usize = train.iter().chain(&val).map(|c| c.skipped_short).sum();
         let count = |c: &[SampleCache]| (c.len(), c.iter().map(SampleCache::len).sum::<usize>());
         let ((tr, trs), (va, vas)) = (count(&train), count(&val));
@@ -573,13 +453,9 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             let accumulation = model.as_ref().map_or(AccumulationConfig::default(), |m| m.accumulation(AccumulationConfig::default()));
             let config = DatasetConfig { demo_length, accumulation, ..DatasetConfig::default() };
             let frame = config.frame(&bag, index)?.ok_or_else(|| anyhow::anyhow!("{} has no input frame #{index}", bag.display()))?;
-            let features = &frame.features;
-            let mut panels = vec![irl_costmap::eval::viz::cost_image(features.spec, &prior.cost(features))];
-            if let Some(model) = &model {
-                panels.push(irl_costmap::eval::viz::published_image(features, &model.cost(features)?, &model.output()));
-            }
-            let picture = irl_costmap::eval::viz::frame_picture(&frame, panels);
-            picture.save(&png).map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
+            irl_costmap::eval::viz::frame_with_costs(&frame, &prior, model.as_ref())?
+                .save(&png)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", png.display()))?;
             println!("{}", png.display());
         }
     }

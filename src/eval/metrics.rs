@@ -255,6 +255,28 @@ pub fn paired_bootstrap(a: &[f32], b: &[f32], resamples: usize, seed: u64) -> In
 }
 
 impl EvalReport {
+    /// The headline numbers in one line, as `costmap_train eval` prints them.
+    pub fn summary(&self) -> String {
+        let opt = |v: Option<f32>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
+        let count = |n: Option<usize>| n.map_or("n/a".to_string(), |n| n.to_string());
+        format!(
+            "{}: {} demos; NLL {:.2} per trajectory ({:.3} per step), MHD {:.2} m, PR AUC {:.3}, precision@90%recall {:.3} ({} collision trajectories), GT ROC AUC inside {} ({} with the free cells under {CLEAR_OF_LETHAL_M} m from lethal left out) / outside {}; {} of the demos step on a cell published lethal ({} on a truly lethal one)",
+            self.model,
+            self.n_demos,
+            self.nll_per_trajectory,
+            self.nll_per_step,
+            self.mhd_m,
+            self.pr_auc,
+            self.precision_at_90_recall,
+            self.n_collision_trajectories,
+            opt(self.gt_roc_auc_inside),
+            opt(self.gt_roc_auc_inside_clear),
+            opt(self.gt_roc_auc_outside),
+            count(self.n_demos_crossing_lethal),
+            count(self.n_demos_on_truly_lethal),
+        )
+    }
+
     /// The share of the demonstrations that step on a cell published lethal.
     pub fn crossing_share(&self) -> Option<f32> {
         self.n_demos_crossing_lethal.map(|n| n as f32 / self.n_demos as f32)

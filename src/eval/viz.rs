@@ -163,3 +163,42 @@ pub fn sample_picture(sample: &crate::learn::dataset::Sample, cost: &[f32], outp
     }
     side_by_side(&panels)
 }
+
+/// A frame of a bag as `costmap_train bags frame` draws it: its features and ground truth
+/// ([`frame_picture`]), the manual prior's cost map and, given a model, what the node would
+/// publish with it.
+pub fn frame_with_costs(
+    frame: &crate::learn::dataset::BagFrame,
+    prior: &crate::prior::PriorConfig,
+    model: Option<&crate::pipeline::CostFunction>,
+) -> Result<RgbImage, crate::model::ModelError> {
+    let features = &frame.features;
+    let mut panels = vec![cost_image(features.spec, &prior.cost(features))];
+    if let Some(model) = model {
+        panels.push(published_image(features, &model.cost(features)?, &model.output()));
+    }
+    Ok(frame_picture(frame, panels))
+}
+
+/// [`sample_picture`]s of `samples` with `source`'s costs, as `dir/frame_NN.png`.
+pub fn save_sample_pictures(
+    dir: &std::path::Path,
+    samples: &[&crate::learn::dataset::Sample],
+    source: &crate::pipeline::CostFunction,
+) -> Result<(), PictureError> {
+    std::fs::create_dir_all(dir).map_err(|e| PictureError { path: dir.into(), why: e.to_string() })?;
+    for (i, s) in samples.iter().enumerate() {
+        let png = dir.join(format!("frame_{i:02}.png"));
+        let cost = source.cost(&s.features).map_err(|e| PictureError { path: png.clone(), why: e.to_string() })?;
+        sample_picture(s, &cost, &source.output()).save(&png).map_err(|e| PictureError { path: png.clone(), why: e.to_string() })?;
+    }
+    Ok(())
+}
+
+/// A picture that could not be made or written, and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{path}: {why}")]
+pub struct PictureError {
+    pub path: std::path::PathBuf,
+    pub why: String,
+}

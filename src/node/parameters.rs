@@ -20,7 +20,7 @@ use serde_yaml_ng::Value;
 use std::collections::BTreeMap;
 
 /// One parameter of the node.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy)]
 pub struct ParamSpec {
     /// The dotted name, as `-p`, params files and the services spell it.
     pub name: &'static str,
@@ -28,11 +28,22 @@ pub struct ParamSpec {
     pub description: &'static str,
     /// The values it takes.
     pub rule: Rule,
-    /// Whether it may change while the node runs (on the next map).
-    pub tunable: bool,
+    /// For a parameter that may change while the node runs (on the next map): how a value
+    /// is set, false if it is not of the parameter's type.
+    pub setter: Option<Setter>,
     /// For a parameter that is unset by default (the model file's value then): the value the
     /// params file shows, commented out.
     pub example: Option<&'static str>,
+}
+
+/// Sets a parameter of [`NodeParams`] to a value; false if the value is not of its type.
+pub type Setter = fn(&mut NodeParams, &ParameterValue) -> bool;
+
+impl ParamSpec {
+    /// Whether it may change while the node runs.
+    pub fn tunable(&self) -> bool {
+        self.setter.is_some()
+    }
 }
 
 /// The values a parameter takes beyond its type.
@@ -57,11 +68,28 @@ impl Rule {
 }
 
 const fn param(name: &'static str, rule: Rule, description: &'static str) -> ParamSpec {
-    ParamSpec { name, description, rule, tunable: false, example: None }
+    ParamSpec { name, description, rule, setter: None, example: None }
 }
 
-const fn tunable(name: &'static str, rule: Rule, description: &'static str) -> ParamSpec {
-    ParamSpec { name, description, rule, tunable: true, example: None }
+const fn tunable(name: &'static str, rule: Rule, setter: Setter, description: &'static str) -> ParamSpec {
+    ParamSpec { name, description, rule, setter: Some(setter), example: None }
+}
+
+/// The setters of the tunable parameters: a number into an `f32` field, a bool into a bool.
+fn set_f32(field: &mut f32, value: &ParameterValue) -> bool {
+    match value {
+        ParameterValue::Double(d) => *field = *d as f32,
+        _ => return false,
+    }
+    true
+}
+
+fn set_bool(field: &mut bool, value: &ParameterValue) -> bool {
+    match value {
+        ParameterValue::Boolean(b) => *field = *b,
+        _ => return false,
+    }
+    true
 }
 
 const fn unset(spec: ParamSpec, example: &'static str) -> ParamSpec {
@@ -82,12 +110,12 @@ pub const PARAMETERS: [ParamSpec; 20] = [
     unset(param("grid.rows", POSITIVE, "Cells along y of every frame (frames of another size are dropped; point clouds are gridded so). Absent: the model file's grid (200 x 200 at 0.25 m for `manual`)."), "200"),
     unset(param("grid.cols", POSITIVE, "Cells along x of every frame."), "200"),
     unset(param("grid.resolution", POSITIVE, "Metres per cell: the model's."), "0.25"),
-    unset(tunable("threshold", Rule::Range(Range::UnitInterval), "Cost at and above which a cell is lethal (100). Absent: the model file's (costmap_train calibrates it on the training demonstrations), or 1 for `manual` (its obstacles; its unobserved cells, 0.5, are then graded 49)."), "0.5"),
-    unset(tunable("free_level", Rule::Below("threshold"), "Cost at and below which a cell is free (0); graded values 0..98 spread from here to the threshold. Absent: the model file's (the median cost of the training demonstrations' cells), or 0 for `manual`."), "0.1"),
-    tunable("trinary", Rule::Any, "Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap: true)."),
-    tunable("trust_radius", NON_NEGATIVE, "Unobserved cells farther than this from the vehicle (m) are unknown (-1)."),
-    tunable("footprint_radius", NON_NEGATIVE, "Cells within this of the vehicle (m) are never lethal (at most 98): the vehicle stands there (Nav2 clears a robot's footprint the same way), the lidar's blind ring is there, and every demonstration starts there, so a model's threshold is calibrated beyond it."),
-    tunable("publish_raw", Rule::Any, "Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw."),
+    unset(tunable("threshold", Rule::Range(Range::UnitInterval), |p, v| set_f32(p.threshold.get_or_insert(0.0), v), "Cost at and above which a cell is lethal (100). Absent: the model file's (costmap_train calibrates it on the training demonstrations), or 1 for `manual` (its obstacles; its unobserved cells, 0.5, are then graded 49)."), "0.5"),
+    unset(tunable("free_level", Rule::Below("threshold"), |p, v| set_f32(p.free_level.get_or_insert(0.0), v), "Cost at and below which a cell is free (0); graded values 0..98 spread from here to the threshold. Absent: the model file's (the median cost of the training demonstrations' cells), or 0 for `manual`."), "0.1"),
+    tunable("trinary", Rule::Any, |p, v| set_bool(&mut p.trinary, v), "Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap: true)."),
+    tunable("trust_radius", NON_NEGATIVE, |p, v| set_f32(&mut p.trust_radius, v), "Unobserved cells farther than this from the vehicle (m) are unknown (-1)."),
+    tunable("footprint_radius", NON_NEGATIVE, |p, v| set_f32(&mut p.footprint_radius, v), "Cells within this of the vehicle (m) are never lethal (at most 98): the vehicle stands there (Nav2 clears a robot's footprint the same way), the lidar's blind ring is there, and every demonstration starts there, so a model's threshold is calibrated beyond it."),
+    tunable("publish_raw", Rule::Any, |p, v| set_bool(&mut p.publish_raw, v), "Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw."),
     param("use_sim_time", Rule::Any, "Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock) instead of the wall clock. Cost maps always carry their input's stamp."),
     param("diagnostics_period", POSITIVE, "Seconds between diagnostic_msgs/DiagnosticArray messages on /diagnostics."),
     param("prior.height_threshold", NON_NEGATIVE, "The manual prior (model: manual): range_z above this is an obstacle (m)."),
@@ -197,11 +225,11 @@ impl ParameterTable {
                 name: name.into(),
                 r#type: ParameterValue::to_parameter_type_raw(value),
                 description: spec.description.into(),
-                additional_constraints: match spec.tunable {
+                additional_constraints: match spec.tunable() {
                     false => "read at start: restart the node to change it".into(),
                     true => spec.rule.describe(),
                 },
-                read_only: !spec.tunable,
+                read_only: !spec.tunable(),
                 dynamic_typing: false,
                 floating_point_range: match spec.rule {
                     Rule::Range(range) => range
@@ -224,26 +252,20 @@ impl ParameterTable {
     /// while the node runs, with a value of its type, and every parameter must keep to its
     /// rule with them. Returns the settings they give, or why not.
     pub fn set(&mut self, changes: &[Parameter]) -> Result<Tunables, String> {
-        let mut doc = serde_yaml_ng::to_value(&self.params).expect("NodeParams serialize");
+        let mut params = self.params.clone();
         for Parameter { name, value } in changes {
             let current = self.values.get(name).ok_or_else(|| format!("parameter `{name}` is not declared"))?;
-            if !spec(name).is_some_and(|s| s.tunable) {
-                return Err(format!("parameter `{name}` is read only: it is read at start; restart the node to change it"));
+            let setter = spec(name)
+                .and_then(|s| s.setter)
+                .ok_or_else(|| format!("parameter `{name}` is read only: it is read at start; restart the node to change it"))?;
+            if !setter(&mut params, value) {
+                return Err(format!(
+                    "parameter `{name}` is of type {}, not {}",
+                    type_name(ParameterValue::to_parameter_type_raw(current)),
+                    type_name(ParameterValue::to_parameter_type_raw(value))
+                ));
             }
-            let yaml = match (current, value) {
-                (ParameterValue::Boolean(_), ParameterValue::Boolean(b)) => Value::Bool(*b),
-                (ParameterValue::Double(_), ParameterValue::Double(d)) => Value::from(*d),
-                _ => {
-                    return Err(format!(
-                        "parameter `{name}` is of type {}, not {}",
-                        type_name(ParameterValue::to_parameter_type_raw(current)),
-                        type_name(ParameterValue::to_parameter_type_raw(value))
-                    ))
-                }
-            };
-            doc[name.as_str()] = yaml;
         }
-        let params: NodeParams = serde_yaml_ng::from_value(doc).map_err(|e| e.to_string())?;
         *self = ParameterTable::new(params).map_err(|(name, why)| format!("parameter `{name}`: {why}"))?;
         Ok(self.tunables())
     }
@@ -336,7 +358,7 @@ pub fn markdown_table() -> String {
     let mut out = String::from("| parameter | default | values | changes | what it does |\n|---|---|---|---|---|\n");
     for spec in &PARAMETERS {
         let default = defaults.get(spec.name).map_or("the model file's".into(), |v| format!("`{}`", yaml_text(v)));
-        let changes = if spec.tunable { "on the next map" } else { "read at start" };
+        let changes = if spec.tunable() { "on the next map" } else { "read at start" };
         out +=
             &format!("| `{}` | {default} | {} | {changes} | {} |\n", spec.name, spec.rule.describe(), spec.description.replace('|', "\\|"));
     }

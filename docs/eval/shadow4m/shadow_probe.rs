@@ -3,7 +3,7 @@
 //! crate; to rerun it, copy it to `examples/shadow_probe.rs` and
 //! `cargo run --release --example shadow_probe -- BAG_OR_FOLDER...` (simulator bags: it needs
 //! `/ground_truth/cost`).
-use irl_costmap::dataset::DatasetConfig;
+use irl_costmap::learn::dataset::DatasetConfig;
 use irl_costmap::grid::{channel, shadowed};
 use irl_costmap::prior::PriorConfig;
 use std::path::PathBuf;

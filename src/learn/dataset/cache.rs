@@ -154,6 +154,33 @@ impl CacheKey {
 }
 
 impl SampleCache {
+    /// The caches of `bags` in `dir`, building what is missing or stale, with a bar over the
+    /// bytes of the bags read and a line for each cache built or rebuilt (and why).
+    pub fn open_all(dir: &Path, bags: &[PathBuf], config: &DatasetConfig) -> Result<Vec<SampleCache>, DatasetError> {
+        let sizes = bags.iter().map(|bag| bag_bytes(bag)).collect::<Result<Vec<u64>, _>>()?;
+        let bar = crate::progress::bytes_bar("sample cache");
+        bar.set_length(sizes.iter().sum());
+        let mut caches = Vec::new();
+        for (bag, size) in bags.iter().zip(sizes) {
+            let done = bar.position();
+            let (cache, state) = SampleCache::open(dir, bag, config, |bytes| bar.set_position(done + bytes))?;
+            bar.set_position(done + size);
+            // suspend, not println: the line must show when the bar is hidden (no terminal).
+            match state {
+                CacheState::Fresh => {}
+                CacheState::Built => {
+                    bar.suspend(|| eprintln!("{}: {} samples cached in {}", bag.display(), cache.len(), cache.path.display()))
+                }
+                CacheState::Rebuilt(why) => {
+                    bar.suspend(|| eprintln!("{}: the cache was stale ({why}); rebuilt: {} samples", bag.display(), cache.len()))
+                }
+            }
+            caches.push(cache);
+        }
+        bar.finish_and_clear();
+        Ok(caches)
+    }
+
     /// The cache of `bag` in `dir`: used if it is up to date, otherwise built by one pass over
     /// the bag (`progress` gets the bytes read). Returns how it was found.
     pub fn open(

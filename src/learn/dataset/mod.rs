@@ -90,6 +90,8 @@ pub enum DatasetError {
     TooFewDrives(usize),
     #[error("no bags given")]
     NoBags,
+    #[error("a test fraction of 0 needs validation drives of their own (--val-bags): a split of the drives alone holds out at least one test drive")]
+    NoTestDrive,
     #[error("{0} is both a validation drive and one of the drives to split: a drive validates only what it did not train")]
     ValidationOverlap(PathBuf),
     #[error("{bag}: {topic} message #{index}: a feature value of {value} is out of the sample cache's f16 range (|v| < 65504)")]
@@ -405,6 +407,28 @@ impl DatasetConfig {
         let test = drives.split_off(n - n_test);
         let val = drives.split_off(n - n_test - n_val);
         Ok(Split { train: drives, val, test })
+    }
+
+    /// How training splits `bags` into training, validation and test drives (and
+    /// `calibrate` finds the training drives again): by drive, or, given `val_bags`,
+    /// validating on those ([`DatasetConfig::split_validating_on`]); `test_fraction`
+    /// overrides the configured one.
+    pub fn split_bags(&self, bags: Vec<PathBuf>, val_bags: &[PathBuf], test_fraction: Option<f32>) -> Result<Split<PathBuf>, DatasetError> {
+        let config = DatasetConfig { test_fraction: test_fraction.unwrap_or(self.test_fraction), ..self.clone() };
+        match val_bags.is_empty() {
+            true if config.test_fraction <= 0.0 => Err(DatasetError::NoTestDrive),
+            true => config.split_by_drive(bags, |b| b.as_path()),
+            false => config.split_validating_on(bags, DatasetConfig::find_bags(val_bags)?),
+        }
+    }
+
+    /// Every bag of `paths` (bags or folders of them) read into drives, with a progress bar.
+    pub fn load_drives(&self, paths: &[PathBuf]) -> Result<Vec<Drive>, DatasetError> {
+        let bags = DatasetConfig::find_bags(paths)?;
+        let bar = crate::progress::count_bar(bags.len() as u64, "reading bags");
+        let drives = bags.iter().map(|bag| self.load_drive(bag).inspect(|_| bar.inc(1))).collect();
+        bar.finish_and_clear();
+        drives
     }
 
     /// The split of `bags` by [`DatasetConfig::split_by_drive`], but validated on `val_bags`
