@@ -65,7 +65,7 @@ fn write_bag(bag: &Path) -> f64 {
     let topic = writer.add_topic::<GridMap>("/lidar/grid", &[Qos::sensor_data(5)]).unwrap();
     for k in 0..FRAMES {
         let cloud = point_cloud(Header::default(), &scan(k as f32 * 0.2));
-        let grid = grid_points(&cloud, GridSpec::default(), 0.0).unwrap();
+        let grid = grid_points(&cloud, GridSpec::default(), 0.0, 2.0).unwrap();
         writer.write(topic, k as u64 * 100_000_000, &grid.to_grid_map()).unwrap();
     }
     writer.finish().unwrap();
@@ -80,7 +80,7 @@ fn read_bag(bag: &Path, features: bool) -> f64 {
     for msg in reader.messages(&["/lidar/grid"]) {
         let grid_map: GridMap = msg.unwrap().decode().unwrap();
         if features {
-            std::hint::black_box(FeatureGrid::from_grid_map(&grid_map).unwrap());
+            std::hint::black_box(FeatureGrid::from_grid_map(&grid_map, &irl_costmap::grid::channel::ALL).unwrap());
         }
         std::hint::black_box(&grid_map);
         frames += 1;
@@ -118,7 +118,7 @@ fn main() {
         (0..50)
             .map(|_| {
                 let start = Instant::now();
-                std::hint::black_box(grid_points(&cloud, spec, 0.0).unwrap());
+                std::hint::black_box(grid_points(&cloud, spec, 0.0, 2.0).unwrap());
                 start.elapsed().as_secs_f64() * 1e3
             })
             .collect(),

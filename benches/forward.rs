@@ -103,7 +103,7 @@ fn main() {
 fn publishing(model: &CostModel, rng: &mut impl Rng, dir: &Path) {
     let bag = BagReader::open(concat!(env!("CARGO_MANIFEST_DIR"), "/bags/city_s7_d00")).unwrap();
     let message = bag.messages(&["/lidar/grid"]).nth(15).unwrap().unwrap();
-    let grid = FeatureGrid::from_grid_map(&message.decode::<GridMap>().unwrap()).unwrap();
+    let grid = FeatureGrid::from_grid_map(&message.decode::<GridMap>().unwrap(), &irl_costmap::grid::channel::ALL).unwrap();
     let cost = model.cost(&grid).unwrap();
     let (spec, threshold, free) = (grid.spec, model.header.threshold, model.header.free_level);
     let mut offsets = RangeOffsets::default();

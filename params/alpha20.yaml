@@ -2,7 +2,7 @@
 #   costmap_train train --params params/train.yaml --params params/alpha20.yaml ...
 #   TRAIN_PARAMS=params/alpha20.yaml bash scripts/paper_table.sh
 # At 20 the learned maps rank cells better against the ground truth at the same likelihood
-# (README, "The cost's weight alpha"); docs/decisions/0011-the-cost-weight-alpha.md says why the
+# (docs/experiments/alpha20_e24_e38.md); docs/decisions/0011-the-cost-weight-alpha.md says why the
 # default stays 10.
 costmap_train:
   ros__parameters:

@@ -22,6 +22,10 @@ irl_costmap:
         # window: 2.0
         # At most this many revolutions are kept, whatever the lidar's rate.
         # max_scans: 32
+        # A cell's surface is the lowest interval of its returns with this much free height above it
+        # (m): the surface_z, thickness, headroom and gap_below channels. Absent: the model file's;
+        # another than the model's is refused at start if the model reads those channels.
+        # vehicle_height: 2.0
       # A point cloud without odometry within this many seconds of its stamp is dropped (s).
       odom_tolerance: 0.1
     grid:

@@ -2,7 +2,7 @@
 # unobserved cells up to 2 m behind an observed obstacle ranked too; E77), and the prior
 # regression fitted on observed cells only, so that MEDIRL does not first unlearn the prior's
 # "unobserved = 0.5" (E78: the pretrained model closest to the issue's published targets; the
-# README's "The ranking hinge on 2,000 samples a seed").
+# docs/experiments/ranking_hinge_e75_e82.md).
 #   costmap_train train --params params/train.yaml --params params/ranking_shadow2_observed.yaml ...
 #   TRAIN_PARAMS=params/ranking_shadow2_observed.yaml bash scripts/paper_table.sh
 costmap_train:

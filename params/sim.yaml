@@ -12,6 +12,8 @@ costmap_sim:
     accumulation:          # each /lidar/grid fuses the revolutions of this window with the odometry
       window: 2.0          # seconds before the newest revolution (0: one revolution alone)
       max_scans: 32        # revolutions kept at most
+      vehicle_height: 2.0  # the surface channels: a cell's surface is the lowest interval of its returns
+                           # with this much free height above it (m; the underpass's deck is 2.6 m up)
     grid:                  # the egocentric feature grid (docs/design.md section 2)
       rows: 200            # cells along y
       cols: 200            # cells along x

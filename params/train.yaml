@@ -16,14 +16,17 @@ costmap_train:
     threshold_recall: 0.85  # the model file's lethal threshold is set just above the costliest cell of
                             # this share of the training demonstrations (the node's lethal = costlier
                             # than what most drivers drove over); 0.85 chosen on the validation drives
-                            # of three seeds (README, Learning the cost map); 0.95 published half as many
+                            # of three seeds (docs/experiments/calibration_recall.md); 0.95 published half as many
                             # truly lethal cells lethal
     range_offsets: true     # calibrate the cost MEDIRL leaves by place around the vehicle, which the node
                             # takes off (docs/decisions/0012-range-offsets.md); false: docs/design.md section 2's
                             # published values exactly
     # threshold: 0.5        # a fixed lethal threshold instead
+    channels: [max_z, min_z, mean_z, range_z, count, intensity, observed, recency,  # the feature channels
+               surface_z, thickness, headroom, gap_below]  # the network reads, in its order (docs/design.md
+                            # section 2); recorded in the model file
     net:                    # the MS-FCN
-      in_channels: 8        # the lidar feature channels
+      in_channels: 12       # its input: as many as `channels`
       width: 16             # channels of every hidden layer
       activation: sigmoid   # sigmoid (as in the paper) | relu
     mdp:                    # the MaxEnt MDP on the grid
@@ -61,6 +64,8 @@ costmap_train:
         window: 2.0         # seconds; what the bags' grids hold (costmap_sim's default), and how point
                             # clouds are accumulated; recorded in the model file
         max_scans: 32       # revolutions kept at most
+        vehicle_height: 2.0 # a cell's surface is the lowest interval of its returns with this much free
+                            # height above it (m): the surface channels; recorded in the model file
       odom_tolerance: 0.1   # a point cloud without odometry within this many seconds is an error (s)
       val_fraction: 0.2     # share of the drives held out for validation
       test_fraction: 0.2    # share of the drives held out for test

@@ -57,6 +57,28 @@ impl CostFunction {
         }
     }
 
+    /// The channels this cost function reads (indices of [`crate::grid::CHANNELS`]), with
+    /// `observed`, which the published map reads: a GridMap without them cannot be mapped.
+    pub fn input_channels(&self) -> Vec<usize> {
+        let mut channels = match self {
+            CostFunction::Manual(_) => vec![channel::RANGE_Z],
+            CostFunction::Model(model) => model.header.channels.iter().filter_map(|c| channel::index(c)).collect(),
+        };
+        if !channels.contains(&channel::OBSERVED) {
+            channels.push(channel::OBSERVED);
+        }
+        channels
+    }
+
+    /// The names of the channels a model reads (`manual`: none; the prior does not depend on
+    /// the window or the vehicle height), for [`AccumulationConfig::accepts`].
+    pub fn model_channels(&self) -> &[String] {
+        match self {
+            CostFunction::Manual(_) => &[],
+            CostFunction::Model(model) => &model.header.channels,
+        }
+    }
+
     /// The accumulation of the grids a model was trained on (`manual`: the caller's; the
     /// prior does not depend on it).
     pub fn accumulation(&self, manual: AccumulationConfig) -> AccumulationConfig {
@@ -293,14 +315,24 @@ pub struct Output {
 pub struct FeatureSource {
     /// The grid every frame must have (and point clouds are gridded on).
     pub grid: GridSpec,
+    /// The channels a GridMap must carry (indices of [`crate::grid::CHANNELS`]): what the cost
+    /// function reads.
+    pub required: Vec<usize>,
     clouds: CloudAccumulator,
 }
 
 impl FeatureSource {
     /// `ground_z`: the height of the ground plane in a point cloud's frame; `odom_tolerance`:
-    /// the most a cloud's stamp may be from the odometry that places it (s).
-    pub fn new(grid: GridSpec, accumulation: AccumulationConfig, ground_z: f32, odom_tolerance: f32) -> FeatureSource {
-        FeatureSource { grid, clouds: CloudAccumulator::new(accumulation, grid, ground_z, odom_tolerance) }
+    /// the most a cloud's stamp may be from the odometry that places it (s); `required`: the
+    /// channels a GridMap must carry ([`CostFunction::input_channels`]).
+    pub fn new(
+        grid: GridSpec,
+        accumulation: AccumulationConfig,
+        ground_z: f32,
+        odom_tolerance: f32,
+        required: Vec<usize>,
+    ) -> FeatureSource {
+        FeatureSource { grid, required, clouds: CloudAccumulator::new(accumulation, grid, ground_z, odom_tolerance) }
     }
 
     pub fn accumulation(&self) -> AccumulationConfig {
@@ -315,7 +347,7 @@ impl FeatureSource {
     /// The lidar features of a frame, checked against the configured grid.
     pub fn features(&mut self, input: &Input) -> Result<FeatureGrid, FrameError> {
         let grid = match input {
-            Input::GridMap(msg) => FeatureGrid::from_grid_map(msg)?,
+            Input::GridMap(msg) => FeatureGrid::from_grid_map(msg, &self.required)?,
             Input::PointCloud(msg) => {
                 self.clouds.push(msg)?;
                 self.clouds.grid()
@@ -409,7 +441,7 @@ mod tests {
     }
 
     fn source() -> FeatureSource {
-        FeatureSource::new(SPEC, AccumulationConfig::default(), 0.0, 0.1)
+        FeatureSource::new(SPEC, AccumulationConfig::default(), 0.0, 0.1, crate::grid::channel::ALL.to_vec())
     }
 
     #[test]

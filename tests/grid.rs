@@ -30,14 +30,16 @@ fn cell(grid: &FeatureGrid, row: usize, col: usize) -> Vec<f32> {
 
 #[test]
 fn gridding_matches_hand_computed_cells() {
-    let grid = grid_points(&point_cloud(header(), &sample_points()), SPEC, 0.0).unwrap();
+    let grid = grid_points(&point_cloud(header(), &sample_points()), SPEC, 0.0, 2.0).unwrap();
     let c = cell(&grid, 2, 2);
-    // A lone revolution is seen now: recency 1.
-    let expect = [1.0, 0.2, 0.6, 0.8, 4f32.ln(), 20.0, 1.0, 1.0];
+    // A lone revolution is seen now: recency 1. Its three heights lie 0.4 m apart, more than
+    // the 0.3 m that splits returns this near: three intervals, the top one the surface with
+    // 0.4 m free below it.
+    let expect = [1.0, 0.2, 0.6, 0.8, 4f32.ln(), 20.0, 1.0, 1.0, 1.0, 0.0, 4.0, 0.4];
     for (k, (got, want)) in c.iter().zip(expect).enumerate() {
         assert!((got - want).abs() < 1e-6, "channel {}: {got} != {want}", CHANNELS[k]);
     }
-    assert_eq!(cell(&grid, 3, 0), [0.3, 0.3, 0.3, 0.0, 2f32.ln(), 5.0, 1.0, 1.0]);
+    assert_eq!(cell(&grid, 3, 0), [0.3, 0.3, 0.3, 0.0, 2f32.ln(), 5.0, 1.0, 1.0, 0.3, 0.0, 4.0, 0.0]);
     let observed: f32 = grid.channel(channel::OBSERVED).iter().sum();
     assert_eq!(observed, 2.0, "only two cells saw points");
     assert_eq!(cell(&grid, 0, 0), [0.0; CHANNELS.len()], "empty cells are all zero");
@@ -46,7 +48,7 @@ fn gridding_matches_hand_computed_cells() {
 
 #[test]
 fn heights_are_relative_to_the_ground_plane() {
-    let grid = grid_points(&point_cloud(header(), &sample_points()), SPEC, -1.5).unwrap();
+    let grid = grid_points(&point_cloud(header(), &sample_points()), SPEC, -1.5, 2.0).unwrap();
     assert!((cell(&grid, 3, 0)[channel::MAX_Z] - 1.8).abs() < 1e-6);
     assert!((cell(&grid, 2, 2)[channel::RANGE_Z] - 0.8).abs() < 1e-6, "ranges do not move");
 }
@@ -87,8 +89,8 @@ fn unusual_cloud(points: &[[f32; 4]]) -> PointCloud2 {
 fn any_field_order_step_and_byte_order_grid_the_same() {
     let mut points = sample_points();
     points.push([0.1, 0.1, 0.4, 7.0]); // an even count fills both rows
-    let plain = grid_points(&point_cloud(header(), &points), SPEC, 0.0).unwrap();
-    let unusual = grid_points(&unusual_cloud(&points), SPEC, 0.0).unwrap();
+    let plain = grid_points(&point_cloud(header(), &points), SPEC, 0.0, 2.0).unwrap();
+    let unusual = grid_points(&unusual_cloud(&points), SPEC, 0.0, 2.0).unwrap();
     assert_eq!(plain, unusual);
 }
 
@@ -96,20 +98,20 @@ fn any_field_order_step_and_byte_order_grid_the_same() {
 fn clouds_without_z_or_with_short_data_are_errors() {
     let mut cloud = point_cloud(header(), &sample_points());
     cloud.fields.retain(|f| f.name != "z");
-    assert_eq!(grid_points(&cloud, SPEC, 0.0).unwrap_err(), GridError::MissingField("z", "x, y, intensity".into()));
+    assert_eq!(grid_points(&cloud, SPEC, 0.0, 2.0).unwrap_err(), GridError::MissingField("z", "x, y, intensity".into()));
 
     let mut cloud = point_cloud(header(), &sample_points());
     cloud.width += 1;
-    let err = grid_points(&cloud, SPEC, 0.0).unwrap_err();
+    let err = grid_points(&cloud, SPEC, 0.0, 2.0).unwrap_err();
     assert!(matches!(err, GridError::BadStep { .. }), "{err}");
     cloud.row_step += 16;
-    let err = grid_points(&cloud, SPEC, 0.0).unwrap_err();
+    let err = grid_points(&cloud, SPEC, 0.0, 2.0).unwrap_err();
     assert_eq!(err, GridError::ShortData { width: 8, height: 1, needed: 128, len: 112 });
     assert!(err.to_string().contains("declares 8 x 1 points"), "{err}");
 
     let mut cloud = point_cloud(header(), &sample_points());
     cloud.point_step = 14; // the intensity float at 12 no longer fits
-    assert!(matches!(grid_points(&cloud, SPEC, 0.0), Err(GridError::FieldOutsidePoint { .. })));
+    assert!(matches!(grid_points(&cloud, SPEC, 0.0, 2.0), Err(GridError::FieldOutsidePoint { .. })));
 }
 
 /// Features whose every value tells its channel and cell apart.
@@ -146,7 +148,7 @@ fn grid_map_uses_the_grid_map_index_convention() {
 #[test]
 fn grid_map_round_trips() {
     let grid = distinct_features(GridSpec { rows: 5, cols: 7, resolution: 0.25 });
-    assert_eq!(FeatureGrid::from_grid_map(&grid.to_grid_map()).unwrap(), grid);
+    assert_eq!(FeatureGrid::from_grid_map(&grid.to_grid_map(), &irl_costmap::grid::channel::ALL).unwrap(), grid);
 }
 
 /// Rewrites a start-0 GridMap as the same map in a circular buffer started at (outer, inner).
@@ -170,7 +172,7 @@ fn circular_start_indices_are_honoured() {
     let grid = distinct_features(GridSpec { rows: 5, cols: 7, resolution: 0.25 });
     let shifted = shift_start(&grid.to_grid_map(), 3, 2);
     assert_ne!(shifted.data, grid.to_grid_map().data);
-    assert_eq!(FeatureGrid::from_grid_map(&shifted).unwrap(), grid);
+    assert_eq!(FeatureGrid::from_grid_map(&shifted, &irl_costmap::grid::channel::ALL).unwrap(), grid);
 }
 
 #[test]
@@ -189,7 +191,7 @@ fn row_major_layers_are_read_too() {
         layer.layout.dim[0].size = sx as u32;
         layer.layout.dim[1].size = sy as u32;
     }
-    assert_eq!(FeatureGrid::from_grid_map(&msg).unwrap(), grid);
+    assert_eq!(FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap(), grid);
 }
 
 #[test]
@@ -199,31 +201,34 @@ fn bad_grid_maps_are_errors() {
     let mut msg = good.clone();
     msg.layers.retain(|l| l != "intensity" && l != "count");
     msg.data.truncate(msg.layers.len());
-    let err = FeatureGrid::from_grid_map(&msg).unwrap_err();
+    let err = FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap_err();
     assert!(matches!(&err, GridError::MissingLayers { missing, .. } if missing == &["count", "intensity"]), "{err}");
 
     let mut msg = good.clone();
     msg.data[2].data.pop();
-    assert!(matches!(FeatureGrid::from_grid_map(&msg), Err(GridError::LayerSize { len: 15, expected: 16, .. })));
+    assert!(matches!(
+        FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL),
+        Err(GridError::LayerSize { len: 15, expected: 16, .. })
+    ));
 
     let mut msg = good.clone();
     msg.data[3].data[5] = f32::NAN;
-    let err = FeatureGrid::from_grid_map(&msg).unwrap_err();
+    let err = FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap_err();
     assert_eq!(err, GridError::NonFinite { layer: "range_z".into(), count: 1, row: 2, col: 2 });
 
     let mut msg = good.clone();
     msg.info.length_x = 1e5;
     msg.info.length_y = 1e5;
     msg.info.resolution = 0.1;
-    assert!(matches!(FeatureGrid::from_grid_map(&msg), Err(GridError::TooLarge { .. })), "10^12 cells");
+    assert!(matches!(FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL), Err(GridError::TooLarge { .. })), "10^12 cells");
 
     let mut msg = good.clone();
     msg.info.resolution = f64::NAN;
-    assert!(matches!(FeatureGrid::from_grid_map(&msg), Err(GridError::BadResolution(_))));
+    assert!(matches!(FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL), Err(GridError::BadResolution(_))));
 
     let mut msg = good;
     msg.outer_start_index = 4;
-    assert!(matches!(FeatureGrid::from_grid_map(&msg), Err(GridError::StartIndex { .. })));
+    assert!(matches!(FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL), Err(GridError::StartIndex { .. })));
 }
 
 #[test]

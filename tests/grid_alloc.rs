@@ -34,7 +34,7 @@ fn a_declared_4096_squared_grid_with_small_layers_allocates_nothing_of_that_size
     msg.info.length_x = 4096.0 * 0.25;
     msg.info.length_y = 4096.0 * 0.25;
     LARGEST.store(0, Ordering::Relaxed);
-    let err = FeatureGrid::from_grid_map(&msg).unwrap_err();
+    let err = FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap_err();
     let largest = LARGEST.load(Ordering::Relaxed);
     assert!(matches!(err, GridError::LayerSize { .. }), "{err}");
     assert!(largest < 1 << 20, "decoding a 4096x4096 declaration allocated {largest} bytes at once");

@@ -47,6 +47,10 @@ fn run(mode: Mode, out: &Path) -> irl_costmap::learn::train::TrainOutcome {
     train(&config, &split.train, &split.val, &RunFiles::to(out), &irl_costmap::device().autodiff(), &mut Quiet).unwrap()
 }
 
+fn all_channels() -> Vec<String> {
+    CHANNELS.iter().map(|c| c.to_string()).collect()
+}
+
 /// Mean validation NLL of freshly initialised networks over `seeds`: where MEDIRL from scratch
 /// starts, on average.
 fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
@@ -55,9 +59,9 @@ fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
     let header = irl_costmap::model::ModelHeader {
         format: irl_costmap::model::FORMAT.into(),
         net: Default::default(),
-        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+        channels: all_channels(),
         grid: train_samples[0].features.spec,
-        normalization: irl_costmap::model::Normalization::fit(train_samples.iter().map(|s| &s.features)),
+        normalization: irl_costmap::model::Normalization::fit(&all_channels(), train_samples.iter().map(|s| &s.features)),
         accumulation: Default::default(),
         threshold: 0.5,
         free_level: 0.0,
@@ -146,9 +150,9 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     let header = irl_costmap::model::ModelHeader {
         format: irl_costmap::model::FORMAT.into(),
         net: Default::default(),
-        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+        channels: all_channels(),
         grid: grid.spec,
-        normalization: irl_costmap::model::Normalization::fit(std::iter::once(grid)),
+        normalization: irl_costmap::model::Normalization::fit(&all_channels(), std::iter::once(grid)),
         accumulation: Default::default(),
         threshold: 0.5,
         free_level: 0.0,
@@ -210,7 +214,7 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     let zero_std: fn(&mut irl_costmap::model::ModelHeader) = |h| h.normalization.std[2] = 0.0;
     let big_offset: fn(&mut irl_costmap::model::ModelHeader) = |h| h.range_offsets.0[3][5] = 1.5;
     for (broken, expected) in [
-        (short_mean, "7 means and 8 deviations for 8 channels"),
+        (short_mean, "11 means and 12 deviations for 12 channels"),
         (zero_std, "channel mean_z has mean"),
         (big_offset, "a range offset of 1.5"),
     ] {

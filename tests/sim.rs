@@ -20,8 +20,10 @@ fn simulate(dir: &Path, scene: Scene, seed: u64, duration: f32, drivers: usize, 
 /// Every grid frame of a bag with its ground truth and corner-case labels.
 fn frames(bag: &Path) -> Vec<(FeatureGrid, OccupancyGrid, OccupancyGrid)> {
     let reader = BagReader::open(bag).unwrap();
-    let grids: Vec<FeatureGrid> =
-        reader.messages(&["/lidar/grid"]).map(|m| FeatureGrid::from_grid_map(&m.unwrap().decode::<GridMap>().unwrap()).unwrap()).collect();
+    let grids: Vec<FeatureGrid> = reader
+        .messages(&["/lidar/grid"])
+        .map(|m| FeatureGrid::from_grid_map(&m.unwrap().decode::<GridMap>().unwrap(), &irl_costmap::grid::channel::ALL).unwrap())
+        .collect();
     let occupancy = |topic| reader.messages(&[topic]).map(|m| m.unwrap().decode::<OccupancyGrid>().unwrap()).collect::<Vec<_>>();
     let (truths, corners) = (occupancy("/ground_truth/cost"), occupancy("/ground_truth/corner_cases"));
     assert_eq!((grids.len(), truths.len()), (corners.len(), corners.len()));
@@ -101,19 +103,28 @@ fn same_seed_same_bag_and_another_seed_another() {
 }
 
 /// Over every frame of a corner-case scene: how many observed cells of `case` the prior calls
-/// free (cost 0) and how many it calls obstacles (cost 1), and how many of them the truth
-/// calls lethal.
+/// free (cost 0) and how many it calls obstacles (cost 1), how many of them the truth calls
+/// lethal, and how many span more than the prior's 0.3 m of height against how many have a
+/// surface interval that thick.
 struct Verdicts {
     prior_free: usize,
     prior_obstacle: usize,
     truth_lethal: usize,
     cells: usize,
+    tall: usize,
+    thick: usize,
+}
+
+impl Verdicts {
+    fn share(&self, n: usize) -> f64 {
+        n as f64 / self.cells as f64
+    }
 }
 
 fn prior_on(scene: Scene, case: CornerCase) -> Verdicts {
     let dir = tempfile::tempdir().unwrap();
     let prior = PriorConfig::default();
-    let mut v = Verdicts { prior_free: 0, prior_obstacle: 0, truth_lethal: 0, cells: 0 };
+    let mut v = Verdicts { prior_free: 0, prior_obstacle: 0, truth_lethal: 0, cells: 0, tall: 0, thick: 0 };
     for bag in simulate(dir.path(), scene, 21, 6.0, 3, false) {
         for (grid, truth, corners) in frames(&bag) {
             let cost = prior.cost(&grid);
@@ -126,17 +137,21 @@ fn prior_on(scene: Scene, case: CornerCase) -> Verdicts {
                 v.prior_free += (cost[k] == 0.0) as usize;
                 v.prior_obstacle += (cost[k] == 1.0) as usize;
                 v.truth_lethal += (truth.data[k] == 100) as usize;
+                v.tall += (grid.channel(channel::RANGE_Z)[k] > prior.height_threshold) as usize;
+                v.thick += (grid.channel(channel::THICKNESS)[k] > prior.height_threshold) as usize;
             }
         }
     }
     eprintln!(
-        "{:?} {}: {} cells, prior free {}, prior obstacle {}, truth lethal {}",
+        "{:?} {}: {} cells, prior free {}, prior obstacle {}, truth lethal {}, height range over 0.3 m {}, surface thicker {}",
         scene,
         case.name(),
         v.cells,
         v.prior_free,
         v.prior_obstacle,
-        v.truth_lethal
+        v.truth_lethal,
+        v.tall,
+        v.thick
     );
     v
 }
@@ -156,20 +171,28 @@ fn prior_calls_grass_free() {
 }
 
 #[test]
-fn prior_calls_slopes_obstacles() {
+fn prior_calls_slopes_obstacles_whose_surface_is_thin() {
     let v = prior_on(Scene::Slope, CornerCase::Slope);
     assert!(v.cells > 300 && v.truth_lethal == 0, "grated ramps are drivable in truth");
     // Where the deck is more than 0.3 m up and the cell saw both deck and ground: 21 % of the
     // observed ramp on these drives, 32-55 % over six drivers of seeds 21-23 (how much of the
     // high deck a route sees from beside it varies).
     assert!(v.prior_obstacle > 3000 && v.prior_obstacle as f64 > 0.15 * v.cells as f64, "the prior calls ramp cells obstacles");
+    // Their surface (the deck, or the ground where no deck was seen) is thin: the gap between
+    // deck and ground splits the cell's returns (docs/design.md section 2, surfaces). Seed 21:
+    // 1,533 of 28,891 cells span more than 0.3 m, 485 have a surface that thick (far cells,
+    // where the beams are too sparse to see the gap).
+    assert!(v.share(v.thick) < 0.1 && v.thick * 2 < v.tall, "thick surfaces {} of {} cells, tall {}", v.thick, v.cells, v.tall);
 }
 
 #[test]
-fn prior_calls_underpass_floors_obstacles() {
+fn prior_calls_underpass_floors_obstacles_whose_surface_is_thin() {
     let v = prior_on(Scene::Underpass, CornerCase::UnderpassFloor);
     assert!(v.cells > 300 && v.truth_lethal == 0, "the floor under the deck is drivable in truth");
     assert!(v.prior_obstacle as f64 > 0.5 * v.cells as f64, "the prior calls it an obstacle");
+    // The floor is the surface, thin, with the deck's headroom above it (seed 21: 21,379 of
+    // 62,558 cells span more than 0.3 m, 433 have a surface that thick).
+    assert!(v.share(v.thick) < 0.1 && v.thick * 4 < v.tall, "thick surfaces {} of {} cells, tall {}", v.thick, v.cells, v.tall);
 }
 
 #[test]
@@ -179,6 +202,8 @@ fn prior_inflates_bollards_shut() {
     // bollard was seen.
     assert!(v.cells > 300 && v.truth_lethal == 0);
     assert!(v.prior_obstacle > 300 && v.prior_obstacle as f64 > 0.4 * v.cells as f64, "the prior calls the surroundings obstacles");
+    let cores = prior_on(Scene::Bollards, CornerCase::BollardCore);
+    assert!(cores.cells > 30 && cores.share(cores.thick) > 0.9, "a post is a thick surface: {} of {}", cores.thick, cores.cells);
 }
 
 /// The share of the observed cells within 15 m of the vehicle, over the frames after the

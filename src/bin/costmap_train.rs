@@ -205,7 +205,13 @@ impl EvalData {
             .iter()
             .map(|name| {
                 let source = CostFunction::load(name, prior, &device)?;
-                check_accumulation(name, source.accumulation(config.dataset.accumulation), &config.dataset, &self.params)?;
+                check_accumulation(
+                    name,
+                    source.accumulation(config.dataset.accumulation),
+                    source.model_channels(),
+                    &config.dataset,
+                    &self.params,
+                )?;
                 Ok(source)
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
@@ -220,8 +226,14 @@ impl EvalData {
 
 /// Refuses a model trained on grids accumulated over another window than the data's (`config`'s,
 /// read from `params`: what the bags' grids hold, and how their point clouds are accumulated).
-fn check_accumulation(name: &str, trained: AccumulationConfig, config: &DatasetConfig, params: &TrainParams) -> anyhow::Result<()> {
-    config.accumulation.accepts(&trained).map_err(|why| {
+fn check_accumulation(
+    name: &str,
+    trained: AccumulationConfig,
+    channels: &[String],
+    config: &DatasetConfig,
+    params: &TrainParams,
+) -> anyhow::Result<()> {
+    config.accumulation.accepts(&trained, channels).map_err(|why| {
         let files = irl_costmap::params::describe(&params.files);
         anyhow::anyhow!("{name}: the bags' grids have {why} (dataset.accumulation in {files})")
     })
@@ -251,7 +263,13 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     set_from_flag(&mut config.threshold_recall, args.recall);
     config.validate()?;
     let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
-    check_accumulation(&args.model.display().to_string(), model.header.accumulation, &config.dataset, &args.params)?;
+    check_accumulation(
+        &args.model.display().to_string(),
+        model.header.accumulation,
+        &model.header.channels,
+        &config.dataset,
+        &args.params,
+    )?;
     let before = (model.header.threshold, model.header.free_level);
     let train_bags =
         config.dataset.split_bags(DatasetConfig::find_bags(&args.bags)?, &args.split.val_bags, args.split.test_fraction)?.train;

@@ -10,8 +10,9 @@ use crate::pose::Pose2;
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
-/// How much of the past a grid holds; recorded in the model file, since a network trained on
-/// one window sees other input on another.
+/// How a grid is made of the lidar's returns: how much of the past it holds, and the vehicle
+/// height its surfaces must leave free. Recorded in the model file, since a network trained on
+/// one sees other input on another.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AccumulationConfig {
@@ -20,11 +21,14 @@ pub struct AccumulationConfig {
     pub window: f32,
     /// At most this many revolutions are kept, whatever the lidar's rate: memory stays bounded.
     pub max_scans: usize,
+    /// A cell's surface is the lowest interval of its returns with this much free height above
+    /// it (m): the `surface_z`, `thickness`, `headroom` and `gap_below` channels.
+    pub vehicle_height: f32,
 }
 
 impl Default for AccumulationConfig {
     fn default() -> Self {
-        AccumulationConfig { window: 2.0, max_scans: 32 }
+        AccumulationConfig { window: 2.0, max_scans: 32, vehicle_height: 2.0 }
     }
 }
 
@@ -33,16 +37,27 @@ impl AccumulationConfig {
         if !(self.window.is_finite() && self.window >= 0.0) || self.max_scans == 0 {
             return Err(format!("an accumulation window of {} s over at most {} revolutions", self.window, self.max_scans));
         }
+        if !(self.vehicle_height.is_finite() && self.vehicle_height > 0.0) {
+            return Err(format!("a vehicle height of {} m", self.vehicle_height));
+        }
         Ok(())
     }
 
-    /// Whether grids of `self` are the input a network trained on grids of `trained` expects
-    /// (same window to the millisecond; the cap only bounds memory), else why not.
-    pub fn accepts(&self, trained: &AccumulationConfig) -> Result<(), String> {
-        if (self.window - trained.window).abs() < 1e-3 {
-            return Ok(());
+    /// Whether grids of `self` are the input a network trained on grids of `trained` and
+    /// reading `channels` expects (same window to the millisecond, and the same vehicle height
+    /// if it reads a surface channel; the cap only bounds memory), else why not.
+    pub fn accepts(&self, trained: &AccumulationConfig, channels: &[String]) -> Result<(), String> {
+        if (self.window - trained.window).abs() >= 1e-3 {
+            return Err(format!("a window of {} s, but the model was trained on grids of {} s", self.window, trained.window));
         }
-        Err(format!("a window of {} s, but the model was trained on grids of {} s", self.window, trained.window))
+        let surfaces = channels.iter().any(|c| !super::HEIGHT_CHANNELS.contains(&c.as_str()));
+        if surfaces && (self.vehicle_height - trained.vehicle_height).abs() >= 1e-3 {
+            return Err(format!(
+                "surfaces for a vehicle height of {} m, but the model was trained on surfaces for {} m",
+                self.vehicle_height, trained.vehicle_height
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -66,6 +81,8 @@ impl GroundPose {
 #[derive(Debug)]
 struct Revolution {
     stamp: u64,
+    /// Where the lidar was, in the odometry frame: the points' ranges are measured from here.
+    origin: (f32, f32),
     /// `[x, y, z, intensity]` in the odometry frame.
     points: Vec<[f32; 4]>,
 }
@@ -108,7 +125,8 @@ impl ScanHistory {
                 [ox, oy, z + at.ground_z, intensity]
             })
             .collect();
-        self.revolutions.push_back(Revolution { stamp, points });
+        let origin = frame.to_parent(0.0, 0.0);
+        self.revolutions.push_back(Revolution { stamp, origin, points });
         self.newest = at;
         let window_ns = (self.config.window as f64 * 1e9) as u64;
         while self.revolutions.len() > self.config.max_scans || self.revolutions.front().is_some_and(|r| r.stamp + window_ns < stamp) {
@@ -134,16 +152,17 @@ impl ScanHistory {
     /// The grid of every revolution held, in the frame of the newest (centred on the vehicle,
     /// heights above its ground), stamped `header`.
     pub fn grid(&self, header: Header, spec: GridSpec) -> FeatureGrid {
-        let mut acc = Accumulator::new(spec);
+        let mut acc = Accumulator::new(spec, self.config.vehicle_height);
         let Some(newest) = self.revolutions.back().map(|r| r.stamp) else {
             return FeatureGrid::empty(header, spec);
         };
         let (here, ground_z) = (self.newest.pose.frame(), self.newest.ground_z);
         for revolution in &self.revolutions {
             let age = (newest - revolution.stamp) as f32 * 1e-9;
+            let (ox, oy) = revolution.origin;
             for &[x, y, z, intensity] in &revolution.points {
                 let (lx, ly) = here.to_local(x, y);
-                acc.add(lx, ly, z - ground_z, intensity, age);
+                acc.add(lx, ly, z - ground_z, intensity, age, super::range(x - ox, y - oy));
             }
         }
         let mut grid = FeatureGrid::empty(header, spec);
@@ -254,7 +273,7 @@ mod tests {
 
     #[test]
     fn an_older_revolution_lands_where_the_point_is_now() {
-        let mut history = ScanHistory::new(AccumulationConfig { window: 1.0, max_scans: 8 });
+        let mut history = ScanHistory::new(AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() });
         // A post 5 m ahead, seen from the origin; then the vehicle drives 2 m forward, turns
         // left by 90 degrees and climbs 0.5 m: the post is now 3 m to its right, 0.5 m lower.
         let first = GroundPose { pose: Pose2::default(), ground_z: 0.0 };
@@ -271,7 +290,7 @@ mod tests {
 
     #[test]
     fn the_window_and_the_cap_bound_what_is_kept() {
-        let mut history = ScanHistory::new(AccumulationConfig { window: 1.0, max_scans: 3 });
+        let mut history = ScanHistory::new(AccumulationConfig { window: 1.0, max_scans: 3, ..Default::default() });
         let at = GroundPose::default();
         for (i, t) in [0u64, 400, 800, 1200, 1300].into_iter().enumerate() {
             history.push(t * 1_000_000, at, [[i as f32 - 4.5, 0.5, 0.0, 0.0]].into_iter()).unwrap();
@@ -292,7 +311,7 @@ mod tests {
 
     #[test]
     fn clouds_are_placed_by_the_odometry_at_their_stamp() {
-        let mut acc = CloudAccumulator::new(AccumulationConfig { window: 1.0, max_scans: 8 }, SPEC, 1.8, 0.1);
+        let mut acc = CloudAccumulator::new(AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() }, SPEC, 1.8, 0.1);
         let err = acc.push(&cloud(0, &[])).unwrap_err();
         assert!(matches!(err, AccumulationError::NoOdometry { stamp: 0, .. }), "{err}");
         // Driving +x at 2 m/s; odometry every 0.2 s.
@@ -316,7 +335,7 @@ mod tests {
 
     #[test]
     fn a_window_of_zero_keeps_the_newest_revolution_alone() {
-        let mut history = ScanHistory::new(AccumulationConfig { window: 0.0, max_scans: 8 });
+        let mut history = ScanHistory::new(AccumulationConfig { window: 0.0, max_scans: 8, ..Default::default() });
         history.push(0, GroundPose::default(), [[1.0, 1.0, 0.0, 0.0]].into_iter()).unwrap();
         history.push(1, GroundPose::default(), [[3.0, 3.0, 0.0, 0.0]].into_iter()).unwrap();
         let grid = history.grid(Header::default(), SPEC);

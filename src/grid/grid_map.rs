@@ -69,7 +69,9 @@ impl FeatureGrid {
 
     /// Reads the feature layers of a GridMap (other layers are ignored). Checks everything a
     /// sender can get wrong: missing layers, sizes, layouts, start indices, non-finite values.
-    pub fn from_grid_map(msg: &GridMap) -> Result<FeatureGrid, GridError> {
+    /// The `required` channels (indices of [`CHANNELS`]) must be there; a channel that is not
+    /// required and not there is NaN in the grid, so that nothing can read it as a value.
+    pub fn from_grid_map(msg: &GridMap, required: &[usize]) -> Result<FeatureGrid, GridError> {
         let info = &msg.info;
         if !(info.resolution.is_finite() && info.resolution > 0.0) {
             return Err(GridError::BadResolution(info.resolution));
@@ -92,7 +94,7 @@ impl FeatureGrid {
             return Err(GridError::LayerCount { layers: msg.layers.len(), arrays: msg.data.len() });
         }
         let layer_of = |name: &str| msg.layers.iter().position(|l| l == name);
-        let missing: Vec<&'static str> = CHANNELS.iter().copied().filter(|c| layer_of(c).is_none()).collect();
+        let missing: Vec<&'static str> = required.iter().map(|&c| CHANNELS[c]).filter(|c| layer_of(c).is_none()).collect();
         if !missing.is_empty() {
             return Err(GridError::MissingLayers { missing, present: msg.layers.clone() });
         }
@@ -104,13 +106,15 @@ impl FeatureGrid {
         // declares a large grid costs nothing.
         let layers = CHANNELS
             .iter()
-            .map(|name| {
-                let array = &msg.data[layer_of(name).expect("checked above")];
-                Ok((*name, array, layer_values(name, array, size_x, size_y)?))
-            })
+            .enumerate()
+            .filter_map(|(c, name)| layer_of(name).map(|layer| (c, name, &msg.data[layer])))
+            .map(|(c, name, array)| Ok((c, *name, array, layer_values(name, array, size_x, size_y)?)))
             .collect::<Result<Vec<_>, GridError>>()?;
         let mut grid = FeatureGrid { center: info.pose, ..FeatureGrid::empty(msg.header.clone(), spec) };
-        for (c, (name, array, values)) in layers.into_iter().enumerate() {
+        for c in (0..CHANNELS.len()).filter(|c| layers.iter().all(|l| l.0 != *c)) {
+            grid.channel_mut(c).fill(f32::NAN);
+        }
+        for (c, name, array, values) in layers {
             let row_major = array.layout.dim.first().is_some_and(|d| d.label == "row_index");
             let plane = grid.channel_mut(c);
             let mut bad = 0;

@@ -26,9 +26,16 @@ use crate::msgs::geometry_msgs::{Point, Pose, Quaternion};
 use crate::msgs::std_msgs::Header;
 use serde::{Deserialize, Serialize};
 
-/// The feature channels, in the order the network sees them. `recency` is 1 / (1 + the
-/// seconds since the cell was last seen) in an accumulated grid, 0 where it never was.
-pub const CHANNELS: [&str; 8] = ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency"];
+/// The feature channels of every grid, in this order (docs/design.md section 2). `recency` is
+/// 1 / (1 + the seconds since the cell was last seen) in an accumulated grid, 0 where it never
+/// was. The last four describe the cell's returns as vertical intervals (see
+/// [`Accumulator`]): the surface a vehicle could stand on, its thickness, the headroom above
+/// it and the gap below it. A model reads the channels its file names, in its own order.
+pub const CHANNELS: [&str; 12] =
+    ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency", "surface_z", "thickness", "headroom", "gap_below"];
+
+/// The channels before the surface ones: what models trained before them read.
+pub const HEIGHT_CHANNELS: [&str; 8] = ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency"];
 
 /// Index of each channel in [`CHANNELS`].
 pub mod channel {
@@ -40,6 +47,17 @@ pub mod channel {
     pub const INTENSITY: usize = 5;
     pub const OBSERVED: usize = 6;
     pub const RECENCY: usize = 7;
+    pub const SURFACE_Z: usize = 8;
+    pub const THICKNESS: usize = 9;
+    pub const HEADROOM: usize = 10;
+    pub const GAP_BELOW: usize = 11;
+    /// Every channel, for a GridMap that must carry them all.
+    pub const ALL: [usize; 12] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
+
+    /// The index of the channel named `name`, if it is one.
+    pub fn index(name: &str) -> Option<usize> {
+        super::CHANNELS.iter().position(|c| *c == name)
+    }
 }
 
 /// The grid's geometry.

@@ -100,6 +100,11 @@ pub struct TrainConfig {
     /// Calibrate range offsets ([`RangeOffsets`]); without them the node publishes by
     /// docs/design.md section 2's formula exactly.
     pub range_offsets: bool,
+    /// The feature channels the network reads, names of [`CHANNELS`] in its order: all of them
+    /// by default; the channels before the surface ones ([`crate::grid::HEIGHT_CHANNELS`])
+    /// train a model as the ones before them were.
+    pub channels: Vec<String>,
+    /// The network; its input channels are `channels`' count, whatever it says.
     pub net: MsFcnConfig,
     pub mdp: MdpConfig,
     pub prior: PriorConfig,
@@ -126,6 +131,7 @@ impl Default for TrainConfig {
             threshold: None,
             threshold_recall: 0.85,
             range_offsets: true,
+            channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
             net: MsFcnConfig::default(),
             mdp: MdpConfig::default(),
             prior: PriorConfig::default(),
@@ -211,6 +217,7 @@ pub trait Progress {
 impl TrainConfig {
     pub fn validate(&self) -> Result<(), TrainError> {
         self.mdp.validate()?;
+        crate::model::check_channels(&self.channels).map_err(|why| TrainError::Config(format!("channels: {why}")))?;
         if self.batch_size == 0 || !(self.lr > 0.0) || !(self.pretrain_lr > 0.0) {
             return Err(TrainError::Config(format!(
                 "batch_size ({}) and learning rates ({}, {}) must be positive",
@@ -452,14 +459,14 @@ pub fn train(
 
 /// A new model for `config`, its normalisation fitted on the training samples.
 fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Result<CostModel, TrainError> {
-    let mut fit = NormalizationFit::default();
+    let mut fit = NormalizationFit::new(&config.channels);
     for i in 0..train.len() {
         fit.add(&train.get(i)?.features);
     }
     let header = ModelHeader {
         format: FORMAT.into(),
-        net: config.net,
-        channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
+        net: MsFcnConfig { in_channels: config.channels.len(), ..config.net },
+        channels: config.channels.clone(),
         grid: train.get(0)?.features.spec,
         accumulation: config.dataset.accumulation,
         normalization: fit.finish(),

@@ -19,7 +19,7 @@ mod cpu;
 pub use backward::{ConvGradient, NetGradients};
 pub use cpu::{CpuNet, ForwardPass};
 
-use crate::grid::{AccumulationConfig, FeatureGrid, GridSpec, Window, CHANNELS};
+use crate::grid::{channel, AccumulationConfig, FeatureGrid, GridSpec, Window, CHANNELS};
 use crate::learn::mdp::MdpConfig;
 use burn::module::{Module, Param, ParamId};
 use burn::nn::conv::{Conv2d, Conv2dConfig};
@@ -231,9 +231,10 @@ pub struct Normalization {
 }
 
 impl Normalization {
-    /// Mean and standard deviation of each channel over every cell of `grids`.
-    pub fn fit<'a>(grids: impl Iterator<Item = &'a FeatureGrid>) -> Normalization {
-        let mut fit = NormalizationFit::default();
+    /// Mean and standard deviation of each of `channels` (names of [`CHANNELS`]) over every
+    /// cell of `grids`.
+    pub fn fit<'a>(channels: &[String], grids: impl Iterator<Item = &'a FeatureGrid>) -> Normalization {
+        let mut fit = NormalizationFit::new(channels);
         grids.for_each(|g| fit.add(g));
         fit.finish()
     }
@@ -242,20 +243,22 @@ impl Normalization {
 /// Sums for [`Normalization::fit`], one grid at a time (a data set need not be in memory).
 #[derive(Debug, Clone)]
 pub struct NormalizationFit {
+    channels: Vec<usize>,
     sum: Vec<f64>,
     squares: Vec<f64>,
     cells: u64,
 }
 
-impl Default for NormalizationFit {
-    fn default() -> Self {
-        NormalizationFit { sum: vec![0.0; CHANNELS.len()], squares: vec![0.0; CHANNELS.len()], cells: 0 }
-    }
-}
-
 impl NormalizationFit {
+    /// Sums for `channels`, names of [`CHANNELS`] (an unknown name is a caller's bug: configs
+    /// are checked first, see [`check_channels`]).
+    pub fn new(channels: &[String]) -> NormalizationFit {
+        let channels: Vec<usize> = channels.iter().map(|c| channel::index(c).expect("a channel of CHANNELS")).collect();
+        NormalizationFit { sum: vec![0.0; channels.len()], squares: vec![0.0; channels.len()], channels, cells: 0 }
+    }
+
     pub fn add(&mut self, grid: &FeatureGrid) {
-        for (k, (s, q)) in self.sum.iter_mut().zip(self.squares.iter_mut()).enumerate() {
+        for ((s, q), &k) in self.sum.iter_mut().zip(self.squares.iter_mut()).zip(&self.channels) {
             for &v in grid.channel(k) {
                 *s += v as f64;
                 *q += (v as f64) * (v as f64);
@@ -270,6 +273,21 @@ impl NormalizationFit {
         let std = self.squares.iter().zip(&mean).map(|(q, &m)| ((q / n - (m as f64).powi(2)).max(0.0).sqrt() as f32).max(1e-3)).collect();
         Normalization { mean, std }
     }
+}
+
+/// Whether `channels` can be a model's input: names of [`CHANNELS`], none twice, at least
+/// one; else why not.
+pub fn check_channels(channels: &[String]) -> Result<(), String> {
+    if channels.is_empty() {
+        return Err("no input channels".into());
+    }
+    if let Some(unknown) = channels.iter().find(|c| channel::index(c).is_none()) {
+        return Err(format!("channel `{unknown}` is not one of {CHANNELS:?}"));
+    }
+    if let Some((i, twice)) = channels.iter().enumerate().find(|(i, c)| channels[..*i].contains(c)) {
+        return Err(format!("channel `{twice}` is listed twice (at {i})"));
+    }
+    Ok(())
 }
 
 /// Width of a [`RangeOffsets`] band (m).
@@ -380,6 +398,7 @@ impl ModelHeader {
     /// Everything inference reads from the header, checked whole, so that a bad file fails at
     /// load and never at the first frame.
     pub fn check(&self) -> Result<(), String> {
+        check_channels(&self.channels)?;
         let channels = self.channels.len();
         if self.net.in_channels != channels || self.net.width == 0 {
             return Err(format!(
@@ -443,7 +462,7 @@ pub enum ModelError {
     Io { path: PathBuf, source: std::io::Error },
     #[error("{path}: not an irl_costmap model file: {why}")]
     NotAModel { path: PathBuf, why: String },
-    #[error("{path}: the model was made for channels {found:?}, this build reads {expected:?}")]
+    #[error("{path}: the model reads channels {found:?}, but this build makes {expected:?}: retrain it (costmap_train train) on bags this version records")]
     Channels { path: PathBuf, found: Vec<String>, expected: Vec<String> },
     #[error("{path}: its header does not describe a usable model: {why}")]
     Header { path: PathBuf, why: String },
@@ -473,13 +492,13 @@ impl CostModel {
     pub fn input(&self, grids: &[&FeatureGrid]) -> Result<Tensor<4>, ModelError> {
         let spec = grids[0].spec;
         let data = self.normalized(grids)?;
-        let shape = [grids.len(), CHANNELS.len(), spec.rows, spec.cols];
+        let shape = [grids.len(), self.header.channels.len(), spec.rows, spec.cols];
         Ok(Tensor::from_data(TensorData::new(data, shape), &self.device))
     }
 
     /// The grids' channels, normalised, one after the other.
     fn normalized(&self, grids: &[&FeatureGrid]) -> Result<Vec<f32>, ModelError> {
-        let mut data = Vec::with_capacity(grids.len() * CHANNELS.len() * grids[0].spec.cells());
+        let mut data = Vec::with_capacity(grids.len() * self.header.channels.len() * grids[0].spec.cells());
         for g in grids {
             data.extend(self.normalized_window(g, &Window::whole(g.spec.rows, g.spec.cols))?);
         }
@@ -515,13 +534,14 @@ impl CostModel {
         if (grid.spec.resolution - self.header.grid.resolution).abs() > 1e-6 {
             return Err(ModelError::Resolution { model: self.header.grid.resolution, input: grid.spec.resolution });
         }
-        let mut data = Vec::with_capacity(CHANNELS.len() * window.rows * window.cols);
-        for (c, name) in CHANNELS.iter().enumerate() {
+        let mut data = Vec::with_capacity(self.header.channels.len() * window.rows * window.cols);
+        for (i, name) in self.header.channels.iter().enumerate() {
+            let c = channel::index(name).expect("checked when the model was made or loaded");
             let channel = grid.channel(c);
             if let Some(cell) = channel.iter().position(|v| !v.is_finite()) {
-                return Err(ModelError::NonFinite { channel: name, cell });
+                return Err(ModelError::NonFinite { channel: CHANNELS[c], cell });
             }
-            let (m, s) = (self.header.normalization.mean[c], self.header.normalization.std[c]);
+            let (m, s) = (self.header.normalization.mean[i], self.header.normalization.std[i]);
             data.extend(window.values(channel).map(|v| (v - m) / s));
         }
         Ok(data)
@@ -538,13 +558,15 @@ impl CostModel {
         std::fs::write(path, file).map_err(|source| ModelError::Io { path: path.into(), source })
     }
 
-    /// Reads a model file onto `device`, checking that it is ours and made for our channels.
+    /// Reads a model file onto `device`, checking that it is ours and made for channels this
+    /// build makes (any of them, in any order: a model of the channels before the surface
+    /// ones reads those of today's grids).
     pub fn load(path: &Path, device: &Device) -> Result<CostModel, ModelError> {
         // Read once: the header and the weights come from the same bytes.
         let bytes = read_file(path)?;
         let header = header_of(path, &bytes)?;
-        let expected: Vec<String> = CHANNELS.iter().map(|c| c.to_string()).collect();
-        if header.channels != expected {
+        if check_channels(&header.channels).is_err() {
+            let expected = CHANNELS.iter().map(|c| c.to_string()).collect();
             return Err(ModelError::Channels { path: path.into(), found: header.channels, expected });
         }
         header.check().map_err(|why| ModelError::Header { path: path.into(), why })?;
@@ -640,7 +662,7 @@ mod tests {
         let config = MsFcnConfig::default();
         let (start, live) = (config.init(&device), config.init(&device));
         let (a, l) = (weights_of(&start).concat(), weights_of(&live).concat());
-        assert_eq!(a.len(), 8 * 16 * 25 + 3 * 16 * 16 * 9 + 32 * 16 + 16 + 5 * 16 + 1, "every weight and bias");
+        assert_eq!(a.len(), CHANNELS.len() * 16 * 25 + 3 * 16 * 16 * 9 + 32 * 16 + 16 + 5 * 16 + 1, "every weight and bias");
         let farthest = |x: &[f32], y: &[f32]| x.iter().zip(y).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
         assert!(farthest(&a, &l) > 0.01, "two initialisations differ");
         let averaged = |decay: f32| {
@@ -655,7 +677,7 @@ mod tests {
         // The network put back computes with the averaged weights, under the same ids.
         let mut to_itself = WeightAverage::new(&live);
         to_itself.update(&live, 0.9);
-        let x = Tensor::<4>::random([1, 8, 12, 12], burn::tensor::Distribution::Normal(0.0, 1.0), &device);
+        let x = Tensor::<4>::random([1, config.in_channels, 12, 12], burn::tensor::Distribution::Normal(0.0, 1.0), &device);
         let (ours, theirs) = (to_itself.net().forward(x.clone()), live.forward(x));
         let gap: f32 = (ours - theirs).abs().max().into_scalar();
         assert!(gap < 1e-6, "the average of one net computes as it does: {gap}");

@@ -201,7 +201,7 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     };
     let parameters = ParameterTable::new(params).map_err(|(name, why)| StartError::Invalid { name, why })?;
     let trained = cost.accumulation(accumulation);
-    if let Err(why) = accumulation.accepts(&trained) {
+    if let Err(why) = accumulation.accepts(&trained, cost.model_channels()) {
         return invalid("input.accumulation.window", why);
     }
     if grid.cells() > crate::grid::MAX_GRID_CELLS {
@@ -214,7 +214,7 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
         );
     }
     let input = parameters.params().input;
-    let source = FeatureSource::new(grid, accumulation, input.ground_z, input.odom_tolerance);
+    let source = FeatureSource::new(grid, accumulation, input.ground_z, input.odom_tolerance, cost.input_channels());
     let mapper = CostMapper { cost, output, publish_raw: parameters.params().publish_raw };
     Ok(Configured { names, parameters, source, mapper, files_without_section })
 }
@@ -279,5 +279,68 @@ mod tests {
         assert!(err(&format!("n --ros-args -p model:={model} -p grid.resolution:=0.5")).contains("trained at 0.25 m"));
         let window = err(&format!("n --ros-args -p model:={model} -p input.accumulation.window:=0.5"));
         assert!(window.contains("a window of 0.5 s, but the model was trained on grids of 2 s"), "{window}");
+    }
+
+    /// A model of every channel, with a neutral normalisation, written to `dir`.
+    fn surface_model(dir: &std::path::Path) -> String {
+        use crate::model::{CostModel, ModelHeader, MsFcnConfig, Normalization, FORMAT};
+        let channels: Vec<String> = crate::grid::CHANNELS.iter().map(|c| c.to_string()).collect();
+        let n = channels.len();
+        let header = ModelHeader {
+            format: FORMAT.into(),
+            net: MsFcnConfig { in_channels: n, ..Default::default() },
+            channels,
+            grid: GridSpec::default(),
+            accumulation: AccumulationConfig::default(),
+            normalization: Normalization { mean: vec![0.0; n], std: vec![1.0; n] },
+            threshold: 0.5,
+            free_level: 0.1,
+            range_offsets: Default::default(),
+            mdp: Default::default(),
+            training: Default::default(),
+        };
+        let path = dir.join("surfaces.safetensors");
+        CostModel::new(header, &crate::device()).save(&path).unwrap();
+        path.display().to_string()
+    }
+
+    /// A GridMap of a simulated-like grid without the surface layers, as an elevation-mapping
+    /// node or a bag of the version before them sends it.
+    fn height_layers_only() -> crate::pipeline::Input {
+        use crate::grid::{FeatureGrid, HEIGHT_CHANNELS};
+        let mut grid = FeatureGrid::empty(Default::default(), GridSpec::default());
+        let wall = 100 * 200 + 120;
+        grid.channel_mut(crate::grid::channel::OBSERVED)[wall] = 1.0;
+        grid.channel_mut(crate::grid::channel::RANGE_Z)[wall] = 1.0;
+        let mut msg = grid.to_grid_map();
+        let keep: Vec<bool> = msg.layers.iter().map(|l| HEIGHT_CHANNELS.contains(&l.as_str())).collect();
+        msg.data = msg.data.into_iter().zip(&keep).filter(|(_, k)| **k).map(|(d, _)| d).collect();
+        msg.layers.retain(|l| HEIGHT_CHANNELS.contains(&l.as_str()));
+        crate::pipeline::Input::GridMap(msg)
+    }
+
+    #[test]
+    fn a_model_of_the_height_channels_maps_grid_maps_without_the_surface_layers() {
+        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+        let mut node = configure_line(&format!("n --ros-args -p model:={model}")).unwrap();
+        assert_eq!(node.mapper.cost.model_channels(), crate::grid::HEIGHT_CHANNELS);
+        let grid = node.source.features(&height_layers_only()).unwrap();
+        assert!(grid.channel(crate::grid::channel::SURFACE_Z).iter().all(|v| v.is_nan()), "absent, and never read as a value");
+        let map = node.mapper.process(&grid).unwrap().costmap;
+        assert!(map.data.iter().all(|v| (-1..=100).contains(v)));
+        // Its grids need no vehicle height: another one is accepted.
+        assert!(configure_line(&format!("n --ros-args -p model:={model} -p input.accumulation.vehicle_height:=3.0")).is_ok());
+    }
+
+    #[test]
+    fn a_model_of_the_surface_channels_refuses_what_lacks_them_or_another_vehicle_height() {
+        let dir = tempfile::tempdir().unwrap();
+        let model = surface_model(dir.path());
+        let mut node = configure_line(&format!("n --ros-args -p model:={model}")).unwrap();
+        let err = node.source.features(&height_layers_only()).unwrap_err().to_string();
+        assert!(err.contains("surface_z") && err.contains("gap_below"), "names the missing layers: {err}");
+        let err =
+            configure_line(&format!("n --ros-args -p model:={model} -p input.accumulation.vehicle_height:=3.0")).unwrap_err().to_string();
+        assert!(err.contains("a vehicle height of 3 m, but the model was trained on surfaces for 2 m"), "{err}");
     }
 }

@@ -100,12 +100,13 @@ const NON_NEGATIVE: Rule = Rule::Range(Range::NonNegative);
 const POSITIVE: Rule = Rule::Range(Range::Positive);
 
 /// Every parameter of the node, in the order of its params file.
-pub const PARAMETERS: [ParamSpec; 20] = [
+pub const PARAMETERS: [ParamSpec; 21] = [
     param("model", Rule::Any, "A model file trained by costmap_train, or `manual` for the hand-made prior alone. Relative paths are relative to the working directory; launch files pass absolute ones."),
     param("input.kind", Rule::Any, "grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an accumulated grid, as costmap_sim records it); point_cloud: sensor_msgs/PointCloud2 on /lidar/points (x, y, z, intensity), accumulated with nav_msgs/Odometry on /odom and gridded in the node. Remap the topics with -r."),
     param("input.ground_z", Rule::Any, "Height of the ground plane in a point cloud's frame (m), for point_cloud input."),
     unset(param("input.accumulation.window", NON_NEGATIVE, "Seconds of past lidar revolutions fused into each grid: point clouds are accumulated over it, a GridMap is declared to hold it. Absent: the model file's; a window other than the model's is refused at start."), "2.0"),
     unset(param("input.accumulation.max_scans", POSITIVE, "At most this many revolutions are kept, whatever the lidar's rate."), "32"),
+    unset(param("input.accumulation.vehicle_height", POSITIVE, "A cell's surface is the lowest interval of its returns with this much free height above it (m): the surface_z, thickness, headroom and gap_below channels. Absent: the model file's; another than the model's is refused at start if the model reads those channels."), "2.0"),
     param("input.odom_tolerance", NON_NEGATIVE, "A point cloud without odometry within this many seconds of its stamp is dropped (s)."),
     unset(param("grid.rows", POSITIVE, "Cells along y of every frame (frames of another size are dropped; point clouds are gridded so). Absent: the model file's grid (200 x 200 at 0.25 m for `manual`)."), "200"),
     unset(param("grid.cols", POSITIVE, "Cells along x of every frame."), "200"),

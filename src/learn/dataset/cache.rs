@@ -3,8 +3,9 @@
 //! trains in little of it.
 //!
 //! A cache file (`<dir>/<bag name>.samples`) holds:
-//! - a line `irl_costmap-samples/2`, then the [`CacheKey`] as one JSON line: the bag's files
-//!   with their sizes and modification times, and the dataset parameters that shape samples.
+//! - a line `irl_costmap-samples/3`, then the [`CacheKey`] as one JSON line: the version of the
+//!   gridding code, the bag's files with their sizes and modification times, and the dataset
+//!   parameters that shape samples.
 //!   A cache whose key differs from the bag's and parameters' of now is stale and rebuilt;
 //! - each sample's features (and those of any frame without a demonstration between samples;
 //!   the drive's last frames, with too little path ahead, are not kept): a `u32` count n of
@@ -28,11 +29,19 @@ use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
-const MAGIC: &[u8] = b"irl_costmap-samples/2\n";
+const MAGIC: &[u8] = b"irl_costmap-samples/3\n";
+
+/// The version of the gridding code whose features a cache holds: raised whenever a feature
+/// channel is added or computed otherwise, so that caches of older code are rebuilt, never read
+/// as fresh (2: the surface channels).
+pub const FEATURES_VERSION: u32 = 2;
 
 /// What a cache was made from; any difference makes it stale.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct CacheKey {
+    /// [`FEATURES_VERSION`]; absent (0) in caches of the code before it.
+    #[serde(default)]
+    features: u32,
     bag_files: Vec<BagFile>,
     grid_topic: String,
     points_topic: String,
@@ -130,6 +139,7 @@ impl CacheKey {
             })
             .collect();
         Ok(CacheKey {
+            features: FEATURES_VERSION,
             bag_files,
             grid_topic: config.grid_topic.clone(),
             points_topic: config.points_topic.clone(),
@@ -145,7 +155,9 @@ impl CacheKey {
 
     /// What differs between a cache's key and this one, for the user.
     fn difference(&self, cached: &CacheKey) -> String {
-        if self.bag_files != cached.bag_files {
+        if self.features != cached.features {
+            format!("features of version {} of the gridding code, not {}", cached.features, self.features)
+        } else if self.bag_files != cached.bag_files {
             "the bag's files changed".into()
         } else {
             "the dataset parameters changed".into()

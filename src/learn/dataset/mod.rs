@@ -353,7 +353,7 @@ impl DatasetConfig {
                     }
                     let error =
                         |source| DatasetError::Grid { bag: bag.into(), topic: input.clone(), index: msg.index, source: Box::new(source) };
-                    FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?).map_err(error)?
+                    FeatureGrid::from_grid_map(&msg.decode::<GridMap>()?, &crate::grid::channel::ALL).map_err(error)?
                 };
                 match geometry {
                     None => geometry = Some(features.spec),
