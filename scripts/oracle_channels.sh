@@ -3,14 +3,13 @@
 # regressed to the ground truth: what the features allow, never shipped) trained on the same
 # drives with each channel set, then the corner-case table of each on held-out scenes
 # (issue #49's first test of a channel set, before any MEDIRL run).
-# Per seed s: training drives as paper_table.sh's (thirteen city drives of seed s, three 80 s
-# drives of each corner-case scene of seed s+2) but the city drives CITY_SECONDS long (40 by
-# default, against the table's 100); validation as the table's (seeds s+4, s+5); held out: two
-# 20 s drives of each corner-case scene of seed s+1 and three 50 s city drives of seed s+3.
+# Per seed s the paper table's drives (scripts/seed_drives.sh), but the training city drives
+# CITY_SECONDS long (40 by default, against the table's 100).
 # SEEDS="41" by default; SETS names the channel layers to compare (files in this script's
 # layers, see below). Results in out/oracle_channels/s<seed>/report_{corners,city}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/seed_drives.sh
 cargo build --release --bin costmap_sim --bin costmap_train
 bin=target/release
 out=out/oracle_channels
@@ -33,19 +32,7 @@ for seed in $seeds; do
   s=$out/s$seed
   if [ ! -e "$s/.simulated" ]; then
     rm -rf "$s"
-    $bin/costmap_sim --scene city --seed $seed --duration $city_seconds --drivers 13 --out $s/train
-    $bin/costmap_sim --scene city --seed $((seed + 4)) --duration 50 --drivers 2 --out $s/val
-    $bin/costmap_sim --scene city --seed $((seed + 3)) --duration 50 --drivers 3 --out $s/city
-    pids=()
-    for scene in stairs bollards grass underpass slope; do
-      (
-        $bin/costmap_sim --scene $scene --seed $((seed + 2)) --duration 80 --drivers 3 --out $s/train
-        $bin/costmap_sim --scene $scene --seed $((seed + 5)) --duration 50 --drivers 1 --out $s/val
-        $bin/costmap_sim --scene $scene --seed $((seed + 1)) --duration 20 --drivers 2 --out $s/corners
-      ) &
-      pids+=($!)
-    done
-    for pid in "${pids[@]}"; do wait "$pid"; done
+    simulate_seed $s $seed $city_seconds
     touch "$s/.simulated"
     echo "seed $seed simulated at $(( $(date +%s) - start )) s"
   fi

@@ -21,6 +21,7 @@
 # take about 8 GB (its training drives 5.8 GB): the three seeds need about 25 GB of free disk.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/seed_drives.sh
 cargo build --release --bin costmap_sim --bin costmap_train
 bin=target/release
 out=out/eval
@@ -29,21 +30,7 @@ start=$(date +%s)
 seeds=${SEEDS:-11 21 31}
 for seed in $seeds; do
   s=$out/s$seed
-  $bin/costmap_sim --scene city --seed $seed --duration 100 --drivers 13 --out $s/train
-  $bin/costmap_sim --scene city --seed $((seed + 4)) --duration 50 --drivers 2 --out $s/val
-  $bin/costmap_sim --scene city --seed $((seed + 3)) --duration 50 --drivers 3 --out $s/city
-  # The corner scenes side by side, each scene's three sets in turn: a simulation runs its
-  # drivers in parallel, and one, two or three drivers leave a core idle.
-  pids=()
-  for scene in stairs bollards grass underpass slope; do
-    (
-      $bin/costmap_sim --scene $scene --seed $((seed + 2)) --duration 80 --drivers 3 --out $s/train
-      $bin/costmap_sim --scene $scene --seed $((seed + 5)) --duration 50 --drivers 1 --out $s/val
-      $bin/costmap_sim --scene $scene --seed $((seed + 1)) --duration 20 --drivers 2 --out $s/corners
-    ) &
-    pids+=($!)
-  done
-  for pid in "${pids[@]}"; do wait "$pid"; done
+  simulate_seed $s $seed 100
   # One sample cache for the seed's models (the oracle reads the bags: the caches hold no truth).
   for mode in scratch pretrained supervised; do
     epochs=12

@@ -4,7 +4,7 @@
 //! those near the vehicle. The simulator's `/lidar/grid`, the trainer's point-cloud bags and
 //! the node's point-cloud input all grid through [`ScanHistory`].
 
-use super::{Accumulator, CloudPoints, FeatureGrid, GridError, GridSpec};
+use super::{CloudPoints, FeatureGrid, GridError, GridSpec};
 use crate::msgs::std_msgs::Header;
 use crate::pose::Pose2;
 use serde::{Deserialize, Serialize};
@@ -152,22 +152,20 @@ impl ScanHistory {
     /// The grid of every revolution held, in the frame of the newest (centred on the vehicle,
     /// heights above its ground), stamped `header`.
     pub fn grid(&self, header: Header, spec: GridSpec) -> FeatureGrid {
-        let mut acc = Accumulator::new(spec, self.config.vehicle_height);
         let Some(newest) = self.revolutions.back().map(|r| r.stamp) else {
             return FeatureGrid::empty(header, spec);
         };
         let (here, ground_z) = (self.newest.pose.frame(), self.newest.ground_z);
-        for revolution in &self.revolutions {
-            let age = (newest - revolution.stamp) as f32 * 1e-9;
-            let (ox, oy) = revolution.origin;
-            for &[x, y, z, intensity] in &revolution.points {
-                let (lx, ly) = here.to_local(x, y);
-                acc.add(lx, ly, z - ground_z, intensity, age, super::range(x - ox, y - oy));
-            }
-        }
-        let mut grid = FeatureGrid::empty(header, spec);
-        acc.finish(&mut grid);
-        grid
+        super::grid_returns(spec, self.config.vehicle_height, header, || {
+            self.revolutions.iter().flat_map(move |revolution| {
+                let age = (newest - revolution.stamp) as f32 * 1e-9;
+                let (ox, oy) = revolution.origin;
+                revolution.points.iter().map(move |&[x, y, z, intensity]| {
+                    let (lx, ly) = here.to_local(x, y);
+                    super::Return { x: lx, y: ly, z: z - ground_z, intensity, age, range: super::range(x - ox, y - oy) }
+                })
+            })
+        })
     }
 }
 

@@ -3,6 +3,7 @@
 
 use super::{channel, CloudPoints, FeatureGrid, GridError, GridSpec, CHANNELS};
 use crate::msgs::sensor_msgs::PointCloud2;
+use crate::msgs::std_msgs::Header;
 
 /// Two returns of a cell next to each other in height belong to different vertical intervals
 /// when they lie more than `max(MIN_GAP, GAP_PER_METRE * range)` apart, `range` the farther
@@ -42,11 +43,45 @@ pub fn surface(returns: &[(f32, f32)], vehicle_height: f32) -> [f32; 4] {
     [top, top - bottom, MAX_HEADROOM, below.map_or(0.0, |t| bottom - t)]
 }
 
-/// Running per-cell statistics; [`Accumulator::finish`] turns them into the feature channels.
-#[derive(Debug, Clone)]
-pub struct Accumulator {
+/// One lidar return as the gridding takes it: in the grid frame, `z` relative to the ground
+/// plane, measured `age` seconds before the grid's time from `range` metres away
+/// (horizontally).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Return {
+    pub x: f32,
+    pub y: f32,
+    pub z: f32,
+    pub intensity: f32,
+    pub age: f32,
+    pub range: f32,
+}
+
+/// The feature grid of the returns that `returns()` yields, on `spec`'s cells; the surfaces
+/// need `vehicle_height` free above them. The returns are walked three times: for the per-cell
+/// statistics, then twice for the vertical intervals of the cells whose returns span more
+/// than [`MIN_GAP`] (counted, then placed): a cell within it is one interval, its surface its
+/// top, so most cells' returns need neither storing nor sorting. Returns outside the grid or
+/// with a non-finite height or intensity are skipped.
+pub fn grid_returns<I: Iterator<Item = Return>>(
     spec: GridSpec,
     vehicle_height: f32,
+    header: Header,
+    returns: impl Fn() -> I,
+) -> FeatureGrid {
+    let mut stats = CellStats::new(spec);
+    returns().for_each(|r| stats.add(r));
+    let mut tall = Intervals::new(&stats);
+    returns().for_each(|r| tall.count(&stats, r));
+    tall.allocate();
+    returns().for_each(|r| tall.add(&stats, r));
+    let mut grid = FeatureGrid::empty(header, spec);
+    stats.finish(&mut tall, vehicle_height, &mut grid);
+    grid
+}
+
+/// Running per-cell statistics: the first pass of [`grid_returns`].
+struct CellStats {
+    spec: GridSpec,
     max_z: Vec<f32>,
     min_z: Vec<f32>,
     sum_z: Vec<f32>,
@@ -54,64 +89,51 @@ pub struct Accumulator {
     count: Vec<u32>,
     /// Seconds since the newest point of each cell was measured.
     age: Vec<f32>,
-    /// Every return: its cell, height and range, for the vertical intervals.
-    returns: Vec<(u32, f32, f32)>,
 }
 
-impl Accumulator {
-    /// Statistics on `spec`'s cells; the surfaces need `vehicle_height` free above them.
-    pub fn new(spec: GridSpec, vehicle_height: f32) -> Accumulator {
+impl CellStats {
+    fn new(spec: GridSpec) -> CellStats {
         let n = spec.cells();
-        Accumulator {
+        CellStats {
             spec,
-            vehicle_height,
             max_z: vec![f32::NEG_INFINITY; n],
             min_z: vec![f32::INFINITY; n],
             sum_z: vec![0.0; n],
             sum_intensity: vec![0.0; n],
             count: vec![0; n],
             age: vec![f32::INFINITY; n],
-            returns: Vec::new(),
         }
     }
 
-    /// Adds one point given in the grid frame, `z` already relative to the ground plane,
-    /// measured `age` seconds before the grid's time from `range` metres away (horizontally).
-    /// Points outside the grid or with a non-finite coordinate or intensity are skipped.
+    /// The cell of `r`, if it is in the grid and its values are finite.
     #[inline]
-    pub fn add(&mut self, x: f32, y: f32, z: f32, intensity: f32, age: f32, range: f32) {
-        if !(z.is_finite() && intensity.is_finite()) {
-            return;
+    fn cell(&self, r: &Return) -> Option<usize> {
+        if !(r.z.is_finite() && r.intensity.is_finite()) {
+            return None;
         }
-        let Some((row, col)) = self.spec.cell_of(x, y) else { return };
-        let k = row * self.spec.cols + col;
-        self.max_z[k] = self.max_z[k].max(z);
-        self.min_z[k] = self.min_z[k].min(z);
-        self.sum_z[k] += z;
-        self.sum_intensity[k] += intensity;
+        self.spec.cell_of(r.x, r.y).map(|(row, col)| row * self.spec.cols + col)
+    }
+
+    #[inline]
+    fn add(&mut self, r: Return) {
+        let Some(k) = self.cell(&r) else { return };
+        self.max_z[k] = self.max_z[k].max(r.z);
+        self.min_z[k] = self.min_z[k].min(r.z);
+        self.sum_z[k] += r.z;
+        self.sum_intensity[k] += r.intensity;
         self.count[k] += 1;
-        self.age[k] = self.age[k].min(age);
-        self.returns.push((k as u32, z, range));
+        self.age[k] = self.age[k].min(r.age);
+    }
+
+    /// Whether cell `k`'s returns may hold more than one interval.
+    #[inline]
+    fn tall(&self, k: usize) -> bool {
+        self.max_z[k] - self.min_z[k] > MIN_GAP
     }
 
     /// The feature channels; empty cells are 0 in every channel, `observed` 0.
-    pub fn finish(self, grid: &mut FeatureGrid) {
-        assert_eq!(grid.spec, self.spec, "accumulator and grid must share a spec");
+    fn finish(self, tall: &mut Intervals, vehicle_height: f32, grid: &mut FeatureGrid) {
         let n = self.spec.cells();
-        // Each cell's returns together (a counting sort by cell), then sorted by height.
-        let mut start = vec![0usize; n + 1];
-        for &(k, ..) in &self.returns {
-            start[k as usize + 1] += 1;
-        }
-        for k in 0..n {
-            start[k + 1] += start[k];
-        }
-        let mut next = start.clone();
-        let mut by_cell = vec![(0.0f32, 0.0f32); self.returns.len()];
-        for &(k, z, range) in &self.returns {
-            by_cell[next[k as usize]] = (z, range);
-            next[k as usize] += 1;
-        }
         let mut planes: Vec<&mut [f32]> = grid.data.chunks_mut(n).collect();
         debug_assert_eq!(planes.len(), CHANNELS.len());
         for k in 0..n {
@@ -119,15 +141,17 @@ impl Accumulator {
             let values = if count == 0 {
                 [0.0; CHANNELS.len()]
             } else {
-                let returns = &mut by_cell[start[k]..start[k + 1]];
-                returns.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
-                let [surface_z, thickness, headroom, gap_below] = surface(returns, self.vehicle_height);
+                let (max_z, min_z) = (self.max_z[k], self.min_z[k]);
+                let [surface_z, thickness, headroom, gap_below] = match self.tall(k) {
+                    true => surface(tall.sorted(k), vehicle_height),
+                    false => [max_z, max_z - min_z, MAX_HEADROOM, 0.0],
+                };
                 let inv = 1.0 / count as f32;
                 let mut v = [0.0; CHANNELS.len()];
-                v[channel::MAX_Z] = self.max_z[k];
-                v[channel::MIN_Z] = self.min_z[k];
+                v[channel::MAX_Z] = max_z;
+                v[channel::MIN_Z] = min_z;
                 v[channel::MEAN_Z] = self.sum_z[k] * inv;
-                v[channel::RANGE_Z] = self.max_z[k] - self.min_z[k];
+                v[channel::RANGE_Z] = max_z - min_z;
                 v[channel::COUNT] = (count as f32).ln_1p();
                 v[channel::INTENSITY] = self.sum_intensity[k] * inv;
                 v[channel::OBSERVED] = 1.0;
@@ -145,18 +169,60 @@ impl Accumulator {
     }
 }
 
+/// The returns of the tall cells, each cell's together (a counting sort by cell): the later
+/// passes of [`grid_returns`].
+struct Intervals {
+    /// Where each cell's returns start in `returns` (its count until [`Intervals::allocate`]).
+    start: Vec<usize>,
+    /// Where the next return of each cell goes.
+    next: Vec<usize>,
+    returns: Vec<(f32, f32)>,
+}
+
+impl Intervals {
+    fn new(stats: &CellStats) -> Intervals {
+        Intervals { start: vec![0; stats.spec.cells() + 1], next: Vec::new(), returns: Vec::new() }
+    }
+
+    #[inline]
+    fn count(&mut self, stats: &CellStats, r: Return) {
+        if let Some(k) = stats.cell(&r).filter(|&k| stats.tall(k)) {
+            self.start[k + 1] += 1;
+        }
+    }
+
+    fn allocate(&mut self) {
+        for k in 1..self.start.len() {
+            self.start[k] += self.start[k - 1];
+        }
+        self.next = self.start.clone();
+        self.returns = vec![(0.0, 0.0); self.start[self.start.len() - 1]];
+    }
+
+    #[inline]
+    fn add(&mut self, stats: &CellStats, r: Return) {
+        if let Some(k) = stats.cell(&r).filter(|&k| stats.tall(k)) {
+            self.returns[self.next[k]] = (r.z, r.range);
+            self.next[k] += 1;
+        }
+    }
+
+    /// Cell `k`'s returns as `(height, range)`, sorted by height.
+    fn sorted(&mut self, k: usize) -> &[(f32, f32)] {
+        let cell = &mut self.returns[self.start[k]..self.start[k + 1]];
+        cell.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        cell
+    }
+}
+
 /// Grids one PointCloud2 alone (no accumulation) given in the vehicle frame: the grid is centred on the frame's origin
 /// (the lidar's place, for the ranges) and `ground_z` is the height of the ground plane in that frame (heights are stored relative
 /// to it). Stamp and frame come from the cloud.
 pub fn grid_points(cloud: &PointCloud2, spec: GridSpec, ground_z: f32, vehicle_height: f32) -> Result<FeatureGrid, GridError> {
     let points = CloudPoints::new(cloud)?;
-    let mut acc = Accumulator::new(spec, vehicle_height);
-    for [x, y, z, intensity] in points.iter() {
-        acc.add(x, y, z - ground_z, intensity, 0.0, super::range(x, y));
-    }
-    let mut grid = FeatureGrid::empty(cloud.header.clone(), spec);
-    acc.finish(&mut grid);
-    Ok(grid)
+    Ok(grid_returns(spec, vehicle_height, cloud.header.clone(), || {
+        points.iter().map(|[x, y, z, intensity]| Return { x, y, z: z - ground_z, intensity, age: 0.0, range: super::range(x, y) })
+    }))
 }
 
 #[cfg(test)]
@@ -218,31 +284,36 @@ mod tests {
         assert_eq!(surface(&[], 2.0), [0.0; 4]);
     }
 
+    fn gridded(spec: GridSpec, points: &[(f32, f32)], range: f32) -> FeatureGrid {
+        grid_returns(spec, 2.0, Header::default(), || {
+            points.iter().map(|&(x, z)| Return { x, y: 0.0, z, intensity: 10.0, age: 0.0, range })
+        })
+    }
+
     #[test]
-    fn the_accumulator_describes_each_cell_by_its_surface() {
-        let spec = GridSpec { rows: 1, cols: 2, resolution: 1.0 };
-        let mut acc = Accumulator::new(spec, 2.0);
-        // Cell 0 (x in [-1, 0)): a floor under a deck; cell 1: a wall 1.5 m high, 5 m out, hit
-        // every 0.1 m, added top first.
-        for (x, z) in [(-0.5, 0.0), (-0.5, 2.7), (-0.4, 0.05)].into_iter().chain((0..16).rev().map(|i| (0.5, i as f32 * 0.1))) {
-            acc.add(x, 0.0, z, 10.0, 0.0, 5.0);
-        }
-        let mut grid = FeatureGrid::empty(Default::default(), spec);
-        acc.finish(&mut grid);
+    fn the_grid_describes_each_cell_by_its_surface() {
+        let spec = GridSpec { rows: 1, cols: 3, resolution: 1.0 };
+        // Cell 0 (x in [-1.5, -0.5)): a floor under a deck; cell 1: a wall 1.5 m high, 5 m out,
+        // hit every 0.1 m, top first; cell 2: flat ground, its returns within 0.3 m.
+        let points: Vec<(f32, f32)> = [(-1.0, 0.0), (-1.0, 2.7), (-0.9, 0.05)]
+            .into_iter()
+            .chain((0..16).rev().map(|i| (0.0, i as f32 * 0.1)))
+            .chain([(1.0, 0.02), (1.0, 0.1), (1.2, 0.0)])
+            .collect();
+        let grid = gridded(spec, &points, 5.0);
         let at = |c: usize| grid.channel(c).to_vec();
-        assert_eq!(at(channel::SURFACE_Z), [0.05, 1.5]);
-        assert_eq!(at(channel::THICKNESS), [0.05, 1.5]);
-        // Sparser returns split the wall: 0.75 m apart at 5 m is more than a missing beam.
-        let mut sparse = Accumulator::new(spec, 2.0);
-        for z in [1.5, 0.0, 0.75] {
-            sparse.add(0.5, 0.0, z, 10.0, 0.0, 5.0);
-        }
-        let mut split = FeatureGrid::empty(Default::default(), spec);
-        sparse.finish(&mut split);
-        assert_eq!((split.channel(channel::THICKNESS)[1], split.channel(channel::GAP_BELOW)[1]), (0.0, 0.75));
-        assert_eq!(at(channel::HEADROOM)[1], MAX_HEADROOM);
+        assert_eq!(at(channel::SURFACE_Z), [0.05, 1.5, 0.1]);
+        assert_eq!(at(channel::THICKNESS), [0.05, 1.5, 0.1]);
+        assert_eq!((at(channel::HEADROOM)[1], at(channel::HEADROOM)[2]), (MAX_HEADROOM, MAX_HEADROOM));
         assert!((at(channel::HEADROOM)[0] - 2.65).abs() < 1e-6);
-        assert_eq!(at(channel::GAP_BELOW), [0.0, 0.0]);
-        assert_eq!(at(channel::RANGE_Z), [2.7, 1.5], "the height range sees both as obstacles");
+        assert_eq!(at(channel::GAP_BELOW), [0.0, 0.0, 0.0]);
+        assert_eq!(at(channel::RANGE_Z), [2.7, 1.5, 0.1], "the height range sees both as obstacles");
+        // A cell within MIN_GAP gets what `surface` would give it.
+        let mut flat: [(f32, f32); 3] = [(0.02, 5.0), (0.1, 5.0), (0.0, 5.0)];
+        flat.sort_by(|a, b| a.0.total_cmp(&b.0));
+        assert_eq!(surface(&flat, 2.0), [0.1, 0.1, MAX_HEADROOM, 0.0]);
+        // Sparser returns split the wall: 0.75 m apart at 5 m is more than a missing beam.
+        let split = gridded(spec, &[(0.0, 1.5), (0.0, 0.0), (0.0, 0.75)], 5.0);
+        assert_eq!((split.channel(channel::THICKNESS)[1], split.channel(channel::GAP_BELOW)[1]), (0.0, 0.75));
     }
 }

@@ -16,7 +16,7 @@ mod window;
 
 pub use accumulate::{AccumulationConfig, AccumulationError, CloudAccumulator, GroundPose, OutOfOrder, ScanHistory};
 pub use distance::distance_transform;
-pub use features::{grid_points, Accumulator};
+pub use features::{grid_points, grid_returns, surface, Return, GAP_PER_METRE, MAX_HEADROOM, MIN_GAP};
 pub use grid_map::MAX_GRID_CELLS;
 pub use point_cloud::{point_cloud, CloudPoints};
 pub use shadow::shadowed;
@@ -29,7 +29,7 @@ use serde::{Deserialize, Serialize};
 /// The feature channels of every grid, in this order (docs/design.md section 2). `recency` is
 /// 1 / (1 + the seconds since the cell was last seen) in an accumulated grid, 0 where it never
 /// was. The last four describe the cell's returns as vertical intervals (see
-/// [`Accumulator`]): the surface a vehicle could stand on, its thickness, the headroom above
+/// [`surface`]): the surface a vehicle could stand on, its thickness, the headroom above
 /// it and the gap below it. A model reads the channels its file names, in its own order.
 pub const CHANNELS: [&str; 12] =
     ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency", "surface_z", "thickness", "headroom", "gap_below"];
