@@ -15,7 +15,7 @@
 # 14, and the script took 92 min); the oracle 4: on those drives its fit to the truth improved
 # by under 2 % an epoch after the 6th (6,900 sample steps; 4 epochs now are 8,800), so it
 # would use any budget, and its whole-grid regression is the costliest training.
-# SEEDS="21" runs one seed; TRAIN_PARAMS=FILE trains with that parameter file instead of
+# SEEDS="21" runs one seed; CITY_SECONDS=40 shortens the training city drives (100 s); TRAIN_PARAMS=FILE trains with that parameter file instead of
 # params/train.yaml (the manual row and the reports keep the defaults).
 # Results in out/eval/: s<seed>/report_{city,corners}, pooled_*. A seed's bags and sample caches
 # take about 8 GB (its training drives 5.8 GB): the three seeds need about 25 GB of free disk.
@@ -30,7 +30,7 @@ start=$(date +%s)
 seeds=${SEEDS:-11 21 31}
 for seed in $seeds; do
   s=$out/s$seed
-  simulate_seed $s $seed 100
+  simulate_seed $s $seed "${CITY_SECONDS:-100}"
   # One sample cache for the seed's models (the oracle reads the bags: the caches hold no truth).
   for mode in scratch pretrained supervised; do
     epochs=12

@@ -194,6 +194,8 @@ fn eval_command_writes_every_named_number() {
         "n_demos_on_truly_lethal",
         "n_collision_trajectories",
         "published",
+        "demo_plans",
+        "case_steps",
     ] {
         assert_eq!(written[key], expected[key], "{key}");
     }
@@ -255,7 +257,14 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     let md = std::fs::read_to_string(pooled.join("pooled.md")).unwrap();
     assert!(md.contains("| truly free cells by clearance") && md.contains("| manual | "), "{md}");
     assert!(md.contains("| truth cells inside the demonstration radius: mean cost |"), "{md}");
-    assert!(md.contains("| grass (") && md.contains("| the drivers step on it | manual: the policy's paths |"), "{md}");
+    assert!(md.contains("| grass (") && md.contains("| the drivers step on it | manual: the policy's paths / plans |"), "{md}");
+    // Plans: every demonstration planned, the pooled shares the report's.
+    assert_eq!((a.metrics.demo_plans.len(), b.metrics.demo_plans.len()), (a.metrics.n_demos, b.metrics.n_demos));
+    let (p1, p2) = (a.metrics.plans().unwrap(), b.metrics.plans().unwrap());
+    assert!(p1.truth_ways > 0 && p2.truth_ways == 2 * p1.truth_ways, "{p1:?}");
+    assert_eq!((p2.no_way, p2.touching, p2.deep, p2.driven_touching), (p1.no_way, p1.touching, p1.deep, p1.driven_touching));
+    assert!(md.contains("| plans on the published map") && md.contains("| the drivers' own paths |"), "{md}");
+    assert!(s1.plans_stepping.is_some() && s2.plans_stepping == s1.plans_stepping, "{s1:?}");
     // Three drives, twice; each one's demonstrations in order, and their NLL is the model's.
     assert_eq!(one.drives.len(), 3, "{:?}", one.drives);
     assert_eq!(two.drives.len(), 6);

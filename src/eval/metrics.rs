@@ -3,6 +3,7 @@
 //! demonstrations against synthetic collision trajectories, as a precision-recall curve), and,
 //! where the simulator recorded ground truth, per-cell ROC AUC against the true lethal mask.
 
+use crate::eval::plan::{judge, DemoPlan, PlanSummary, PlanTruth};
 use crate::grid::{distance_transform, range, GridSpec};
 use crate::learn::dataset::Sample;
 use crate::learn::demo::rasterize;
@@ -158,6 +159,10 @@ pub struct CaseSteps {
     pub demos_stepping: Option<f32>,
     /// Share of their policy's sampled paths that do.
     pub policy_stepping: Option<f32>,
+    /// Share of them whose plan on the published map does (a plan not found steps on nothing;
+    /// none in reports that predate plans).
+    #[serde(default)]
+    pub plans_stepping: Option<f32>,
 }
 
 /// Every number of an evaluation, with its sample counts.
@@ -221,6 +226,10 @@ pub struct EvalReport {
     /// Per demonstration, in sample order: the NLL and the MHD (paired comparisons).
     pub demo_nll: Vec<f32>,
     pub demo_mhd: Vec<f32>,
+    /// Per demonstration, in sample order: the plan on the published map (none in reports that
+    /// predate plans).
+    #[serde(default)]
+    pub demo_plans: Vec<DemoPlan>,
 }
 
 /// A mean and its 95 % interval.
@@ -274,7 +283,12 @@ impl EvalReport {
             opt(self.gt_roc_auc_outside),
             count(self.n_demos_crossing_lethal),
             count(self.n_demos_on_truly_lethal),
-        )
+        ) + &self.plans().map_or(String::new(), |p| format!("; plans on the published map: {}", p.describe()))
+    }
+
+    /// The plans on the published maps, as shares (none in reports that predate them).
+    pub fn plans(&self) -> Option<PlanSummary> {
+        (!self.demo_plans.is_empty()).then(|| PlanSummary::of(&self.demo_plans))
     }
 
     /// The share of the demonstrations that step on a cell published lethal.
@@ -541,6 +555,8 @@ struct DemoEvaluation {
     on_truly_lethal: Option<bool>,
     /// With corner-case labels: the cases its window holds and the demonstration steps on.
     cases: Option<DemoCases>,
+    /// The plan a planner makes on the published map, judged against the truth.
+    plan: DemoPlan,
 }
 
 /// The corner cases of one demonstration, as sets of [`CornerCase`] codes (bit `1 << code`).
@@ -550,6 +566,8 @@ struct DemoCases {
     stepped: u8,
     /// Per code, how many of the policy's sampled paths step on the case.
     policy_paths: [u32; 8],
+    /// The cases the plan on the published map steps on (none if it found no way).
+    planned: u8,
 }
 
 /// The set of corner cases (bit `1 << code`) that `cells` step on.
@@ -579,6 +597,7 @@ fn evaluate_demo(
         in_window: cases_of((0..window.window.rows * window.window.cols).map(|k| window.window.global(k)), labels),
         stepped: cases_of(sample.demo.iter().copied(), labels),
         policy_paths: [0; 8],
+        planned: 0,
     });
     // MHD: the mean over paths sampled from the policy, from the start to the goal.
     let max_steps = (mdp.svf_steps_per_demo_cell * sample.demo.len() as f32).ceil() as usize;
@@ -603,17 +622,28 @@ fn evaluate_demo(
     let observed = sample.features.channel(crate::grid::channel::OBSERVED);
     let observed_costs = (0..spec.cells()).filter(|&k| observed[k] > 0.0).map(|k| cost[k]).collect();
     let output = source.output();
+    let truth = TruthMaps::of(sample);
+    let plan_truth = sample.truth.as_ref().zip(truth.as_ref()).map(|(values, maps)| PlanTruth {
+        values: &values.data,
+        lethal: &maps.lethal,
+        depth_m: &maps.depth_m,
+    });
+    let (plan, planned) = judge(&output.occupancy_grid(&sample.features, &cost).data, spec, &sample.demo, plan_truth.as_ref());
+    if let (Some(cases), Some(labels), Some(planned)) = (cases.as_mut(), labels, planned) {
+        cases.planned = cases_of(planned.cells.into_iter(), labels);
+    }
     Ok(DemoEvaluation {
         nll,
         steps: sample.demo.len() - 1,
         mhd,
         positive: 1.0 - max_cost(&sample.demo),
         negatives,
-        truth: truth_cells(sample, &cost),
+        truth: truth_cells(sample, truth.as_ref(), &cost),
         observed_costs,
         crosses_lethal: sample.demo.iter().any(|&k| output.published_value(&sample.features, &cost, k) == LETHAL),
         on_truly_lethal: sample.truth.as_ref().map(|truth| sample.demo.iter().any(|&k| truth.data[k] == LETHAL)),
         cases,
+        plan,
     })
 }
 
@@ -635,28 +665,47 @@ fn case_steps(demos: &[DemoEvaluation], paths_per_demo: usize) -> Vec<CaseSteps>
                 demos: n,
                 demos_stepping: share(near.iter().filter(|d| d.stepped & bit != 0).count() as f32, n),
                 policy_stepping: share(near.iter().map(|d| d.policy_paths[case as usize] as f32).sum(), n * paths_per_demo),
+                plans_stepping: share(near.iter().filter(|d| d.planned & bit != 0).count() as f32, n),
             }
         })
         .collect()
 }
 
+/// A sample's ground truth as the metrics read it: which cells are truly lethal, and per cell
+/// the distance (m) to the nearest truly lethal cell (clearance) and truly free one (depth).
+struct TruthMaps {
+    lethal: Vec<bool>,
+    clearance_m: Vec<f32>,
+    depth_m: Vec<f32>,
+}
+
+impl TruthMaps {
+    fn of(sample: &Sample) -> Option<TruthMaps> {
+        let truth = sample.truth.as_ref()?;
+        let spec = sample.features.spec;
+        let lethal: Vec<bool> = truth.data.iter().map(|&t| t == LETHAL).collect();
+        let free: Vec<bool> = truth.data.iter().map(|&t| t == 0).collect();
+        let metres = |cells: Vec<f32>| cells.into_iter().map(|d| d * spec.resolution).collect();
+        let (clearance_m, depth_m) =
+            (metres(distance_transform(&lethal, spec.rows, spec.cols)), metres(distance_transform(&free, spec.rows, spec.cols)));
+        Some(TruthMaps { lethal, clearance_m, depth_m })
+    }
+}
+
 /// The cells of `sample` with ground truth (none without), with their `cost`.
-fn truth_cells(sample: &Sample, cost: &[f32]) -> Vec<TruthCell> {
-    let Some(truth) = &sample.truth else { return Vec::new() };
+fn truth_cells(sample: &Sample, maps: Option<&TruthMaps>, cost: &[f32]) -> Vec<TruthCell> {
+    let (Some(truth), Some(maps)) = (&sample.truth, maps) else { return Vec::new() };
     let spec = sample.features.spec;
     let observed = sample.features.channel(crate::grid::channel::OBSERVED);
-    let lethal: Vec<bool> = truth.data.iter().map(|&t| t == LETHAL).collect();
-    let free: Vec<bool> = truth.data.iter().map(|&t| t == 0).collect();
-    let (clearance, depth) = (distance_transform(&lethal, spec.rows, spec.cols), distance_transform(&free, spec.rows, spec.cols));
     (0..spec.cells())
         .filter(|&k| truth.data[k] >= 0)
         .map(|k| TruthCell {
             cost: cost[k],
-            lethal: lethal[k],
+            lethal: maps.lethal[k],
             position: spec.center_of(k),
             observed: observed[k] > 0.0,
-            clearance: clearance[k] * spec.resolution,
-            depth: depth[k] * spec.resolution,
+            clearance: maps.clearance_m[k],
+            depth: maps.depth_m[k],
         })
         .collect()
 }
@@ -753,6 +802,7 @@ pub fn evaluate(
         pr_curve: collision.pr_curve.clone(),
         demo_nll: demos.iter().map(|d| d.nll).collect(),
         demo_mhd: demos.iter().map(|d| d.mhd).collect(),
+        demo_plans: demos.iter().map(|d| d.plan).collect(),
         classification,
     })
 }

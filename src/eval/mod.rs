@@ -1,7 +1,9 @@
 //! Judging cost maps on held-out drives (docs/design.md section 3, "Metrics"): the metrics of
 //! one model ([`metrics`]), the comparison of several with paired intervals and the pooling of
-//! seeds ([`report`]), and the pictures both draw ([`viz`]).
+//! seeds ([`report`]), the plans a planner makes on the published maps ([`plan`]), and the
+//! pictures they draw ([`viz`]).
 
 pub mod metrics;
+pub mod plan;
 pub mod report;
 pub mod viz;

@@ -8,6 +8,7 @@ use crate::eval::metrics::{
     arc_from_vehicle, band_end, demo_length, evaluate, paired_bootstrap, CaseSteps, CellGroup, DistanceBand, EvalConfig, EvalError,
     EvalReport, Interval, Published, Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, DEPTH_BANDS_M, OBSERVATION_GROUPS,
 };
+use crate::eval::plan::{self, DemoPlan};
 use crate::eval::viz;
 use crate::learn::dataset::{Drive, Sample, Split};
 use crate::learn::mdp::MdpConfig;
@@ -74,15 +75,47 @@ pub struct Difference {
     pub b: String,
     pub nll: Interval,
     pub mhd_m: Interval,
+    /// The plans' (none where a report predates them).
+    #[serde(default)]
+    pub plans: Option<PlanDifference>,
+}
+
+/// Model `a`'s plans minus model `b`'s on the same demonstrations, each share paired over the
+/// demonstrations where both have it (none without any): no way where the truth has one (over
+/// the demonstrations whose truth has a way), touching and deeper than [`plan::DEEP_M`] into
+/// the truly lethal region (over those where both found a plan), the length over the truth's
+/// shortest and the MHD to the demonstration (likewise).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct PlanDifference {
+    pub no_way: Option<Interval>,
+    pub touching: Option<Interval>,
+    pub deep: Option<Interval>,
+    pub length_ratio: Option<Interval>,
+    pub mhd_m: Option<Interval>,
 }
 
 impl Difference {
     pub fn between(a: &EvalReport, b: &EvalReport, seed: u64) -> Difference {
+        let plans = (!a.demo_plans.is_empty() && a.demo_plans.len() == b.demo_plans.len()).then(|| {
+            let interval = |of: &dyn Fn(&DemoPlan) -> Option<f32>| {
+                let (x, y) = plan::paired(&a.demo_plans, &b.demo_plans, of);
+                (!x.is_empty()).then(|| paired_bootstrap(&x, &y, RESAMPLES, seed))
+            };
+            let flag = |yes: bool| if yes { 1.0 } else { 0.0 };
+            PlanDifference {
+                no_way: interval(&|p| (p.truth_found == Some(true)).then(|| flag(!p.found))),
+                touching: interval(&|p| p.contact.map(|c| flag(c.touches()))),
+                deep: interval(&|p| p.contact.map(|c| flag(c.deep()))),
+                length_ratio: interval(&|p| p.length_ratio),
+                mhd_m: interval(&|p| p.mhd_m),
+            }
+        });
         Difference {
             a: a.model.clone(),
             b: b.model.clone(),
             nll: paired_bootstrap(&a.demo_nll, &b.demo_nll, RESAMPLES, seed),
             mhd_m: paired_bootstrap(&a.demo_mhd, &b.demo_mhd, RESAMPLES, seed),
+            plans,
         }
     }
 }
@@ -168,24 +201,62 @@ pub fn report(entries: &[Entry], drives: &[Drive], eval: &EvalConfig, out: &Path
     let plot = out.join("pr_curves.png");
     pr_plot(reports, &plot).map_err(|e| write_error(&plot, e))?;
     for case in CornerCase::ALL {
-        let Some(best) = (0..samples.len()).max_by_key(|&i| case_cells(samples[i], case).count()) else { continue };
-        if case_cells(samples[best], case).count() == 0 {
+        let pictured = pictured_samples(samples, case);
+        if pictured.is_empty() {
             continue;
         }
-        let s = samples[best];
-        let mut panels = Vec::new();
-        if let Some(truth) = &s.truth {
-            panels.push(viz::occupancy_image(truth));
-        }
-        panels.extend(costs.iter().map(|(maps, output)| viz::published_image(&s.features, &maps[best], output)));
-        for p in &mut panels {
-            viz::draw_path(p, s.features.spec, &s.demo_path, image::Rgb([230, 30, 30]));
-            viz::draw_vehicle(p, s.features.spec);
-        }
+        let rows: Vec<image::RgbImage> = pictured.iter().map(|&i| corner_row(samples[i], i, &costs)).collect();
         let png = out.join(format!("corner_{}.png", case.name().replace(' ', "_")));
-        viz::side_by_side(&panels).save(&png).map_err(|e| write_error(&png, e))?;
+        viz::stacked(&rows).save(&png).map_err(|e| write_error(&png, e))?;
     }
     Ok(report)
+}
+
+/// How many samples a corner-case picture shows, one row each.
+const PICTURED_SAMPLES: usize = 3;
+
+/// The samples a corner case's picture shows: those with most observed cells of the case, at
+/// least 20 samples (2 s of a drive) apart so that the rows differ.
+fn pictured_samples(samples: &[&Sample], case: CornerCase) -> Vec<usize> {
+    let mut by_cells: Vec<(usize, usize)> =
+        (0..samples.len()).map(|i| (case_cells(samples[i], case).count(), i)).filter(|&(cells, _)| cells > 0).collect();
+    by_cells.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
+    let mut chosen: Vec<usize> = Vec::new();
+    for (_, i) in by_cells {
+        if chosen.len() < PICTURED_SAMPLES && chosen.iter().all(|&j| i.abs_diff(j) >= 20) {
+            chosen.push(i);
+        }
+    }
+    chosen
+}
+
+/// One row of a corner-case picture: the truth with its shortest plan, then what each model
+/// publishes with the plan a planner makes on it (magenta); the demonstration red on every
+/// panel.
+fn corner_row(s: &Sample, index: usize, costs: &[(Vec<Vec<f32>>, OutputConfig)]) -> image::RgbImage {
+    let spec = s.features.spec;
+    let mut panels: Vec<(image::RgbImage, Option<plan::Plan>)> = Vec::new();
+    if let Some(truth) = &s.truth {
+        panels.push((viz::occupancy_image(truth), plan::plan_demo(&plan::PlanningGrid::truth(&truth.data, spec), spec, &s.demo)));
+    }
+    for (maps, output) in costs {
+        let published = output.occupancy_grid(&s.features, &maps[index]);
+        let planned = plan::plan_demo(&plan::PlanningGrid::published(&published.data, spec), spec, &s.demo);
+        panels.push((viz::occupancy_image(&published), planned));
+    }
+    let panels: Vec<image::RgbImage> = panels
+        .into_iter()
+        .map(|(mut panel, planned)| {
+            viz::draw_path(&mut panel, spec, &s.demo_path, image::Rgb([230, 30, 30]));
+            if let Some(p) = planned {
+                let points: Vec<(f32, f32)> = p.cells.iter().map(|&k| spec.center_of(k)).collect();
+                viz::draw_path(&mut panel, spec, &points, image::Rgb([230, 0, 230]));
+            }
+            viz::draw_vehicle(&mut panel, spec);
+            panel
+        })
+        .collect();
+    viz::side_by_side(&panels)
 }
 
 /// The observed cells of a sample labelled `case`.
@@ -289,13 +360,12 @@ fn markdown(report: &Report, samples: usize) -> String {
     }
     if !report.differences.is_empty() {
         let _ = writeln!(md, "| difference (paired, 95 % bootstrap interval) | NLL / trajectory | MHD (m) |\n|---|---|---|");
-        let show =
-            |i: &Interval| format!("{:+.2} [{:+.2}, {:+.2}]{}", i.mean, i.lo, i.hi, if i.excludes_zero() { "" } else { " (includes 0)" });
         for d in &report.differences {
-            let _ = writeln!(md, "| {} - {} | {} | {} |", d.a, d.b, show(&d.nll), show(&d.mhd_m));
+            let _ = writeln!(md, "| {} - {} | {} | {} |", d.a, d.b, show_interval(&d.nll, 2), show_interval(&d.mhd_m, 2));
         }
         md.push('\n');
     }
+    plan_table(&mut md, report);
     let published: Vec<&ModelReport> = reports.iter().filter(|r| r.metrics.published.is_some()).collect();
     if !published.is_empty() {
         let _ = writeln!(md, "| what the node publishes, observed cells within the demonstration radius | truly lethal published lethal | truly free published lethal | truly free: median value | demonstrations stepping on a cell published lethal |\n|---|---|---|---|---|");
@@ -353,20 +423,85 @@ fn markdown(report: &Report, samples: usize) -> String {
     md
 }
 
+/// An interval as the tables show it, marked where it includes 0.
+fn show_interval(i: &Interval, places: usize) -> String {
+    let open = if i.excludes_zero() { "" } else { " (includes 0)" };
+    format!("{:+.places$} [{:+.places$}, {:+.places$}]{open}", i.mean, i.lo, i.hi)
+}
+
+/// The plans on each model's published map, the drivers' own contact with the truly lethal
+/// region, and the paired differences of the plans.
+fn plan_table(md: &mut String, report: &Report) {
+    let with: Vec<(&str, plan::PlanSummary)> =
+        report.models.iter().filter_map(|r| r.metrics.plans().map(|p| (r.metrics.model.as_str(), p))).collect();
+    let Some((_, first)) = with.first() else { return };
+    let percent = |v: Option<f32>| v.map_or("n/a".into(), |v| format!("{:.1} %", 100.0 * v));
+    let number = |v: Option<f32>| v.map_or("n/a".into(), |v| format!("{v:.2}"));
+    let _ = writeln!(
+        md,
+        "| plans on the published map (NavFn's reading, 8-connected, goal tolerance {} m) | no way though the truth has one | touch a truly lethal cell | deeper than {} m | truly lethal cells of a touching plan | length / truth's shortest | MHD plan-demonstration (m) |\n|---|---|---|---|---|---|---|",
+        plan::GOAL_TOLERANCE_M,
+        plan::DEEP_M
+    );
+    for (model, p) in &with {
+        let _ = writeln!(
+            md,
+            "| {model} | {} | {} | {} | {} | {} | {} |",
+            percent(p.no_way),
+            percent(p.touching),
+            percent(p.deep),
+            number(p.lethal_cells_when_touching),
+            number(p.mean_length_ratio),
+            number(p.mean_mhd_m)
+        );
+    }
+    let _ = writeln!(
+        md,
+        "| the drivers' own paths | | {} | {} | | | |\n\n{} demonstrations, {} whose truth has a way to the goal; touching and depth over the plans found.\n",
+        percent(first.driven_touching),
+        percent(first.driven_deep),
+        first.demos,
+        first.truth_ways
+    );
+    let differences: Vec<(&Difference, &PlanDifference)> =
+        report.differences.iter().filter_map(|d| d.plans.as_ref().map(|p| (d, p))).collect();
+    if differences.is_empty() {
+        return;
+    }
+    let _ = writeln!(md, "| difference of plans (paired, 95 % bootstrap interval) | no way | touching | deeper than {} m | length / shortest | MHD (m) |\n|---|---|---|---|---|---|", plan::DEEP_M);
+    let show = |i: &Option<Interval>, places: usize| i.as_ref().map_or("n/a".into(), |i| show_interval(i, places));
+    for (d, p) in differences {
+        let _ = writeln!(
+            md,
+            "| {} - {} | {} | {} | {} | {} | {} |",
+            d.a,
+            d.b,
+            show(&p.no_way, 3),
+            show(&p.touching, 3),
+            show(&p.deep, 3),
+            show(&p.length_ratio, 3),
+            show(&p.mhd_m, 2)
+        );
+    }
+    md.push('\n');
+}
+
 /// Per corner case, how often the drivers and each model's policy step on it: where both are
 /// rare, the demonstrations no longer decide the case's cost ([`CaseSteps`]).
 fn case_steps_table(md: &mut String, reports: &[ModelReport]) {
     let Some(first) = reports.first().filter(|r| !r.metrics.case_steps.is_empty()) else { return };
     let _ = write!(md, "\n| corner case (demonstrations whose window holds it) | the drivers step on it |");
     for r in reports {
-        let _ = write!(md, " {}: the policy's paths |", r.metrics.model);
+        let _ = write!(md, " {}: the policy's paths / plans |", r.metrics.model);
     }
     let _ = writeln!(md, "\n|---|---|{}", "---|".repeat(reports.len()));
     let percent = |s: Option<f32>| s.map_or("n/a".into(), |s| format!("{:.1} %", 100.0 * s));
     for (i, steps) in first.metrics.case_steps.iter().enumerate() {
         let _ = write!(md, "| {} ({}) | {} |", steps.case, steps.demos, percent(steps.demos_stepping));
         for r in reports {
-            let _ = write!(md, " {} |", percent(r.metrics.case_steps.get(i).and_then(|s| s.policy_stepping)));
+            let steps = r.metrics.case_steps.get(i);
+            let (policy, plans) = (steps.and_then(|s| s.policy_stepping), steps.and_then(|s| s.plans_stepping));
+            let _ = write!(md, " {} / {} |", percent(policy), percent(plans));
         }
         md.push('\n');
     }
@@ -536,6 +671,11 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
     let mut metrics = all[0].metrics.clone();
     metrics.demo_nll = all.iter().flat_map(|r| r.metrics.demo_nll.iter().copied()).collect();
     metrics.demo_mhd = all.iter().flat_map(|r| r.metrics.demo_mhd.iter().copied()).collect();
+    // Plans count where every seed has them, as the differences pair them.
+    metrics.demo_plans = match all.iter().all(|r| !r.metrics.demo_plans.is_empty()) {
+        true => all.iter().flat_map(|r| r.metrics.demo_plans.iter().copied()).collect(),
+        false => Vec::new(),
+    };
     let steps: f32 = all.iter().map(|r| r.metrics.nll_per_trajectory * r.metrics.n_demos as f32 / r.metrics.nll_per_step).sum();
     metrics.n_demos = metrics.demo_nll.len();
     metrics.n_demos_crossing_lethal = all.iter().map(|r| r.metrics.n_demos_crossing_lethal).sum();
@@ -627,6 +767,7 @@ fn pool_case_steps(all: &[&ModelReport]) -> Vec<CaseSteps> {
                 demos: parts.iter().map(|p| p.demos).sum(),
                 demos_stepping: share(|p| p.demos_stepping),
                 policy_stepping: share(|p| p.policy_stepping),
+                plans_stepping: share(|p| p.plans_stepping),
             }
         })
         .collect()
@@ -745,6 +886,61 @@ mod tests {
     use crate::grid::{channel, FeatureGrid, GridSpec};
     use crate::msgs::nav_msgs::OccupancyGrid;
     use crate::msgs::std_msgs::Header;
+
+    /// A report of `plans` alone, the other numbers empty.
+    fn report_of(model: &str, plans: Vec<DemoPlan>) -> EvalReport {
+        let n = plans.len();
+        serde_json::from_value(serde_json::json!({
+            "model": model, "nll_per_trajectory": 0.0, "nll_per_step": 0.0, "mhd_m": 0.0, "pr_auc": 0.0,
+            "precision_at_90_recall": 0.0, "gt_roc_auc_inside": null, "gt_roc_auc_outside": null, "cost_spread": null,
+            "published": null, "n_demos": n, "n_collision_trajectories": 0, "n_sampled_paths": 0, "n_gt_cells_inside": 0,
+            "n_gt_cells_outside": 0, "pr_curve": [], "classification": [], "demo_nll": vec![0.0; n], "demo_mhd": vec![0.0; n],
+            "demo_plans": plans,
+        }))
+        .expect("a report")
+    }
+
+    #[test]
+    fn plan_differences_pair_each_share_over_the_demonstrations_where_both_models_have_it() {
+        use crate::eval::plan::Contact;
+        let plan = |found: bool, touching: u32, depth_m: f32, ratio: Option<f32>| DemoPlan {
+            found,
+            truth_found: Some(true),
+            contact: found.then_some(Contact { cells: touching, depth_m }),
+            driven: Some(Contact { cells: 0, depth_m: 0.0 }),
+            length_ratio: ratio,
+            mhd_m: found.then_some(1.0),
+        };
+        // Model a: two of its four plans touch (one deep), the fifth finds no way; b: none
+        // touches, every way found.
+        let a = report_of(
+            "a",
+            vec![
+                plan(true, 3, 1.0, Some(1.2)),
+                plan(true, 1, 0.25, Some(1.0)),
+                plan(true, 0, 0.0, Some(1.0)),
+                plan(true, 0, 0.0, Some(1.0)),
+                plan(false, 0, 0.0, None),
+            ],
+        );
+        let b = report_of("b", (0..5).map(|_| plan(true, 0, 0.0, Some(1.0))).collect());
+        let d = Difference::between(&a, &b, 1).plans.expect("both have plans");
+        let mean = |i: Option<Interval>| i.expect("pairs").mean;
+        assert_eq!(mean(d.no_way), 0.2, "one of five ways lost");
+        assert_eq!(mean(d.touching), 0.5, "paired over the four plans both found");
+        assert_eq!(mean(d.deep), 0.25);
+        assert!((mean(d.length_ratio) - 0.05).abs() < 1e-6);
+        assert_eq!(mean(d.mhd_m), 0.0);
+        let interval = d.touching.unwrap();
+        assert!(interval.lo >= 0.0 && interval.lo < 0.5 && interval.hi > 0.5 && interval.hi <= 1.0, "{interval:?}");
+        // The summary counts the same way.
+        let summary = a.plans().unwrap();
+        assert_eq!((summary.no_way, summary.touching, summary.deep, summary.plans_judged), (Some(0.2), Some(0.5), Some(0.25), 4));
+        assert_eq!(summary.lethal_cells_when_touching, Some(2.0));
+        // A report that predates plans pairs none.
+        let old = EvalReport { demo_plans: Vec::new(), ..b.clone() };
+        assert!(Difference::between(&a, &old, 1).plans.is_none());
+    }
 
     #[test]
     fn one_lethal_line_across_a_corner_case_bars_every_arc_that_crosses_it() {

@@ -105,13 +105,27 @@ pub fn draw_vehicle(img: &mut RgbImage, spec: GridSpec) {
 
 /// Panels side by side on a dark background.
 pub fn side_by_side(panels: &[RgbImage]) -> RgbImage {
-    let h = panels.iter().map(|p| p.height()).max().unwrap_or(0);
-    let w = panels.iter().map(|p| p.width()).sum::<u32>() + GAP * panels.len().saturating_sub(1) as u32;
+    arranged(panels, true)
+}
+
+/// Panels one above the other on a dark background.
+pub fn stacked(panels: &[RgbImage]) -> RgbImage {
+    arranged(panels, false)
+}
+
+/// Panels in a row (`across`) or a column, `GAP` apart.
+fn arranged(panels: &[RgbImage], across: bool) -> RgbImage {
+    let along = |p: &RgbImage| if across { p.width() } else { p.height() };
+    let beside = |p: &RgbImage| if across { p.height() } else { p.width() };
+    let length = panels.iter().map(along).sum::<u32>() + GAP * panels.len().saturating_sub(1) as u32;
+    let breadth = panels.iter().map(beside).max().unwrap_or(0);
+    let (w, h) = if across { (length, breadth) } else { (breadth, length) };
     let mut out = RgbImage::from_pixel(w, h, Rgb([20, 20, 20]));
-    let mut x = 0;
+    let mut at = 0i64;
     for p in panels {
-        image::imageops::overlay(&mut out, p, x as i64, 0);
-        x += p.width() + GAP;
+        let (x, y) = if across { (at, 0) } else { (0, at) };
+        image::imageops::overlay(&mut out, p, x, y);
+        at += i64::from(along(p) + GAP);
     }
     out
 }

@@ -8,6 +8,8 @@ use serde::{Deserialize, Serialize};
 pub mod cost {
     /// An obstacle.
     pub const LETHAL_OBSTACLE: u8 = 254;
+    /// Within the robot's inscribed radius of an obstacle: a planner treats it as one.
+    pub const INSCRIBED_INFLATED_OBSTACLE: u8 = 253;
     /// Not known.
     pub const NO_INFORMATION: u8 = 255;
     /// The costliest value that is not an obstacle: graded costs spread over `0..=MAX_NON_OBSTACLE`.
