@@ -18,6 +18,15 @@ use std::process::Command;
 use std::time::Instant;
 
 const FRAMES: usize = 1_000;
+
+/// The grids in the bag: [`FRAMES`], or 20 in quick mode.
+fn frames() -> usize {
+    if table::quick() {
+        20
+    } else {
+        FRAMES
+    }
+}
 const POINTS: usize = 100_000;
 
 /// A deterministic stand-in for a 32-beam scan: ground rings that thin out with range, and
@@ -63,7 +72,7 @@ fn write_bag(bag: &Path) -> f64 {
     let start = Instant::now();
     let mut writer = BagWriter::create(bag).unwrap();
     let topic = writer.add_topic::<GridMap>("/lidar/grid", &[Qos::sensor_data(5)]).unwrap();
-    for k in 0..FRAMES {
+    for k in 0..frames() {
         let cloud = point_cloud(Header::default(), &scan(k as f32 * 0.2));
         let grid = grid_points(&cloud, GridSpec::default(), 0.0, 2.0).unwrap();
         writer.write(topic, k as u64 * 100_000_000, &grid.to_grid_map()).unwrap();
@@ -85,7 +94,7 @@ fn read_bag(bag: &Path, features: bool) -> f64 {
         std::hint::black_box(&grid_map);
         frames += 1;
     }
-    assert_eq!(frames, FRAMES);
+    assert_eq!(frames, self::frames());
     start.elapsed().as_secs_f64()
 }
 
@@ -101,11 +110,11 @@ fn row(what: &str, ours: f64, peer: Option<f64>, peer_name: &str, unit: &str) {
 fn main() {
     let dir = tempfile::tempdir().unwrap();
     let bag = dir.path().join("grids");
-    eprintln!("writing {FRAMES} 200x200 GridMaps ...");
+    eprintln!("writing {} 200x200 GridMaps ...", frames());
     let write_s = write_bag(&bag);
     let bytes: u64 = BagReader::open(&bag).unwrap().files().iter().map(|f| f.metadata().unwrap().len()).sum();
 
-    let runs = 3;
+    let runs = table::runs(3);
     let ours = median((0..runs).map(|_| read_bag(&bag, false)).collect());
     let ours_features = median((0..runs).map(|_| read_bag(&bag, true)).collect());
     let rosbags = python("rosbags_read.py", &[bag.to_str().unwrap(), "/lidar/grid", &runs.to_string()])
@@ -115,7 +124,7 @@ fn main() {
     let points = scan(0.0);
     let cloud = point_cloud(Header::default(), &points);
     let grid_ms = median(
-        (0..50)
+        (0..table::runs(50))
             .map(|_| {
                 let start = Instant::now();
                 std::hint::black_box(grid_points(&cloud, spec, 0.0, 2.0).unwrap());
@@ -125,10 +134,15 @@ fn main() {
     );
     let points_file = dir.path().join("points.f32");
     std::fs::write(&points_file, bytemuck::cast_slice::<[f32; 4], u8>(&points)).unwrap();
-    let numpy_ms = python("numpy_grid.py", &[points_file.to_str().unwrap(), "200", "200", "0.25", "20"])
+    let numpy_ms = python("numpy_grid.py", &[points_file.to_str().unwrap(), "200", "200", "0.25", &table::runs(20).to_string()])
         .map(|out| out.trim().parse::<f64>().unwrap() * 1e3);
 
-    println!("bag: {FRAMES} GridMaps of 200x200x7, {:.0} MiB on disk, written in {write_s:.2} s", bytes as f64 / 1048576.0);
+    println!(
+        "bag: {} GridMaps of 200x200x{}, {:.0} MiB on disk, written in {write_s:.2} s",
+        frames(),
+        irl_costmap::grid::CHANNELS.len(),
+        bytes as f64 / 1048576.0
+    );
     println!("{:<44} {:>14} {:>9} {:>14} {:>8}", "benchmark (median)", "irl_costmap", "peer", "", "speedup");
     row("bag read + decode, 1,000 grids", ours, rosbags, "rosbags", "s");
     row("bag read + decode + FeatureGrid (peer: decode only)", ours_features, rosbags, "rosbags", "s");

@@ -30,7 +30,7 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn time_ms(mut f: impl FnMut()) -> f64 {
     f();
     median(
-        (0..RUNS)
+        (0..table::runs(RUNS))
             .map(|_| {
                 let t = Instant::now();
                 f();
@@ -71,7 +71,7 @@ fn main() {
             .arg("forward")
             .arg(model_file)
             .arg(&input_file)
-            .args([n.to_string(), n.to_string(), RUNS.to_string()])
+            .args([n.to_string(), n.to_string(), table::runs(RUNS).to_string()])
             .arg(&output_file)
             .output()
             .ok()
@@ -128,7 +128,7 @@ fn publishing(model: &CostModel, rng: &mut impl Rng, dir: &Path) {
             .args(&inputs)
             .args([spec.rows, spec.cols].map(|n| n.to_string()))
             .args([spec.resolution, threshold, free, output.trust_radius, output.footprint_radius].map(|v| v.to_string()))
-            .arg(RUNS.to_string())
+            .arg(table::runs(RUNS).to_string())
             .arg(&out)
             .output()
             .ok()

@@ -33,7 +33,7 @@ fn main() {
 
     let mut loss = mdp.demo_loss(&path).unwrap();
     let ours = median(
-        (0..7)
+        (0..table::runs(7))
             .map(|_| {
                 let start = Instant::now();
                 loss = mdp.demo_loss(&path).unwrap();
@@ -43,7 +43,7 @@ fn main() {
     );
     let time = |f: &mut dyn FnMut()| {
         median(
-            (0..5)
+            (0..table::runs(5))
                 .map(|_| {
                     let t = Instant::now();
                     f();
@@ -86,7 +86,7 @@ fn main() {
             path_file.to_str().unwrap(),
             &config.alpha.to_string(),
             &config.beta.to_string(),
-            "3",
+            &table::runs(3).to_string(),
         ])
         .output()
         .ok()

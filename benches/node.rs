@@ -63,7 +63,8 @@ fn peer_bench(ns: &NetNs, rate: f64, seconds: f64, mut tick: impl FnMut(f64)) ->
 }
 
 fn main() {
-    let flood_seconds: f64 = std::env::var("FLOOD_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(60.0);
+    let flood_seconds: f64 =
+        std::env::var("FLOOD_SECONDS").ok().and_then(|s| s.parse().ok()).unwrap_or(if table::quick() { 3.0 } else { 60.0 });
     let dir = tempfile::tempdir().unwrap();
 
     // Replay throughput: the same pipeline without DDS, as fast as the model runs.
@@ -82,7 +83,7 @@ fn main() {
     let node = Running::spawn(ns.command(NODE).args(["--ros-args", "-p", &format!("model:={MODEL}")]), &log);
     let pid = node.pid();
 
-    let at10 = peer_bench(&ns, 10.0, 20.0, |_| {});
+    let at10 = peer_bench(&ns, 10.0, if table::quick() { 3.0 } else { 20.0 }, |_| {});
     let mut lat: Vec<f64> = at10["latencies_ms"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     lat.sort_by(f64::total_cmp);
 

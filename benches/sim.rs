@@ -25,22 +25,23 @@ fn median_ms(runs: usize, mut f: impl FnMut()) -> f64 {
 }
 
 fn main() {
-    let config = SimConfig { scene: Scene::City, seed: 7, duration: 20.0, drivers: 13, ..Default::default() };
+    let (duration, drivers) = if table::quick() { (2.0, 2) } else { (20.0, 13) };
+    let config = SimConfig { scene: Scene::City, seed: 7, duration, drivers, ..Default::default() };
     let dir = tempfile::tempdir().unwrap();
     let start = Instant::now();
     let world = SimWorld::new(&config);
     let world_s = start.elapsed().as_secs_f64();
 
     let pose = Pose2 { x: 50.0, y: 30.0, yaw: 0.7 };
-    let scan_ms = median_ms(20, || {
+    let scan_ms = median_ms(table::runs(20), || {
         std::hint::black_box(config.lidar.scan(&world.world, &world.blocks, pose, 1));
     });
     // One revolution added to a full accumulation window, gridded.
     let mut history = ScanHistory::new(config.accumulation);
-    let frame_ms = median_ms(20, || {
+    let frame_ms = median_ms(table::runs(20), || {
         std::hint::black_box(config.frame(&world, &mut history, pose, Header::default(), 1));
     });
-    let truth_ms = median_ms(20, || {
+    let truth_ms = median_ms(table::runs(20), || {
         std::hint::black_box(world.truth_grid(config.grid, pose, &Header::default()));
     });
 

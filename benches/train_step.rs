@@ -57,7 +57,7 @@ fn pytorch(batch: usize, config: &MsFcnConfig) -> Option<(f64, f64)> {
     let script = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers/torch_msfcn.py");
     let out = Command::new("python3")
         .args([script, "step"])
-        .args([ROWS, COLS, config.width, config.in_channels, RUNS, batch].map(|n| n.to_string()))
+        .args([ROWS, COLS, config.width, config.in_channels, table::runs(RUNS), batch].map(|n| n.to_string()))
         .output()
         .ok()?;
     let v: Vec<f64> = String::from_utf8_lossy(&out.stdout).split_whitespace().filter_map(|v| v.parse().ok()).collect();
@@ -89,9 +89,9 @@ fn main() {
 
     let (mut net, mut optim) = (config.init(&device), adam());
     let (mut ours, mut peer) = ([Vec::new(), Vec::new()], [Vec::new(), Vec::new()]);
-    for _ in 0..ROUNDS {
+    for _ in 0..table::runs(ROUNDS) {
         for (k, b) in [1, batch].into_iter().enumerate() {
-            ours[k].push(time(RUNS, || net = plain_step(net.clone(), &mut optim, &inputs[..b], &g_cells)));
+            ours[k].push(time(table::runs(RUNS), || net = plain_step(net.clone(), &mut optim, &inputs[..b], &g_cells)));
             if let Some((_, step)) = pytorch(b, &config) {
                 peer[k].push(step);
             }
@@ -101,7 +101,7 @@ fn main() {
     let mut flex_net = config.init(&device);
     let mut flex_optim = adam();
     let x1 = x.clone().slice(0..1);
-    let flex = time(3, || {
+    let flex = time(table::runs(3), || {
         let loss = (flex_net.forward(x1.clone()) * g.clone()).sum();
         let grads = GradientsParams::from_grads(loss.backward(), &flex_net);
         flex_net = flex_optim.step(1e-3, flex_net.clone(), grads);
@@ -132,14 +132,17 @@ fn main() {
     // 60 s city drive (seed 31, never trained on), read back from its bag.
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = tempfile::tempdir().unwrap();
-    let bags = SimConfig { seed: 31, duration: 60.0, drivers: 1, ..Default::default() }.run(dir.path(), &|| {}).unwrap();
+    // Quick mode: the shortest drive with a 15 m demonstration ahead of some frames, one batch.
+    let (duration, most_batches) = if table::quick() { (24.0, 1) } else { (60.0, usize::MAX) };
+    let bags = SimConfig { seed: 31, duration, drivers: 1, ..Default::default() }.run(dir.path(), &|| {}).unwrap();
     let drive = DatasetConfig { frame_stride: 5, ..Default::default() }.load_drive(&bags[0]).unwrap();
     let inference = irl_costmap::device().autodiff();
     let mut model = CostModel::load(&root.join("models/city_pretrained.safetensors"), &inference).unwrap();
     let train = TrainConfig::default();
     let mut optim = adam();
     let samples: Vec<&Sample> = drive.samples.iter().collect();
-    let batches: Vec<&[&Sample]> = samples.chunks(batch).filter(|b| b.len() == batch).collect();
+    let batches: Vec<&[&Sample]> = samples.chunks(batch).filter(|b| b.len() == batch).take(most_batches).collect();
+    assert!(!batches.is_empty(), "a drive of {duration} s gave {} samples", samples.len());
     let start = Instant::now();
     for b in &batches {
         let (net, _) = irl_costmap::learn::train::medirl_step(&model, &mut optim, b, &train).unwrap();

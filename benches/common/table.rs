@@ -26,6 +26,21 @@ pub fn figure(what: &str, value: &str) {
     println!("| {what} | {value} | | |");
 }
 
+/// `BENCH_QUICK=1`: every benchmark once at its smallest, as CI runs them (a panic fails CI;
+/// no time is judged, and the numbers mean nothing).
+pub fn quick() -> bool {
+    std::env::var_os("BENCH_QUICK").is_some_and(|v| v != "0")
+}
+
+/// `full` repetitions, or one in quick mode.
+pub fn runs(full: usize) -> usize {
+    if quick() {
+        1
+    } else {
+        full
+    }
+}
+
 pub fn secs(s: f64) -> std::time::Duration {
     std::time::Duration::from_secs_f64(s)
 }
