@@ -967,4 +967,20 @@ mod tests {
         assert_eq!(roc_auc(&[0.5, 0.5], &[true, false]), Some(0.5));
         assert_eq!(roc_auc(&[0.5], &[true]), None);
     }
+
+    #[test]
+    fn auc_of_hand_worked_cases_with_ties() {
+        // ROC: positives 0.9 and 0.7 against negatives 0.7, 0.3, 0.7. 0.9 beats all three; 0.7
+        // beats 0.3 and ties twice (half each): (3 + 2) / 6.
+        let auc = roc_auc(&[0.9, 0.7, 0.7, 0.3, 0.7], &[true, true, false, false, false]).unwrap();
+        assert!((auc - 5.0 / 6.0).abs() < 1e-6, "{auc}");
+        // PR: positives 0.9, 0.6, 0.6 against negatives 0.6, 0.2. One point per distinct score:
+        // at 0.9 precision 1 at recall 1/3; at 0.6 the three tied cells enter together, 3 of 4
+        // (recall 1); at 0.2 3 of 5. Average precision 1/3 x 1 + 2/3 x 3/4 + 0 x 3/5.
+        let curve = pr_curve(&[0.9, 0.6, 0.6], &[0.6, 0.2]);
+        let points: Vec<(f32, f32, f32)> = curve.iter().map(|p| (p.threshold, p.precision, p.recall)).collect();
+        assert_eq!(points, [(0.9, 1.0, 1.0 / 3.0), (0.6, 0.75, 1.0), (0.2, 0.6, 1.0)]);
+        assert!((pr_auc(&curve) - 5.0 / 6.0).abs() < 1e-6);
+        assert_eq!(precision_at_recall(&curve, 0.9), 0.75, "the best precision at full recall");
+    }
 }

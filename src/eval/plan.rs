@@ -457,6 +457,8 @@ mod tests {
         assert_eq!(contact.cells, 5);
         assert_eq!(contact.depth_m, 0.75, "the middle of 5 cells is 3 from the free ones");
         assert!(contact.touches() && contact.deep());
+        // Two cells of 0.25 m into the lethal region (0.5 m) is still the truth's 0.45 m rim.
+        assert!(!Contact { cells: 2, depth_m: 0.5 }.deep());
         assert_eq!(judged.driven, Some(contact), "the driver took the same line");
         assert!(judged.length_ratio.unwrap() < 1.0, "shorter than the truth's way around");
         assert_eq!(judged.mhd_m, Some(0.0));

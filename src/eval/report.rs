@@ -699,7 +699,7 @@ fn pool_metrics(all: &[&ModelReport]) -> EvalReport {
         c.precision_at_90_recall = mean(all.iter().map(|r| r.metrics.classification[k].precision_at_90_recall).collect());
         c.negatives = all.iter().map(|r| r.metrics.classification[k].negatives).sum();
     }
-    metrics.n_collision_trajectories = metrics.classification[0].negatives;
+    metrics.n_collision_trajectories = metrics.classification.first().map_or(0, |c| c.negatives);
     metrics.n_sampled_paths = all.iter().map(|r| r.metrics.n_sampled_paths).sum();
     metrics.cost_spread = all
         .iter()
@@ -898,6 +898,68 @@ mod tests {
             "demo_plans": plans,
         }))
         .expect("a report")
+    }
+
+    #[test]
+    fn pooling_weights_each_seed_by_its_demonstrations_and_cells_and_pairs_the_union() {
+        // Two seeds of two models: 2 and 3 demonstrations, 10 and 30 steps; model b costs every
+        // demonstration exactly 1 nat more than a. Corner cells 100 and 300.
+        let seed = |nll: Vec<f32>, per_step: f32, lethal_share: f32, cells: usize| {
+            let mut m = report_of("a", Vec::new());
+            m.nll_per_trajectory = nll.iter().sum::<f32>() / nll.len() as f32;
+            m.nll_per_step = per_step;
+            m.n_demos = nll.len();
+            m.demo_mhd = vec![0.5; nll.len()];
+            m.demo_nll = nll;
+            let corner = CornerCost {
+                case: "grass".into(),
+                lethal: true,
+                mean_cost: Some(lethal_share),
+                lethal_share: Some(lethal_share),
+                mean_published: Some(100.0 * lethal_share),
+                cells,
+                lethal_share_inside: None,
+                cells_inside: 0,
+                arcs: cells / 10,
+                arcs_barred: Some(lethal_share),
+            };
+            // Every case, as a report has them, with the same numbers.
+            let corner_cases = CornerCase::ALL.iter().map(|c| CornerCost { case: c.name().into(), ..corner.clone() }).collect();
+            ModelReport { metrics: m, corner_cases }
+        };
+        let plus_one = |r: &ModelReport| {
+            let mut b = r.clone();
+            b.metrics.model = "b".into();
+            b.metrics.demo_nll.iter_mut().for_each(|v| *v += 1.0);
+            b
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let seeds = [seed(vec![1.0, 2.0], 0.3, 0.2, 100), seed(vec![4.0, 5.0, 6.0], 0.5, 0.6, 300)];
+        let dirs: Vec<std::path::PathBuf> = seeds
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let d = dir.path().join(format!("s{i}"));
+                std::fs::create_dir_all(&d).unwrap();
+                let report = Report { models: vec![a.clone(), plus_one(a)], differences: Vec::new(), drives: Vec::new() };
+                std::fs::write(d.join("report.json"), serde_json::to_string(&report).unwrap()).unwrap();
+                d
+            })
+            .collect();
+        let pooled = pool(&dirs, &dir.path().join("pooled")).unwrap();
+        let a = &pooled.models[0];
+        assert_eq!(a.metrics.n_demos, 5);
+        assert!((a.metrics.nll_per_trajectory - 18.0 / 5.0).abs() < 1e-6, "by demonstration, not the seeds' mean 3.25");
+        assert!((a.metrics.nll_per_step - 18.0 / 40.0).abs() < 1e-6, "over all 40 steps");
+        let grass = a.corner_cases.iter().find(|c| c.case == "grass").unwrap();
+        assert_eq!((grass.cells, grass.arcs), (400, 40));
+        assert!((grass.lethal_share.unwrap() - 0.5).abs() < 1e-6, "(0.2 x 100 + 0.6 x 300) / 400");
+        assert!((grass.arcs_barred.unwrap() - 0.5).abs() < 1e-6, "weighted by arcs");
+        // b - a is exactly 1 on every demonstration of both seeds: the interval is [1, 1].
+        let d = &pooled.differences[0];
+        assert_eq!((d.a.as_str(), d.b.as_str()), ("b", "a"));
+        assert_eq!((d.nll.mean, d.nll.lo, d.nll.hi), (1.0, 1.0, 1.0));
+        assert_eq!((d.mhd_m.mean, d.mhd_m.lo, d.mhd_m.hi), (0.0, 0.0, 0.0));
     }
 
     #[test]
