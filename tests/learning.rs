@@ -4,7 +4,7 @@
 
 use irl_costmap::bag::{BagWriter, Qos};
 use irl_costmap::grid::{channel, CHANNELS};
-use irl_costmap::learn::dataset::{DatasetConfig, DatasetError, Split};
+use irl_costmap::learn::dataset::{DatasetConfig, DatasetError, SampleSet, Split, Subset};
 use irl_costmap::learn::train::{train, EpochReport, Mode, Progress, RunFiles, TrainConfig};
 use irl_costmap::model::{CostModel, ModelError};
 use irl_costmap::msgs::rosgraph_msgs::Clock;
@@ -97,6 +97,13 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
             outcome.best_val_nll,
             outcome.prior_val_nll
         );
+        // MEDIRL itself lowered it, from random weights or from the prior's regression.
+        assert!(
+            outcome.best_val_nll < outcome.medirl_start_val_nll,
+            "{name}: best val NLL {} vs MEDIRL's start {}",
+            outcome.best_val_nll,
+            outcome.medirl_start_val_nll
+        );
     }
     // The validation NLL that MEDIRL starts from: pretrained weights vs. random ones (a single
     // random start varies a lot, so against the mean of several).
@@ -113,6 +120,7 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     let model = CostModel::load(&dir.path().join("pretrained.safetensors"), &irl_costmap::device()).unwrap();
     assert_eq!(model.header.training.mode, "pretrained");
     assert_eq!(model.header.training.best_val_nll, Some(pretrained.best_val_nll));
+    assert_eq!(model.header.training.samples, Some(split().1.train.iter().map(|d| d.samples.len()).sum()));
     // The lethal threshold is calibrated: at least `threshold_recall` of the training
     // demonstrations lie wholly below it beyond the node's footprint (never lethal), their
     // costs less the range offsets, and it sits just above the costliest such cell of the last
@@ -331,6 +339,25 @@ fn every_epoch_s_model_is_kept_calibrated_on_request() {
         assert_eq!(header.training.threshold_recall, Some(config.threshold_recall), "calibrated");
         assert!(header.free_level > 0.0 && header.threshold > header.free_level, "{} {}", header.free_level, header.threshold);
     }
+}
+
+#[test]
+fn a_random_subset_of_the_training_samples_is_drawn_by_the_seed_and_recorded() {
+    let (_, split, dataset) = split();
+    let demos = |set: &Subset| (0..set.len()).map(|i| set.get(i).unwrap().demo.clone()).collect::<Vec<_>>();
+    let (a, again, other) = (Subset::random(&split.train, 6, 1), Subset::random(&split.train, 6, 1), Subset::random(&split.train, 6, 2));
+    assert_eq!(a.len(), 6);
+    assert_eq!(demos(&a), demos(&again), "the seed decides");
+    assert_ne!(demos(&a), demos(&other));
+    let all: Vec<Vec<usize>> = Split::samples(&split.train).map(|s| s.demo.clone()).collect();
+    assert!(demos(&a).iter().all(|d| all.contains(d)), "samples of the set");
+    assert_eq!(Subset::random(&split.train, 10_000, 1).len(), all.len(), "at most the whole set");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("six.safetensors");
+    let config = TrainConfig { mode: Mode::Scratch, epochs: 1, dataset: dataset.clone(), ..Default::default() };
+    let _turn = INIT.lock().unwrap_or_else(|e| e.into_inner());
+    train(&config, &a, &split.val, &RunFiles::to(&out), &irl_costmap::device().autodiff(), &mut Quiet).unwrap();
+    assert_eq!(CostModel::load(&out, &irl_costmap::device()).unwrap().header.training.samples, Some(6));
 }
 
 #[test]

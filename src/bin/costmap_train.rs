@@ -6,7 +6,7 @@ use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
 use irl_costmap::eval::metrics::EvalConfig;
 use irl_costmap::grid::AccumulationConfig;
-use irl_costmap::learn::dataset::{DatasetConfig, SampleCache, Split};
+use irl_costmap::learn::dataset::{DatasetConfig, SampleCache, SampleSet, Split, Subset};
 use irl_costmap::learn::train::{Mode, PretrainCells, RunFiles, TrainConfig};
 use irl_costmap::params::set_from_flag;
 use irl_costmap::pipeline::CostFunction;
@@ -131,6 +131,10 @@ struct TrainArgs {
     /// Every n-th grid frame becomes a sample.
     #[arg(long)]
     frame_stride: Option<usize>,
+    /// Train on at most N of the training samples, drawn at random with the seed (validation
+    /// keeps all of its own): a learning curve's smaller sets from one set of drives.
+    #[arg(long, value_name = "N")]
+    max_samples: Option<usize>,
     /// Continue from the checkpoint beside --out.
     #[arg(long)]
     resume: bool,
@@ -364,6 +368,24 @@ struct SplitArgs {
     test_fraction: Option<f32>,
 }
 
+/// Trains on `train`, or on `max_samples` of its samples drawn with the configured seed.
+fn train_on(
+    config: &TrainConfig,
+    train: &dyn SampleSet,
+    max_samples: Option<usize>,
+    val: &dyn SampleSet,
+    files: &RunFiles,
+    device: &burn::tensor::Device,
+    bars: &mut irl_costmap::progress::EpochBars,
+) -> anyhow::Result<irl_costmap::learn::train::TrainOutcome> {
+    let subset = max_samples.map(|n| Subset::random(train, n, config.seed));
+    if let Some(subset) = &subset {
+        eprintln!("training on {} of the {} training samples (--max-samples, seed {})", subset.len(), train.len(), config.seed);
+    }
+    let train: &dyn SampleSet = subset.as_ref().map_or(train, |s| s as &dyn SampleSet);
+    Ok(irl_costmap::learn::train::train(config, train, val, files, device, bars)?)
+}
+
 fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let mut config = args.params.load()?;
     set_from_flag(&mut config.mode, args.mode);
@@ -402,7 +424,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             test_bags.len()
         );
         eprintln!("{held_out}");
-        irl_costmap::learn::train::train(&config, &train, &val, &files, &device, &mut bars)?
+        train_on(&config, &train, args.max_samples, &val, &files, &device, &mut bars)?
     } else {
         let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
         let train = SampleCache::open_all(&cache_dir, &train_bags, &config.dataset)?;
@@ -417,7 +439,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             cache_dir.display()
         );
         eprintln!("{held_out}");
-        irl_costmap::learn::train::train(&config, &train, &val, &files, &device, &mut bars)?
+        train_on(&config, &train, args.max_samples, &val, &files, &device, &mut bars)?
     };
     println!(
         "best validation NLL {:.3} per demonstration (MEDIRL started at {:.3}; manual prior {:.3}), {} mode -> {}",

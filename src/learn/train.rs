@@ -478,6 +478,7 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
             mode: config.mode.name().into(),
             pretrain_cells: (config.mode == Mode::Pretrained).then(|| config.pretrain_cells.name().into()),
             seed: config.seed,
+            samples: Some(train.len()),
             ranking: (config.mode != Mode::Supervised && config.ranking.weight > 0.0).then_some(config.ranking),
             ..Default::default()
         },

@@ -439,6 +439,9 @@ pub struct TrainingRecord {
     pub epochs: usize,
     pub best_val_nll: Option<f32>,
     pub seed: u64,
+    /// How many training samples it was trained on; absent in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub samples: Option<usize>,
     /// The share of the training demonstrations the lethal threshold lies above
     /// (`threshold_recall`); absent for a fixed threshold and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -176,6 +176,33 @@ pub trait SampleSet: Sync {
     }
 }
 
+/// At most `n` samples of a set, drawn at random without replacement (seeded), in the set's
+/// order: the smaller training sets of a learning curve, from one set's caches.
+pub struct Subset<'a> {
+    set: &'a dyn SampleSet,
+    indices: Vec<usize>,
+}
+
+impl<'a> Subset<'a> {
+    pub fn random(set: &'a dyn SampleSet, n: usize, seed: u64) -> Subset<'a> {
+        let mut indices: Vec<usize> = (0..set.len()).collect();
+        indices.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+        indices.truncate(n);
+        indices.sort_unstable();
+        Subset { set, indices }
+    }
+}
+
+impl SampleSet for Subset<'_> {
+    fn len(&self) -> usize {
+        self.indices.len()
+    }
+
+    fn get(&self, i: usize) -> Result<Cow<'_, Sample>, DatasetError> {
+        self.set.get(self.indices[i])
+    }
+}
+
 /// The drive holding sample `i` of the concatenation of `parts`, and its index there.
 fn locate<T>(parts: &[T], len: impl Fn(&T) -> usize, mut i: usize) -> (&T, usize) {
     for part in parts {
