@@ -4,6 +4,7 @@
 use anyhow::Context;
 use clap::{Parser, Subcommand};
 use irl_costmap::bag::BagReader;
+use irl_costmap::eval::curve::{write_curve, CurvePoint};
 use irl_costmap::eval::metrics::EvalConfig;
 use irl_costmap::grid::AccumulationConfig;
 use irl_costmap::learn::dataset::{DatasetConfig, SampleCache, SampleSet, Split, Subset};
@@ -44,6 +45,16 @@ enum Command {
         #[arg(long, num_args = 1.., required = true)]
         reports: Vec<PathBuf>,
         /// Folder for pooled.md and pooled.json.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// The learning curve: the reports of the same models trained on more and more samples
+    /// as curve.md (the numbers and every difference's interval per size) and curve.png.
+    Curve {
+        /// SAMPLES=FILE: a report.json or pooled.json of models trained on SAMPLES samples.
+        #[arg(long = "point", num_args = 1.., required = true, value_parser = parse_point)]
+        points: Vec<(usize, PathBuf)>,
+        /// Folder for curve.md and curve.png.
         #[arg(long)]
         out: PathBuf,
     },
@@ -462,6 +473,12 @@ fn main() -> ExitCode {
     }
 }
 
+/// A learning-curve point, `SAMPLES=FILE`.
+fn parse_point(text: &str) -> Result<(usize, PathBuf), String> {
+    let (n, path) = text.split_once('=').ok_or_else(|| format!("{text:?}: expected SAMPLES=FILE"))?;
+    Ok((n.parse().map_err(|e| format!("{n:?}: {e}"))?, PathBuf::from(path)))
+}
+
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Train(args) => run_train(args)?,
@@ -471,6 +488,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Pool { reports, out } => {
             irl_costmap::eval::report::pool(&reports, &out)?;
             let md = out.join("pooled.md");
+            print!("{}", std::fs::read_to_string(&md).with_context(|| md.display().to_string())?);
+        }
+        Command::Curve { points, out } => {
+            let mut points = points.iter().map(|(n, path)| CurvePoint::read(*n, path)).collect::<Result<Vec<_>, _>>()?;
+            write_curve(&mut points, &out)?;
+            let md = out.join("curve.md");
             print!("{}", std::fs::read_to_string(&md).with_context(|| md.display().to_string())?);
         }
         Command::Bags { command: BagsCommand::Info { bag } } => {

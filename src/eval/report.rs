@@ -154,7 +154,7 @@ pub enum ReportError {
     Write { path: std::path::PathBuf, why: String },
 }
 
-static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+pub(crate) static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// The error of writing `path`.
 fn write_error(path: &Path, why: impl std::fmt::Display) -> ReportError {
@@ -424,7 +424,7 @@ fn markdown(report: &Report, samples: usize) -> String {
 }
 
 /// An interval as the tables show it, marked where it includes 0.
-fn show_interval(i: &Interval, places: usize) -> String {
+pub(crate) fn show_interval(i: &Interval, places: usize) -> String {
     let open = if i.excludes_zero() { "" } else { " (includes 0)" };
     format!("{:+.places$} [{:+.places$}, {:+.places$}]{open}", i.mean, i.lo, i.hi)
 }
@@ -881,14 +881,14 @@ fn pr_plot(reports: &[ModelReport], path: &Path) -> Result<(), String> {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::grid::{channel, FeatureGrid, GridSpec};
     use crate::msgs::nav_msgs::OccupancyGrid;
     use crate::msgs::std_msgs::Header;
 
     /// A report of `plans` alone, the other numbers empty.
-    fn report_of(model: &str, plans: Vec<DemoPlan>) -> EvalReport {
+    pub(crate) fn report_of(model: &str, plans: Vec<DemoPlan>) -> EvalReport {
         let n = plans.len();
         serde_json::from_value(serde_json::json!({
             "model": model, "nll_per_trajectory": 0.0, "nll_per_step": 0.0, "mhd_m": 0.0, "pr_auc": 0.0,

@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The learning curve (issue #50): scratch against pretrained at 100, 300, 1,000 and 3,000
+# training samples, two training seeds each, on the drives of one simulator seed made as the
+# paper table makes them (scripts/seed_drives.sh) with 180 s city drives: about 3,100 training
+# samples, so that the smaller sets are random subsets of one set of sample caches
+# (`--max-samples`, drawn with the training seed). Validation drives (early stopping,
+# calibration) and the held-out city and corner drives are the paper table's. Each size gets
+# max(12, 12,000 / N) MEDIRL epochs at most (patience 8): every set is offered at least 12,000
+# sample steps, the small ones to convergence. Per size and training seed one `report` on the
+# held-out city and corner drives together (the models named alike in every folder), pooled
+# over the two training seeds: the paired intervals then resample the same held-out
+# demonstrations twice, once per training seed, so they carry the seeds' spread but are
+# narrower than two independent test sets would give. Then `costmap_train curve`.
+# SEED=11 picks the simulator seed, SIZES="100 300" and TRAIN_SEEDS="1 2" the points;
+# CITY_SECONDS=180 the training drives. A finished model is kept: rerunning resumes.
+# Results: out/curve/n<N>/t<seed>/report, out/curve/n<N>/pooled, and the curve in
+# out/curve/curve (curve.md, curve.png).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+source scripts/seed_drives.sh
+cargo build --release --bin costmap_sim --bin costmap_train
+bin=$PWD/target/release
+out=out/curve
+sizes=${SIZES:-100 300 1000 3000}
+train_seeds=${TRAIN_SEEDS:-1 2}
+drives=$out/drives
+start=$(date +%s)
+[ -d $drives/corners ] || BIN=$bin simulate_seed $drives "${SEED:-11}" "${CITY_SECONDS:-180}"
+points=()
+for n in $sizes; do
+  epochs=$(( 12000 / n > 12 ? 12000 / n : 12 ))
+  for t in $train_seeds; do
+    d=$out/n$n/t$t
+    mkdir -p $d
+    for mode in scratch pretrained; do
+      [ -f $d/$mode.safetensors ] || $bin/costmap_train train --mode $mode --bags $drives/train --val-bags $drives/val \
+        --test-fraction 0 --cache $drives/samples --out $d/$mode.safetensors --max-samples $n --seed $t \
+        --epochs $epochs --pretrain-epochs 2
+    done
+    [ -f $d/report/report.json ] || (cd $d && $bin/costmap_train report --split all --models manual,scratch.safetensors,pretrained.safetensors \
+      --bags ../../drives/city ../../drives/corners --out report > /dev/null)
+  done
+  $bin/costmap_train pool --reports $(for t in $train_seeds; do echo $out/n$n/t$t/report; done) --out $out/n$n/pooled > /dev/null
+  points+=("$n=$out/n$n/pooled/pooled.json")
+  echo "$n samples done at $(( $(date +%s) - start )) s"
+done
+$bin/costmap_train curve --point "${points[@]}" --out $out/curve
+echo "done in $(( $(date +%s) - start )) s"
