@@ -35,8 +35,11 @@ impl CurvePoint {
     }
 }
 
-/// The numbers the curve follows, with how it names them.
-const METRICS: [(&str, fn(&EvalReport) -> Option<f32>); 5] = [
+/// A number the curve follows: its name and how a report gives it.
+type Metric = (&'static str, fn(&EvalReport) -> Option<f32>);
+
+/// The numbers the curve follows.
+const METRICS: [Metric; 5] = [
     ("NLL / trajectory", |m| Some(m.nll_per_trajectory)),
     ("MHD (m)", |m| Some(m.mhd_m)),
     ("GT ROC AUC inside", |m| m.gt_roc_auc_inside),

@@ -216,14 +216,15 @@ pub fn report(entries: &[Entry], drives: &[Drive], eval: &EvalConfig, out: &Path
 const PICTURED_SAMPLES: usize = 3;
 
 /// The samples a corner case's picture shows: those with most observed cells of the case, at
-/// least 20 samples (2 s of a drive) apart so that the rows differ.
+/// least 5 samples apart (5 s of a drive at the default frame stride) so that the rows differ;
+/// a held-out corner drive of 20 s has about 10.
 fn pictured_samples(samples: &[&Sample], case: CornerCase) -> Vec<usize> {
     let mut by_cells: Vec<(usize, usize)> =
         (0..samples.len()).map(|i| (case_cells(samples[i], case).count(), i)).filter(|&(cells, _)| cells > 0).collect();
     by_cells.sort_by(|a, b| b.0.cmp(&a.0).then(a.1.cmp(&b.1)));
     let mut chosen: Vec<usize> = Vec::new();
     for (_, i) in by_cells {
-        if chosen.len() < PICTURED_SAMPLES && chosen.iter().all(|&j| i.abs_diff(j) >= 20) {
+        if chosen.len() < PICTURED_SAMPLES && chosen.iter().all(|&j| i.abs_diff(j) >= 5) {
             chosen.push(i);
         }
     }
