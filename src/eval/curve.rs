@@ -128,7 +128,13 @@ fn plot(points: &[CurvePoint], path: &Path) -> Result<(), String> {
                 .y_label_area_size(56)
                 .build_cartesian_2d((lo * 0.8..hi * 1.25).log_scale(), y0 - pad..y1 + pad)
                 .map_err(|e| e.to_string())?;
-            chart.configure_mesh().x_desc("training samples").label_style(("sans-serif", 13)).draw().map_err(|e| e.to_string())?;
+            chart
+                .configure_mesh()
+                .x_desc("training samples")
+                .x_label_formatter(&|x| format!("{x:.0}"))
+                .label_style(("sans-serif", 13))
+                .draw()
+                .map_err(|e| e.to_string())?;
             for (k, line) in series.into_iter().enumerate() {
                 let color = Palette99::pick(k).to_rgba();
                 chart
