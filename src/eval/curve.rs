@@ -4,7 +4,8 @@
 //! contact with the truly lethal region against the training samples.
 
 use crate::eval::metrics::EvalReport;
-use crate::eval::report::{show_interval, Report, FONT};
+use crate::eval::plot;
+use crate::eval::report::{show_interval, Report};
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -60,7 +61,7 @@ pub fn write_curve(points: &mut [CurvePoint], out: &Path) -> Result<(), CurveErr
     let md = out.join("curve.md");
     std::fs::write(&md, markdown(points)).map_err(|e| write(&md, e.to_string()))?;
     let png = out.join("curve.png");
-    plot(points, &png).map_err(|e| write(&png, e))
+    draw_curve(points, &png).map_err(|e| write(&png, e))
 }
 
 fn markdown(points: &[CurvePoint]) -> String {
@@ -100,15 +101,10 @@ fn markdown(points: &[CurvePoint]) -> String {
 
 /// Four panels (NLL, MHD, ROC AUC, plans touching) against the training samples on a log
 /// axis, a line per model.
-fn plot(points: &[CurvePoint], path: &Path) -> Result<(), String> {
-    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    let (w, h) = (1000u32, 760u32);
-    let mut pixels = vec![0u8; (w * h * 3) as usize];
+fn draw_curve(points: &[CurvePoint], path: &Path) -> Result<(), String> {
     let models: Vec<String> = points.first().map_or(Vec::new(), |p| p.report.models.iter().map(|m| m.metrics.model.clone()).collect());
     let (lo, hi) = (points.first().map_or(1, |p| p.samples) as f32, points.last().map_or(10, |p| p.samples) as f32);
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+    plot::save_png(path, (1000, 760), |root| {
         for (panel, (name, of)) in root.split_evenly((2, 2)).iter().zip(METRICS) {
             let series: Vec<Vec<(f32, f32)>> = (0..models.len())
                 .map(|k| points.iter().filter_map(|p| of(&p.report.models[k].metrics).map(|v| (p.samples as f32, v))).collect())
@@ -136,26 +132,12 @@ fn plot(points: &[CurvePoint], path: &Path) -> Result<(), String> {
                 .draw()
                 .map_err(|e| e.to_string())?;
             for (k, line) in series.into_iter().enumerate() {
-                let color = Palette99::pick(k).to_rgba();
-                chart
-                    .draw_series(LineSeries::new(line.clone(), color.stroke_width(2)))
-                    .map_err(|e| e.to_string())?
-                    .label(models[k].clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2)));
-                chart.draw_series(line.iter().map(|&p| Circle::new(p, 3, color.filled()))).map_err(|e| e.to_string())?;
+                plot::labelled_line(&mut chart, k, models[k].clone(), line.clone(), &line)?;
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .label_font(("sans-serif", 12))
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK)
-                .draw()
-                .map_err(|e| e.to_string())?;
+            plot::legend(&mut chart, SeriesLabelPosition::UpperRight, 12)?;
         }
-        root.present().map_err(|e| e.to_string())?;
-    }
-    image::RgbImage::from_raw(w, h, pixels).expect("buffer of w x h x 3").save(path).map_err(|e| e.to_string())
+        Ok(())
+    })
 }
 
 #[cfg(test)]

@@ -9,6 +9,7 @@ use crate::eval::metrics::{
     EvalReport, Interval, Published, Spread, CLEARANCE_BANDS_M, CLEAR_OF_LETHAL_M, DEPTH_BANDS_M, OBSERVATION_GROUPS,
 };
 use crate::eval::plan::{self, DemoPlan};
+use crate::eval::plot;
 use crate::eval::viz;
 use crate::learn::dataset::{Drive, Sample, Split};
 use crate::learn::mdp::MdpConfig;
@@ -153,8 +154,6 @@ pub enum ReportError {
     #[error("{path}: {why}")]
     Write { path: std::path::PathBuf, why: String },
 }
-
-pub(crate) static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 
 /// The error of writing `path`.
 fn write_error(path: &Path, why: impl std::fmt::Display) -> ReportError {
@@ -842,13 +841,8 @@ fn mean_of(values: &[f32]) -> f32 {
 }
 
 fn pr_plot(reports: &[ModelReport], path: &Path) -> Result<(), String> {
-    let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
-    let (w, h) = (720u32, 540u32);
-    let mut pixels = vec![0u8; (w * h * 3) as usize];
-    {
-        let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
-        let mut chart = ChartBuilder::on(&root)
+    plot::save_png(path, (720, 540), |root| {
+        let mut chart = ChartBuilder::on(root)
             .caption("Trajectory classification (positive: traversable)", ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(44)
@@ -857,28 +851,13 @@ fn pr_plot(reports: &[ModelReport], path: &Path) -> Result<(), String> {
             .map_err(|e| e.to_string())?;
         chart.configure_mesh().x_desc("recall").y_desc("precision").label_style(("sans-serif", 15)).draw().map_err(|e| e.to_string())?;
         for (i, r) in reports.iter().enumerate() {
-            let color = Palette99::pick(i).to_rgba();
             let mut points: Vec<(f32, f32)> = vec![(0.0, r.metrics.pr_curve.first().map_or(1.0, |p| p.precision))];
             points.extend(r.metrics.pr_curve.iter().map(|p| (p.recall, p.precision)));
             let label = format!("{} (AUC {:.3})", r.metrics.model, r.metrics.pr_auc);
-            chart
-                .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
-                .map_err(|e| e.to_string())?
-                .label(label)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-            chart.draw_series(points.iter().skip(1).map(|&p| Circle::new(p, 3, color.filled()))).map_err(|e| e.to_string())?;
+            plot::labelled_line(&mut chart, i, label, points.clone(), &points[1..])?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerLeft)
-            .label_font(("sans-serif", 15))
-            .background_style(WHITE.mix(0.8))
-            .border_style(BLACK)
-            .draw()
-            .map_err(|e| e.to_string())?;
-        root.present().map_err(|e| e.to_string())?;
-    }
-    image::RgbImage::from_raw(w, h, pixels).expect("buffer of w x h x 3").save(path).map_err(|e| e.to_string())
+        plot::legend(&mut chart, SeriesLabelPosition::LowerLeft, 15)
+    })
 }
 
 #[cfg(test)]
