@@ -17,7 +17,10 @@
 # would use any budget, and its whole-grid regression is the costliest training.
 # SEEDS="21" runs one seed; CITY_SECONDS=40 shortens the training city drives (100 s); TRAIN_PARAMS=FILE trains with that parameter file instead of
 # params/train.yaml (the manual row and the reports keep the defaults).
-# Results in out/eval/: s<seed>/report_{city,corners}, pooled_*. A seed's bags and sample caches
+# Results in out/eval/: s<seed>/report_{city,corners}, pooled_*. A seed whose reports exist and
+# whose settings (s<seed>/settings: CITY_SECONDS, TRAIN_PARAMS; s<seed>/commit says which code made it) match is kept, so an
+# interrupted run resumes and SEEDS="21 31" adds seeds beside an earlier seed 11; a seed with
+# other settings is made again. A seed's bags and sample caches
 # take about 8 GB (its training drives 5.8 GB): the three seeds need about 25 GB of free disk.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,11 +28,17 @@ source scripts/seed_drives.sh
 cargo build --release --bin costmap_sim --bin costmap_train
 bin=target/release
 out=out/eval
-rm -rf "$out"
 start=$(date +%s)
 seeds=${SEEDS:-11 21 31}
+settings="city_seconds=${CITY_SECONDS:-100} train_params=${TRAIN_PARAMS:-}"
 for seed in $seeds; do
   s=$out/s$seed
+  if [ -d $s/report_city ] && [ -d $s/report_corners ] && [ "$(cat $s/settings 2>/dev/null)" = "$settings" ]; then
+    echo "seed $seed: kept (its reports exist with these settings)"
+    continue
+  fi
+  rm -rf "$s"
+  mkdir -p "$s"
   simulate_seed $s $seed "${CITY_SECONDS:-100}"
   # One sample cache for the seed's models (the oracle reads the bags: the caches hold no truth).
   for mode in scratch pretrained supervised; do
@@ -41,6 +50,8 @@ for seed in $seeds; do
   models=manual,$s/scratch.safetensors,$s/pretrained.safetensors,$s/supervised.safetensors
   $bin/costmap_train report --split all --models $models --bags $s/city --out $s/report_city
   $bin/costmap_train report --split all --models $models --bags $s/corners --out $s/report_corners
+  echo "$settings" > $s/settings
+  git rev-parse --short HEAD > $s/commit
   echo "seed $seed done at $(( $(date +%s) - start )) s"
 done
 for set in city corners; do
