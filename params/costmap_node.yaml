@@ -13,7 +13,16 @@ irl_costmap:
       # /lidar/points (x, y, z, intensity), accumulated with nav_msgs/Odometry on /odom and gridded
       # in the node. Remap the topics with -r.
       kind: grid_map
-      # Height of the ground plane in a point cloud's frame (m), for point_cloud input.
+      # The vehicle frame (point_cloud input): each cloud is moved from its own frame into it (by
+      # input.sensor_pose, or /tf_static and /tf) before gridding, and the maps are published in it.
+      # Its z = 0 plane is the ground (a base_footprint-style frame), unless input.ground_z says
+      # otherwise.
+      base_frame: base_link
+      # Where the point clouds' frame sits in input.base_frame, whatever their frame id: x y z (m),
+      # roll pitch yaw (rad), as static_transform_publisher takes it. Absent: each cloud's frame is
+      # looked up on /tf_static and /tf; a cloud without a transform is dropped with a warning.
+      # sensor_pose: [0.4, 0.0, 1.9, 0.0, 0.0524, 3.1416]
+      # Height of the ground plane in input.base_frame (m), for point_cloud input.
       ground_z: 0.0
       accumulation:
         # Seconds of past lidar revolutions fused into each grid: point clouds are accumulated over

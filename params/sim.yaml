@@ -6,6 +6,7 @@ costmap_sim:
     duration: 60.0         # seconds of driving per driver
     drivers: 13            # one bag per driver, each with its own style
     points: false          # also record /lidar/points (PointCloud2, large)
+    # sensor_frame: lidar_link # record /lidar/points in this frame, the lidar's pose on /tf_static
     frame_rate: 10         # lidar grids per second (Hz)
     odom_rate: 50          # odometry and simulation steps per second (Hz)
     lethal_inflation: 0.45 # true lethal reach beyond an obstacle: half width + clearance (m)
@@ -23,7 +24,7 @@ costmap_sim:
       min_elevation_deg: -30.67
       max_elevation_deg: 10.67
       azimuth_steps: 1024  # firings per revolution
-      height: 1.8          # sensor height above the ground (m)
+      mount: [0.0, 0.0, 1.8, 0.0, 0.0, 0.0] # the sensor in base_link: x y z (m), roll pitch yaw (rad)
       max_range: 40.0      # m
       range_noise: 0.02    # std dev (m)
       intensity_noise: 0.05 # relative std dev

@@ -55,11 +55,16 @@ costmap_train:
       grid_topic: /lidar/grid
       points_topic: /lidar/points   # gridded in the trainer when a bag has no grid_topic
       odom_topic: /odom
+      tf_static_topic: /tf_static   # where the lidar sits on the vehicle (read with point clouds)
+      tf_topic: /tf
       truth_topic: /ground_truth/cost
       corner_cases_topic: /ground_truth/corner_cases
       demo_length: 15.0     # metres of future path that make a demonstration
       frame_stride: 10      # every n-th grid frame becomes a sample (1 s at 10 Hz)
-      ground_z: 0.0         # ground plane height in the point clouds' frame (m)
+      base_frame: base_link # the vehicle frame: point clouds are moved into it by the bag's transforms
+      # sensor_pose: [0.4, 0.0, 1.9, 0.0, 0.0524, 3.1416] # the clouds' frame in base_frame, x y z (m) roll
+                            # pitch yaw (rad), standing in for the bag's /tf_static
+      ground_z: 0.0         # ground plane height in the vehicle frame (m)
       accumulation:         # past revolutions fused into each grid with the odometry (docs/design.md section 2):
         window: 2.0         # seconds; what the bags' grids hold (costmap_sim's default), and how point
                             # clouds are accumulated; recorded in the model file

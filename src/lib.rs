@@ -23,7 +23,8 @@
 //! - [`eval`]: metrics, the comparison of models, pictures.
 //!
 //! Shared by both: [`params`] (ROS 2 parameter files into typed configs, and the ranges their
-//! values keep), [`topics`], [`pose`], [`progress`].
+//! values keep), [`topics`], [`pose`], [`tf`] (frames and the transforms between them),
+//! [`progress`].
 
 pub mod bag;
 pub mod eval;
@@ -39,6 +40,7 @@ pub mod pose;
 pub mod prior;
 pub mod progress;
 pub mod sim;
+pub mod tf;
 pub mod topics;
 
 /// The compute device for the network: with the `wgpu` feature the GPU wgpu picks (burn's

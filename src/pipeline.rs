@@ -10,7 +10,9 @@ use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::{cost, Costmap, CostmapMetaData};
 use crate::msgs::nav_msgs::{occupancy, MapMetaData, OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
+use crate::msgs::tf2_msgs::TFMessage;
 use crate::prior::PriorConfig;
+use crate::tf::{FramesConfig, TfError};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -301,6 +303,18 @@ pub enum FrameError {
     Model(#[from] ModelError),
 }
 
+impl FrameError {
+    /// The kind of problem, for throttling its warnings apart: a stream of clouds whose frame
+    /// has no transform must not hide another bad frame.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            FrameError::Accumulation(AccumulationError::Frame(_)) => "no_transform",
+            FrameError::Accumulation(AccumulationError::NoOdometry { .. }) => "no_odometry",
+            _ => "bad_frame",
+        }
+    }
+}
+
 /// What one input frame becomes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Output {
@@ -322,17 +336,19 @@ pub struct FeatureSource {
 }
 
 impl FeatureSource {
-    /// `ground_z`: the height of the ground plane in a point cloud's frame; `odom_tolerance`:
-    /// the most a cloud's stamp may be from the odometry that places it (s); `required`: the
-    /// channels a GridMap must carry ([`CostFunction::input_channels`]).
+    /// `frames`: how a point cloud's frame is placed in the vehicle frame; `ground_z`: the
+    /// height of the ground plane in the vehicle frame; `odom_tolerance`: the most a cloud's
+    /// stamp may be from the odometry (and a moving transform) that places it (s); `required`:
+    /// the channels a GridMap must carry ([`CostFunction::input_channels`]).
     pub fn new(
         grid: GridSpec,
         accumulation: AccumulationConfig,
+        frames: FramesConfig,
         ground_z: f32,
         odom_tolerance: f32,
         required: Vec<usize>,
     ) -> FeatureSource {
-        FeatureSource { grid, required, clouds: CloudAccumulator::new(accumulation, grid, ground_z, odom_tolerance) }
+        FeatureSource { grid, required, clouds: CloudAccumulator::new(accumulation, grid, frames, ground_z, odom_tolerance) }
     }
 
     pub fn accumulation(&self) -> AccumulationConfig {
@@ -342,6 +358,11 @@ impl FeatureSource {
     /// Where the vehicle was: point clouds are placed with it.
     pub fn odometry(&mut self, odom: &Odometry) {
         self.clouds.odometry(odom.header.stamp.as_nanos(), GroundPose::of_odometry(odom));
+    }
+
+    /// Where the sensors sit: a `/tf_static` (`is_static`) or `/tf` message.
+    pub fn transforms(&mut self, msg: &TFMessage, is_static: bool) -> Result<(), TfError> {
+        self.clouds.transforms(msg, is_static)
     }
 
     /// The lidar features of a frame, checked against the configured grid.
@@ -441,7 +462,7 @@ mod tests {
     }
 
     fn source() -> FeatureSource {
-        FeatureSource::new(SPEC, AccumulationConfig::default(), 0.0, 0.1, crate::grid::channel::ALL.to_vec())
+        FeatureSource::new(SPEC, AccumulationConfig::default(), FramesConfig::default(), 0.0, 0.1, crate::grid::channel::ALL.to_vec())
     }
 
     #[test]

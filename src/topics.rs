@@ -9,6 +9,10 @@ pub const POINTS: &str = "/lidar/points";
 /// The driven path, `nav_msgs/Odometry`: the demonstrations.
 pub const ODOM: &str = "/odom";
 pub const CLOCK: &str = "/clock";
+/// Where the sensors sit on the vehicle, `tf2_msgs/TFMessage` (transient local, as
+/// `robot_state_publisher` publishes it), and the transforms that move.
+pub const TF_STATIC: &str = "/tf_static";
+pub const TF: &str = "/tf";
 /// The world's true traversability per grid (simulator only, `nav_msgs/OccupancyGrid`).
 pub const TRUTH: &str = "/ground_truth/cost";
 /// Each cell's [`CornerCase`] code per grid (simulator only, `nav_msgs/OccupancyGrid`).

@@ -11,6 +11,7 @@ use irl_costmap::msgs::nav_msgs::*;
 use irl_costmap::msgs::rosgraph_msgs::Clock;
 use irl_costmap::msgs::sensor_msgs::*;
 use irl_costmap::msgs::std_msgs::*;
+use irl_costmap::msgs::tf2_msgs::TFMessage;
 use irl_costmap::msgs::RosMessage;
 use std::fmt::Debug;
 
@@ -78,6 +79,10 @@ fn multi_array() -> Float32MultiArray {
 }
 
 fn cases() -> Vec<Case> {
+    let transform = Transform {
+        translation: Vector3 { x: 0.4, y: 0.0, z: 1.9 },
+        rotation: Quaternion { x: 0.0, y: 0.02617695, z: 0.99965732, w: 0.0 },
+    };
     let time = Time { sec: 1_700_000_000, nanosec: 999_999_999 };
     let field = |name: &str, offset| PointField { name: name.into(), offset, datatype: PointField::FLOAT32, count: 1 };
     let key_value = KeyValue { key: "input rate (Hz)".into(), value: "10.0 ✓".into() };
@@ -108,6 +113,14 @@ fn cases() -> Vec<Case> {
         case(pose()),
         case(PoseStamped { header: header(8), pose: pose() }),
         case(PoseWithCovariance { pose: pose(), covariance: covariance(0.5) }),
+        case(transform),
+        case(TransformStamped { header: header(16), child_frame_id: "velodyne".into(), transform }),
+        case(TFMessage {
+            transforms: vec![
+                TransformStamped { header: header(16), child_frame_id: "velodyne".into(), transform },
+                TransformStamped { header: header(17), child_frame_id: "base_link".into(), transform: Transform::default() },
+            ],
+        }),
         case(Twist { linear: Vector3 { x: 2.0, y: 0.0, z: 0.0 }, angular: Vector3 { x: 0.0, y: 0.0, z: -0.3 } }),
         case(TwistWithCovariance { twist: Twist::default(), covariance: covariance(0.25) }),
         case(map_info.clone()),

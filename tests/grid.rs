@@ -243,3 +243,150 @@ fn corner_pose_is_the_occupancy_grid_origin() {
     assert_eq!(spec.center_of(100 * 200 + 103), (0.875, 0.125));
     assert_eq!(spec.distance_from_vehicle(100 * 200 + 103), 0.875f32.hypot(0.125));
 }
+
+/// A cloud laid out as a driver sends it: `fields` (name, offset, datatype), `point_step`,
+/// organised as `height` rows; each point written by `write` (the point, its index, its bytes).
+fn driver_cloud(
+    fields: &[(&str, u32, u8)],
+    point_step: u32,
+    height: u32,
+    points: &[[f32; 4]],
+    write: impl Fn([f32; 4], usize, &mut [u8]),
+) -> PointCloud2 {
+    let width = points.len() as u32 / height;
+    let mut data = vec![0u8; (point_step * width * height) as usize];
+    for (k, p) in points.iter().enumerate() {
+        write(*p, k, &mut data[k * point_step as usize..(k + 1) * point_step as usize]);
+    }
+    PointCloud2 {
+        header: header(),
+        height,
+        width,
+        fields: fields.iter().map(|&(name, offset, datatype)| PointField { name: name.into(), offset, datatype, count: 1 }).collect(),
+        is_bigendian: false,
+        point_step,
+        row_step: point_step * width,
+        data,
+        is_dense: false,
+    }
+}
+
+fn put(bytes: &mut [u8], offset: usize, value: &[u8]) {
+    bytes[offset..offset + value.len()].copy_from_slice(value);
+}
+
+#[test]
+fn clouds_laid_out_as_lidar_drivers_send_them_grid_as_the_plain_cloud() {
+    // Whole-number intensities, so that the integer layouts carry them exactly.
+    let valid: Vec<[f32; 4]> =
+        vec![[0.5, 0.5, 1.0, 10.0], [0.7, 0.2, 0.2, 20.0], [0.9, 0.9, 0.6, 30.0], [-1.5, 1.9, 0.3, 5.0], [1.2, -0.4, 0.1, 7.0]];
+    let plain = grid_points(&point_cloud(header(), &valid), SPEC, 0.0, 2.0).unwrap();
+    // Organised clouds keep a place for every beam and firing: the invalid returns are NaN
+    // (velodyne_pointcloud's organize_cloud) or all zero (ouster-ros).
+    let mut with_nan = valid.clone();
+    with_nan.insert(2, [f32::NAN, f32::NAN, f32::NAN, 0.0]);
+    let mut with_zero = valid.clone();
+    with_zero.insert(1, [0.0, 0.0, 0.0, 0.0]);
+    use PointField as F;
+    let layouts: Vec<(&str, PointCloud2)> = vec![
+        (
+            // velodyne_pointcloud's PointXYZIRT: x y z intensity float32, ring uint16 at 16, time
+            // float32 at 18 (packed, so unaligned), organised as 2 rings x 3 firings.
+            "velodyne XYZIRT, organised with NaN",
+            driver_cloud(
+                &[
+                    ("x", 0, F::FLOAT32),
+                    ("y", 4, F::FLOAT32),
+                    ("z", 8, F::FLOAT32),
+                    ("intensity", 12, F::FLOAT32),
+                    ("ring", 16, F::UINT16),
+                    ("time", 18, F::FLOAT32),
+                ],
+                22,
+                2,
+                &with_nan,
+                |[x, y, z, i], k, b| {
+                    for (o, v) in [(0, x), (4, y), (8, z), (12, i)] {
+                        put(b, o, &v.to_le_bytes());
+                    }
+                    put(b, 16, &(k as u16 % 2).to_le_bytes());
+                    put(b, 18, &(k as f32 * 1e-4).to_le_bytes());
+                },
+            ),
+        ),
+        (
+            // ouster-ros's original point: x y z float32, 4 bytes of padding, intensity float32
+            // at 16, t uint32, reflectivity and ring and ambient uint16, padding, range uint32
+            // at 32, a 48-byte step; 2 rows x 3 columns with a no-return as zeros.
+            "ouster, organised with a zero point",
+            driver_cloud(
+                &[
+                    ("x", 0, F::FLOAT32),
+                    ("y", 4, F::FLOAT32),
+                    ("z", 8, F::FLOAT32),
+                    ("intensity", 16, F::FLOAT32),
+                    ("t", 20, F::UINT32),
+                    ("reflectivity", 24, F::UINT16),
+                    ("ring", 26, F::UINT16),
+                    ("ambient", 28, F::UINT16),
+                    ("range", 32, F::UINT32),
+                ],
+                48,
+                2,
+                &with_zero,
+                |[x, y, z, i], k, b| {
+                    for (o, v) in [(0, x), (4, y), (8, z), (16, i)] {
+                        put(b, o, &v.to_le_bytes());
+                    }
+                    put(b, 20, &(k as u32 * 48_828).to_le_bytes());
+                    put(b, 24, &(i as u16 * 3).to_le_bytes());
+                    put(b, 32, &((x * x + y * y + z * z).sqrt() as u32 * 1000).to_le_bytes());
+                },
+            ),
+        ),
+        (
+            // Hesai's and RoboSense's: intensity uint8 after x y z, ring uint16, timestamp float64.
+            "uint8 intensity, float64 timestamp",
+            driver_cloud(
+                &[
+                    ("x", 0, F::FLOAT32),
+                    ("y", 4, F::FLOAT32),
+                    ("z", 8, F::FLOAT32),
+                    ("intensity", 12, F::UINT8),
+                    ("ring", 13, F::UINT16),
+                    ("timestamp", 15, F::FLOAT64),
+                ],
+                23,
+                1,
+                &valid,
+                |[x, y, z, i], k, b| {
+                    for (o, v) in [(0, x), (4, y), (8, z)] {
+                        put(b, o, &v.to_le_bytes());
+                    }
+                    b[12] = i as u8;
+                    put(b, 15, &(1.7e9 + k as f64 * 1e-5).to_le_bytes());
+                },
+            ),
+        ),
+        (
+            // Intensity as uint16 first, then the coordinates: field order is the message's.
+            "uint16 intensity first",
+            driver_cloud(
+                &[("intensity", 0, F::UINT16), ("x", 4, F::FLOAT32), ("y", 8, F::FLOAT32), ("z", 12, F::FLOAT32)],
+                16,
+                1,
+                &valid,
+                |[x, y, z, i], _, b| {
+                    put(b, 0, &(i as u16).to_le_bytes());
+                    for (o, v) in [(4, x), (8, y), (12, z)] {
+                        put(b, o, &v.to_le_bytes());
+                    }
+                },
+            ),
+        ),
+    ];
+    for (name, cloud) in layouts {
+        let grid = grid_points(&cloud, SPEC, 0.0, 2.0).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(grid, plain, "{name}");
+    }
+}

@@ -275,10 +275,16 @@ fn the_node_serves_a_cyclone_dds_peer() {
     }
     assert!(occupancy.iter().any(|&o| o as i8 == 100) && occupancy.iter().any(|&o| (1..98).contains(&(o as i8))));
 
-    // The point-cloud node grids clouds itself, drops one with a bad point step, goes on.
+    // The point-cloud node places the clouds by the peer's latched /tf_static (a lidar 0.4 m
+    // ahead, 1.9 m up, turned round), grids them itself, drops one whose frame has no transform
+    // (saying so) and one with a bad point step, and goes on.
+    assert!(
+        points_stderr.contains("no transform from `os_sensor` to `base_link` (transforms held: base_link <- velodyne (static))"),
+        "{points_stderr}"
+    );
     let points = &r["points"];
     assert_eq!(points["stamps"], serde_json::json!([[2000, 0], [2002, 0]]));
-    assert_eq!(points["first"]["frame_id"], "velodyne");
+    assert_eq!(points["first"]["frame_id"], "base_link", "the cloud came in the lidar's frame, the map is the vehicle's");
     let wall = points["first"]["data_hex"].as_str().unwrap();
     // The wall 5 m ahead (x = 5..5.2 m, y = -3..3 m): row 100 (y = 0.125 m), column 120.
     assert_eq!(&wall[2 * (100 * 200 + 120)..2 * (100 * 200 + 120) + 2], "64", "the wall is lethal (100)");

@@ -3,7 +3,7 @@
 use super::metadata::{BagMetadata, MetadataFile};
 use super::BagError;
 use crate::msgs::{self, RosMessage};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use std::fs::File;
 use std::io::{BufReader, Read};
@@ -97,8 +97,14 @@ impl BagReader {
                 count: 0,
                 first_time: u64::MAX,
                 last_time: 0,
+                frames: BTreeSet::new(),
             });
             entry.count += 1;
+            for frame in msg.frames() {
+                if entry.frames.len() < MAX_FRAMES_SHOWN {
+                    entry.frames.insert(frame);
+                }
+            }
             entry.first_time = entry.first_time.min(msg.log_time);
             entry.last_time = entry.last_time.max(msg.log_time);
             if msg.index % 256 == 0 {
@@ -136,6 +142,24 @@ impl BagMessage {
 
     pub fn file(&self) -> &Path {
         &self.file
+    }
+
+    /// The frames this message is stamped in: its header's (when its type starts with a
+    /// `std_msgs/Header`), or each `parent <- child` of a `tf2_msgs/TFMessage`; none when it
+    /// does not decode.
+    pub fn frames(&self) -> Vec<String> {
+        if self.type_name() == crate::msgs::tf2_msgs::TFMessage::TYPE_NAME {
+            let transforms = self.decode::<crate::msgs::tf2_msgs::TFMessage>().map(|m| m.transforms).unwrap_or_default();
+            return transforms.iter().map(|t| format!("{} <- {}", t.header.frame_id, t.child_frame_id)).collect();
+        }
+        let schema = self.channel.schema.as_ref().map(|s| String::from_utf8_lossy(&s.data)).unwrap_or_default();
+        let first_field = schema.lines().map(|l| l.split('#').next().unwrap_or("").trim()).find(|l| !l.is_empty());
+        if first_field.is_some_and(|l| l.split_whitespace().next() == Some("std_msgs/Header")) {
+            if let Ok((header, _)) = crate::msgs::decode_prefix::<crate::msgs::std_msgs::Header>(&self.data) {
+                return vec![header.frame_id];
+            }
+        }
+        Vec::new()
     }
 
     /// Decodes the payload as `T`, after checking that the topic's schema is `T`.
@@ -283,7 +307,13 @@ pub struct TopicInfo {
     /// Log times of the first and last message, nanoseconds.
     pub first_time: u64,
     pub last_time: u64,
+    /// The frames its messages are stamped in (`parent <- child` for transforms), at most
+    /// [`MAX_FRAMES_SHOWN`]: why a bag's clouds cannot be placed.
+    pub frames: BTreeSet<String>,
 }
+
+/// The distinct frames `bags info` lists per topic.
+pub const MAX_FRAMES_SHOWN: usize = 16;
 
 impl BagInfo {
     pub fn message_count(&self) -> u64 {
@@ -315,6 +345,9 @@ impl fmt::Display for BagInfo {
             let span = secs(t.last_time - t.first_time);
             let rate = if span > 0.0 { (t.count - 1) as f64 / span } else { 0.0 };
             writeln!(f, "{:<width$}  {:<type_width$}  {:>9}  {:>10.3}  {:>8.2}", t.name, t.type_name, t.count, span, rate)?;
+            if !t.frames.is_empty() {
+                writeln!(f, "{:<width$}  frames: {}", "", t.frames.iter().cloned().collect::<Vec<_>>().join(", "))?;
+            }
         }
         Ok(())
     }

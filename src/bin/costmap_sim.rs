@@ -27,6 +27,12 @@ struct Cli {
     /// Also record the raw point clouds on /lidar/points (about 0.5 MB a frame).
     #[arg(long)]
     points: bool,
+    /// Record /lidar/points in this frame (the lidar's), its pose on the vehicle on /tf_static.
+    #[arg(long, value_name = "FRAME", requires = "points")]
+    sensor_frame: Option<String>,
+    /// Where the lidar sits in base_link: x y z (m), roll pitch yaw (rad); params `lidar.mount`.
+    #[arg(long, num_args = 6, allow_negative_numbers = true, value_names = ["X", "Y", "Z", "ROLL", "PITCH", "YAW"])]
+    sensor_pose: Option<Vec<f64>>,
     /// Directory for the bags (created; existing bags are never overwritten).
     #[arg(long)]
     out: PathBuf,
@@ -52,6 +58,12 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     set_from_flag(&mut config.duration, cli.duration);
     set_from_flag(&mut config.drivers, cli.drivers);
     config.points |= cli.points;
+    if cli.sensor_frame.is_some() {
+        config.sensor_frame = cli.sensor_frame;
+    }
+    if let Some(pose) = cli.sensor_pose {
+        config.lidar.mount = pose.try_into().expect("clap takes six values");
+    }
     config.validate().map_err(anyhow::Error::msg)?;
 
     std::fs::create_dir_all(&cli.out).with_context(|| cli.out.display().to_string())?;

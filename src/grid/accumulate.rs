@@ -6,7 +6,9 @@
 
 use super::{CloudPoints, FeatureGrid, GridError, GridSpec};
 use crate::msgs::std_msgs::Header;
+use crate::msgs::tf2_msgs::TFMessage;
 use crate::pose::Pose2;
+use crate::tf::{FramesConfig, PointTransform, SensorFrames, TfError};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 
@@ -112,9 +114,17 @@ impl ScanHistory {
         self.config
     }
 
-    /// Adds a revolution taken at `at`, its points `[x, y, z, intensity]` in the vehicle
-    /// frame with heights above the ground plane; revolutions that fell out of the window go.
-    pub fn push(&mut self, stamp: u64, at: GroundPose, points: impl Iterator<Item = [f32; 4]>) -> Result<(), OutOfOrder> {
+    /// Adds a revolution taken at `at` by a lidar at `sensor` (x, y in the vehicle frame: the
+    /// returns' ranges are measured from there), its points `[x, y, z, intensity]` in the
+    /// vehicle frame with heights above the ground plane; revolutions that fell out of the
+    /// window go.
+    pub fn push(
+        &mut self,
+        stamp: u64,
+        at: GroundPose,
+        sensor: (f32, f32),
+        points: impl Iterator<Item = [f32; 4]>,
+    ) -> Result<(), OutOfOrder> {
         if let Some(newest) = self.revolutions.back().map(|r| r.stamp).filter(|&n| n > stamp) {
             return Err(OutOfOrder { stamp, newest });
         }
@@ -125,7 +135,7 @@ impl ScanHistory {
                 [ox, oy, z + at.ground_z, intensity]
             })
             .collect();
-        let origin = frame.to_parent(0.0, 0.0);
+        let origin = frame.to_parent(sensor.0, sensor.1);
         self.revolutions.push_back(Revolution { stamp, origin, points });
         self.newest = at;
         let window_ns = (self.config.window as f64 * 1e9) as u64;
@@ -135,17 +145,23 @@ impl ScanHistory {
         Ok(())
     }
 
-    /// Adds a point cloud taken at `at` whose ground plane is at height `ground_z` in the
-    /// cloud's own frame (the node's `input.ground_z`).
+    /// Adds a point cloud taken at `at` by a sensor at `mount` in the vehicle frame, whose
+    /// ground plane is at height `ground_z` in the vehicle frame (the node's `input.ground_z`).
     pub fn push_cloud(
         &mut self,
         cloud: &crate::msgs::sensor_msgs::PointCloud2,
         at: GroundPose,
+        mount: PointTransform,
         ground_z: f32,
     ) -> Result<(), AccumulationError> {
         let points = CloudPoints::new(cloud)?;
         let stamp = cloud.header.stamp.as_nanos();
-        self.push(stamp, at, points.iter().map(|[x, y, z, i]| [x, y, z - ground_z, i]))?;
+        let [sx, sy, _] = mount.origin();
+        let in_vehicle = points.iter().map(|[x, y, z, i]| {
+            let [x, y, z] = mount.apply([x, y, z]);
+            [x, y, z - ground_z, i]
+        });
+        self.push(stamp, at, (sx, sy), in_vehicle)?;
         Ok(())
     }
 
@@ -176,6 +192,9 @@ pub enum AccumulationError {
     Cloud(#[from] GridError),
     #[error(transparent)]
     OutOfOrder(#[from] OutOfOrder),
+    /// The cloud's frame is not placed in the vehicle frame: never gridded as if it were.
+    #[error(transparent)]
+    Frame(#[from] TfError),
     #[error("no odometry within {tolerance} s of the cloud stamped {stamp} ns ({odometry})")]
     NoOdometry { stamp: u64, tolerance: f32, odometry: String },
 }
@@ -183,14 +202,16 @@ pub enum AccumulationError {
 /// Odometry messages a [`CloudAccumulator`] keeps to find a cloud's pose: 4 s at 50 Hz.
 const ODOMETRY_KEPT: usize = 200;
 
-/// Point clouds accumulated with the odometry that places them: the node's and the trainer's
-/// `point_cloud` input. Memory is bounded: [`ODOMETRY_KEPT`] poses and the window's revolutions.
+/// Point clouds accumulated with the odometry that places them and the transforms that place
+/// their sensor on the vehicle: the node's and the trainer's `point_cloud` input. Memory is
+/// bounded: [`ODOMETRY_KEPT`] poses, the window's revolutions and [`crate::tf`]'s bounds.
 #[derive(Debug)]
 pub struct CloudAccumulator {
     history: ScanHistory,
     odometry: VecDeque<(u64, GroundPose)>,
+    frames: SensorFrames,
     spec: GridSpec,
-    /// Height of the ground plane in the clouds' frame.
+    /// Height of the ground plane in the vehicle frame.
     ground_z: f32,
     /// The most a cloud's stamp may be from the odometry that places it (s).
     tolerance: f32,
@@ -198,8 +219,21 @@ pub struct CloudAccumulator {
 }
 
 impl CloudAccumulator {
-    pub fn new(config: AccumulationConfig, spec: GridSpec, ground_z: f32, tolerance: f32) -> CloudAccumulator {
-        CloudAccumulator { history: ScanHistory::new(config), odometry: VecDeque::new(), spec, ground_z, tolerance, newest: None }
+    pub fn new(config: AccumulationConfig, spec: GridSpec, frames: FramesConfig, ground_z: f32, tolerance: f32) -> CloudAccumulator {
+        CloudAccumulator {
+            history: ScanHistory::new(config),
+            odometry: VecDeque::new(),
+            frames: SensorFrames::new(frames),
+            spec,
+            ground_z,
+            tolerance,
+            newest: None,
+        }
+    }
+
+    /// Stores the transforms of a `/tf_static` (`is_static`) or `/tf` message.
+    pub fn transforms(&mut self, msg: &TFMessage, is_static: bool) -> Result<(), TfError> {
+        self.frames.transforms(msg, is_static)
     }
 
     pub fn config(&self) -> AccumulationConfig {
@@ -242,16 +276,17 @@ impl CloudAccumulator {
         })
     }
 
-    /// Adds a cloud (given in the vehicle frame) at the pose its stamp has.
+    /// Adds a cloud at the pose its stamp has, moved from its frame into the vehicle frame.
     pub fn push(&mut self, cloud: &crate::msgs::sensor_msgs::PointCloud2) -> Result<(), AccumulationError> {
         let stamp = cloud.header.stamp.as_nanos();
+        let mount = self.frames.sensor_in_base(&cloud.header.frame_id, stamp, (self.tolerance as f64 * 1e9) as u64)?;
         let at = self.pose_at(stamp)?;
-        self.history.push_cloud(cloud, at, self.ground_z)?;
-        self.newest = Some(cloud.header.clone());
+        self.history.push_cloud(cloud, at, mount.single(), self.ground_z)?;
+        self.newest = Some(Header { stamp: cloud.header.stamp, frame_id: self.frames.base_frame().into() });
         Ok(())
     }
 
-    /// The accumulated grid at the newest cloud, with that cloud's stamp and frame.
+    /// The accumulated grid at the newest cloud, with that cloud's stamp, in the vehicle frame.
     pub fn grid(&self) -> FeatureGrid {
         self.history.grid(self.newest.clone().unwrap_or_default(), self.spec)
     }
@@ -275,9 +310,9 @@ mod tests {
         // A post 5 m ahead, seen from the origin; then the vehicle drives 2 m forward, turns
         // left by 90 degrees and climbs 0.5 m: the post is now 3 m to its right, 0.5 m lower.
         let first = GroundPose { pose: Pose2::default(), ground_z: 0.0 };
-        history.push(0, first, [[5.2, 0.3, 1.0, 0.7]].into_iter()).unwrap();
+        history.push(0, first, (0.0, 0.0), [[5.2, 0.3, 1.0, 0.7]].into_iter()).unwrap();
         let then = GroundPose { pose: Pose2 { x: 2.0, y: 0.0, yaw: std::f32::consts::FRAC_PI_2 }, ground_z: 0.5 };
-        history.push(500_000_000, then, [[1.5, 1.5, 0.2, 0.1]].into_iter()).unwrap();
+        history.push(500_000_000, then, (0.0, 0.0), [[1.5, 1.5, 0.2, 0.1]].into_iter()).unwrap();
         let grid = history.grid(Header::default(), SPEC);
         let (x, y) = (0.3, -3.2);
         assert!((value(&grid, channel::MAX_Z, x, y) - 0.5).abs() < 1e-5, "heights above the newest ground");
@@ -291,14 +326,14 @@ mod tests {
         let mut history = ScanHistory::new(AccumulationConfig { window: 1.0, max_scans: 3, ..Default::default() });
         let at = GroundPose::default();
         for (i, t) in [0u64, 400, 800, 1200, 1300].into_iter().enumerate() {
-            history.push(t * 1_000_000, at, [[i as f32 - 4.5, 0.5, 0.0, 0.0]].into_iter()).unwrap();
+            history.push(t * 1_000_000, at, (0.0, 0.0), [[i as f32 - 4.5, 0.5, 0.0, 0.0]].into_iter()).unwrap();
         }
         // 1.3 s: the window keeps 0.4 s on, the cap the newest three (0.8, 1.2, 1.3 s).
         let grid = history.grid(Header::default(), SPEC);
         assert_eq!(grid.channel(channel::OBSERVED).iter().sum::<f32>(), 3.0);
         assert_eq!(value(&grid, channel::OBSERVED, -2.5, 0.5), 1.0, "0.8 s is kept");
         assert_eq!(value(&grid, channel::OBSERVED, -3.5, 0.5), 0.0, "0.4 s is beyond the cap");
-        let err = history.push(1_000_000_000, at, std::iter::empty()).unwrap_err();
+        let err = history.push(1_000_000_000, at, (0.0, 0.0), std::iter::empty()).unwrap_err();
         assert_eq!(err, OutOfOrder { stamp: 1_000_000_000, newest: 1_300_000_000 });
     }
 
@@ -309,7 +344,13 @@ mod tests {
 
     #[test]
     fn clouds_are_placed_by_the_odometry_at_their_stamp() {
-        let mut acc = CloudAccumulator::new(AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() }, SPEC, 1.8, 0.1);
+        let mut acc = CloudAccumulator::new(
+            AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() },
+            SPEC,
+            FramesConfig::default(),
+            1.8,
+            0.1,
+        );
         let err = acc.push(&cloud(0, &[])).unwrap_err();
         assert!(matches!(err, AccumulationError::NoOdometry { stamp: 0, .. }), "{err}");
         // Driving +x at 2 m/s; odometry every 0.2 s.
@@ -319,7 +360,7 @@ mod tests {
         }
         // A post seen 4 m ahead at 0.1 s (between two odometry messages: at x = 0.2), then
         // nothing new at 1.0 s (at x = 2.0): the post is now 2.2 m ahead. Heights are taken
-        // from the cloud frame's ground plane 1.8 m below.
+        // from the ground plane 1.8 m below the vehicle frame's origin (`ground_z`).
         acc.push(&cloud(100_000_000, &[[4.1, 0.5, 2.3, 0.0]])).unwrap();
         acc.push(&cloud(1_000_000_000, &[])).unwrap();
         let grid = acc.grid();
@@ -334,9 +375,52 @@ mod tests {
     #[test]
     fn a_window_of_zero_keeps_the_newest_revolution_alone() {
         let mut history = ScanHistory::new(AccumulationConfig { window: 0.0, max_scans: 8, ..Default::default() });
-        history.push(0, GroundPose::default(), [[1.0, 1.0, 0.0, 0.0]].into_iter()).unwrap();
-        history.push(1, GroundPose::default(), [[3.0, 3.0, 0.0, 0.0]].into_iter()).unwrap();
+        history.push(0, GroundPose::default(), (0.0, 0.0), [[1.0, 1.0, 0.0, 0.0]].into_iter()).unwrap();
+        history.push(1, GroundPose::default(), (0.0, 0.0), [[3.0, 3.0, 0.0, 0.0]].into_iter()).unwrap();
         let grid = history.grid(Header::default(), SPEC);
         assert_eq!(grid.channel(channel::OBSERVED).iter().sum::<f32>(), 1.0);
+    }
+
+    #[test]
+    fn a_cloud_in_its_sensor_frame_grids_as_the_same_cloud_in_the_vehicle_frame() {
+        use crate::msgs::geometry_msgs::TransformStamped;
+        use crate::tf::Rigid;
+        let config = AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() };
+        // A lidar 1.9 m up and 0.4 m ahead, turned round and pitched 3 degrees.
+        let mount = Rigid::from_xyz_rpy([0.4, 0.0, 1.9, 0.0, 3f64.to_radians(), std::f64::consts::PI]);
+        let in_vehicle = [[5.3, 0.5, 0.4, 10.0], [-3.6, 2.2, 1.5, 20.0], [7.2, -4.1, 0.05, 30.0]];
+        let in_sensor: Vec<[f32; 4]> = in_vehicle
+            .iter()
+            .map(|&[x, y, z, i]| {
+                let [x, y, z] = mount.inverse().apply([x as f64, y as f64, z as f64]);
+                [x as f32, y as f32, z as f32, i]
+            })
+            .collect();
+        let accumulator = || CloudAccumulator::new(config, SPEC, FramesConfig::default(), 0.0, 0.1);
+        let (mut by_vehicle, mut by_tf) = (accumulator(), accumulator());
+        by_vehicle.odometry(0, GroundPose::default());
+        by_tf.odometry(0, GroundPose::default());
+        by_vehicle.push(&cloud(0, &in_vehicle)).unwrap();
+        let mut sensor_cloud = cloud(0, &in_sensor);
+        sensor_cloud.header.frame_id = "velodyne".into();
+        let err = by_tf.push(&sensor_cloud).unwrap_err();
+        assert_eq!(err.to_string(), "no transform from `velodyne` to `base_link` (no transforms held)", "never gridded as the vehicle's");
+        let tf_static = TFMessage {
+            transforms: vec![TransformStamped {
+                header: Header { frame_id: "base_link".into(), ..Default::default() },
+                child_frame_id: "velodyne".into(),
+                transform: mount.to_msg(),
+            }],
+        };
+        by_tf.transforms(&tf_static, true).unwrap();
+        by_tf.push(&sensor_cloud).unwrap();
+        let (a, b) = (by_vehicle.grid(), by_tf.grid());
+        assert_eq!(b.header.frame_id, "base_link", "published in the vehicle frame");
+        for c in 0..crate::grid::CHANNELS.len() {
+            for (u, v) in a.channel(c).iter().zip(b.channel(c)) {
+                assert!((u - v).abs() < 1e-5, "{}: {u} against {v}", crate::grid::CHANNELS[c]);
+            }
+        }
+        assert_eq!(b.channel(channel::OBSERVED).iter().sum::<f32>(), 3.0);
     }
 }

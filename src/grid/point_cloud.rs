@@ -91,18 +91,22 @@ impl<'a> CloudPoints<'a> {
         self.len() == 0
     }
 
-    /// Every point as `[x, y, z, intensity]`, NaNs included (the gridding skips them).
+    /// Every point as `[x, y, z, intensity]`, NaNs included (the gridding skips them) and
+    /// the points at the sensor's origin that stand for no return (Ouster's organised clouds
+    /// keep every beam so, as x = y = z = 0) left out: no return lies exactly there.
     pub fn iter(&self) -> impl Iterator<Item = [f32; 4]> + '_ {
         let c = self.cloud;
         let (step, row_step) = (c.point_step as usize, c.row_step as usize);
         let big = c.is_bigendian;
-        (0..c.height as usize).flat_map(move |row| {
-            let row_data = &c.data[row * row_step..];
-            (0..c.width as usize).map(move |col| {
-                let p = &row_data[col * step..col * step + step];
-                self.fields.map(|f| f.read(p, big))
+        (0..c.height as usize)
+            .flat_map(move |row| {
+                let row_data = &c.data[row * row_step..];
+                (0..c.width as usize).map(move |col| {
+                    let p = &row_data[col * step..col * step + step];
+                    self.fields.map(|f| f.read(p, big))
+                })
             })
-        })
+            .filter(|&[x, y, z, _]| x != 0.0 || y != 0.0 || z != 0.0)
     }
 }
 

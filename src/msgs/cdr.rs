@@ -38,8 +38,16 @@ pub fn encode_into<T: super::RosMessage>(msg: &T, buf: &mut Vec<u8>) -> Result<(
 
 /// Deserialises a CDR payload (either byte order) that starts with its encapsulation header.
 pub fn decode<T: super::RosMessage>(payload: &[u8]) -> Result<T, CdrError> {
-    let type_name = T::TYPE_NAME;
-    let len = payload.len();
+    let (msg, left) = decode_prefix::<T>(payload)?;
+    if left > MAX_TRAILING_PADDING {
+        return Err(CdrError::TrailingBytes { type_name: T::TYPE_NAME, left, len: payload.len() });
+    }
+    Ok(msg)
+}
+
+/// The `T` a payload starts with (a stamped message's `std_msgs/Header`), and the bytes left.
+pub fn decode_prefix<T: super::RosMessage>(payload: &[u8]) -> Result<(T, usize), CdrError> {
+    let (type_name, len) = (T::TYPE_NAME, payload.len());
     if len < 4 {
         return Err(CdrError::NoHeader { len });
     }
@@ -50,11 +58,7 @@ pub fn decode<T: super::RosMessage>(payload: &[u8]) -> Result<T, CdrError> {
         (a, b) => return Err(CdrError::Encapsulation(a, b)),
     };
     let (msg, used) = decoded.map_err(|source| CdrError::Decode { type_name, len, source })?;
-    let left = body.len() - used;
-    if left > MAX_TRAILING_PADDING {
-        return Err(CdrError::TrailingBytes { type_name, left, len });
-    }
-    Ok(msg)
+    Ok((msg, body.len() - used))
 }
 
 /// `float32[]` fields. CDR has no block primitive for them in serde, so the sequence is written

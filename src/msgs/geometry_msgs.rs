@@ -1,4 +1,4 @@
-//! `geometry_msgs`: points, poses and twists.
+//! `geometry_msgs`: points, poses, transforms and twists.
 use super::std_msgs::Header;
 use serde::{Deserialize, Serialize};
 use serde_big_array::BigArray;
@@ -59,6 +59,22 @@ pub struct PoseStamped {
     pub pose: Pose,
 }
 
+/// Where a child frame is in its parent: the child's origin and axes in the parent's.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Transform {
+    pub translation: Vector3,
+    pub rotation: Quaternion,
+}
+
+/// A [`Transform`] from `header.frame_id` (the parent) to `child_frame_id` at `header.stamp`:
+/// what `/tf` and `/tf_static` carry.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct TransformStamped {
+    pub header: Header,
+    pub child_frame_id: String,
+    pub transform: Transform,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PoseWithCovariance {
     pub pose: Pose,
@@ -91,4 +107,16 @@ impl Default for TwistWithCovariance {
     }
 }
 
-super::ros_message!("geometry_msgs", Point, Vector3, Quaternion, Pose, PoseStamped, PoseWithCovariance, Twist, TwistWithCovariance,);
+super::ros_message!(
+    "geometry_msgs",
+    Point,
+    Vector3,
+    Quaternion,
+    Pose,
+    PoseStamped,
+    Transform,
+    TransformStamped,
+    PoseWithCovariance,
+    Twist,
+    TwistWithCovariance,
+);

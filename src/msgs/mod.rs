@@ -18,8 +18,9 @@ pub mod nav_msgs;
 pub mod rosgraph_msgs;
 pub mod sensor_msgs;
 pub mod std_msgs;
+pub mod tf2_msgs;
 
-pub use cdr::{decode, encode, encode_into, CdrError};
+pub use cdr::{decode, decode_prefix, encode, encode_into, CdrError};
 pub use schema::{msg_text, schema_text};
 
 /// A ROS 2 message type with its fully qualified name.

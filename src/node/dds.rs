@@ -4,13 +4,14 @@
 //! accumulated) and leaves the newest in a [`LatestSlot`]; the model runs on its own thread, so
 //! a slow model never blocks DDS and nothing queues without bound.
 
-use super::endpoint::{dds, domain_id, publisher, subscription, NodeError, DIAGNOSTICS, LATCHED, SENSOR};
+use super::endpoint::{self, dds, domain_id, publisher, subscription, NodeError, DIAGNOSTICS, LATCHED, SENSOR};
 use super::log::{warn_throttled, RosClock, RosLog, Throttle};
 use super::parameter_services::{service_mapping, ParameterServices};
 use super::parameters::Tunables;
 use super::ros_args::LogLevel;
 use super::{
     Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC, ODOM_TOPIC,
+    TF_STATIC_TOPIC, TF_TOPIC,
 };
 use crate::grid::FeatureGrid;
 use crate::msgs::diagnostic_msgs::DiagnosticArray;
@@ -20,6 +21,7 @@ use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::rosgraph_msgs::Clock;
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
+use crate::msgs::tf2_msgs::TFMessage;
 use crate::pipeline::{CostMapper, FeatureSource, Input};
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::qos::History;
@@ -45,6 +47,8 @@ const INPUT: Token = Token(0);
 const CLOCK: Token = Token(1);
 const ODOM: Token = Token(2);
 const PARAMETERS: Token = Token(3);
+const TF_STATIC: Token = Token(4);
+const TF: Token = Token(5);
 /// How often a warning of one kind may be logged.
 const WARN_EVERY: Duration = Duration::from_secs(5);
 
@@ -65,6 +69,8 @@ struct Endpoints {
     clock: Option<Subscription<Clock>>,
     odom_topic: String,
     odom: Option<Subscription<Odometry>>,
+    /// `/tf_static` and `/tf`, for point clouds placed by TF (no `input.sensor_pose`).
+    tf: Option<(Subscription<TFMessage>, Subscription<TFMessage>)>,
 }
 
 impl Endpoints {
@@ -94,7 +100,14 @@ impl Endpoints {
             }
             InputKind::GridMap => None,
         };
-        Ok(Endpoints { costmap_topic, costmap, raw, diagnostics, input, clock, odom_topic, odom })
+        let tf = match (params.input.kind, params.input.sensor_pose) {
+            (InputKind::PointCloud, None) => Some((
+                subscription::<TFMessage>(node, &names.resolve(TF_STATIC_TOPIC)?, endpoint::TF_STATIC)?,
+                subscription::<TFMessage>(node, &names.resolve(TF_TOPIC)?, endpoint::TF)?,
+            )),
+            _ => None,
+        };
+        Ok(Endpoints { costmap_topic, costmap, raw, diagnostics, input, clock, odom_topic, odom, tf })
     }
 
     /// Wakes the poll on every subscription.
@@ -106,6 +119,10 @@ impl Endpoints {
         }
         if let Some(o) = self.odom.as_mut() {
             registry.register(o, ODOM, Interest::READABLE).map_err(|e| dds("poll", e))?;
+        }
+        if let Some((tf_static, tf)) = self.tf.as_mut() {
+            registry.register(tf_static, TF_STATIC, Interest::READABLE).map_err(|e| dds("poll", e))?;
+            registry.register(tf, TF, Interest::READABLE).map_err(|e| dds("poll", e))?;
         }
         Ok(())
     }
@@ -127,7 +144,16 @@ fn start_message(
         mapper.output.threshold,
         mapper.output.range_offsets,
         params.input.kind,
-        if endpoints.odom.is_some() { format!(" placed by {}", endpoints.odom_topic) } else { String::new() },
+        match (&endpoints.odom, params.input.sensor_pose) {
+            (None, _) => String::new(),
+            (Some(_), Some(pose)) => format!(
+                " placed by {} into {}, the lidar {}",
+                endpoints.odom_topic,
+                params.input.base_frame,
+                crate::tf::Rigid::from_xyz_rpy(pose).describe()
+            ),
+            (Some(_), None) => format!(" placed by {} and TF into {}", endpoints.odom_topic, params.input.base_frame),
+        },
         source.accumulation().window,
         endpoints.costmap_topic,
         if params.publish_raw { " and its nav2_msgs/Costmap" } else { "" },
@@ -206,7 +232,16 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
                 clock.set(msg.clock);
             }
         }
-        // Odometry first: the clouds that came with it are placed by it.
+        // Transforms and odometry first: the clouds that came with them are placed by them.
+        if let Some((tf_static, tf)) = &endpoints.tf {
+            for (sub, is_static) in [(tf_static, true), (tf, false)] {
+                while let Ok(Some((msg, _))) = sub.take() {
+                    if let Err(e) = source.transforms(&msg, is_static) {
+                        warn_throttled!(throttle, "transform", WARN_EVERY, "ignored a transform: {e}");
+                    }
+                }
+            }
+        }
         if let Some(o) = &endpoints.odom {
             while let Ok(Some((msg, _))) = o.take() {
                 source.odometry(&msg);
@@ -277,11 +312,11 @@ fn drain<M: DeserializeOwned + 'static>(
                 match source.features(&input) {
                     Ok(features) => stats.received(slot.put(Frame { features, received: Instant::now() })),
                     Err(e) => {
-                        stats.bad();
+                        stats.bad(&e.to_string());
                         let stamp = input.header().stamp;
                         warn_throttled!(
                             throttle,
-                            "bad_frame",
+                            e.kind(),
                             WARN_EVERY,
                             "dropped the frame stamped {}.{:09}: {e}",
                             stamp.sec,
@@ -292,7 +327,7 @@ fn drain<M: DeserializeOwned + 'static>(
             }
             Ok(None) => return,
             Err(e) => {
-                stats.bad();
+                stats.bad(&format!("a message on {topic} that does not decode: {e}"));
                 warn_throttled!(throttle, "malformed", WARN_EVERY, "dropped a message on {topic} that does not decode: {e}");
             }
         }
@@ -325,7 +360,7 @@ fn infer(
                 stats.published(frame.received.elapsed());
             }
             Err(e) => {
-                stats.bad();
+                stats.bad(&e.to_string());
                 let stamp = frame.features.header.stamp;
                 warn_throttled!(throttle, "bad_frame", WARN_EVERY, "dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec);
             }

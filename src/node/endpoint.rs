@@ -46,6 +46,13 @@ pub const LATCHED: QosProfile = QosProfile {
 /// publishers alike, as rclcpp's SensorDataQoS and ClockQoS do).
 pub(super) const SENSOR: QosProfile = QosProfile::subscription_default();
 
+/// `/tf_static` as tf2_ros's listener takes it: reliable, transient local (robot_state_publisher
+/// sends it once, latched), depth 100.
+pub(super) const TF_STATIC: QosProfile = QosProfile { history: History::KeepLast { depth: 100 }, ..LATCHED };
+
+/// `/tf` as tf2_ros's listener takes it: reliable, volatile, depth 100.
+pub(super) const TF: QosProfile = QosProfile { history: History::KeepLast { depth: 100 }, ..QosProfile::publisher_default() };
+
 /// `/diagnostics` as rclcpp publishes it: reliable, volatile, depth 10.
 pub(super) const DIAGNOSTICS: QosProfile = QosProfile { history: History::KeepLast { depth: 10 }, ..QosProfile::publisher_default() };
 

@@ -23,6 +23,7 @@ use crate::model::ModelError;
 use crate::params::ParamsError;
 use crate::pipeline::{CostFunction, CostMapper, FeatureSource, OutputConfig};
 use crate::prior::PriorConfig;
+use crate::tf::FramesConfig;
 use crate::topics;
 use parameters::ParameterTable;
 use ros_args::{NodeNames, RosArgs, RosArgsError};
@@ -41,6 +42,9 @@ pub const DIAGNOSTICS_TOPIC: &str = topics::DIAGNOSTICS;
 pub const CLOCK_TOPIC: &str = topics::CLOCK;
 /// Odometry that places point clouds (`input.kind: point_cloud`).
 pub const ODOM_TOPIC: &str = topics::ODOM;
+/// Where the lidar sits on the vehicle (`input.kind: point_cloud`).
+pub const TF_STATIC_TOPIC: &str = topics::TF_STATIC;
+pub const TF_TOPIC: &str = topics::TF;
 
 /// Which message the node reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -52,11 +56,16 @@ pub enum InputKind {
     PointCloud,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct InputParams {
     pub kind: InputKind,
-    /// Height of the ground plane in a point cloud's frame (m).
+    /// The vehicle frame: point clouds are gridded and their maps published in it.
+    pub base_frame: String,
+    /// Where the clouds' frame sits in the vehicle frame (x y z m, roll pitch yaw rad),
+    /// standing in for `/tf_static`; absent: TF.
+    pub sensor_pose: Option<[f64; 6]>,
+    /// Height of the ground plane in the vehicle frame (m).
     pub ground_z: f32,
     /// The past revolutions a grid holds: point clouds are accumulated so (with `/odom`); a
     /// GridMap is declared to hold so. Absent: the model file's; another window than the
@@ -68,7 +77,21 @@ pub struct InputParams {
 
 impl Default for InputParams {
     fn default() -> Self {
-        InputParams { kind: InputKind::GridMap, ground_z: 0.0, accumulation: None, odom_tolerance: 0.1 }
+        let frames = FramesConfig::default();
+        InputParams {
+            kind: InputKind::GridMap,
+            base_frame: frames.base_frame,
+            sensor_pose: frames.sensor_pose,
+            ground_z: 0.0,
+            accumulation: None,
+            odom_tolerance: 0.1,
+        }
+    }
+}
+
+impl InputParams {
+    pub fn frames(&self) -> FramesConfig {
+        FramesConfig { base_frame: self.base_frame.clone(), sensor_pose: self.sensor_pose }
     }
 }
 
@@ -196,7 +219,7 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
         threshold: Some(output.threshold),
         free_level: Some(output.free_level),
         grid: Some(grid),
-        input: InputParams { accumulation: Some(accumulation), ..params.input },
+        input: InputParams { accumulation: Some(accumulation), ..params.input.clone() },
         ..params
     };
     let parameters = ParameterTable::new(params).map_err(|(name, why)| StartError::Invalid { name, why })?;
@@ -213,8 +236,11 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
             format!("{} m, but the model was trained at {} m per cell", grid.resolution, cost.grid().resolution),
         );
     }
-    let input = parameters.params().input;
-    let source = FeatureSource::new(grid, accumulation, input.ground_z, input.odom_tolerance, cost.input_channels());
+    let input = &parameters.params().input;
+    if let Err(why) = input.frames().validate() {
+        return invalid("input.base_frame", why);
+    }
+    let source = FeatureSource::new(grid, accumulation, input.frames(), input.ground_z, input.odom_tolerance, cost.input_channels());
     let mapper = CostMapper { cost, output, publish_raw: parameters.params().publish_raw };
     Ok(Configured { names, parameters, source, mapper, files_without_section })
 }

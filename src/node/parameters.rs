@@ -34,6 +34,8 @@ pub struct ParamSpec {
     /// For a parameter that is unset by default (the model file's value then): the value the
     /// params file shows, commented out.
     pub example: Option<&'static str>,
+    /// What an unset parameter means, for the docs' table.
+    pub absent: &'static str,
 }
 
 /// Sets a parameter of [`NodeParams`] to a value; false if the value is not of its type.
@@ -68,11 +70,11 @@ impl Rule {
 }
 
 const fn param(name: &'static str, rule: Rule, description: &'static str) -> ParamSpec {
-    ParamSpec { name, description, rule, setter: None, example: None }
+    ParamSpec { name, description, rule, setter: None, example: None, absent: "the model file's" }
 }
 
 const fn tunable(name: &'static str, rule: Rule, setter: Setter, description: &'static str) -> ParamSpec {
-    ParamSpec { name, description, rule, setter: Some(setter), example: None }
+    ParamSpec { name, description, rule, setter: Some(setter), example: None, absent: "the model file's" }
 }
 
 /// The setters of the tunable parameters: a number into an `f32` field, a bool into a bool.
@@ -96,14 +98,21 @@ const fn unset(spec: ParamSpec, example: &'static str) -> ParamSpec {
     ParamSpec { example: Some(example), ..spec }
 }
 
+/// An unset parameter whose absence means something other than the model file's value.
+const fn unset_meaning(spec: ParamSpec, example: &'static str, absent: &'static str) -> ParamSpec {
+    ParamSpec { absent, ..unset(spec, example) }
+}
+
 const NON_NEGATIVE: Rule = Rule::Range(Range::NonNegative);
 const POSITIVE: Rule = Rule::Range(Range::Positive);
 
 /// Every parameter of the node, in the order of its params file.
-pub const PARAMETERS: [ParamSpec; 21] = [
+pub const PARAMETERS: [ParamSpec; 23] = [
     param("model", Rule::Any, "A model file trained by costmap_train, or `manual` for the hand-made prior alone. Relative paths are relative to the working directory; launch files pass absolute ones."),
     param("input.kind", Rule::Any, "grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an accumulated grid, as costmap_sim records it); point_cloud: sensor_msgs/PointCloud2 on /lidar/points (x, y, z, intensity), accumulated with nav_msgs/Odometry on /odom and gridded in the node. Remap the topics with -r."),
-    param("input.ground_z", Rule::Any, "Height of the ground plane in a point cloud's frame (m), for point_cloud input."),
+    param("input.base_frame", Rule::Any, "The vehicle frame (point_cloud input): each cloud is moved from its own frame into it (by input.sensor_pose, or /tf_static and /tf) before gridding, and the maps are published in it. Its z = 0 plane is the ground (a base_footprint-style frame), unless input.ground_z says otherwise."),
+    unset_meaning(param("input.sensor_pose", Rule::Any, "Where the point clouds' frame sits in input.base_frame, whatever their frame id: x y z (m), roll pitch yaw (rad), as static_transform_publisher takes it. Absent: each cloud's frame is looked up on /tf_static and /tf; a cloud without a transform is dropped with a warning."), "[0.4, 0.0, 1.9, 0.0, 0.0524, 3.1416]", "TF"),
+    param("input.ground_z", Rule::Any, "Height of the ground plane in input.base_frame (m), for point_cloud input."),
     unset(param("input.accumulation.window", NON_NEGATIVE, "Seconds of past lidar revolutions fused into each grid: point clouds are accumulated over it, a GridMap is declared to hold it. Absent: the model file's; a window other than the model's is refused at start."), "2.0"),
     unset(param("input.accumulation.max_scans", POSITIVE, "At most this many revolutions are kept, whatever the lidar's rate."), "32"),
     unset(param("input.accumulation.vehicle_height", POSITIVE, "A cell's surface is the lowest interval of its returns with this much free height above it (m): the surface_z, thickness, headroom and gap_below channels. Absent: the model file's; another than the model's is refused at start if the model reads those channels."), "2.0"),
@@ -315,6 +324,9 @@ fn yaml_text(value: &ParameterValue) -> String {
         ParameterValue::Integer(i) => i.to_string(),
         ParameterValue::Boolean(b) => b.to_string(),
         ParameterValue::String(s) => s.clone(),
+        ParameterValue::DoubleArray(values) => {
+            format!("[{}]", values.iter().map(|&v| yaml_text(&ParameterValue::Double(v))).collect::<Vec<_>>().join(", "))
+        }
         other => format!("{other:?}"),
     }
 }
@@ -358,7 +370,7 @@ pub fn markdown_table() -> String {
     let defaults = flattened(&NodeParams::default());
     let mut out = String::from("| parameter | default | values | changes | what it does |\n|---|---|---|---|---|\n");
     for spec in &PARAMETERS {
-        let default = defaults.get(spec.name).map_or("the model file's".into(), |v| format!("`{}`", yaml_text(v)));
+        let default = defaults.get(spec.name).map_or(spec.absent.into(), |v| format!("`{}`", yaml_text(v)));
         let changes = if spec.tunable() { "on the next map" } else { "read at start" };
         out +=
             &format!("| `{}` | {default} | {} | {changes} | {} |\n", spec.name, spec.rule.describe(), spec.description.replace('|', "\\|"));
@@ -394,6 +406,9 @@ fn flatten(prefix: &str, value: &Value, out: &mut BTreeMap<String, ParameterValu
             return;
         }
         Value::Null => return,
+        Value::Sequence(values) if values.iter().all(Value::is_number) => {
+            ParameterValue::DoubleArray(values.iter().map(|v| shortest(v.as_f64().unwrap_or(f64::NAN))).collect())
+        }
         Value::Bool(b) => ParameterValue::Boolean(*b),
         Value::String(s) => ParameterValue::String(s.clone()),
         Value::Number(n) => match n.as_i64() {
@@ -436,8 +451,10 @@ mod tests {
     fn every_parameter_is_listed_described_and_typed() {
         let t = table();
         let all: Vec<String> = t.names().map(String::from).collect();
-        // Every parameter but the window (unset in this table) has its spec, and no spec is stale.
-        let mut expected: Vec<&str> = PARAMETERS.iter().map(|p| p.name).filter(|n| !n.starts_with("input.accumulation")).collect();
+        // Every parameter but the window and the sensor pose (unset in this table) has its spec,
+        // and no spec is stale.
+        let unset = |n: &&str| n.starts_with("input.accumulation") || *n == "input.sensor_pose";
+        let mut expected: Vec<&str> = PARAMETERS.iter().map(|p| p.name).filter(|n| !unset(n)).collect();
         expected.sort();
         assert_eq!(all, expected);
         let d = t.describe(&all);
@@ -523,7 +540,7 @@ mod tests {
             grid: Some(Default::default()),
             threshold: Some(0.5),
             free_level: Some(0.1),
-            input: super::super::InputParams { accumulation: Some(Default::default()), ..Default::default() },
+            input: super::super::InputParams { accumulation: Some(Default::default()), sensor_pose: Some([0.0; 6]), ..Default::default() },
             ..NodeParams::default()
         };
         let leaves: Vec<String> = flattened(&all_set).into_keys().collect();

@@ -2,12 +2,13 @@
 //! holds the input topic and the cost maps the node would have published, each with its
 //! input's log time and stamp, for looking at in rviz2/Foxglove or comparing models.
 
-use super::{Configured, InputKind, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, ODOM_TOPIC};
+use super::{Configured, InputKind, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, ODOM_TOPIC, TF_STATIC_TOPIC, TF_TOPIC};
 use crate::bag::{BagError, BagReader, BagWriter, Qos};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::Costmap;
 use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
+use crate::msgs::tf2_msgs::TFMessage;
 use crate::pipeline::Input;
 use std::path::Path;
 
@@ -33,11 +34,12 @@ pub struct ReplaySummary {
     pub dropped: Vec<String>,
 }
 
-/// Replays the configured input topic of `bag` (with `/odom` for point clouds) through the
+/// Replays the configured input topic of `bag` (with `/odom`, `/tf_static` and `/tf` for point clouds) through the
 /// pipeline into a new bag `out`. `progress(done, total)` is called after each frame.
 pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl FnMut(u64, u64)) -> Result<ReplaySummary, ReplayError> {
     let input_topic = node.input_topic()?;
     let odom_topic = node.names.resolve(ODOM_TOPIC)?;
+    let (tf_static_topic, tf_topic) = (node.names.resolve(TF_STATIC_TOPIC)?, node.names.resolve(TF_TOPIC)?);
     let reader = BagReader::open(bag)?;
     let counts: Vec<(String, u64)> = reader
         .metadata()
@@ -66,7 +68,7 @@ pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl 
     };
     let topics: Vec<&str> = match node.params().input.kind {
         InputKind::GridMap => vec![&input_topic],
-        InputKind::PointCloud => vec![&input_topic, &odom_topic],
+        InputKind::PointCloud => vec![&input_topic, &odom_topic, &tf_static_topic, &tf_topic],
     };
     for msg in reader.messages(&topics) {
         let msg = msg?;
@@ -74,6 +76,16 @@ pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl 
             match msg.decode::<Odometry>() {
                 Ok(odom) => node.source.odometry(&odom),
                 Err(e) => summary.dropped.push(format!("{odom_topic} message {}: {e}", msg.index)),
+            }
+            continue;
+        }
+        if msg.topic() == tf_static_topic || msg.topic() == tf_topic {
+            let stored = msg
+                .decode::<TFMessage>()
+                .map_err(|e| e.to_string())
+                .and_then(|transforms| node.source.transforms(&transforms, msg.topic() == tf_static_topic).map_err(|e| e.to_string()));
+            if let Err(e) = stored {
+                summary.dropped.push(format!("{} message {}: {e}", msg.topic(), msg.index));
             }
             continue;
         }

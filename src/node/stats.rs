@@ -19,6 +19,8 @@ struct Counts {
     period_bad: u64,
     latencies_ms: Vec<f32>,
     last_input: Option<Instant>,
+    /// Why the latest bad frame was dropped.
+    last_bad: Option<String>,
 }
 
 /// Counters shared by the DDS and inference threads.
@@ -45,11 +47,12 @@ impl PipelineStats {
         })
     }
 
-    /// A message or frame was bad and dropped.
-    pub fn bad(&self) {
+    /// A message or frame was bad and dropped, for the reason `why`.
+    pub fn bad(&self, why: &str) {
         self.with(|c| {
             c.bad += 1;
             c.period_bad += 1;
+            c.last_bad = Some(why.into());
         })
     }
 
@@ -71,10 +74,13 @@ impl PipelineStats {
             let pct = |p: f64| lat.get(((lat.len() as f64 - 1.0) * p).round() as usize).map_or("n/a".to_string(), |v| format!("{v:.1}"));
             let rate = c.period_received as f64 / period.as_secs_f64();
             let silent = c.last_input.is_none_or(|t| t.elapsed() > 2 * period);
-            let (level, message) = if silent {
+            // Bad frames first: input that arrives and is all dropped (a cloud with no
+            // transform) is not "no input".
+            let last_bad = c.last_bad.as_deref().unwrap_or("");
+            let (level, message) = if c.period_bad > 0 {
+                (DiagnosticStatus::WARN, format!("{} bad frames dropped; the last: {last_bad}", c.period_bad))
+            } else if silent {
                 (DiagnosticStatus::WARN, "no input".to_string())
-            } else if c.period_bad > 0 {
-                (DiagnosticStatus::WARN, format!("{} bad frames dropped", c.period_bad))
             } else if c.period_dropped > 0 {
                 (DiagnosticStatus::WARN, format!("{} frames dropped: input faster than inference", c.period_dropped))
             } else {
@@ -91,6 +97,7 @@ impl PipelineStats {
                 kv("maps_published_total", c.published.to_string()),
                 kv("dropped_frames_total", c.dropped.to_string()),
                 kv("bad_frames_total", c.bad.to_string()),
+                kv("last_bad_frame", last_bad.to_string()),
                 kv("model", model.to_string()),
             ];
             (c.period_received, c.period_dropped, c.period_bad) = (0, 0, 0);
@@ -123,10 +130,15 @@ mod tests {
         assert_eq!((value(&s, "input_rate_hz"), value(&s, "dropped_frames")), ("2.00", "1"));
         assert_eq!((value(&s, "latency_ms_p50"), value(&s, "latency_ms_max")), ("20.0", "30.0"));
         stats.received(false);
-        stats.bad();
+        stats.bad("a grid of 4x5 cells");
         let s = stats.status("n", "manual", Duration::from_secs(1));
         assert_eq!((value(&s, "dropped_frames"), value(&s, "dropped_frames_total"), value(&s, "bad_frames_total")), ("0", "1", "1"));
-        assert_eq!(s.message, "1 bad frames dropped");
+        assert_eq!(s.message, "1 bad frames dropped; the last: a grid of 4x5 cells");
+        // Input that is all bad says why, not "no input".
+        std::thread::sleep(Duration::from_millis(5));
+        stats.bad("no transform from `velodyne` to `base_link`");
+        let s = stats.status("n", "manual", Duration::from_millis(1));
+        assert_eq!(s.message, "1 bad frames dropped; the last: no transform from `velodyne` to `base_link`");
         stats.received(false);
         assert_eq!(stats.status("n", "manual", Duration::from_secs(1)).level, DiagnosticStatus::OK);
     }

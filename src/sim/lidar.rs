@@ -2,6 +2,7 @@
 
 use super::world::{Material, World, DECK_THICKNESS, GRATING_OPEN_FRACTION};
 use crate::pose::Pose2;
+use crate::tf::Rigid;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
@@ -17,8 +18,9 @@ pub struct LidarConfig {
     pub max_elevation_deg: f32,
     /// Firings per revolution.
     pub azimuth_steps: usize,
-    /// Height of the sensor above the ground under the vehicle (m).
-    pub height: f32,
+    /// The sensor in the vehicle frame (`base_link`, z up from the ground under the vehicle):
+    /// `x y z` (m) and `roll pitch yaw` (rad), as a URDF joint's origin.
+    pub mount: [f64; 6],
     pub max_range: f32,
     /// Standard deviation of the range noise (m).
     pub range_noise: f32,
@@ -35,7 +37,7 @@ impl Default for LidarConfig {
             min_elevation_deg: -30.67,
             max_elevation_deg: 10.67,
             azimuth_steps: 1024,
-            height: 1.8,
+            mount: [0.0, 0.0, 1.8, 0.0, 0.0, 0.0],
             max_range: 40.0,
             range_noise: 0.02,
             intensity_noise: 0.05,
@@ -51,12 +53,21 @@ struct Hit {
 }
 
 impl LidarConfig {
+    /// Where the sensor sits on the vehicle.
+    pub fn mount(&self) -> Rigid {
+        Rigid::from_xyz_rpy(self.mount)
+    }
+
     /// One revolution from `pose`: points `[x, y, z, intensity]` in the vehicle frame (x
     /// forward, z up from the ground under the vehicle). Deterministic for `seed`.
     pub fn scan(&self, world: &World, blocks: &Blocks, pose: Pose2, seed: u64) -> Vec<[f32; 4]> {
         let Some(k) = world.cell(pose.x, pose.y) else { return Vec::new() };
         let ground = world.floor[k];
-        let origin = [pose.x, pose.y, ground + self.height];
+        // A beam's direction in the sensor frame, turned into the vehicle frame by the mount.
+        let mount = self.mount().single();
+        let [mx, my, mz] = mount.origin();
+        let (ox, oy) = pose.to_parent(mx, my);
+        let origin = [ox, oy, ground + mz];
         let (sin_yaw, cos_yaw) = pose.yaw.sin_cos();
         let elevations: Vec<(f32, f32)> = (0..self.beams)
             .map(|b| {
@@ -77,15 +88,15 @@ impl LidarConfig {
                         continue;
                     }
                     // Ray direction in the vehicle frame, then in the world.
-                    let (vx, vy) = (ce * ca, ce * sa);
-                    let dir = [cos_yaw * vx - sin_yaw * vy, sin_yaw * vx + cos_yaw * vy, se];
+                    let [vx, vy, vz] = mount.rotate([ce * ca, ce * sa, se]);
+                    let dir = [cos_yaw * vx - sin_yaw * vy, sin_yaw * vx + cos_yaw * vy, vz];
                     let Some(hit) = cast(world, blocks, origin, dir, self.max_range, &mut rng) else { continue };
                     let noise: f32 = rng.sample(StandardNormal);
                     let t = hit.t + self.range_noise * noise;
                     let inoise: f32 = rng.sample(StandardNormal);
                     let intensity = (100.0 * hit.reflectance * (1.0 + self.intensity_noise * inoise)).max(0.0);
                     // Back to the vehicle frame: the same direction, scaled.
-                    points.push([vx * t, vy * t, self.height + se * t, intensity]);
+                    points.push([mx + vx * t, my + vy * t, mz + vz * t, intensity]);
                 }
                 points
             })

@@ -20,12 +20,13 @@ pub use world::{Material, World};
 use crate::bag::{BagError, BagWriter, Qos};
 use crate::grid::{point_cloud, AccumulationConfig, FeatureGrid, GridSpec, GroundPose, ScanHistory};
 use crate::msgs::builtin_interfaces::Time;
-use crate::msgs::geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, Twist, TwistWithCovariance, Vector3};
+use crate::msgs::geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, TransformStamped, Twist, TwistWithCovariance, Vector3};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav_msgs::{occupancy, MapMetaData, OccupancyGrid, Odometry};
 use crate::msgs::rosgraph_msgs::Clock;
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
+use crate::msgs::tf2_msgs::TFMessage;
 use crate::pose::Pose2;
 use crate::topics;
 use rand::SeedableRng;
@@ -48,6 +49,9 @@ pub struct SimConfig {
     pub drivers: usize,
     /// Also record `/lidar/points` (large).
     pub points: bool,
+    /// Record `/lidar/points` in this frame, the lidar's pose in it on `/tf_static` (as a
+    /// robot's driver and `robot_state_publisher` do); absent: in `base_link`.
+    pub sensor_frame: Option<String>,
     pub grid: GridSpec,
     /// How many past revolutions each `/lidar/grid` fuses (with the odometry).
     pub accumulation: AccumulationConfig,
@@ -69,6 +73,7 @@ impl Default for SimConfig {
             duration: 60.0,
             drivers: 13,
             points: false,
+            sensor_frame: None,
             grid: GridSpec::default(),
             accumulation: AccumulationConfig::default(),
             lidar: LidarConfig::default(),
@@ -160,6 +165,14 @@ impl SimConfig {
         if self.grid.cells() == 0 || !(self.grid.resolution > 0.0) {
             return Err(format!("grid {}x{} at {} m is empty", self.grid.rows, self.grid.cols, self.grid.resolution));
         }
+        if let Some(frame) = &self.sensor_frame {
+            if frame.trim_start_matches('/').is_empty() || frame == "base_link" {
+                return Err(format!("sensor_frame `{frame}`: name the lidar's own frame, not the vehicle's"));
+            }
+        }
+        if !self.lidar.mount.iter().all(|v| v.is_finite()) {
+            return Err(format!("lidar.mount {:?}", self.lidar.mount));
+        }
         self.accumulation.validate()
     }
 
@@ -169,14 +182,41 @@ impl SimConfig {
     }
 
     /// Scans the lidar at `pose` (`frame_seed` seeds its noise) and grids the revolution with
-    /// those of the accumulation window before it.
+    /// those of the accumulation window before it; the cloud is in `sensor_frame` if set.
     pub fn frame(&self, sim: &SimWorld, history: &mut ScanHistory, pose: Pose2, header: Header, frame_seed: u64) -> Frame {
         let points = self.lidar.scan(&sim.world, &sim.blocks, pose, frame_seed);
+        let mount = self.lidar.mount();
+        let [sx, sy, _] = mount.single().origin();
         history
-            .push(header.stamp.as_nanos(), sim.ground_pose(pose), points.iter().copied())
+            .push(header.stamp.as_nanos(), sim.ground_pose(pose), (sx, sy), points.iter().copied())
             .expect("the simulator's revolutions come in time order");
         let features = history.grid(header.clone(), self.grid);
-        Frame { features, cloud: point_cloud(header, &points) }
+        let cloud = match &self.sensor_frame {
+            None => point_cloud(header, &points),
+            Some(frame) => {
+                let to_sensor = mount.inverse().single();
+                let in_sensor: Vec<[f32; 4]> = points
+                    .iter()
+                    .map(|&[x, y, z, i]| {
+                        let [x, y, z] = to_sensor.apply([x, y, z]);
+                        [x, y, z, i]
+                    })
+                    .collect();
+                point_cloud(Header { frame_id: frame.clone(), ..header }, &in_sensor)
+            }
+        };
+        Frame { features, cloud }
+    }
+
+    /// The lidar's pose on the vehicle as `/tf_static` announces it.
+    pub fn tf_static(&self, frame: &str) -> TFMessage {
+        TFMessage {
+            transforms: vec![TransformStamped {
+                header: Header { stamp: Time::from_nanos(START_TIME_NS), frame_id: "base_link".into() },
+                child_frame_id: frame.into(),
+                transform: self.lidar.mount().to_msg(),
+            }],
+        }
     }
 
     /// Simulates every driver into `out/<scene>_s<seed>_d<NN>/`, calling `progress` once per
@@ -217,6 +257,11 @@ impl SimConfig {
         let odom_topic = bag.add_topic::<Odometry>(topics::ODOM, &[Qos::reliable(50)])?;
         let clock_topic = bag.add_topic::<Clock>(topics::CLOCK, &[Qos::reliable(1)])?;
         let points_topic = if self.points { Some(bag.add_topic::<PointCloud2>(topics::POINTS, &[Qos::sensor_data(5)])?) } else { None };
+        if let Some(frame) = self.sensor_frame.as_deref().filter(|_| self.points) {
+            // Once, first, as `ros2 bag record` catches robot_state_publisher's latched message.
+            let tf_static = bag.add_topic::<TFMessage>(topics::TF_STATIC, &[Qos::latched()])?;
+            bag.write(tf_static, START_TIME_NS, &self.tf_static(frame))?;
+        }
 
         let steps_per_frame = (self.odom_rate / self.frame_rate) as u64;
         let dt = 1.0 / self.odom_rate as f32;

@@ -174,6 +174,27 @@ class Vector3(IdlStruct, typename=ros_type("geometry_msgs", "Vector3")):
 
 @dataclass
 @annotate.final
+class Transform(IdlStruct, typename=ros_type("geometry_msgs", "Transform")):
+    translation: Vector3
+    rotation: Quaternion
+
+
+@dataclass
+@annotate.final
+class TransformStamped(IdlStruct, typename=ros_type("geometry_msgs", "TransformStamped")):
+    header: Header
+    child_frame_id: str
+    transform: Transform
+
+
+@dataclass
+@annotate.final
+class TFMessage(IdlStruct, typename=ros_type("tf2_msgs", "TFMessage")):
+    transforms: types.sequence[TransformStamped]
+
+
+@dataclass
+@annotate.final
 class Twist(IdlStruct, typename=ros_type("geometry_msgs", "Twist")):
     linear: Vector3
     angular: Vector3
@@ -477,15 +498,29 @@ def publish_until(writer, msg, collector, stamp, timeout=10.0, before=lambda: No
     sys.exit(f"no cost map for the frame stamped {stamp} within {timeout} s")
 
 
-def cloud(stamp_sec, point_step=16):
-    """A wall 5 m ahead and ground points, as x, y, z, intensity float32."""
+# The lidar on the vehicle, as robot_state_publisher would announce it on /tf_static: 1.9 m up,
+# 0.4 m ahead, turned round (yaw pi).
+LIDAR_FRAME, LIDAR_AT = "velodyne", (0.4, 0.0, 1.9)
+
+
+def tf_static():
+    t = TransformStamped(header=Header(stamp=Time(sec=0, nanosec=0), frame_id="base_link"), child_frame_id=LIDAR_FRAME,
+                         transform=Transform(translation=Vector3(x=LIDAR_AT[0], y=LIDAR_AT[1], z=LIDAR_AT[2]),
+                                             rotation=Quaternion(x=0.0, y=0.0, z=1.0, w=0.0)))
+    return TFMessage(transforms=[t])
+
+
+def cloud(stamp_sec, point_step=16, frame_id=LIDAR_FRAME):
+    """A wall 5 m ahead of the vehicle and ground points around it, as x, y, z, intensity
+    float32 in the lidar's frame (turned round: x points back)."""
     import struct
     rng = random.Random(stamp_sec)
     pts = [(rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-0.05, 0.05), 10.0) for _ in range(3000)]
     pts += [(5.0 + rng.uniform(0, 0.2), rng.uniform(-3, 3), rng.uniform(0.0, 1.5), 50.0) for _ in range(1000)]
+    pts = [(LIDAR_AT[0] - x, LIDAR_AT[1] - y, z - LIDAR_AT[2], i) for x, y, z, i in pts]
     data = b"".join(struct.pack("<4f", *p) for p in pts)
     fields = [PointField(name=n, offset=4 * i, datatype=7, count=1) for i, n in enumerate(["x", "y", "z", "intensity"])]
-    return PointCloud2(header=Header(stamp=Time(sec=stamp_sec, nanosec=0), frame_id="velodyne"), height=1, width=len(pts),
+    return PointCloud2(header=Header(stamp=Time(sec=stamp_sec, nanosec=0), frame_id=frame_id), height=1, width=len(pts),
                        fields=fields, is_bigendian=False, point_step=point_step, row_step=point_step * len(pts),
                        data=list(data), is_dense=True)
 
@@ -616,6 +651,11 @@ def check(args):
         points_maps = Collector(DataReader(dp, Topic(dp, f"rt/{args.points_node}/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
         points_writer = DataWriter(dp, Topic(dp, "rt/lidar/points", PointCloud2), qos=WRITER)
         odom_writer = DataWriter(dp, Topic(dp, "rt/odom", Odometry), qos=WRITER)
+        # Latched, as robot_state_publisher sends it: written once, before the node's reader
+        # may know of it; transient local delivers it all the same.
+        tf_writer = DataWriter(dp, Topic(dp, "rt/tf_static", TFMessage),
+                               qos=Qos(RELIABLE, Policy.Durability.TransientLocal, Policy.History.KeepLast(1)))
+        tf_writer.write(tf_static())
         wait_matched(points_writer, "rt/lidar/points")
         wait_matched(odom_writer, "rt/odom")
         def send_odometry():
@@ -625,6 +665,15 @@ def check(args):
                 odom_writer.write(odometry(t))
             time.sleep(0.2)
 
+        # A cloud of a frame that TF does not know: dropped with a warning naming it, no map.
+        unknown = lambda l: l.name == "irl_costmap_points" and "no transform from `os_sensor`" in l.msg
+        for _ in range(20):
+            send_odometry()
+            points_writer.write(cloud(1999, frame_id="os_sensor"))
+            if rosout.wait(unknown, 0.5)[0] is not None:
+                break
+        else:
+            sys.exit("no warning on /rosout for a cloud in a frame without a transform")
         first, _ = publish_until(points_writer, cloud(2000), points_maps, [2000, 0], before=send_odometry)
         points_writer.write(cloud(2001, point_step=8))  # fields reach past the point step
         time.sleep(0.4)

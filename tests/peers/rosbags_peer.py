@@ -100,6 +100,11 @@ def summary(bag, out):
             if conn.topic == "/clock":
                 continue
             msg = reader.deserialize(raw, conn.msgtype)
+            if conn.msgtype == "tf2_msgs/msg/TFMessage":
+                edges = [[t.header.frame_id, t.child_frame_id, t.transform.translation.x, t.transform.translation.z,
+                          t.transform.rotation.w] for t in msg.transforms]
+                topics[conn.topic].setdefault("transforms", []).extend(edges)
+                continue
             stamp = msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
             stamps.setdefault(conn.topic, []).append([timestamp, stamp, msg.header.frame_id])
             if conn.topic == "/lidar/grid" and grid is None:

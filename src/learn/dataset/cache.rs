@@ -46,12 +46,25 @@ struct CacheKey {
     grid_topic: String,
     points_topic: String,
     odom_topic: String,
+    #[serde(default)]
+    tf_static_topic: String,
+    #[serde(default)]
+    tf_topic: String,
     demo_length: f32,
     frame_stride: usize,
     grid: GridSpec,
+    /// Absent in caches of the code before TF: their clouds were taken to be in `base_link`.
+    #[serde(default = "base_link")]
+    base_frame: String,
+    #[serde(default)]
+    sensor_pose: Option<[f64; 6]>,
     ground_z: f32,
     accumulation: crate::grid::AccumulationConfig,
     odom_tolerance: f32,
+}
+
+fn base_link() -> String {
+    "base_link".into()
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -144,9 +157,13 @@ impl CacheKey {
             grid_topic: config.grid_topic.clone(),
             points_topic: config.points_topic.clone(),
             odom_topic: config.odom_topic.clone(),
+            tf_static_topic: config.tf_static_topic.clone(),
+            tf_topic: config.tf_topic.clone(),
             demo_length: config.demo_length,
             frame_stride: config.frame_stride,
             grid: config.grid,
+            base_frame: config.base_frame.clone(),
+            sensor_pose: config.sensor_pose,
             ground_z: config.ground_z,
             accumulation: config.accumulation,
             odom_tolerance: config.odom_tolerance,

@@ -12,6 +12,8 @@ use crate::learn::demo::Trajectory;
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
+use crate::msgs::tf2_msgs::TFMessage;
+use crate::tf::{FramesConfig, TfError};
 use crate::topics;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -28,6 +30,9 @@ pub struct DatasetConfig {
     /// PointCloud2 input, gridded with the node's code when the bag has no `grid_topic`.
     pub points_topic: String,
     pub odom_topic: String,
+    /// Where the lidar sits on the vehicle (`tf2_msgs/TFMessage`), read with point clouds.
+    pub tf_static_topic: String,
+    pub tf_topic: String,
     /// Ground truth for evaluation (never used by training).
     pub truth_topic: String,
     pub corner_cases_topic: String,
@@ -37,7 +42,13 @@ pub struct DatasetConfig {
     pub frame_stride: usize,
     /// Grid geometry for gridding point clouds.
     pub grid: GridSpec,
-    /// Height of the ground plane in the cloud's frame, for gridding point clouds.
+    /// The vehicle frame: point clouds are moved into it (with `/tf_static` and `/tf` from
+    /// the bag, or `sensor_pose`) before gridding.
+    pub base_frame: String,
+    /// Where the clouds' frame sits in the vehicle frame (x y z m, roll pitch yaw rad),
+    /// standing in for the bag's `/tf_static`; absent: the bag's transforms.
+    pub sensor_pose: Option<[f64; 6]>,
+    /// Height of the ground plane in the vehicle frame, for gridding point clouds.
     pub ground_z: f32,
     /// The past revolutions each grid holds: what the bags' `grid_topic` holds (the
     /// simulator's default), and how point clouds are accumulated with the odometry.
@@ -57,11 +68,15 @@ impl Default for DatasetConfig {
             grid_topic: topics::GRID.into(),
             points_topic: topics::POINTS.into(),
             odom_topic: topics::ODOM.into(),
+            tf_static_topic: topics::TF_STATIC.into(),
+            tf_topic: topics::TF.into(),
             truth_topic: topics::TRUTH.into(),
             corner_cases_topic: topics::CORNER_CASES.into(),
             demo_length: 15.0,
             frame_stride: 10,
             grid: GridSpec::default(),
+            base_frame: FramesConfig::default().base_frame,
+            sensor_pose: None,
             ground_z: 0.0,
             accumulation: AccumulationConfig::default(),
             odom_tolerance: 0.1,
@@ -82,6 +97,8 @@ pub enum DatasetError {
     NoInput { bag: PathBuf, grid: String, points: String, topics: String },
     #[error("{bag}: {topic} message #{index}: {source}")]
     Grid { bag: PathBuf, topic: String, index: u64, source: Box<GridError> },
+    #[error("{bag}: {topic} message #{index}: {source}")]
+    Transform { bag: PathBuf, topic: String, index: u64, source: Box<TfError> },
     #[error("{bag}: {topic} message #{index}: {source}")]
     Accumulation { bag: PathBuf, topic: String, index: u64, source: Box<AccumulationError> },
     #[error("{bag}: {topic} message #{index} is {got}, but the other frames are {expected}")]
@@ -337,13 +354,17 @@ impl DatasetConfig {
         let use_points = !has_topic(&reader, &self.grid_topic) && has_topic(&reader, &self.points_topic);
         let input = if use_points { &self.points_topic } else { &self.grid_topic };
         let mut topics = vec![self.odom_topic.as_str(), input.as_str()];
+        if use_points {
+            topics.extend([self.tf_static_topic.as_str(), self.tf_topic.as_str()]);
+        }
         if truth {
             topics.extend([self.truth_topic.as_str(), self.corner_cases_topic.as_str()]);
         }
         let mut scan =
             Scan { trajectory: Trajectory::default(), truths: HashMap::new(), corners: HashMap::new(), frames: Vec::new(), frames_seen: 0 };
         let (mut odometry, mut geometry) = (Vec::new(), None::<GridSpec>);
-        let mut clouds = CloudAccumulator::new(self.accumulation, self.grid, self.ground_z, self.odom_tolerance);
+        let frames = FramesConfig { base_frame: self.base_frame.clone(), sensor_pose: self.sensor_pose };
+        let mut clouds = CloudAccumulator::new(self.accumulation, self.grid, frames, self.ground_z, self.odom_tolerance);
         let mut messages = reader.messages(&topics);
         while let Some(msg) = messages.next() {
             let msg = msg?;
@@ -354,6 +375,14 @@ impl DatasetConfig {
                 let (stamp, at) = (odom.header.stamp.as_nanos(), GroundPose::of_odometry(&odom));
                 clouds.odometry(stamp, at);
                 odometry.push((stamp, at.pose));
+            } else if topic == self.tf_static_topic || topic == self.tf_topic {
+                let transforms: TFMessage = msg.decode()?;
+                clouds.transforms(&transforms, topic == self.tf_static_topic).map_err(|source| DatasetError::Transform {
+                    bag: bag.into(),
+                    topic: topic.into(),
+                    index: msg.index,
+                    source: Box::new(source),
+                })?;
             } else if topic == self.truth_topic || topic == self.corner_cases_topic {
                 let grid: OccupancyGrid = msg.decode()?;
                 let by_stamp = if topic == self.truth_topic { &mut scan.truths } else { &mut scan.corners };
