@@ -107,6 +107,35 @@ fn replay_drops_and_counts_a_message_that_does_not_decode_as_the_node_does() {
 }
 
 #[test]
+fn replay_drops_every_point_cloud_of_a_bag_without_odometry_and_says_why() {
+    use irl_costmap::bag::{BagWriter, Qos};
+    use irl_costmap::msgs::builtin_interfaces::Time;
+    use irl_costmap::msgs::sensor_msgs::PointCloud2;
+    use irl_costmap::msgs::std_msgs::Header;
+    let dir = tempfile::tempdir().unwrap();
+    let (bag, out) = (dir.path().join("no_odom"), dir.path().join("replayed"));
+    let mut writer = BagWriter::create(&bag).unwrap();
+    let topic = writer.add_topic::<PointCloud2>("/lidar/points", &[Qos::sensor_data(5)]).unwrap();
+    for k in 0..3u64 {
+        let t = 1_700_000_000_000_000_000 + k * 100_000_000;
+        let header = Header { stamp: Time::from_nanos(t), frame_id: "base_link".into() };
+        writer.write(topic, t, &irl_costmap::grid::point_cloud(header, &[[5.0, 0.0, 1.0, 10.0]])).unwrap();
+    }
+    writer.finish().unwrap();
+    let run = replay(&bag, &out, &["input.kind:=point_cloud"]);
+    let (stdout, stderr) = (String::from_utf8_lossy(&run.stdout), String::from_utf8_lossy(&run.stderr));
+    assert!(run.status.success(), "the bag goes on, as the node does: {stderr}");
+    assert!(stdout.contains("3 frames of /lidar/points -> 0 cost maps on /irl_costmap/costmap (3 dropped)"), "{stdout}");
+    assert!(
+        stderr.contains(
+            "dropped /lidar/points message 0: no odometry within 0.1 s of the cloud stamped 1700000000000000000 ns (none received yet)"
+        ),
+        "{stderr}"
+    );
+    assert!(replayed_maps(&out).is_empty(), "no map placed nowhere");
+}
+
+#[test]
 fn replay_refuses_a_bag_without_the_input_topic() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("replayed");
@@ -133,6 +162,10 @@ fn a_missing_or_mismatched_model_stops_the_node_at_start() {
     assert!(start(&cut).contains("not an irl_costmap model file"));
     let run = costmap_node(&["--ros-args", "-p", &format!("model:={MODEL}"), "-p", "grid.resolution:=0.1"]);
     assert!(String::from_utf8_lossy(&run.stderr).contains("trained at 0.25 m"));
+    // A model trained on grids of another window than the node would feed it.
+    let run = costmap_node(&["--ros-args", "-p", &format!("model:={MODEL}"), "-p", "input.accumulation.window:=0.5"]);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success() && err.contains("a window of 0.5 s, but the model was trained on grids of 2 s"), "{err}");
     let run = costmap_node(&["--ros-args", "--enclave", "/x"]);
     assert!(String::from_utf8_lossy(&run.stderr).contains("unsupported ROS argument `--enclave`"));
 }
@@ -211,8 +244,9 @@ fn the_node_serves_a_cyclone_dds_peer() {
         r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap" && l["level"] == 30).collect();
     let (parameter_lines, frame_lines): (Vec<&serde_json::Value>, Vec<&serde_json::Value>) =
         warning_lines.iter().partition(|l| l["file"] == "src/node/parameter_services.rs");
-    assert_eq!(parameter_lines.len(), 1, "{parameter_lines:?}");
+    assert_eq!(parameter_lines.len(), 2, "{parameter_lines:?}");
     assert!(parameter_lines[0]["msg"].as_str().unwrap().starts_with("refused to set grid.resolution: "));
+    assert_eq!(parameter_lines[1]["msg"], "refused to set trust_radius, threshold: parameter `threshold`: 1.5: must be in (0, 1]");
     // /rosout names where each was logged, not the logger's own file.
     for l in &frame_lines {
         assert!(l["file"] == "src/node/dds.rs" && l["line"].as_u64().unwrap() > 0, "{l}");
@@ -257,6 +291,11 @@ fn the_node_serves_a_cyclone_dds_peer() {
     assert_eq!(p["set"][1][0], false);
     assert!(p["set"][1][1].as_str().unwrap().contains("read only"), "{p}");
     assert_eq!(p["trust_radius_after"], 8.0);
+    // set_parameters_atomically: one value out of range refuses the whole set, naming it.
+    assert_eq!(p["atomic_refused"][0], false);
+    assert!(p["atomic_refused"][1].as_str().unwrap().contains("threshold"), "{p}");
+    assert_eq!(p["after_refused"], 8.0, "nothing of a refused set is applied");
+    assert_eq!((&p["atomic_accepted"], &p["after_accepted"]), (&serde_json::json!([true, ""]), &serde_json::json!(9.0)));
     // publish_raw set while the node runs: the next frame's nav2_msgs/Costmap comes beside its
     // OccupancyGrid, cell for cell the same map on Nav2's scale (254 lethal, 255 unknown).
     assert_eq!(raw["set"][0], serde_json::json!([true, ""]));
@@ -280,6 +319,10 @@ fn the_node_serves_a_cyclone_dds_peer() {
     // (saying so) and one with a bad point step, and goes on.
     assert!(
         points_stderr.contains("no transform from `os_sensor` to `base_link` (transforms held: base_link <- velodyne (static))"),
+        "{points_stderr}"
+    );
+    assert!(
+        points_stderr.contains("no odometry within 0.1 s of the cloud stamped 1990000000000 ns (odometry held from 2000000000000"),
         "{points_stderr}"
     );
     let points = &r["points"];

@@ -50,10 +50,33 @@ pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainC
     let footprint = OutputConfig::default().footprint_radius;
     let (offsets, levels) = calibration(cost, samples, config.threshold_recall, footprint, config.range_offsets)?;
     model.header.range_offsets = offsets;
-    model.header.threshold = config.threshold.unwrap_or(levels.threshold);
-    model.header.free_level = levels.free_level.min(FREE_LEVEL_CAP * model.header.threshold);
-    model.header.training.threshold_recall = Some(config.threshold_recall).filter(|_| config.threshold.is_none());
+    let published = PublishedLevels::of(levels, config);
+    model.header.threshold = published.threshold;
+    model.header.free_level = published.free_level;
+    model.header.training.threshold_recall = published.recall;
     Ok(())
+}
+
+/// The levels a model file records from a calibration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PublishedLevels {
+    threshold: f32,
+    free_level: f32,
+    /// The recall the threshold was calibrated at; `None` for a fixed threshold.
+    recall: Option<f32>,
+}
+
+impl PublishedLevels {
+    /// A fixed threshold (`config.threshold`) wins over the calibrated one; the free level stays
+    /// at most [`FREE_LEVEL_CAP`] of the threshold, so that a graded band remains between them.
+    fn of(levels: DemoLevels, config: &TrainConfig) -> PublishedLevels {
+        let threshold = config.threshold.unwrap_or(levels.threshold);
+        PublishedLevels {
+            threshold,
+            free_level: levels.free_level.min(FREE_LEVEL_CAP * threshold),
+            recall: Some(config.threshold_recall).filter(|_| config.threshold.is_none()),
+        }
+    }
 }
 
 /// The range offsets of a model's `cost` (with `with_offsets`) and the levels taken on them,
@@ -288,6 +311,21 @@ mod tests {
         assert!((half.threshold - 0.174).abs() < 1e-6, "{}", half.threshold);
         let plain = demo_levels(cost, &drives, 0.5, 2.0, &RangeOffsets::default()).unwrap();
         assert_eq!(plain.threshold, 0.2f32.next_up());
+    }
+
+    #[test]
+    fn a_fixed_threshold_wins_and_the_free_level_stays_below_it() {
+        let levels = DemoLevels { threshold: 0.6, free_level: 0.4 };
+        let calibrated = TrainConfig { threshold: None, threshold_recall: 0.9, ..Default::default() };
+        assert_eq!(PublishedLevels::of(levels, &calibrated), PublishedLevels { threshold: 0.6, free_level: 0.4, recall: Some(0.9) });
+        // A fixed threshold below the drivers' median cost: the free level is capped under it.
+        let fixed = TrainConfig { threshold: Some(0.3), ..calibrated.clone() };
+        let published = PublishedLevels::of(levels, &fixed);
+        assert_eq!((published.threshold, published.recall), (0.3, None));
+        assert!((published.free_level - FREE_LEVEL_CAP * 0.3).abs() < 1e-7, "{published:?}");
+        // A calibrated free level near its threshold is capped too.
+        let close = PublishedLevels::of(DemoLevels { threshold: 0.5, free_level: 0.49 }, &calibrated);
+        assert!((close.free_level - 0.45).abs() < 1e-7, "{close:?}");
     }
 
     #[test]

@@ -379,6 +379,22 @@ class SetParametersResponse(IdlStruct, typename=srv_type("SetParameters", "Respo
     results: types.sequence[SetParametersResult]
 
 
+@dataclass
+@annotate.final
+class SetParametersAtomicallyRequest(IdlStruct, typename=srv_type("SetParametersAtomically", "Request")):
+    client_guid: types.uint64
+    seq: types.int64
+    parameters: types.sequence[Parameter]
+
+
+@dataclass
+@annotate.final
+class SetParametersAtomicallyResponse(IdlStruct, typename=srv_type("SetParametersAtomically", "Response")):
+    client_guid: types.uint64
+    seq: types.int64
+    result: SetParametersResult
+
+
 RELIABLE = Policy.Reliability.Reliable(max_blocking_time=duration(seconds=1))
 LATCHED_READER = Qos(RELIABLE, Policy.Durability.TransientLocal, Policy.History.KeepLast(500))
 VOLATILE_READER = Qos(RELIABLE, Policy.Durability.Volatile, Policy.History.KeepLast(500))
@@ -576,8 +592,20 @@ def parameters(dp):
     sets = [Parameter(name="trust_radius", value=double(8.0)), Parameter(name="grid.resolution", value=double(0.5))]
     set_ = call(dp, "set_parameters", SetParametersRequest, SetParametersResponse, {"parameters": sets}, seq=3)
     after = call(dp, "get_parameters", GetParametersRequest, GetParametersResponse, {"names": ["trust_radius"]}, seq=4)
+    # All or nothing: one value out of its range refuses the others with it.
+    atomic = lambda sets, seq: call(dp, "set_parameters_atomically", SetParametersAtomicallyRequest,
+                                    SetParametersAtomicallyResponse, {"parameters": sets}, seq=seq).result
+    refused = atomic([Parameter(name="trust_radius", value=double(7.0)), Parameter(name="threshold", value=double(1.5))], 5)
+    after_refused = call(dp, "get_parameters", GetParametersRequest, GetParametersResponse, {"names": ["trust_radius"]}, seq=6)
+    accepted = atomic([Parameter(name="trust_radius", value=double(9.0)), Parameter(name="footprint_radius", value=double(2.0))], 7)
+    after_accepted = call(dp, "get_parameters", GetParametersRequest, GetParametersResponse, {"names": ["trust_radius"]}, seq=8)
+    # Back to 8 m, so that the frames after these calls are mapped as before.
+    call(dp, "set_parameters", SetParametersRequest, SetParametersResponse,
+         {"parameters": [Parameter(name="trust_radius", value=double(8.0))]}, seq=9)
     return {"names": list(listed.result.names), "model": got.values[0].string_value, "trust_radius": got.values[1].double_value,
-            "set": outcomes(set_), "trust_radius_after": after.values[0].double_value}
+            "set": outcomes(set_), "trust_radius_after": after.values[0].double_value,
+            "atomic_refused": [refused.successful, refused.reason], "after_refused": after_refused.values[0].double_value,
+            "atomic_accepted": [accepted.successful, accepted.reason], "after_accepted": after_accepted.values[0].double_value}
 
 
 def raw_switched_on(dp, grid_writer, costmaps, frame):
@@ -674,6 +702,14 @@ def check(args):
                 break
         else:
             sys.exit("no warning on /rosout for a cloud in a frame without a transform")
+        # A cloud 10 s before any odometry: no pose to place it at, dropped and said.
+        no_odometry = lambda l: l.name == "irl_costmap_points" and "no odometry within" in l.msg
+        for _ in range(20):
+            points_writer.write(cloud(1990))
+            if rosout.wait(no_odometry, 0.5)[0] is not None:
+                break
+        else:
+            sys.exit("no warning on /rosout for a cloud without odometry")
         first, _ = publish_until(points_writer, cloud(2000), points_maps, [2000, 0], before=send_odometry)
         points_writer.write(cloud(2001, point_step=8))  # fields reach past the point step
         time.sleep(0.4)
