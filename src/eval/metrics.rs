@@ -811,6 +811,65 @@ pub fn evaluate(
 mod tests {
     use super::*;
 
+    /// A 41 x 41 grid of 0.25 m: a truly lethal wall 2 to 2.5 m ahead across y in [-1, 1] m,
+    /// and a lethal corner case (a patch of grass) 2 to 3 m to the left.
+    fn walled_sample() -> Sample {
+        use crate::msgs::nav_msgs::OccupancyGrid;
+        let spec = GridSpec { rows: 41, cols: 41, resolution: 0.25 };
+        let features = crate::grid::FeatureGrid::empty(Default::default(), spec);
+        let mut truth = OccupancyGrid { data: vec![0; spec.cells()], ..Default::default() };
+        let mut corners = truth.clone();
+        for k in 0..spec.cells() {
+            let (x, y) = spec.center_of(k);
+            if (2.0..2.5).contains(&x) && y.abs() < 1.0 {
+                truth.data[k] = LETHAL;
+            }
+            if (2.0..3.0).contains(&y) && x.abs() < 1.0 {
+                corners.data[k] = CornerCase::Grass as i8;
+            }
+        }
+        Sample { features, demo: vec![], demo_path: vec![], truth: Some(truth), corner_cases: Some(corners) }
+    }
+
+    #[test]
+    fn each_kind_of_negative_is_what_its_definition_says() {
+        let sample = walled_sample();
+        let spec = sample.features.spec;
+        let truth = &sample.truth.as_ref().unwrap().data;
+        let corners = &sample.corner_cases.as_ref().unwrap().data;
+        let vehicle = spec.rows / 2 * spec.cols + spec.cols / 2;
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for kind in NegativeKind::ALL {
+            let mut found = 0;
+            for _ in 0..40 {
+                let Some(arc) = negative_trajectory(&sample, kind, 4.0, 50, &mut rng) else { continue };
+                found += 1;
+                assert_eq!(arc[0], vehicle, "{kind:?}: from the vehicle");
+                let lethal = arc.iter().filter(|&&k| truth[k] == LETHAL).count();
+                let corner = arc.iter().any(|&k| CornerCase::from_code(corners[k]).lethal());
+                match kind {
+                    NegativeKind::Collision => assert!(lethal > 0, "a collision crosses the lethal region"),
+                    NegativeKind::Graze => assert!((1..=2).contains(&lethal), "a graze touches it with 1 or 2 cells, not {lethal}"),
+                    NegativeKind::CornerCase => assert!(corner, "crosses the grass"),
+                }
+                // A smooth arc of 4 m: 8-connected cells, as far out as its length.
+                assert!(arc.windows(2).all(|w| {
+                    let ((r0, c0), (r1, c1)) = ((w[0] / spec.cols, w[0] % spec.cols), (w[1] / spec.cols, w[1] % spec.cols));
+                    r0.abs_diff(r1) <= 1 && c0.abs_diff(c1) <= 1 && w[0] != w[1]
+                }));
+                let (x, y) = spec.center_of(*arc.last().unwrap());
+                assert!((3.5..=4.2).contains(&x.hypot(y)), "{kind:?} ends {} m out", x.hypot(y));
+            }
+            assert!(found >= 30, "{kind:?}: {found} of 40 found");
+        }
+        // No ground truth, no negatives; no corner-case labels, no corner-case negatives.
+        let blind = Sample { truth: None, ..walled_sample() };
+        assert!(negative_trajectory(&blind, NegativeKind::Collision, 4.0, 50, &mut rng).is_none());
+        let unlabelled = Sample { corner_cases: None, ..walled_sample() };
+        assert!(negative_trajectory(&unlabelled, NegativeKind::CornerCase, 4.0, 50, &mut rng).is_none());
+        assert!(negative_trajectory(&unlabelled, NegativeKind::Graze, 4.0, 50, &mut rng).is_some());
+    }
+
     #[test]
     fn mhd_matches_a_hand_computed_case() {
         let a = [(0.0, 0.0), (1.0, 0.0), (2.0, 0.5)];
