@@ -468,3 +468,62 @@ fn the_node_serves_rclpy_on_fast_dds() {
         "{logged:?}"
     );
 }
+
+/// What the shipped model publishes on the sample drives, against their ground truth: over the
+/// observed cells between the footprint (2 m) and 15 m, the share of the truly lethal ones
+/// published lethal and of the truly free ones published lethal, and the free ones' median.
+#[test]
+fn the_shipped_model_on_the_sample_drives_is_bounded_against_their_ground_truth() {
+    use irl_costmap::grid::{channel, FeatureGrid};
+    let dir = tempfile::tempdir().unwrap();
+    let (mut lethal, mut free, mut free_values) = ((0usize, 0usize), (0usize, 0usize), Vec::new());
+    let bags = std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/bags")).unwrap();
+    for bag in bags.map(|b| b.unwrap().path()) {
+        let out = dir.path().join(bag.file_name().unwrap());
+        let run = replay(&bag, &out, &[&format!("model:={MODEL}")]);
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+        let maps = replayed_maps(&out);
+        let reader = BagReader::open(&bag).unwrap();
+        let mut grids = BTreeMap::new();
+        for msg in reader.messages(&["/lidar/grid", "/ground_truth/cost"]) {
+            let msg = msg.unwrap();
+            if msg.topic() == "/lidar/grid" {
+                let grid = FeatureGrid::from_grid_map(&msg.decode().unwrap(), &[channel::OBSERVED]).unwrap();
+                grids.insert((grid.header.stamp.sec, grid.header.stamp.nanosec), grid);
+            } else {
+                let truth: OccupancyGrid = msg.decode().unwrap();
+                let stamp = (truth.header.stamp.sec, truth.header.stamp.nanosec);
+                let (grid, map) = (&grids[&stamp], &maps[&stamp]);
+                for k in 0..truth.data.len() {
+                    let (x, y) = grid.spec.center_of(k);
+                    let r = x.hypot(y);
+                    if grid.channel(channel::OBSERVED)[k] == 0.0 || !(2.0..15.0).contains(&r) {
+                        continue;
+                    }
+                    let published = map.data[k];
+                    match truth.data[k] {
+                        100 => lethal = (lethal.0 + (published == 100) as usize, lethal.1 + 1),
+                        0 => {
+                            free = (free.0 + (published == 100) as usize, free.1 + 1);
+                            free_values.push(published);
+                        }
+                        _ => {}
+                    }
+                }
+            }
+        }
+    }
+    free_values.sort();
+    let (lethal_share, free_share) = (lethal.0 as f64 / lethal.1 as f64, free.0 as f64 / free.1 as f64);
+    let median = free_values[free_values.len() / 2];
+    eprintln!(
+        "truly lethal {} cells, {:.3} lethal; truly free {} cells, {:.3} lethal, median {median}",
+        lethal.1, lethal_share, free.1, free_share
+    );
+    assert!(lethal.1 > 40_000 && free.1 > 400_000, "{lethal:?} {free:?}");
+    // Measured at 9d5835c: 94.6 % of 48,694 truly lethal cells, 7.7 % of 520,804 truly free
+    // ones, their median 0. The bounds leave room for a retrained model, not for a broken one.
+    assert!(lethal_share >= 0.90, "{:.1} % of the truly lethal cells published lethal", 100.0 * lethal_share);
+    assert!(free_share <= 0.12, "{:.1} % of the truly free cells published lethal", 100.0 * free_share);
+    assert!(median <= 5, "the truly free cells' median value is {median}");
+}
