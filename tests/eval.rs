@@ -275,3 +275,44 @@ fn report_and_pool_commands_compare_models_and_pool_seeds() {
     assert!(report_md.contains(&format!("| {} ({}) | {nll:.2} |", first.drive, first.demos)), "{report_md}");
     assert!(first.drive.starts_with("grass_s6_d0"), "{first:?}");
 }
+
+/// ROC AUC, PR AUC (average precision), precision at 90 % recall and the MHD against a
+/// brute-force numpy computation of their definitions (`tests/peers/metrics_peer.py`), on
+/// scores with many ties and two paths of different lengths.
+#[test]
+fn the_metrics_equal_an_independent_numpy_computation() {
+    use irl_costmap::eval::metrics::{modified_hausdorff, pr_auc, pr_curve, precision_at_recall, roc_auc};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    // Scores in steps of 0.05: a tenth of the pairs tie.
+    let mut score = |shift: f32| ((rng.random_range(0.0f32..1.0) + shift).min(1.0) * 20.0).round() / 20.0;
+    let positive: Vec<f32> = (0..150).map(|_| score(0.3)).collect();
+    let negative: Vec<f32> = (0..230).map(|_| score(0.0)).collect();
+    let a: Vec<(f32, f32)> = (0..40).map(|i| (i as f32 * 0.25, (i as f32 * 0.2).sin())).collect();
+    let b: Vec<(f32, f32)> = (0..55).map(|i| (i as f32 * 0.2 - 0.5, 0.3 + (i as f32 * 0.15).cos())).collect();
+    let dir = tempfile::tempdir().unwrap();
+    let (given, out) = (dir.path().join("in.json"), dir.path().join("out.json"));
+    let json = serde_json::json!({"positive": positive, "negative": negative, "a": a, "b": b});
+    std::fs::write(&given, json.to_string()).unwrap();
+    let run = Command::new("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/metrics_peer.py"))
+        .args([&given, &out])
+        .output()
+        .expect("python3 with numpy");
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let want: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let labels: Vec<bool> = positive.iter().map(|_| true).chain(negative.iter().map(|_| false)).collect();
+    let scores: Vec<f32> = positive.iter().chain(&negative).copied().collect();
+    let curve = pr_curve(&positive, &negative);
+    let ours = [
+        ("roc_auc", roc_auc(&scores, &labels).unwrap()),
+        ("pr_auc", pr_auc(&curve)),
+        ("precision_at_90_recall", precision_at_recall(&curve, 0.9)),
+        ("mhd", modified_hausdorff(&a, &b)),
+    ];
+    for (name, got) in ours {
+        let expected = want[name].as_f64().unwrap();
+        assert!((got as f64 - expected).abs() < 1e-5, "{name}: ours {got}, numpy {expected}");
+    }
+    assert!(want["roc_auc"].as_f64().unwrap() > 0.6, "the case separates the classes, but not perfectly: {want}");
+}
