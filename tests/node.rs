@@ -44,6 +44,18 @@ fn points_bag(dir: &Path, seconds: f32) -> PathBuf {
     sim.run(&dir.join("bags"), &|| {}).unwrap().remove(0)
 }
 
+/// An untrained network of every feature channel, in `dir`: the node maps with whatever
+/// weights a file has, and `replay` with the same file gives the same maps.
+fn surface_model(dir: &Path) -> String {
+    use irl_costmap::grid::{AccumulationConfig, GridSpec, CHANNELS};
+    use irl_costmap::model::{CostModel, ModelHeader};
+    let channels: Vec<String> = CHANNELS.iter().map(|c| c.to_string()).collect();
+    let header = ModelHeader { free_level: 0.1, ..ModelHeader::untrained(channels, GridSpec::default(), AccumulationConfig::default()) };
+    let path = dir.join("surfaces.safetensors");
+    CostModel::new(header, &irl_costmap::device()).save(&path).unwrap();
+    path.display().to_string()
+}
+
 /// The cost maps of a replayed bag, by their stamp.
 fn replayed_maps(out: &Path) -> BTreeMap<(i32, u32), OccupancyGrid> {
     BagReader::open(out)
@@ -369,7 +381,9 @@ fn the_node_serves_rclpy_on_fast_dds() {
     use irl_costmap::node::{configure, ros_args};
     let dir = tempfile::tempdir().unwrap();
     let bag = points_bag(dir.path(), 1.0);
-    let params = [format!("model:={MODEL}"), "input.kind:=point_cloud".into(), "use_sim_time:=true".into()];
+    // A network of all twelve channels: the surface channels gridded from point clouds too.
+    let model = surface_model(dir.path());
+    let params = [format!("model:={model}"), "input.kind:=point_cloud".into(), "use_sim_time:=true".into()];
     let replay_with = |name: &str, extra: &[&str]| {
         let out = dir.path().join(name);
         let all: Vec<&str> = params.iter().map(String::as_str).chain(extra.iter().copied()).collect();
@@ -422,7 +436,7 @@ fn the_node_serves_rclpy_on_fast_dds() {
     let table = configure(&ros, &irl_costmap::device()).unwrap().parameters;
     let listed = r["parameters"].as_object().unwrap();
     assert_eq!(listed.keys().map(String::as_str).collect::<Vec<_>>(), table.names().collect::<Vec<_>>());
-    assert_eq!(listed["model"]["value"], MODEL);
+    assert_eq!(listed["model"]["value"], model.as_str());
     assert_eq!(listed["input.kind"]["value"], "point_cloud");
     assert_eq!((listed["grid.rows"]["value"].as_u64(), listed["grid.rows"]["type"].as_u64()), (Some(200), Some(2)));
     assert_eq!(listed["trust_radius"]["value"], 10.0);

@@ -9,8 +9,8 @@ use crate::learn::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
 use crate::learn::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::learn::ranking::RankingConfig;
 use crate::model::{
-    input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, RangeOffsets,
-    TrainingRecord, WeightAverage, FORMAT,
+    input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord,
+    WeightAverage,
 };
 use crate::msgs::nav_msgs::occupancy::LETHAL;
 use crate::params::Range;
@@ -464,15 +464,9 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
         fit.add(&train.get(i)?.features);
     }
     let header = ModelHeader {
-        format: FORMAT.into(),
         net: MsFcnConfig { in_channels: config.channels.len(), ..config.net },
-        channels: config.channels.clone(),
-        grid: train.get(0)?.features.spec,
-        accumulation: config.dataset.accumulation,
         normalization: fit.finish(),
         threshold: config.threshold.unwrap_or(0.5),
-        free_level: 0.0,
-        range_offsets: RangeOffsets::default(),
         mdp: config.mdp,
         training: TrainingRecord {
             mode: config.mode.name().into(),
@@ -482,6 +476,7 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
             ranking: (config.mode != Mode::Supervised && config.ranking.weight > 0.0).then_some(config.ranking),
             ..Default::default()
         },
+        ..ModelHeader::untrained(config.channels.clone(), train.get(0)?.features.spec, config.dataset.accumulation)
     };
     Ok(CostModel::new(header, device))
 }

@@ -395,6 +395,26 @@ pub struct ModelHeader {
 }
 
 impl ModelHeader {
+    /// The header of an untrained network reading `channels` on `grid`: the default
+    /// architecture, a neutral normalisation (mean 0, deviation 1), threshold 0.5 and free
+    /// level 0; training fits the normalisation and calibrates the levels.
+    pub fn untrained(channels: Vec<String>, grid: GridSpec, accumulation: AccumulationConfig) -> ModelHeader {
+        let n = channels.len();
+        ModelHeader {
+            format: FORMAT.into(),
+            net: MsFcnConfig { in_channels: n, ..Default::default() },
+            channels,
+            grid,
+            accumulation,
+            normalization: Normalization { mean: vec![0.0; n], std: vec![1.0; n] },
+            threshold: 0.5,
+            free_level: 0.0,
+            range_offsets: RangeOffsets::default(),
+            mdp: Default::default(),
+            training: Default::default(),
+        }
+    }
+
     /// Everything inference reads from the header, checked whole, so that a bad file fails at
     /// load and never at the first frame.
     pub fn check(&self) -> Result<(), String> {

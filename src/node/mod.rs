@@ -309,22 +309,10 @@ mod tests {
 
     /// A model of every channel, with a neutral normalisation, written to `dir`.
     fn surface_model(dir: &std::path::Path) -> String {
-        use crate::model::{CostModel, ModelHeader, MsFcnConfig, Normalization, FORMAT};
+        use crate::model::{CostModel, ModelHeader};
         let channels: Vec<String> = crate::grid::CHANNELS.iter().map(|c| c.to_string()).collect();
-        let n = channels.len();
-        let header = ModelHeader {
-            format: FORMAT.into(),
-            net: MsFcnConfig { in_channels: n, ..Default::default() },
-            channels,
-            grid: GridSpec::default(),
-            accumulation: AccumulationConfig::default(),
-            normalization: Normalization { mean: vec![0.0; n], std: vec![1.0; n] },
-            threshold: 0.5,
-            free_level: 0.1,
-            range_offsets: Default::default(),
-            mdp: Default::default(),
-            training: Default::default(),
-        };
+        let header =
+            ModelHeader { free_level: 0.1, ..ModelHeader::untrained(channels, GridSpec::default(), AccumulationConfig::default()) };
         let path = dir.join("surfaces.safetensors");
         CostModel::new(header, &crate::device()).save(&path).unwrap();
         path.display().to_string()
