@@ -45,12 +45,15 @@ fn points_bag(dir: &Path, seconds: f32) -> PathBuf {
 }
 
 /// An untrained network of every feature channel, in `dir`: the node maps with whatever
-/// weights a file has, and `replay` with the same file gives the same maps.
+/// weights a file has, and `replay` with the same file gives the same maps. Its weights are
+/// drawn anew each run, so its costs may sit anywhere in (0, 1): lethal only at 0.99, so that
+/// its maps are graded and a lower threshold set while the node runs always shows.
 fn surface_model(dir: &Path) -> String {
     use irl_costmap::grid::{AccumulationConfig, GridSpec, CHANNELS};
     use irl_costmap::model::{CostModel, ModelHeader};
     let channels: Vec<String> = CHANNELS.iter().map(|c| c.to_string()).collect();
-    let header = ModelHeader { free_level: 0.1, ..ModelHeader::untrained(channels, GridSpec::default(), AccumulationConfig::default()) };
+    let untrained = ModelHeader::untrained(channels, GridSpec::default(), AccumulationConfig::default());
+    let header = ModelHeader { threshold: 0.99, free_level: 0.0, ..untrained };
     let path = dir.join("surfaces.safetensors");
     CostModel::new(header, &irl_costmap::device()).save(&path).unwrap();
     path.display().to_string()
