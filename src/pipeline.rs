@@ -301,6 +301,11 @@ pub enum FrameError {
     Geometry { got: String, expected: String },
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// The same stamp and frame as the frame before it: a resend (a peer retrying until it sees
+    /// the map, a topic relayed twice). Mapping it again would publish the map twice, and
+    /// accumulating a cloud twice would count its returns twice.
+    #[error("a resend of the frame before it (the same stamp, frame `{frame_id}`)")]
+    Duplicate { frame_id: String },
 }
 
 impl FrameError {
@@ -310,6 +315,7 @@ impl FrameError {
         match self {
             FrameError::Accumulation(AccumulationError::Frame(_)) => "no_transform",
             FrameError::Accumulation(AccumulationError::NoOdometry { .. }) => "no_odometry",
+            FrameError::Duplicate { .. } => "duplicate",
             _ => "bad_frame",
         }
     }
@@ -333,6 +339,9 @@ pub struct FeatureSource {
     /// function reads.
     pub required: Vec<usize>,
     clouds: CloudAccumulator,
+    /// The stamp and frame of the last frame that became features: the next one with both the
+    /// same is a resend ([`FrameError::Duplicate`]).
+    last: Option<crate::msgs::std_msgs::Header>,
 }
 
 impl FeatureSource {
@@ -348,7 +357,7 @@ impl FeatureSource {
         odom_tolerance: f32,
         required: Vec<usize>,
     ) -> FeatureSource {
-        FeatureSource { grid, required, clouds: CloudAccumulator::new(accumulation, grid, frames, ground_z, odom_tolerance) }
+        FeatureSource { grid, required, clouds: CloudAccumulator::new(accumulation, grid, frames, ground_z, odom_tolerance), last: None }
     }
 
     pub fn accumulation(&self) -> AccumulationConfig {
@@ -365,8 +374,14 @@ impl FeatureSource {
         self.clouds.transforms(msg, is_static)
     }
 
-    /// The lidar features of a frame, checked against the configured grid.
+    /// The lidar features of a frame, checked against the configured grid. A frame stamped as
+    /// the one before it, in the same frame, is refused as a resend; a different sensor's cloud
+    /// of the same instant (another frame) is not.
     pub fn features(&mut self, input: &Input) -> Result<FeatureGrid, FrameError> {
+        let header = input.header();
+        if self.last.as_ref() == Some(header) {
+            return Err(FrameError::Duplicate { frame_id: header.frame_id.clone() });
+        }
         let grid = match input {
             Input::GridMap(msg) => FeatureGrid::from_grid_map(msg, &self.required)?,
             Input::PointCloud(msg) => {
@@ -380,6 +395,7 @@ impl FeatureSource {
         if !same {
             return Err(FrameError::Geometry { got: grid.spec.to_string(), expected: self.grid.to_string() });
         }
+        self.last = Some(header.clone());
         Ok(grid)
     }
 }
@@ -495,5 +511,37 @@ mod tests {
         source.odometry(&Odometry { header: grid().header, ..Default::default() });
         let features = source.features(&Input::PointCloud(cloud)).unwrap();
         assert_eq!((features.header.stamp, features.channel(channel::MAX_Z)[2 * 6 + 4]), (grid().header.stamp, 0.4));
+    }
+
+    #[test]
+    fn a_resent_frame_is_refused_and_not_counted_twice() {
+        let g = FeatureGrid::empty(grid().header, SPEC);
+        let mut grids = source();
+        grids.features(&Input::GridMap(g.to_grid_map())).unwrap();
+        let err = grids.features(&Input::GridMap(g.to_grid_map())).unwrap_err();
+        assert_eq!(err.to_string(), "a resend of the frame before it (the same stamp, frame `base_link`)");
+        assert_eq!(err.kind(), "duplicate");
+        let mut later = g.clone();
+        later.header.stamp.nanosec += 1;
+        assert!(grids.features(&Input::GridMap(later.to_grid_map())).is_ok());
+
+        // A cloud sent twice is accumulated once: the next frame's grid is as if it came once.
+        let odometry = |source: &mut FeatureSource| source.odometry(&Odometry { header: grid().header, ..Default::default() });
+        let cloud = crate::grid::point_cloud(grid().header, &[[1.5, 0.5, 0.4, 0.0]]);
+        let mut next = crate::grid::point_cloud(later.header.clone(), &[[0.5, 0.5, 0.2, 0.0]]);
+        let (mut once, mut twice) = (source(), source());
+        odometry(&mut once);
+        odometry(&mut twice);
+        once.features(&Input::PointCloud(cloud.clone())).unwrap();
+        twice.features(&Input::PointCloud(cloud.clone())).unwrap();
+        assert!(matches!(twice.features(&Input::PointCloud(cloud.clone())), Err(FrameError::Duplicate { .. })));
+        let (a, b) = (once.features(&Input::PointCloud(next.clone())).unwrap(), twice.features(&Input::PointCloud(next.clone())).unwrap());
+        assert_eq!(a, b);
+        assert_eq!(a.channel(channel::COUNT)[2 * 6 + 4], 1f32.ln_1p(), "the first cloud's return, once");
+        // The same instant from another sensor is not a resend: it is judged on its own (here
+        // refused, as no transform places that sensor).
+        next.header.frame_id = "velodyne_rear".into();
+        let err = twice.features(&Input::PointCloud(next)).unwrap_err();
+        assert!(matches!(err, FrameError::Accumulation(AccumulationError::Frame(_))), "{err}");
     }
 }

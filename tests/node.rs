@@ -479,6 +479,19 @@ fn the_node_serves_rclpy_on_fast_dds() {
     let ours: Vec<&serde_json::Value> =
         r["diagnostics"].as_array().unwrap().iter().filter(|d| d["status"][0]["name"] == "irl_costmap: cost map pipeline").collect();
     assert!(ours.iter().any(|d| d["stamp"][0].as_i64().unwrap() >= 1_700_000_000), "stamped from /clock: {ours:?}");
+    // The peer sends each cloud (after its odometry) until its map comes back: a resend that
+    // reached the node was dropped as one (counted, no map), a cloud whose odometry was lost
+    // on the way refused for it; so six frames made it, and the maps are replay's.
+    let last =
+        &ours.iter().rfind(|d| d["status"][0]["values"]["maps_published_total"] == "6").expect("6 maps counted")["status"][0]["values"];
+    let count = |key: &str| last[key].as_str().unwrap().parse::<u64>().unwrap();
+    assert_eq!(count("frames_received_total"), 6, "{last}");
+    assert!(
+        count("duplicate_frames_total") + count("bad_frames_total") <= r["sends"].as_u64().unwrap() - 6,
+        "{last}, {} sends",
+        r["sends"]
+    );
+    assert!(count("bad_frames_total") == 0 || last["last_bad_frame"].as_str().unwrap().contains("no odometry"), "{last}");
     let logged: Vec<&serde_json::Value> = r["rosout"].as_array().unwrap().iter().filter(|l| l["name"] == "irl_costmap").collect();
     assert!(
         logged.iter().any(|l| l["msg"] == "parameters set: threshold = 0.3" && l["file"] == "src/node/parameter_services.rs"),

@@ -22,7 +22,7 @@ use crate::msgs::rosgraph_msgs::Clock;
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
 use crate::msgs::tf2_msgs::TFMessage;
-use crate::pipeline::{CostMapper, FeatureSource, Input};
+use crate::pipeline::{CostMapper, FeatureSource, FrameError, Input};
 use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
 use ros2_client::qos::History;
 use ros2_client::{Context, ContextOptions, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
@@ -311,6 +311,11 @@ fn drain<M: DeserializeOwned + 'static>(
                 let input = wrap(msg);
                 match source.features(&input) {
                     Ok(features) => stats.received(slot.put(Frame { features, received: Instant::now() })),
+                    // Counted, not warned of: a peer retrying until it sees the map is no fault.
+                    Err(e @ FrameError::Duplicate { .. }) => {
+                        stats.duplicate();
+                        log::debug!("dropped the frame stamped {}.{:09}: {e}", input.header().stamp.sec, input.header().stamp.nanosec);
+                    }
                     Err(e) => {
                         stats.bad(&e.to_string());
                         let stamp = input.header().stamp;

@@ -1,5 +1,5 @@
 //! What the node reports on `/diagnostics`: input rate, latency (a frame's arrival to its map's
-//! publication: waiting plus inference), dropped and bad frames, per period and in total.
+//! publication: waiting plus inference), dropped, bad and resent frames, per period and in total.
 
 use crate::msgs::diagnostic_msgs::{DiagnosticStatus, KeyValue};
 use std::sync::{Mutex, PoisonError};
@@ -14,6 +14,9 @@ struct Counts {
     dropped: u64,
     bad: u64,
     published: u64,
+    /// Frames refused as resends of the one before ([`crate::pipeline::FrameError::Duplicate`]):
+    /// not bad input, but a sign of a peer retrying or a topic relayed twice.
+    duplicates: u64,
     period_received: u64,
     period_dropped: u64,
     period_bad: u64,
@@ -54,6 +57,11 @@ impl PipelineStats {
             c.period_bad += 1;
             c.last_bad = Some(why.into());
         })
+    }
+
+    /// A frame was a resend of the one before it, and dropped.
+    pub fn duplicate(&self) {
+        self.with(|c| c.duplicates += 1)
     }
 
     /// A cost map went out, `latency` after its frame arrived.
@@ -97,6 +105,7 @@ impl PipelineStats {
                 kv("maps_published_total", c.published.to_string()),
                 kv("dropped_frames_total", c.dropped.to_string()),
                 kv("bad_frames_total", c.bad.to_string()),
+                kv("duplicate_frames_total", c.duplicates.to_string()),
                 kv("last_bad_frame", last_bad.to_string()),
                 kv("model", model.to_string()),
             ];
@@ -131,8 +140,10 @@ mod tests {
         assert_eq!((value(&s, "latency_ms_p50"), value(&s, "latency_ms_max")), ("20.0", "30.0"));
         stats.received(false);
         stats.bad("a grid of 4x5 cells");
+        stats.duplicate();
         let s = stats.status("n", "manual", Duration::from_secs(1));
         assert_eq!((value(&s, "dropped_frames"), value(&s, "dropped_frames_total"), value(&s, "bad_frames_total")), ("0", "1", "1"));
+        assert_eq!(value(&s, "duplicate_frames_total"), "1");
         assert_eq!(s.message, "1 bad frames dropped; the last: a grid of 4x5 cells");
         // Input that is all bad says why, not "no input".
         std::thread::sleep(Duration::from_millis(5));

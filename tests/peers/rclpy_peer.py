@@ -4,7 +4,7 @@
   rclpy_peer.py --bag BAG --frames N --out JSON
 
 Replays BAG's point clouds (with its /odom, and /clock from their stamps) to the node in the
-order they were recorded, waiting for each cost map; looks at the node as a ROS 2 user does
+order they were recorded, each until its cost map comes back; looks at the node as a ROS 2 user does
 (the graph, its topics and types, its parameters through rclpy's parameter client); sets
 threshold and trinary, then sends one more frame; records what a late joiner gets,
 /diagnostics, /rosout and the node's /parameter_events. Messages are rclpy's own types, decoded
@@ -12,6 +12,7 @@ from the bag's CDR bytes by rclpy's serialization.
 """
 
 import argparse
+import itertools
 import json
 import time
 
@@ -57,9 +58,22 @@ class Peer:
         self.spin_until(future.done, what)
         return future.result()
 
-    def wait_for_map(self, maps, stamp):
-        self.spin_until(lambda: any(stamp_of(m.header.stamp) == stamp for m in maps), f"the cost map stamped {stamp}")
+    def wait_for_map(self, maps, stamp, timeout=TIMEOUT):
+        self.spin_until(lambda: any(stamp_of(m.header.stamp) == stamp for m in maps), f"the cost map stamped {stamp}", timeout)
         return next(m for m in maps if stamp_of(m.header.stamp) == stamp)
+
+    def send_until_mapped(self, send, stamp):
+        """Calls `send` until the map stamped `stamp` comes back, once a second: the node's
+        best-effort readers may not know our writers yet, and it maps a resent frame once.
+        Returns the map and the number of sends."""
+        end = time.time() + TIMEOUT
+        for sends in itertools.count(1):
+            send()
+            try:
+                return self.wait_for_map(self.maps, stamp, timeout=1.0), sends
+            except SystemExit:
+                if time.time() > end:
+                    raise SystemExit(f"no cost map stamped {stamp} within {TIMEOUT} s ({sends} sends)")
 
 
 def stamp_of(t):
@@ -87,7 +101,6 @@ def check(args):
     peer.spin_until(lambda: (NODE, "/") in node.get_node_names_and_namespaces(), f"{NODE} in the graph")
     peer.spin_until(lambda: peer.points.get_subscription_count() > 0 and peer.odom.get_subscription_count() > 0,
                     "the node's subscriptions to /lidar/points and /odom")
-    time.sleep(0.5)  # the node's (best-effort) readers learn of our writers too
     graph = {
         "nodes": [list(n) for n in node.get_node_names_and_namespaces()],
         "topics": {name: types for name, types in node.get_topic_names_and_types()},
@@ -110,10 +123,10 @@ def check(args):
     clouds = [m for topic, m in messages if topic == "/lidar/points"]
     if len(clouds) <= args.frames:
         raise SystemExit(f"{args.bag}: {len(clouds)} point clouds, need more than {args.frames}")
-    received, sent = [], 0
+    received, sent, sends, odometry = [], 0, 0, []
     for topic, msg in messages:
         if topic == "/odom":
-            peer.odom.publish(msg)
+            odometry.append(msg)
             continue
         if sent == args.frames:
             # The output parameters change while the node runs: on the next map.
@@ -126,10 +139,17 @@ def check(args):
                               "refused": [[r.successful, r.reason] for r in refused],
                               "threshold_after": parameter_value_to_python(
                                   peer.result(params.get_parameters(["threshold"]), "get_parameters").values[0])}
-        peer.clock.publish(Clock(clock=msg.header.stamp))
-        peer.points.publish(msg)
-        received.append(map_record(peer.wait_for_map(peer.maps, stamp_of(msg.header.stamp))))
-        sent += 1
+
+        def send(cloud=msg, poses=odometry):
+            # The odometry since the last cloud first, each time: a cloud is placed with it.
+            for pose in poses:
+                peer.odom.publish(pose)
+            peer.clock.publish(Clock(clock=cloud.header.stamp))
+            peer.points.publish(cloud)
+
+        costmap, tries = peer.send_until_mapped(send, stamp_of(msg.header.stamp))
+        received.append(map_record(costmap))
+        sent, sends, odometry = sent + 1, sends + tries, []
         if sent == args.frames + 1:
             break
 
@@ -139,6 +159,10 @@ def check(args):
     peer.wait_for_map(peer.late_maps, last)
     # Diagnostics stamped from our /clock, and the parameter change on /rosout.
     peer.spin_until(lambda: any(d.header.stamp.sec > 0 for d in peer.diagnostics), "diagnostics stamped from /clock")
+    # Until the node counts every map it sent us (bounded, not a fixed sleep).
+    maps_total = lambda d: [kv.value for s in d.status for kv in s.values if kv.key == "maps_published_total"]
+    peer.spin_until(lambda: any(maps_total(d) == [str(len(received))] for d in peer.diagnostics),
+                    f"diagnostics counting {len(received)} maps")
     peer.spin_until(lambda: any("parameters set" in l.msg for l in peer.rosout), "the parameter change on /rosout")
     ours = lambda: [e for e in peer.parameter_events if e.node == f"/{NODE}"]
     peer.spin_until(lambda: len(ours()) >= 2, "the node's two parameter events")
@@ -148,6 +172,7 @@ def check(args):
             "parameters": parameters,
             "parameters_set": parameters_set,
             "costmaps": received,
+            "sends": sends,
             "late_joiner_stamps": [stamp_of(m.header.stamp) for m in peer.late_maps],
             "clock_stamps": [stamp_of(c.header.stamp) for c in clouds[: args.frames + 1]],
             "diagnostics": [{"stamp": stamp_of(d.header.stamp), "status": [
