@@ -134,8 +134,17 @@ fn main() {
     );
     let points_file = dir.path().join("points.f32");
     std::fs::write(&points_file, bytemuck::cast_slice::<[f32; 4], u8>(&points)).unwrap();
-    let numpy_ms = python("numpy_grid.py", &[points_file.to_str().unwrap(), "200", "200", "0.25", &table::runs(20).to_string()])
-        .map(|out| out.trim().parse::<f64>().unwrap() * 1e3);
+    let numpy_file = dir.path().join("numpy_grid.f32");
+    let args = [points_file.to_str().unwrap(), "200", "200", "0.25", "2.0", &table::runs(20).to_string(), numpy_file.to_str().unwrap()];
+    let numpy_ms = python("numpy_grid.py", &args).map(|out| out.trim().parse::<f64>().unwrap() * 1e3);
+    if numpy_ms.is_some() {
+        // The same work: numpy's twelve channels against ours, cell for cell.
+        let theirs: Vec<f32> = bytemuck::pod_collect_to_vec(&std::fs::read(&numpy_file).unwrap());
+        let ours = grid_points(&cloud, spec, 0.0, 2.0).unwrap();
+        let differ = ours.data.iter().zip(&theirs).filter(|(a, b)| (*a - *b).abs() > 1e-4).count();
+        let max_diff = ours.data.iter().zip(&theirs).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        println!("gridding: numpy's {} values against ours: {differ} differ by more than 1e-4 (max {max_diff:.2e})", theirs.len());
+    }
 
     println!(
         "bag: {} GridMaps of 200x200x{}, {:.0} MiB on disk, written in {write_s:.2} s",

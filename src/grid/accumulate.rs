@@ -172,16 +172,15 @@ impl ScanHistory {
             return FeatureGrid::empty(header, spec);
         };
         let (here, ground_z) = (self.newest.pose.frame(), self.newest.ground_z);
-        super::grid_returns(spec, self.config.vehicle_height, header, || {
-            self.revolutions.iter().flat_map(move |revolution| {
-                let age = (newest - revolution.stamp) as f32 * 1e-9;
-                let (ox, oy) = revolution.origin;
-                revolution.points.iter().map(move |&[x, y, z, intensity]| {
-                    let (lx, ly) = here.to_local(x, y);
-                    super::Return { x: lx, y: ly, z: z - ground_z, intensity, age, range: super::range(x - ox, y - oy) }
-                })
+        let returns = self.revolutions.iter().flat_map(move |revolution| {
+            let age = (newest - revolution.stamp) as f32 * 1e-9;
+            let (ox, oy) = revolution.origin;
+            revolution.points.iter().map(move |&[x, y, z, intensity]| {
+                let (lx, ly) = here.to_local(x, y);
+                super::Return { x: lx, y: ly, z: z - ground_z, intensity, age, range: super::range(x - ox, y - oy) }
             })
-        })
+        });
+        super::grid_returns(spec, self.config.vehicle_height, header, returns)
     }
 }
 

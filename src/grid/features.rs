@@ -56,53 +56,56 @@ pub struct Return {
     pub range: f32,
 }
 
-/// The feature grid of the returns that `returns()` yields, on `spec`'s cells; the surfaces
-/// need `vehicle_height` free above them. The returns are walked three times: for the per-cell
-/// statistics, then twice for the vertical intervals of the cells whose returns span more
-/// than [`MIN_GAP`] (counted, then placed): a cell within it is one interval, its surface its
-/// top, so most cells' returns need neither storing nor sorting. Returns outside the grid or
-/// with a non-finite height or intensity are skipped.
-pub fn grid_returns<I: Iterator<Item = Return>>(
-    spec: GridSpec,
-    vehicle_height: f32,
-    header: Header,
-    returns: impl Fn() -> I,
-) -> FeatureGrid {
+/// The feature grid of `returns` on `spec`'s cells; the surfaces need `vehicle_height` free
+/// above them. The returns are read once, for the per-cell statistics, keeping each one's cell,
+/// height and range; the vertical intervals are then made from those of the cells whose returns
+/// span more than [`MIN_GAP`]: a cell within it is one interval, its surface its top, so most
+/// cells' returns need no sorting. Returns outside the grid or with a non-finite height or
+/// intensity are skipped.
+pub fn grid_returns(spec: GridSpec, vehicle_height: f32, header: Header, returns: impl Iterator<Item = Return>) -> FeatureGrid {
     let mut stats = CellStats::new(spec);
-    returns().for_each(|r| stats.add(r));
-    let mut tall = Intervals::new(&stats);
-    returns().for_each(|r| tall.count(&stats, r));
-    tall.allocate();
-    returns().for_each(|r| tall.add(&stats, r));
+    let mut kept = Vec::with_capacity(returns.size_hint().0);
+    for r in returns {
+        if let Some(k) = stats.add(&r) {
+            kept.push(Kept { cell: k as u32, z: r.z, range: r.range });
+        }
+    }
+    let mut tall = Intervals::new(&stats, &kept);
     let mut grid = FeatureGrid::empty(header, spec);
     stats.finish(&mut tall, vehicle_height, &mut grid);
     grid
 }
 
-/// Running per-cell statistics: the first pass of [`grid_returns`].
+/// What the intervals need of a return the statistics took.
+#[derive(Debug, Clone, Copy)]
+struct Kept {
+    cell: u32,
+    z: f32,
+    range: f32,
+}
+
+/// Running per-cell statistics, each cell's together: a return touches one cache line, not six
+/// (the returns of a scan come in azimuth order, scattered over the grid).
 struct CellStats {
     spec: GridSpec,
-    max_z: Vec<f32>,
-    min_z: Vec<f32>,
-    sum_z: Vec<f32>,
-    sum_intensity: Vec<f32>,
-    count: Vec<u32>,
-    /// Seconds since the newest point of each cell was measured.
-    age: Vec<f32>,
+    cells: Vec<Cell>,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Cell {
+    max_z: f32,
+    min_z: f32,
+    sum_z: f32,
+    sum_intensity: f32,
+    count: u32,
+    /// Seconds since the newest return of the cell was measured.
+    age: f32,
 }
 
 impl CellStats {
     fn new(spec: GridSpec) -> CellStats {
-        let n = spec.cells();
-        CellStats {
-            spec,
-            max_z: vec![f32::NEG_INFINITY; n],
-            min_z: vec![f32::INFINITY; n],
-            sum_z: vec![0.0; n],
-            sum_intensity: vec![0.0; n],
-            count: vec![0; n],
-            age: vec![f32::INFINITY; n],
-        }
+        let empty = Cell { max_z: f32::NEG_INFINITY, min_z: f32::INFINITY, sum_z: 0.0, sum_intensity: 0.0, count: 0, age: f32::INFINITY };
+        CellStats { spec, cells: vec![empty; spec.cells()] }
     }
 
     /// The cell of `r`, if it is in the grid and its values are finite.
@@ -114,21 +117,24 @@ impl CellStats {
         self.spec.cell_of(r.x, r.y).map(|(row, col)| row * self.spec.cols + col)
     }
 
+    /// Takes `r` into its cell's statistics; the cell, if it is in the grid.
     #[inline]
-    fn add(&mut self, r: Return) {
-        let Some(k) = self.cell(&r) else { return };
-        self.max_z[k] = self.max_z[k].max(r.z);
-        self.min_z[k] = self.min_z[k].min(r.z);
-        self.sum_z[k] += r.z;
-        self.sum_intensity[k] += r.intensity;
-        self.count[k] += 1;
-        self.age[k] = self.age[k].min(r.age);
+    fn add(&mut self, r: &Return) -> Option<usize> {
+        let k = self.cell(r)?;
+        let c = &mut self.cells[k];
+        c.max_z = c.max_z.max(r.z);
+        c.min_z = c.min_z.min(r.z);
+        c.sum_z += r.z;
+        c.sum_intensity += r.intensity;
+        c.count += 1;
+        c.age = c.age.min(r.age);
+        Some(k)
     }
 
     /// Whether cell `k`'s returns may hold more than one interval.
     #[inline]
     fn tall(&self, k: usize) -> bool {
-        self.max_z[k] - self.min_z[k] > MIN_GAP
+        self.cells[k].max_z - self.cells[k].min_z > MIN_GAP
     }
 
     /// The feature channels; empty cells are 0 in every channel, `observed` 0.
@@ -137,11 +143,12 @@ impl CellStats {
         let mut planes: Vec<&mut [f32]> = grid.data.chunks_mut(n).collect();
         debug_assert_eq!(planes.len(), CHANNELS.len());
         for k in 0..n {
-            let count = self.count[k];
+            let cell = self.cells[k];
+            let count = cell.count;
             let values = if count == 0 {
                 [0.0; CHANNELS.len()]
             } else {
-                let (max_z, min_z) = (self.max_z[k], self.min_z[k]);
+                let (max_z, min_z) = (cell.max_z, cell.min_z);
                 let [surface_z, thickness, headroom, gap_below] = match self.tall(k) {
                     true => surface(tall.sorted(k), vehicle_height),
                     false => [max_z, max_z - min_z, MAX_HEADROOM, 0.0],
@@ -150,12 +157,12 @@ impl CellStats {
                 let mut v = [0.0; CHANNELS.len()];
                 v[channel::MAX_Z] = max_z;
                 v[channel::MIN_Z] = min_z;
-                v[channel::MEAN_Z] = self.sum_z[k] * inv;
+                v[channel::MEAN_Z] = cell.sum_z * inv;
                 v[channel::RANGE_Z] = max_z - min_z;
                 v[channel::COUNT] = (count as f32).ln_1p();
-                v[channel::INTENSITY] = self.sum_intensity[k] * inv;
+                v[channel::INTENSITY] = cell.sum_intensity * inv;
                 v[channel::OBSERVED] = 1.0;
-                v[channel::RECENCY] = 1.0 / (1.0 + self.age[k]);
+                v[channel::RECENCY] = 1.0 / (1.0 + cell.age);
                 v[channel::SURFACE_Z] = surface_z;
                 v[channel::THICKNESS] = thickness;
                 v[channel::HEADROOM] = headroom;
@@ -169,47 +176,36 @@ impl CellStats {
     }
 }
 
-/// The returns of the tall cells, each cell's together (a counting sort by cell): the later
-/// passes of [`grid_returns`].
+/// The returns of the tall cells, each cell's together (a counting sort by cell).
 struct Intervals {
-    /// Where each cell's returns start in `returns` (its count until [`Intervals::allocate`]).
-    start: Vec<usize>,
-    /// Where the next return of each cell goes.
-    next: Vec<usize>,
+    /// Where each cell's returns start in `returns`.
+    start: Vec<u32>,
     returns: Vec<(f32, f32)>,
 }
 
 impl Intervals {
-    fn new(stats: &CellStats) -> Intervals {
-        Intervals { start: vec![0; stats.spec.cells() + 1], next: Vec::new(), returns: Vec::new() }
-    }
-
-    #[inline]
-    fn count(&mut self, stats: &CellStats, r: Return) {
-        if let Some(k) = stats.cell(&r).filter(|&k| stats.tall(k)) {
-            self.start[k + 1] += 1;
+    fn new(stats: &CellStats, kept: &[Kept]) -> Intervals {
+        // A byte a cell: small enough to stay in cache while the returns are walked twice.
+        let tall: Vec<bool> = (0..stats.cells.len()).map(|k| stats.tall(k)).collect();
+        let of_tall = |r: &&Kept| tall[r.cell as usize];
+        let mut start = vec![0u32; tall.len() + 1];
+        kept.iter().filter(of_tall).for_each(|r| start[r.cell as usize + 1] += 1);
+        for k in 1..start.len() {
+            start[k] += start[k - 1];
         }
-    }
-
-    fn allocate(&mut self) {
-        for k in 1..self.start.len() {
-            self.start[k] += self.start[k - 1];
+        let mut next = start.clone();
+        let mut returns = vec![(0.0, 0.0); start[start.len() - 1] as usize];
+        for r in kept.iter().filter(of_tall) {
+            let at = &mut next[r.cell as usize];
+            returns[*at as usize] = (r.z, r.range);
+            *at += 1;
         }
-        self.next = self.start.clone();
-        self.returns = vec![(0.0, 0.0); self.start[self.start.len() - 1]];
-    }
-
-    #[inline]
-    fn add(&mut self, stats: &CellStats, r: Return) {
-        if let Some(k) = stats.cell(&r).filter(|&k| stats.tall(k)) {
-            self.returns[self.next[k]] = (r.z, r.range);
-            self.next[k] += 1;
-        }
+        Intervals { start, returns }
     }
 
     /// Cell `k`'s returns as `(height, range)`, sorted by height.
     fn sorted(&mut self, k: usize) -> &[(f32, f32)] {
-        let cell = &mut self.returns[self.start[k]..self.start[k + 1]];
+        let cell = &mut self.returns[self.start[k] as usize..self.start[k + 1] as usize];
         cell.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
         cell
     }
@@ -220,9 +216,9 @@ impl Intervals {
 /// to it). Stamp and frame come from the cloud.
 pub fn grid_points(cloud: &PointCloud2, spec: GridSpec, ground_z: f32, vehicle_height: f32) -> Result<FeatureGrid, GridError> {
     let points = CloudPoints::new(cloud)?;
-    Ok(grid_returns(spec, vehicle_height, cloud.header.clone(), || {
-        points.iter().map(|[x, y, z, intensity]| Return { x, y, z: z - ground_z, intensity, age: 0.0, range: super::range(x, y) })
-    }))
+    let returns =
+        points.iter().map(|[x, y, z, intensity]| Return { x, y, z: z - ground_z, intensity, age: 0.0, range: super::range(x, y) });
+    Ok(grid_returns(spec, vehicle_height, cloud.header.clone(), returns))
 }
 
 #[cfg(test)]
@@ -285,9 +281,7 @@ mod tests {
     }
 
     fn gridded(spec: GridSpec, points: &[(f32, f32)], range: f32) -> FeatureGrid {
-        grid_returns(spec, 2.0, Header::default(), || {
-            points.iter().map(|&(x, z)| Return { x, y: 0.0, z, intensity: 10.0, age: 0.0, range })
-        })
+        grid_returns(spec, 2.0, Header::default(), points.iter().map(|&(x, z)| Return { x, y: 0.0, z, intensity: 10.0, age: 0.0, range }))
     }
 
     #[test]
