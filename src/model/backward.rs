@@ -263,6 +263,11 @@ fn weight_gradient_row(dz_t: &[[f32; BLOCK]], sources: &[&[f32]], acc: &mut [[f3
         // SAFETY: AVX-512F and FMA are present, and every source holds a value per pixel.
         return unsafe { weight_gradient_row_avx512(dz_t, sources, acc) };
     }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: AVX2 and FMA are present, and every source holds a value per pixel.
+        return unsafe { weight_gradient_row_avx2(dz_t, sources, acc) };
+    }
     weight_gradient_row_portable(dz_t, sources, acc)
 }
 
@@ -287,7 +292,35 @@ unsafe fn weight_gradient_row_avx512(dz_t: &[[f32; BLOCK]], sources: &[&[f32]], 
     }
 }
 
-/// The same sums in portable Rust (autovectorised; with AVX2 and FMA where the CPU has them).
+/// The AVX2 kernel: the AVX-512 one's with 16 registers of 8 lanes, so 6 taps a pass over the
+/// row (12 accumulators: each tap's 16 channels in two vectors); the same sums in the same
+/// order, so training repeats bit for bit on either.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn weight_gradient_row_avx2(dz_t: &[[f32; BLOCK]], sources: &[&[f32]], acc: &mut [[f32; BLOCK]]) {
+    use std::arch::x86_64::*;
+    const TAPS: usize = 6;
+    for (sources, acc) in sources.chunks(TAPS).zip(acc.chunks_mut(TAPS)) {
+        let n = sources.len();
+        let ptrs: [*const f32; TAPS] = std::array::from_fn(|g| sources[g.min(n - 1)].as_ptr());
+        let mut a = [[_mm256_setzero_ps(); 2]; TAPS];
+        for (x, d) in dz_t.iter().enumerate() {
+            let (d0, d1) = (_mm256_loadu_ps(d.as_ptr()), _mm256_loadu_ps(d.as_ptr().add(8)));
+            for ([a0, a1], p) in a.iter_mut().zip(&ptrs) {
+                let v = _mm256_set1_ps(*p.add(x));
+                *a0 = _mm256_fmadd_ps(v, d0, *a0);
+                *a1 = _mm256_fmadd_ps(v, d1, *a1);
+            }
+        }
+        for (out, [a0, a1]) in acc.iter_mut().zip(&a) {
+            let o = out.as_mut_ptr();
+            _mm256_storeu_ps(o, _mm256_add_ps(_mm256_loadu_ps(o), *a0));
+            _mm256_storeu_ps(o.add(8), _mm256_add_ps(_mm256_loadu_ps(o.add(8)), *a1));
+        }
+    }
+}
+
+/// The same sums in portable Rust, for CPUs without AVX2 (autovectorised).
 #[multiversion(targets("x86_64+avx2+fma"))]
 fn weight_gradient_row_portable(dz_t: &[[f32; BLOCK]], sources: &[&[f32]], acc: &mut [[f32; BLOCK]]) {
     let fma = multiversion::target::target_cfg_f!(target_feature = "fma");
@@ -431,20 +464,35 @@ mod tests {
         }
     }
 
-    /// The portable kernel (CPUs without AVX-512) against the dispatched one, with a short
-    /// group.
+    /// Each kernel this CPU has (AVX-512, AVX2) against the portable one, with a short group.
     #[test]
-    fn both_weight_gradient_kernels_agree() {
+    fn every_weight_gradient_kernel_agrees() {
         let cols = 37;
         let dz_t: Vec<[f32; BLOCK]> = (0..cols).map(|x| std::array::from_fn(|j| ((x * 7 + j * 3) % 11) as f32 / 5.5 - 1.0)).collect();
         let rows: Vec<Vec<f32>> = (0..11).map(|t| (0..cols + 4).map(|x| ((t * 31 + x * 7) % 13) as f32 / 6.5 - 1.0).collect()).collect();
         let sources: Vec<&[f32]> = rows.iter().map(|r| r.as_slice()).collect();
-        let (mut a, mut b) = (vec![[1.0f32; BLOCK]; 11], vec![[1.0f32; BLOCK]; 11]);
-        weight_gradient_row(&dz_t, &sources, &mut a);
-        weight_gradient_row_portable(&dz_t, &sources, &mut b);
+        let mut want = vec![[1.0f32; BLOCK]; 11];
+        weight_gradient_row_portable(&dz_t, &sources, &mut want);
         let expected: f32 = 1.0 + (0..cols).map(|x| dz_t[x][5] * rows[3][x]).sum::<f32>();
-        assert!((a[3][5] - expected).abs() < 1e-4, "{} vs {expected}", a[3][5]);
-        let worst = a.iter().flatten().zip(b.iter().flatten()).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
-        assert!(worst < 1e-4, "{worst}");
+        assert!((want[3][5] - expected).abs() < 1e-4, "{} vs {expected}", want[3][5]);
+        type Kernel = unsafe fn(&[[f32; BLOCK]], &[&[f32]], &mut [[f32; BLOCK]]);
+        let mut kernels: Vec<(&str, Kernel)> = vec![("dispatched", weight_gradient_row)];
+        #[cfg(target_arch = "x86_64")]
+        {
+            let fma = std::arch::is_x86_feature_detected!("fma");
+            if fma && std::arch::is_x86_feature_detected!("avx512f") {
+                kernels.push(("avx512", weight_gradient_row_avx512));
+            }
+            if fma && std::arch::is_x86_feature_detected!("avx2") {
+                kernels.push(("avx2", weight_gradient_row_avx2));
+            }
+        }
+        for (name, kernel) in kernels {
+            let mut got = vec![[1.0f32; BLOCK]; 11];
+            // SAFETY: only the kernels this CPU has, on sources as long as the gradient row.
+            unsafe { kernel(&dz_t, &sources, &mut got) };
+            let worst = got.iter().flatten().zip(want.iter().flatten()).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
+            assert!(worst < 1e-4, "{name}: {worst}");
+        }
     }
 }

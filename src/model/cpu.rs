@@ -187,6 +187,11 @@ fn conv_row(
         // SAFETY: AVX-512F and FMA are present, and the lengths the kernel reads were checked.
         return unsafe { conv_row_avx512(taps, weights, bias, k, cols, act, out, outs) };
     }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        // SAFETY: AVX2 and FMA are present, and the lengths the kernel reads were checked.
+        return unsafe { conv_row_avx2(taps, weights, bias, k, cols, act, out, outs) };
+    }
     conv_row_portable(taps, weights, bias, k, cols, act, out, outs)
 }
 
@@ -228,8 +233,50 @@ unsafe fn conv_row_avx512(
     }
 }
 
-/// The same computation in portable Rust, for CPUs without AVX-512 (autovectorised; with
-/// AVX2 and FMA where the CPU has them).
+/// The AVX2 kernel (most AMD and many Intel CPUs): the AVX-512 one's with 16 registers of 8
+/// lanes, so per 4 pixels (4 divides the 16 the rows are padded to): 8 accumulators (each
+/// pixel's 16 channels in two vectors), two weight loads and four broadcasts per tap.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn conv_row_avx2(
+    taps: &[&[f32]],
+    weights: &[[f32; BLOCK]],
+    bias: &[f32; BLOCK],
+    k: usize,
+    cols: usize,
+    act: Option<Activation>,
+    out: &mut [f32],
+    outs: &[usize],
+) {
+    use std::arch::x86_64::*;
+    const PIXELS: usize = 4;
+    let b = [_mm256_loadu_ps(bias.as_ptr()), _mm256_loadu_ps(bias.as_ptr().add(8))];
+    for x0 in (0..cols).step_by(PIXELS) {
+        let mut acc = [b; PIXELS];
+        for (t, row) in taps.iter().enumerate() {
+            let row = row.as_ptr().add(x0);
+            for kx in 0..k {
+                let w = weights.get_unchecked(t * k + kx).as_ptr();
+                let (w0, w1) = (_mm256_loadu_ps(w), _mm256_loadu_ps(w.add(8)));
+                let p = row.add(kx);
+                for (l, [a0, a1]) in acc.iter_mut().enumerate() {
+                    let v = _mm256_set1_ps(*p.add(l));
+                    *a0 = _mm256_fmadd_ps(v, w0, *a0);
+                    *a1 = _mm256_fmadd_ps(v, w1, *a1);
+                }
+            }
+        }
+        let mut tile = [[0.0f32; BLOCK]; PIXELS];
+        for (t, [a0, a1]) in tile.iter_mut().zip(&acc) {
+            _mm256_storeu_ps(t.as_mut_ptr(), *a0);
+            _mm256_storeu_ps(t.as_mut_ptr().add(8), *a1);
+        }
+        store(&mut tile, act, x0, cols, out, outs, true);
+    }
+}
+
+/// The same computation in portable Rust, for CPUs without AVX2 (autovectorised).
 #[multiversion(targets("x86_64+avx2+fma"))]
 #[allow(clippy::too_many_arguments)]
 fn conv_row_portable(
@@ -262,14 +309,22 @@ fn conv_row_portable(
 /// Activation (over the whole tile: one vectorised loop), then the valid pixels of a tile
 /// `[pixel][channel]` into each channel's row.
 #[inline(always)]
-fn store(tile: &mut [[f32; BLOCK]; LANES], act: Option<Activation>, x0: usize, cols: usize, out: &mut [f32], outs: &[usize], fma: bool) {
+fn store<const PIXELS: usize>(
+    tile: &mut [[f32; BLOCK]; PIXELS],
+    act: Option<Activation>,
+    x0: usize,
+    cols: usize,
+    out: &mut [f32],
+    outs: &[usize],
+    fma: bool,
+) {
     let values = tile.as_flattened_mut();
     match act {
         Some(Activation::Sigmoid) => values.iter_mut().for_each(|v| *v = sigmoid(*v, fma)),
         Some(Activation::Relu) => values.iter_mut().for_each(|v| *v = v.max(0.0)),
         None => {}
     }
-    for (l, px) in tile[..(cols - x0).min(LANES)].iter().enumerate() {
+    for (l, px) in tile[..(cols - x0).min(PIXELS)].iter().enumerate() {
         for (&v, &o) in px.iter().zip(outs) {
             out[o + x0 + l] = v;
         }
@@ -415,9 +470,9 @@ mod tests {
         }
     }
 
-    /// The portable kernel (CPUs without AVX-512) against the dispatched one (AVX-512 here).
+    /// Each kernel this CPU has (AVX-512, AVX2) against the portable one.
     #[test]
-    fn both_kernels_compute_the_same_row() {
+    fn every_kernel_computes_the_same_row() {
         let (k, cols, cin) = (3usize, 37usize, 5usize);
         let len = cols.div_ceil(LANES) * LANES + k - 1;
         let rows: Vec<Vec<f32>> = (0..cin * k).map(|t| (0..len).map(|x| ((t * 31 + x * 7) % 13) as f32 / 6.5 - 1.0).collect()).collect();
@@ -426,12 +481,28 @@ mod tests {
             (0..cin * k * k).map(|i| std::array::from_fn(|co| ((i * 17 + co * 5) % 11) as f32 / 11.0 - 0.5)).collect();
         let bias: [f32; BLOCK] = std::array::from_fn(|co| co as f32 * 0.01);
         let outs: Vec<usize> = (0..BLOCK).map(|co| co * cols).collect();
-        for act in [Some(Activation::Sigmoid), Some(Activation::Relu)] {
-            let (mut a, mut b) = (vec![0.0; BLOCK * cols], vec![0.0; BLOCK * cols]);
-            conv_row(&taps, &weights, &bias, k, cols, act, &mut a, &outs);
-            conv_row_portable(&taps, &weights, &bias, k, cols, act, &mut b, &outs);
-            let worst = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
-            assert!(worst < 1e-6, "{act:?}: {worst}");
+        type Kernel = unsafe fn(&[&[f32]], &[[f32; BLOCK]], &[f32; BLOCK], usize, usize, Option<Activation>, &mut [f32], &[usize]);
+        let mut kernels: Vec<(&str, Kernel)> = vec![("dispatched", conv_row)];
+        #[cfg(target_arch = "x86_64")]
+        {
+            let fma = std::arch::is_x86_feature_detected!("fma");
+            if fma && std::arch::is_x86_feature_detected!("avx512f") {
+                kernels.push(("avx512", conv_row_avx512));
+            }
+            if fma && std::arch::is_x86_feature_detected!("avx2") {
+                kernels.push(("avx2", conv_row_avx2));
+            }
+        }
+        for act in [Some(Activation::Sigmoid), Some(Activation::Relu), None] {
+            let mut want = vec![0.0; BLOCK * cols];
+            conv_row_portable(&taps, &weights, &bias, k, cols, act, &mut want, &outs);
+            for (name, kernel) in &kernels {
+                let mut got = vec![0.0; BLOCK * cols];
+                // SAFETY: only the kernels this CPU has, on rows as long as `conv_row` requires.
+                unsafe { kernel(&taps, &weights, &bias, k, cols, act, &mut got, &outs) };
+                let worst = got.iter().zip(&want).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
+                assert!(worst < 1e-6, "{name} {act:?}: {worst}");
+            }
         }
     }
 
