@@ -136,6 +136,28 @@ fn the_readme_is_a_front_page_with_the_two_commands_on_its_first_screen() {
     assert!(first_screen.contains("costmap_train -- train"), "the main job is not on the first screen");
 }
 
+/// The table of docs/benchmarks.md is the newest run of `scripts/benchmarks.sh` committed
+/// under docs/benchmarks/ (named by its date), its machine line included: no row is typed by hand.
+#[test]
+fn the_benchmark_table_is_the_committed_output_of_the_script() {
+    let table = |text: &str| -> Vec<String> {
+        let machine = text.lines().find(|l| l.starts_with("Measured on ")).map(String::from);
+        let rows = text.lines().skip_while(|l| !l.starts_with("| benchmark |")).take_while(|l| l.starts_with('|')).map(String::from);
+        machine.into_iter().chain(rows).collect()
+    };
+    let mut runs: Vec<PathBuf> = std::fs::read_dir(root().join("docs/benchmarks"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+        .collect();
+    runs.sort();
+    let newest = runs.last().expect("a committed run under docs/benchmarks/");
+    let committed = table(&std::fs::read_to_string(newest).unwrap());
+    assert!(committed.len() > 10, "{}: no table", newest.display());
+    let shown = table(&std::fs::read_to_string(root().join("docs/benchmarks.md")).unwrap());
+    assert_eq!(shown, committed, "docs/benchmarks.md's table differs from {}", newest.display());
+}
+
 #[test]
 fn no_source_comment_points_outside_the_repository() {
     let mut outside = Vec::new();
