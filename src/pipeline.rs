@@ -81,6 +81,18 @@ impl CostFunction {
         }
     }
 
+    /// Where the costs come from, as the node serves it (`model.trained_on`, `model.built_by`):
+    /// the drives trained on, and the trainer with its command.
+    pub fn provenance(&self) -> [String; 2] {
+        match self {
+            CostFunction::Manual(_) => ["nothing: the manual prior".into(), "irl_costmap's hand-made cost function".into()],
+            CostFunction::Model(model) => match &model.header.provenance {
+                None => ["not recorded (a model file written before provenance was)".into(), "not recorded".into()],
+                Some(p) => [crate::model::Provenance::summary(&p.trained_on), format!("{}: {}", p.built_by, p.command)],
+            },
+        }
+    }
+
     /// The accumulation of the grids a model was trained on (`manual`: the caller's; the
     /// prior does not depend on it).
     pub fn accumulation(&self, manual: AccumulationConfig) -> AccumulationConfig {

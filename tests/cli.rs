@@ -161,3 +161,45 @@ fn eval_report_and_calibrate_refuse_a_model_trained_on_another_window() {
     }
     assert!(!std::path::Path::new(&json).exists(), "nothing written");
 }
+
+/// `train` records in the model file what trained it on what: the bags with their samples and
+/// minutes, the trainer's build and command; the node serves it read only.
+#[test]
+fn train_records_its_drives_and_build_in_the_model_and_the_node_serves_them() {
+    use irl_costmap::model::CostModel;
+    use irl_costmap::sim::{Scene, SimConfig};
+    let dir = tempfile::tempdir().unwrap();
+    // Two drives long enough for 15 m of future path: one to train on, one to validate.
+    let sim = SimConfig { scene: Scene::Grass, seed: 6, duration: 20.0, drivers: 2, ..Default::default() };
+    sim.run(&dir.path().join("bags"), &|| {}).unwrap();
+    let model = dir.path().join("model.safetensors");
+    let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
+        .args(["train", "--mode", "scratch", "--epochs", "1", "--test-fraction", "0", "--bags"])
+        .arg(dir.path().join("bags/grass_s6_d00"))
+        .arg("--val-bags")
+        .arg(dir.path().join("bags/grass_s6_d01"))
+        .arg("--cache")
+        .arg(dir.path().join("samples"))
+        .arg("--out")
+        .arg(&model)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let header = CostModel::load(&model, &irl_costmap::device()).unwrap().header;
+    let p = header.provenance.expect("a provenance record");
+    assert!(p.command.contains("train --mode scratch --epochs 1") && p.command.contains("grass_s6_d00"), "{}", p.command);
+    assert!(p.built_by.starts_with(&format!("costmap_train {} (", env!("CARGO_PKG_VERSION"))), "{}", p.built_by);
+    let (trained, validated) = (&p.trained_on, &p.validated_on);
+    assert_eq!((trained.len(), trained[0].bag.as_str(), validated[0].bag.as_str()), (1, "grass_s6_d00", "grass_s6_d01"));
+    assert_eq!(Some(trained[0].samples), header.training.samples);
+    assert!(trained[0].samples > 0 && (19.0..20.0).contains(&trained[0].seconds.unwrap()), "{trained:?}");
+
+    let line = format!("n --ros-args -p model:={}", model.display());
+    let (_, ros) = irl_costmap::node::ros_args::split(line.split_whitespace().map(Into::into)).unwrap();
+    let node = irl_costmap::node::configure(&ros, &irl_costmap::device()).unwrap();
+    let names = ["model.trained_on".to_string(), "model.built_by".to_string()];
+    let served: Vec<String> =
+        node.parameters.get(&names).into_iter().map(|v| format!("{:?}", ros2_client::ParameterValue::from(v))).collect();
+    let summary = format!("1 drive, {} samples, 0.3 min (grass_s6_d00)", trained[0].samples);
+    assert!(served[0].contains(&summary) && served[1].contains(&p.built_by), "{served:?}");
+}

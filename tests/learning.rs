@@ -57,17 +57,8 @@ fn random_init_val_nll(seeds: std::ops::Range<u64>) -> f32 {
     let (_, split, _) = split();
     let train_samples: Vec<_> = Split::samples(&split.train).collect();
     let header = irl_costmap::model::ModelHeader {
-        format: irl_costmap::model::FORMAT.into(),
-        net: Default::default(),
-        channels: all_channels(),
-        grid: train_samples[0].features.spec,
         normalization: irl_costmap::model::Normalization::fit(&all_channels(), train_samples.iter().map(|s| &s.features)),
-        accumulation: Default::default(),
-        threshold: 0.5,
-        free_level: 0.0,
-        range_offsets: Default::default(),
-        mdp: Default::default(),
-        training: Default::default(),
+        ..irl_costmap::model::ModelHeader::untrained(all_channels(), train_samples[0].features.spec, Default::default())
     };
     let device = irl_costmap::device();
     let n = seeds.end - seeds.start;
@@ -156,19 +147,11 @@ fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     let (_, split, _) = split();
     let grid = &split.test[0].samples[0].features;
     let header = irl_costmap::model::ModelHeader {
-        format: irl_costmap::model::FORMAT.into(),
-        net: Default::default(),
-        channels: all_channels(),
-        grid: grid.spec,
         normalization: irl_costmap::model::Normalization::fit(&all_channels(), std::iter::once(grid)),
-        accumulation: Default::default(),
-        threshold: 0.5,
-        free_level: 0.0,
         range_offsets: irl_costmap::model::RangeOffsets(std::array::from_fn(|band| {
             std::array::from_fn(|sector| 0.01 * (8.0 - band as f32).max(0.0) + 0.002 * sector as f32)
         })),
-        mdp: Default::default(),
-        training: Default::default(),
+        ..irl_costmap::model::ModelHeader::untrained(all_channels(), grid.spec, Default::default())
     };
     let device = irl_costmap::device();
     let model = {

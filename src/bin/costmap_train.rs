@@ -9,6 +9,7 @@ use irl_costmap::eval::metrics::EvalConfig;
 use irl_costmap::grid::AccumulationConfig;
 use irl_costmap::learn::dataset::{DatasetConfig, SampleCache, SampleSet, Split, Subset};
 use irl_costmap::learn::train::{Mode, PretrainCells, RunFiles, TrainConfig};
+use irl_costmap::model::{CostModel, DriveRecord, Provenance};
 use irl_costmap::params::set_from_flag;
 use irl_costmap::pipeline::CostFunction;
 use std::path::{Path, PathBuf};
@@ -422,7 +423,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     let device = irl_costmap::device().autodiff();
     let mut bars = irl_costmap::progress::EpochBars::default();
     let files = RunFiles { out: &args.out, resume: args.resume, epoch_models: args.epoch_models.as_deref() };
-    let outcome = if config.mode == Mode::Supervised {
+    let (outcome, trained_on, validated_on) = if config.mode == Mode::Supervised {
         // The oracle needs the ground truth, which the sample caches leave out: in memory.
         let (train, val) = (config.dataset.load_drives(&train_bags)?, config.dataset.load_drives(&val_bags)?);
         let samples = |d: &[irl_costmap::learn::dataset::Drive]| d.iter().map(|d| d.samples.len()).sum::<usize>();
@@ -435,7 +436,10 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             test_bags.len()
         );
         eprintln!("{held_out}");
-        train_on(&config, &train, args.max_samples, &val, &files, &device, &mut bars)?
+        let records = |drives: &[irl_costmap::learn::dataset::Drive]| -> anyhow::Result<Vec<DriveRecord>> {
+            drives.iter().map(|d| drive_record(&d.bag, d.samples.len())).collect()
+        };
+        (train_on(&config, &train, args.max_samples, &val, &files, &device, &mut bars)?, records(&train)?, records(&val)?)
     } else {
         let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
         let train = SampleCache::open_all(&cache_dir, &train_bags, &config.dataset)?;
@@ -450,8 +454,15 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             cache_dir.display()
         );
         eprintln!("{held_out}");
-        train_on(&config, &train, args.max_samples, &val, &files, &device, &mut bars)?
+        let records =
+            |caches: &[SampleCache]| -> anyhow::Result<Vec<DriveRecord>> { caches.iter().map(|c| drive_record(&c.bag, c.len())).collect() };
+        (train_on(&config, &train, args.max_samples, &val, &files, &device, &mut bars)?, records(&train)?, records(&val)?)
     };
+    // What trained the model, on what, into the file it wrote.
+    let mut model = CostModel::load(&args.out, &device)?;
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    model.header.provenance = Some(Provenance::of_this_build(command, trained_on, validated_on));
+    model.save(&args.out)?;
     println!(
         "best validation NLL {:.3} per demonstration (MEDIRL started at {:.3}; manual prior {:.3}), {} mode -> {}",
         outcome.best_val_nll,
@@ -471,6 +482,13 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// A drive a model learned from or was validated on, with the samples it gave.
+fn drive_record(bag: &Path, samples: usize) -> anyhow::Result<DriveRecord> {
+    let reader = BagReader::open(bag)?;
+    let name = bag.file_name().map_or_else(|| bag.display().to_string(), |n| n.to_string_lossy().into_owned());
+    Ok(DriveRecord { bag: name, seconds: reader.metadata().map(|m| m.duration.nanoseconds as f64 * 1e-9), samples })
 }
 
 /// A learning-curve point, `SAMPLES=FILE`.

@@ -392,6 +392,52 @@ pub struct ModelHeader {
     pub mdp: MdpConfig,
     /// How it was trained: `scratch` or `pretrained`, epochs, best validation NLL.
     pub training: TrainingRecord,
+    /// What trained it, on what data; absent in files written before it was recorded.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub provenance: Option<Provenance>,
+}
+
+/// Where a model file came from: the trainer's command and build, and the drives it learned
+/// and was validated on (the node logs it at start and serves it as `model.trained_on` and
+/// `model.built_by`).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// The trainer's command line, as it was typed.
+    pub command: String,
+    /// The trainer's version and the project's commit it was built from (`-dirty` when the
+    /// sources had uncommitted changes).
+    pub built_by: String,
+    pub trained_on: Vec<DriveRecord>,
+    pub validated_on: Vec<DriveRecord>,
+}
+
+/// One recorded drive a model learned from or was validated on.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct DriveRecord {
+    /// The bag's directory name (the simulator's say scene, seed and driver: `city_s11_d03`).
+    pub bag: String,
+    /// How long it runs, from its `metadata.yaml` (s); absent for a bare MCAP file.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seconds: Option<f64>,
+    /// The samples it gave.
+    pub samples: usize,
+}
+
+impl Provenance {
+    /// The trainer of this build, run as `command`.
+    pub fn of_this_build(command: String, trained_on: Vec<DriveRecord>, validated_on: Vec<DriveRecord>) -> Provenance {
+        let built_by = format!("costmap_train {} ({})", env!("CARGO_PKG_VERSION"), env!("IRL_COSTMAP_COMMIT"));
+        Provenance { command, built_by, trained_on, validated_on }
+    }
+
+    /// The drives in a line: `13 drives, 2,203 samples, 39.0 min (city_s11_d00, ...)`.
+    pub fn summary(drives: &[DriveRecord]) -> String {
+        let samples: usize = drives.iter().map(|d| d.samples).sum();
+        let minutes = drives.iter().filter_map(|d| d.seconds).sum::<f64>() / 60.0;
+        let names: Vec<&str> = drives.iter().map(|d| d.bag.as_str()).collect();
+        let plural = if drives.len() == 1 { "" } else { "s" };
+        format!("{} drive{plural}, {samples} samples, {minutes:.1} min ({})", drives.len(), names.join(", "))
+    }
 }
 
 impl ModelHeader {
@@ -412,6 +458,7 @@ impl ModelHeader {
             range_offsets: RangeOffsets::default(),
             mdp: Default::default(),
             training: Default::default(),
+            provenance: None,
         }
     }
 

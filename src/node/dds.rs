@@ -183,6 +183,8 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let mut endpoints = Endpoints::create(&mut node, &names, &params, &input_topic)?;
     let mut services = ParameterServices::create(&mut node, &fq_name, mapping)?;
     log::info!("{}", start_message(&params, &source, &mapper, &input_topic, &endpoints));
+    let [trained_on, built_by] = mapper.cost.provenance();
+    log::info!("model {}: trained on {trained_on}; by {built_by}", params.model);
     let mut poll = Poll::new().map_err(|e| dds("poll", e))?;
     endpoints.register(&poll)?;
     services.register(poll.registry(), PARAMETERS).map_err(|e| dds("poll", e))?;

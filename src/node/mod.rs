@@ -222,7 +222,8 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
         input: InputParams { accumulation: Some(accumulation), ..params.input.clone() },
         ..params
     };
-    let parameters = ParameterTable::new(params).map_err(|(name, why)| StartError::Invalid { name, why })?;
+    let parameters =
+        ParameterTable::new(params).map_err(|(name, why)| StartError::Invalid { name, why })?.with_model_info(cost.provenance());
     let trained = cost.accumulation(accumulation);
     if let Err(why) = accumulation.accepts(&trained, cost.model_channels()) {
         return invalid("input.accumulation.window", why);

@@ -133,9 +133,28 @@ pub const PARAMETERS: [ParamSpec; 23] = [
     param("prior.unknown_cost", Rule::Range(Range::Cost), "The manual prior: the cost of unobserved cells that no inflation reaches."),
 ];
 
+/// What the node serves of the model file it runs, read only: not settable, not in the params
+/// file (their values are the file's, [`crate::pipeline::CostFunction::provenance`]).
+pub const MODEL_INFO: [ParamSpec; 2] = [
+    param(
+        "model.trained_on",
+        Rule::Any,
+        "The drives the model file was trained on: how many, their samples and minutes, and their bags' names (for `manual`: nothing).",
+    ),
+    param(
+        "model.built_by",
+        Rule::Any,
+        "The trainer that wrote the model file: its version and the project's commit, and its command line.",
+    ),
+];
+
 /// The spec of `name`, if it is a parameter.
 pub fn spec(name: &str) -> Option<&'static ParamSpec> {
-    PARAMETERS.iter().find(|p| p.name == name)
+    PARAMETERS.iter().chain(&MODEL_INFO).find(|p| p.name == name)
+}
+
+fn is_model_info(name: &str) -> bool {
+    MODEL_INFO.iter().any(|p| p.name == name)
 }
 
 /// The parameters that may change while the node runs, and so what a change yields.
@@ -167,6 +186,9 @@ pub struct ParameterTable {
     values: BTreeMap<String, ParameterValue>,
 }
 
+/// The values of [`MODEL_INFO`], in its order.
+pub type ModelInfo = [String; MODEL_INFO.len()];
+
 impl ParameterTable {
     /// The table of a node's parameters (see [`super::Configured::params`]), or the first
     /// one whose value breaks its rule, and why.
@@ -178,6 +200,21 @@ impl ParameterTable {
             }
         }
         Ok(ParameterTable { params, values })
+    }
+
+    /// This table with the model file's [`MODEL_INFO`] beside the parameters.
+    pub fn with_model_info(mut self, info: ModelInfo) -> ParameterTable {
+        for (spec, value) in MODEL_INFO.iter().zip(info) {
+            self.values.insert(spec.name.into(), ParameterValue::String(value));
+        }
+        self
+    }
+
+    fn model_info(&self) -> ModelInfo {
+        MODEL_INFO.map(|spec| match self.values.get(spec.name) {
+            Some(ParameterValue::String(s)) => s.clone(),
+            _ => String::new(),
+        })
     }
 
     pub fn params(&self) -> &NodeParams {
@@ -235,9 +272,10 @@ impl ParameterTable {
                 name: name.into(),
                 r#type: ParameterValue::to_parameter_type_raw(value),
                 description: spec.description.into(),
-                additional_constraints: match spec.tunable() {
-                    false => "read at start: restart the node to change it".into(),
-                    true => spec.rule.describe(),
+                additional_constraints: match (spec.tunable(), is_model_info(name)) {
+                    (_, true) => "from the model file".into(),
+                    (false, false) => "read at start: restart the node to change it".into(),
+                    (true, false) => spec.rule.describe(),
                 },
                 read_only: !spec.tunable(),
                 dynamic_typing: false,
@@ -265,6 +303,9 @@ impl ParameterTable {
         let mut params = self.params.clone();
         for Parameter { name, value } in changes {
             let current = self.values.get(name).ok_or_else(|| format!("parameter `{name}` is not declared"))?;
+            if is_model_info(name) {
+                return Err(format!("parameter `{name}` is read only: it describes the model file"));
+            }
             let setter = spec(name)
                 .and_then(|s| s.setter)
                 .ok_or_else(|| format!("parameter `{name}` is read only: it is read at start; restart the node to change it"))?;
@@ -276,7 +317,7 @@ impl ParameterTable {
                 ));
             }
         }
-        *self = ParameterTable::new(params).map_err(|(name, why)| format!("parameter `{name}`: {why}"))?;
+        *self = ParameterTable::new(params).map_err(|(name, why)| format!("parameter `{name}`: {why}"))?.with_model_info(self.model_info());
         Ok(self.tunables())
     }
 }
@@ -445,6 +486,23 @@ mod tests {
 
     fn param(name: &str, value: ParameterValue) -> Parameter {
         Parameter { name: name.into(), value }
+    }
+
+    #[test]
+    fn the_model_files_record_is_served_read_only_and_kept_through_a_change() {
+        let (trained_on, built_by) = ("2 drives, 40 samples, 1.0 min (a, b)", "costmap_train 0.1.0 (abc): train");
+        let mut t = table().with_model_info([trained_on.into(), built_by.into()]);
+        let info = names(&["model.trained_on", "model.built_by"]);
+        let served = |t: &ParameterTable| t.get(&info).into_iter().map(ParameterValue::from).collect::<Vec<_>>();
+        assert_eq!(served(&t), [ParameterValue::String(trained_on.into()), ParameterValue::String(built_by.into())]);
+        let d = t.describe(&info);
+        assert!(d.iter().all(|d| d.read_only && d.additional_constraints == "from the model file" && !d.description.is_empty()), "{d:?}");
+        let refused = t.set(&[param("model.trained_on", ParameterValue::String("x".into()))]).unwrap_err();
+        assert_eq!(refused, "parameter `model.trained_on` is read only: it describes the model file");
+        t.set(&[param("trinary", ParameterValue::Boolean(true))]).unwrap();
+        assert_eq!(served(&t)[0], ParameterValue::String(trained_on.into()), "kept through a change");
+        // Not in the params file: nothing there could set them.
+        assert!(!params_file("manual").contains("trained_on"));
     }
 
     #[test]
