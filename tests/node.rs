@@ -268,8 +268,8 @@ fn the_node_serves_a_cyclone_dds_peer() {
     }
     let warnings: Vec<&str> = frame_lines.iter().map(|l| l["msg"].as_str().unwrap()).collect();
     let (bad_frames, undecodable): (Vec<&str>, Vec<&str>) = warnings.iter().partition(|w| w.contains("dropped the frame stamped"));
-    // Four bad frames 0.4 s apart, warnings at most one per 5 s: fewer warnings than frames
-    // however slow the machine, the first one naming what was wrong.
+    // Four bad frames about a diagnostics period apart, warnings at most one per 5 s: fewer
+    // warnings than frames, the first one naming what was wrong.
     assert!((1..4).contains(&bad_frames.len()), "{warnings:?}");
     assert!(bad_frames[0].contains("lacks layer(s) [\"intensity\"]"), "{}", bad_frames[0]);
     // The peer stops sending undecodable bytes once it reads this warning.
@@ -278,10 +278,12 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let ours: Vec<&serde_json::Value> =
         r["diagnostics"].as_array().unwrap().iter().filter(|d| d["status"][0]["name"] == "irl_costmap: cost map pipeline").collect();
     let last = &ours.last().expect("diagnostics arrive")["status"][0]["values"];
-    // Missing layer, short data, NaN, 10^9 cells, then the truncated bytes until the node
-    // logged them (a best-effort reader may miss the first from a writer it does not know yet).
+    // Missing layer, short data, NaN, 10^9 cells, each sent until counted, then the truncated
+    // bytes until the node logged them (a best-effort reader may miss the first from a writer
+    // it does not know yet): each counted once for every time it arrived.
     let bad: u64 = last["bad_frames_total"].as_str().unwrap().parse().unwrap();
-    assert!((5..=4 + r["truncated_sent"].as_u64().unwrap()).contains(&bad), "{last}");
+    let sent = r["bad_sent"].as_u64().unwrap() + r["truncated_sent"].as_u64().unwrap();
+    assert!((5..=sent).contains(&bad), "{last}: {sent} sent");
     assert_eq!(last["maps_published_total"], "6");
     assert_eq!(last["model"], MODEL);
     // Sim time: with use_sim_time the diagnostics are stamped from the peer's /clock.

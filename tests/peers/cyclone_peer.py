@@ -650,16 +650,27 @@ def check(args):
 
     threading.Thread(target=tick, daemon=True).start()
 
-    received, latencies, truncated_sent = [], [], 0
+    received, latencies, truncated_sent, bad_sent = [], [], 0, 0
+    ours = lambda d: [s for s in d.status if s.name == "irl_costmap: cost map pipeline"]
+
+    def bad_frames_at_least(n):
+        return lambda d: any(kv.key == "bad_frames_total" and int(kv.value) >= n for s in ours(d) for kv in s.values)
+
     for i, frame in enumerate(frames):
         got, ms = publish_until(grid_writer, frame, costmaps, stamp_of(frame.header.stamp))
         received.append(costmap_record(got))
         latencies.append(ms)
         if i == 0:
-            # Bad frames between good ones; each gets time to reach the pipeline alone.
-            for _, bad in bad_frames(frame):
-                grid_writer.write(bad)
-                time.sleep(0.4)
+            # Bad frames between good ones, each sent until /diagnostics counts it (a
+            # best-effort sample may be lost; the count comes within a period, 1 s).
+            for k, (what, bad) in enumerate(bad_frames(frame)):
+                for _ in range(5):
+                    grid_writer.write(bad)
+                    bad_sent += 1
+                    if diagnostics.wait(bad_frames_at_least(k + 1), 2.5)[0] is not None:
+                        break
+                else:
+                    sys.exit(f"the bad frame ({what}) was never counted in /diagnostics")
             # A message that does not decode: another participant's writer of the same type
             # name with only a header (DDS matches by name; the node's decoder refuses it).
             dp2 = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
@@ -725,7 +736,6 @@ def check(args):
     late = Collector(DataReader(dp, Topic(dp, "rt/irl_costmap/costmap", OccupancyGrid), qos=LATCHED_READER), is_sample)
     late_map, _ = late.wait(lambda s: True, 10.0)
     # Until the node reports every map, and twice under sim time (bounded, not a fixed sleep).
-    ours = lambda d: [s for s in d.status if s.name == "irl_costmap: cost map pipeline"]
     maps_sent = len(frames) + (raw is not None)
     reported = lambda d: any(kv.key == "maps_published_total" and kv.value == str(maps_sent) for s in ours(d) for kv in s.values)
     if diagnostics.wait(reported, 20.0)[0] is None:
@@ -741,6 +751,7 @@ def check(args):
         "all_costmap_stamps": [stamp_of(s.header.stamp) for s in costmaps.samples],
         "bad_frames": [what for what, _ in bad_frames(frames[0])],
         "truncated_sent": truncated_sent,
+        "bad_sent": bad_sent,
         "late_joiner_stamps": [stamp_of(s.header.stamp) for s in late.samples],
         "late_joiner_first": None if late_map is None else stamp_of(late_map.header.stamp),
         "clock_range": clock_range,
