@@ -100,12 +100,20 @@ fn main() {
         &format!("node over DDS at 10 Hz, Cyclone publish -> receive ({} of {} frames)", at10["received"], at10["sent"]),
         &format!("p50 {:.1} ms, p99 {:.1} ms, max {:.1} ms", percentile(&lat, 0.5), percentile(&lat, 0.99), percentile(&lat, 1.0)),
     );
-    let mut node: Vec<f64> = at10["node_latency_ms_p50"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-    node.sort_by(f64::total_cmp);
+    let median_of = |values: &serde_json::Value| {
+        let mut v: Vec<f64> = values.as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+        v.sort_by(f64::total_cmp);
+        percentile(&v, 0.5)
+    };
     table::figure(
         "node at 10 Hz: frame arrival -> map published (its /diagnostics), median of per-second p50s",
-        &format!("{:.1} ms", percentile(&node, 0.5)),
+        &format!("{:.1} ms", median_of(&at10["node_latency_ms_p50"])),
     );
+    let stages: Vec<String> = ["decode", "features", "forward", "values", "publish"]
+        .iter()
+        .map(|stage| format!("{stage} {:.1}", median_of(&at10["node_stage_ms_p50"][stage])))
+        .collect();
+    table::figure("... of which, by stage (ms, medians of per-second p50s; the rest waits for the inference thread)", &stages.join(", "));
     let sent = flood["sent"].as_f64().unwrap();
     let peak = rss.iter().map(|r| r.1).fold(rss_before, f64::max);
     table::figure(

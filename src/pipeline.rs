@@ -339,6 +339,17 @@ pub struct Output {
     pub costmap: OccupancyGrid,
     /// Nav2's raw costmap, when asked for.
     pub raw: Option<Costmap>,
+    /// Where the time went: the node reports it per stage on `/diagnostics`.
+    pub timing: OutputTiming,
+}
+
+/// How long [`CostMapper::process`] took for a frame, by stage.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct OutputTiming {
+    /// The costs: the network's forward pass (or the prior).
+    pub cost: std::time::Duration,
+    /// The published values and their messages, from the costs.
+    pub values: std::time::Duration,
 }
 
 /// Input messages -> the lidar features of each frame: a GridMap is decoded as it is (its
@@ -423,11 +434,12 @@ pub struct CostMapper {
 impl CostMapper {
     /// The cost maps of one frame's features.
     pub fn process(&self, grid: &FeatureGrid) -> Result<Output, FrameError> {
+        let start = std::time::Instant::now();
         let cost = self.cost.cost(grid)?;
-        Ok(Output {
-            costmap: self.output.occupancy_grid(grid, &cost),
-            raw: self.publish_raw.then(|| self.output.nav2_costmap(grid, &cost)),
-        })
+        let costed = std::time::Instant::now();
+        let costmap = self.output.occupancy_grid(grid, &cost);
+        let raw = self.publish_raw.then(|| self.output.nav2_costmap(grid, &cost));
+        Ok(Output { costmap, raw, timing: OutputTiming { cost: costed - start, values: costed.elapsed() } })
     }
 }
 

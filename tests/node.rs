@@ -285,6 +285,16 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let sent = r["bad_sent"].as_u64().unwrap() + r["truncated_sent"].as_u64().unwrap();
     assert!((5..=sent).contains(&bad), "{last}: {sent} sent");
     assert_eq!(last["maps_published_total"], "6");
+    // Where a frame's time went, by stage, within its arrival-to-publication latency.
+    let with_maps =
+        ours.iter().rev().map(|d| &d["status"][0]["values"]).find(|v| v["latency_ms_max"] != "n/a").expect("a period with maps");
+    let stage = |key: &str| with_maps[key].as_str().unwrap().parse::<f64>().unwrap_or_else(|_| panic!("{key}: {with_maps}"));
+    let max = stage("latency_ms_max");
+    assert!(stage("forward_ms_p50") > 0.0, "{with_maps}");
+    for key in ["decode_ms_p50", "features_ms_p50", "forward_ms_p50", "values_ms_p50", "publish_ms_p50"] {
+        assert!((0.0..=max).contains(&stage(key)), "{key}: {with_maps}");
+    }
+
     assert_eq!(last["model"], MODEL);
     // Sim time: with use_sim_time the diagnostics are stamped from the peer's /clock.
     let clock_last = r["clock_range"][1][0].as_i64().unwrap();

@@ -10,8 +10,8 @@ use super::parameter_services::{service_mapping, ParameterServices};
 use super::parameters::Tunables;
 use super::ros_args::LogLevel;
 use super::{
-    Configured, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC, ODOM_TOPIC,
-    TF_STATIC_TOPIC, TF_TOPIC,
+    Configured, FrameTimes, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC,
+    ODOM_TOPIC, TF_STATIC_TOPIC, TF_TOPIC,
 };
 use crate::grid::FeatureGrid;
 use crate::msgs::diagnostic_msgs::DiagnosticArray;
@@ -55,7 +55,10 @@ const WARN_EVERY: Duration = Duration::from_secs(5);
 /// A frame's features waiting for the model.
 struct Frame {
     features: FeatureGrid,
+    /// When its message was taken from DDS, and how long decoding it and making its features took.
     received: Instant,
+    decode: Duration,
+    made_in: Duration,
 }
 
 /// The node's publishers and subscriptions.
@@ -308,11 +311,16 @@ fn drain<M: DeserializeOwned + 'static>(
 ) {
     // Bounded, so a peer that floods us cannot keep this thread from its other duties.
     for _ in 0..1000 {
+        let received = Instant::now();
         match sub.take() {
             Ok(Some((msg, _))) => {
+                let decode = received.elapsed();
                 let input = wrap(msg);
                 match source.features(&input) {
-                    Ok(features) => stats.received(slot.put(Frame { features, received: Instant::now() })),
+                    Ok(features) => {
+                        let made_in = received.elapsed() - decode;
+                        stats.received(slot.put(Frame { features, received, decode, made_in }))
+                    }
                     // Counted, not warned of: a peer retrying until it sees the map is no fault.
                     Err(e @ FrameError::Duplicate { .. }) => {
                         stats.duplicate();
@@ -356,6 +364,7 @@ fn infer(
         now.apply(&mut mapper);
         match mapper.process(&frame.features) {
             Ok(out) => {
+                let publishing = Instant::now();
                 if let Err(e) = costmap.publish(out.costmap) {
                     warn_throttled!(throttle, "publish", WARN_EVERY, "could not publish the cost map: {e}");
                 }
@@ -364,7 +373,14 @@ fn infer(
                         warn_throttled!(throttle, "publish_raw", WARN_EVERY, "could not publish the raw cost map: {e}");
                     }
                 }
-                stats.published(frame.received.elapsed());
+                let times = FrameTimes {
+                    decode: frame.decode,
+                    features: frame.made_in,
+                    forward: out.timing.cost,
+                    values: out.timing.values,
+                    publish: publishing.elapsed(),
+                };
+                stats.published(frame.received.elapsed(), times);
             }
             Err(e) => {
                 stats.bad(&e.to_string());

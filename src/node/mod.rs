@@ -16,7 +16,7 @@ mod stats;
 
 pub use endpoint::NodeError;
 pub use latest::LatestSlot;
-pub use stats::PipelineStats;
+pub use stats::{FrameTimes, PipelineStats};
 
 use crate::grid::{AccumulationConfig, GridSpec};
 use crate::model::ModelError;

@@ -8,6 +8,30 @@ use std::time::{Duration, Instant};
 /// Latencies kept per period at most (at 1 kHz input and a 1 s period, every one).
 const MAX_LATENCIES: usize = 1024;
 
+/// Where a frame's time went between its message's arrival and its map's publication (the
+/// rest is waiting in the one-frame mailbox for the inference thread).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FrameTimes {
+    /// Taking the message from DDS: its deserialisation.
+    pub decode: Duration,
+    /// Its lidar features: a GridMap's layers, or a cloud accumulated and gridded.
+    pub features: Duration,
+    /// The network's forward pass (or the prior).
+    pub forward: Duration,
+    /// The published values and messages from the costs.
+    pub values: Duration,
+    /// Handing the messages to DDS.
+    pub publish: Duration,
+}
+
+impl FrameTimes {
+    const STAGES: [&'static str; 5] = ["decode", "features", "forward", "values", "publish"];
+
+    fn ms(&self) -> [f32; 5] {
+        [self.decode, self.features, self.forward, self.values, self.publish].map(|d| d.as_secs_f32() * 1e3)
+    }
+}
+
 #[derive(Debug, Default)]
 struct Counts {
     received: u64,
@@ -21,6 +45,8 @@ struct Counts {
     period_dropped: u64,
     period_bad: u64,
     latencies_ms: Vec<f32>,
+    /// Per published frame of the period, [`FrameTimes`] in ms.
+    stages_ms: Vec<[f32; 5]>,
     last_input: Option<Instant>,
     /// Why the latest bad frame was dropped.
     last_bad: Option<String>,
@@ -64,12 +90,14 @@ impl PipelineStats {
         self.with(|c| c.duplicates += 1)
     }
 
-    /// A cost map went out, `latency` after its frame arrived.
-    pub fn published(&self, latency: Duration) {
+    /// A cost map went out, `latency` after its frame's message arrived, its time spent as
+    /// `times` says.
+    pub fn published(&self, latency: Duration, times: FrameTimes) {
         self.with(|c| {
             c.published += 1;
             if c.latencies_ms.len() < MAX_LATENCIES {
                 c.latencies_ms.push(latency.as_secs_f32() * 1e3);
+                c.stages_ms.push(times.ms());
             }
         })
     }
@@ -77,9 +105,12 @@ impl PipelineStats {
     /// The status for the period of length `period` that ends now; starts the next period.
     pub fn status(&self, name: &str, model: &str, period: Duration) -> DiagnosticStatus {
         self.with(|c| {
-            let mut lat = std::mem::take(&mut c.latencies_ms);
-            lat.sort_by(f32::total_cmp);
-            let pct = |p: f64| lat.get(((lat.len() as f64 - 1.0) * p).round() as usize).map_or("n/a".to_string(), |v| format!("{v:.1}"));
+            let percentile = |mut values: Vec<f32>, p: f64| {
+                values.sort_by(f32::total_cmp);
+                values.get(((values.len() as f64 - 1.0) * p).round() as usize).map_or("n/a".to_string(), |v| format!("{v:.1}"))
+            };
+            let lat = std::mem::take(&mut c.latencies_ms);
+            let stages = std::mem::take(&mut c.stages_ms);
             let rate = c.period_received as f64 / period.as_secs_f64();
             let silent = c.last_input.is_none_or(|t| t.elapsed() > 2 * period);
             // Bad frames first: input that arrives and is all dropped (a cloud with no
@@ -95,10 +126,10 @@ impl PipelineStats {
                 (DiagnosticStatus::OK, "ok".to_string())
             };
             let kv = |key: &str, value: String| KeyValue { key: key.into(), value };
-            let values = vec![
+            let mut values = vec![
                 kv("input_rate_hz", format!("{rate:.2}")),
-                kv("latency_ms_p50", pct(0.5)),
-                kv("latency_ms_max", pct(1.0)),
+                kv("latency_ms_p50", percentile(lat.clone(), 0.5)),
+                kv("latency_ms_max", percentile(lat, 1.0)),
                 kv("dropped_frames", c.period_dropped.to_string()),
                 kv("bad_frames", c.period_bad.to_string()),
                 kv("frames_received_total", c.received.to_string()),
@@ -109,6 +140,10 @@ impl PipelineStats {
                 kv("last_bad_frame", last_bad.to_string()),
                 kv("model", model.to_string()),
             ];
+            // The median of each stage, from arrival to publication: where the latency goes.
+            for (k, stage) in FrameTimes::STAGES.iter().enumerate() {
+                values.push(kv(&format!("{stage}_ms_p50"), percentile(stages.iter().map(|s| s[k]).collect(), 0.5)));
+            }
             (c.period_received, c.period_dropped, c.period_bad) = (0, 0, 0);
             DiagnosticStatus { level, name: name.into(), message, hardware_id: String::new(), values }
         })
@@ -131,13 +166,15 @@ mod tests {
         for replaced in [false, true, false, false] {
             stats.received(replaced);
         }
-        stats.published(Duration::from_millis(30));
-        stats.published(Duration::from_millis(10));
-        stats.published(Duration::from_millis(20));
+        let forward = |ms| FrameTimes { forward: Duration::from_millis(ms), decode: Duration::from_millis(1), ..Default::default() };
+        stats.published(Duration::from_millis(30), forward(25));
+        stats.published(Duration::from_millis(10), forward(5));
+        stats.published(Duration::from_millis(20), forward(15));
         let s = stats.status("n", "manual", Duration::from_secs(2));
         assert_eq!(s.level, DiagnosticStatus::WARN);
         assert_eq!((value(&s, "input_rate_hz"), value(&s, "dropped_frames")), ("2.00", "1"));
         assert_eq!((value(&s, "latency_ms_p50"), value(&s, "latency_ms_max")), ("20.0", "30.0"));
+        assert_eq!((value(&s, "forward_ms_p50"), value(&s, "decode_ms_p50"), value(&s, "publish_ms_p50")), ("15.0", "1.0", "0.0"));
         stats.received(false);
         stats.bad("a grid of 4x5 cells");
         stats.duplicate();

@@ -807,10 +807,14 @@ def bench(args):
                 sent[st] = (sent[st], t)
     lat = sorted((v[1] - v[0]) * 1e3 for v in sent.values() if isinstance(v, tuple))
     # The node's own view: arrival of a frame -> its map published, p50 per diagnostics period.
-    node_p50 = [float(kv.value) for d in diagnostics.samples for st in d.status for kv in st.values
-                if st.name == "irl_costmap: cost map pipeline" and kv.key == "latency_ms_p50" and kv.value != "n/a"]
+    def node_p50s(key):
+        return [float(kv.value) for d in diagnostics.samples for st in d.status for kv in st.values
+                if st.name == "irl_costmap: cost map pipeline" and kv.key == key and kv.value != "n/a"]
+
+    stages = {stage: node_p50s(f"{stage}_ms_p50") for stage in ["decode", "features", "forward", "values", "publish"]}
     with open(args.out, "w") as f:
-        json.dump({"sent": k, "received": len(lat), "latencies_ms": lat, "node_latency_ms_p50": node_p50}, f)
+        json.dump({"sent": k, "received": len(lat), "latencies_ms": lat, "node_latency_ms_p50": node_p50s("latency_ms_p50"),
+                   "node_stage_ms_p50": stages}, f)
 
 
 def main():
