@@ -114,18 +114,19 @@ impl FeatureGrid {
         for c in (0..CHANNELS.len()).filter(|c| layers.iter().all(|l| l.0 != *c)) {
             grid.channel_mut(c).fill(f32::NAN);
         }
+        // storage_index split into its column and row parts (no division per cell): cell (row,
+        // col) is at b * size_x + a, or a * size_y + b when the layer is stored row-major.
+        let a_of_col: Vec<usize> = (0..size_x).map(|col| storage_index(&spec, 0, col, outer, inner) % size_x).collect();
         for (c, name, array, values) in layers {
             let row_major = array.layout.dim.first().is_some_and(|d| d.label == "row_index");
+            let (col_step, row_step) = if row_major { (size_y, 1) } else { (1, size_x) };
             let plane = grid.channel_mut(c);
             let mut bad = 0;
             let mut first_bad = (0, 0);
             for row in 0..spec.rows {
-                for col in 0..spec.cols {
-                    let mut k = storage_index(&spec, row, col, outer, inner);
-                    if row_major {
-                        k = (k % size_x) * size_y + k / size_x;
-                    }
-                    let v = values[k];
+                let b = storage_index(&spec, row, 0, outer, inner) / size_x;
+                for (col, &a) in a_of_col.iter().enumerate() {
+                    let v = values[a * col_step + b * row_step];
                     if !v.is_finite() {
                         if bad == 0 {
                             first_bad = (row, col);
