@@ -385,6 +385,33 @@ fn replayed_point_clouds_accumulate_into_the_simulators_grids() {
     }
 }
 
+/// A node whose inference thread ends (only a bug can end it: here a fail point, which test
+/// builds compile in) says why and exits with an error instead of looking alive, so that a
+/// launch file's respawn restarts it.
+#[test]
+fn the_node_exits_with_an_error_when_its_inference_thread_ends() {
+    let dir = tempfile::tempdir().unwrap();
+    let ns = NetNs::new("ended");
+    let log = dir.path().join("node.log");
+    let mut node = Running::spawn(ns.command(NODE).args(["--ros-args", "-p", "model:=manual"]).env("FAILPOINTS", "inference=panic"), &log);
+    // Frames until the node is gone: the first it maps ends the thread.
+    let peer = ns
+        .command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/cyclone_peer.py"))
+        .args(["bench", "--rate", "10", "--seconds", "3", "--bag"])
+        .arg(sample_bag())
+        .arg("--out")
+        .arg(dir.path().join("peer.json"))
+        .output()
+        .expect("python3 with cyclonedds");
+    assert!(peer.status.success(), "{}", String::from_utf8_lossy(&peer.stderr));
+    let status = node.exits_within(std::time::Duration::from_secs(10));
+    let stderr = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(status.and_then(|s| s.code()), Some(1), "{stderr}");
+    assert!(stderr.contains("the inference thread ended (panicked: "), "{stderr}");
+    assert!(stderr.contains("no cost maps can be published any more"), "{stderr}");
+}
+
 /// A ROS 2 user's rclpy on Fast DDS (rmw_fastrtps_cpp, ROS 2's default RMW) against the
 /// point-cloud node: the node in rclpy's graph with its topics and types; every parameter
 /// listed, read, described and typed through rclpy's parameter client; output parameters set

@@ -43,6 +43,9 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // Fail points exist in test builds only (a dev-dependency turns them on); there FAILPOINTS
+    // sets them, e.g. `inference=panic`. A release build never reads the variable.
+    let _failpoints = fail::has_failpoints().then(fail::FailScenario::setup);
     match run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

@@ -360,6 +360,8 @@ fn infer(
     (costmap, raw): (Publisher<OccupancyGrid>, Publisher<Costmap>),
 ) {
     while let Some(frame) = slot.take() {
+        // Tests end the thread here (FAILPOINTS=inference=panic): no input can.
+        fail::fail_point!("inference");
         let now = *tunables.lock().unwrap_or_else(PoisonError::into_inner);
         now.apply(&mut mapper);
         match mapper.process(&frame.features) {

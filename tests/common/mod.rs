@@ -76,6 +76,19 @@ impl Running {
         self.child.as_ref().unwrap().id()
     }
 
+    /// Its exit status, if it exits within `timeout` by itself.
+    pub fn exits_within(&mut self, timeout: std::time::Duration) -> Option<std::process::ExitStatus> {
+        let end = std::time::Instant::now() + timeout;
+        let child = self.child.as_mut().unwrap();
+        while std::time::Instant::now() < end {
+            if let Some(status) = child.try_wait().unwrap() {
+                return Some(status);
+            }
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+        None
+    }
+
     /// SIGINT, then waits up to 10 s for the exit status.
     pub fn stop(mut self) -> std::process::ExitStatus {
         let mut child = self.child.take().unwrap();
