@@ -135,7 +135,7 @@ fn main() {
     // Quick mode: the shortest drive with a 15 m demonstration ahead of some frames, one batch.
     let (duration, most_batches) = if table::quick() { (24.0, 1) } else { (60.0, usize::MAX) };
     let bags = SimConfig { seed: 31, duration, drivers: 1, ..Default::default() }.run(dir.path(), &|| {}).unwrap();
-    let drive = DatasetConfig { frame_stride: 5, ..Default::default() }.load_drive(&bags[0]).unwrap();
+    let drive = DatasetConfig { sample_period: 0.5, ..Default::default() }.load_drive(&bags[0]).unwrap();
     let inference = irl_costmap::device().autodiff();
     let mut model = CostModel::load(&root.join("models/city_pretrained.safetensors"), &inference).unwrap();
     let train = TrainConfig::default();

@@ -7,7 +7,8 @@ costmap_sim:
     drivers: 13            # one bag per driver, each with its own style
     points: false          # also record /lidar/points (PointCloud2, large)
     # sensor_frame: lidar_link # record /lidar/points in this frame, the lidar's pose on /tf_static
-    frame_rate: 10         # lidar grids per second (Hz)
+    frame_rate: 10         # lidar revolutions per second (Hz), each one accumulated
+    grid_rate: 10          # grids recorded per second (Hz, divides frame_rate; 1 for training drives)
     odom_rate: 50          # odometry and simulation steps per second (Hz)
     lethal_inflation: 0.45 # true lethal reach beyond an obstacle: half width + clearance (m)
     accumulation:          # each /lidar/grid fuses the revolutions of this window with the odometry

@@ -60,7 +60,7 @@ costmap_train:
       truth_topic: /ground_truth/cost
       corner_cases_topic: /ground_truth/corner_cases
       demo_length: 15.0     # metres of future path that make a demonstration
-      frame_stride: 10      # every n-th grid frame becomes a sample (1 s at 10 Hz)
+      sample_period: 1.0    # seconds of drive between samples, whatever the grid rate (0: every frame)
       base_frame: base_link # the vehicle frame: point clouds are moved into it by the bag's transforms
       # sensor_pose: [0.4, 0.0, 1.9, 0.0, 0.0524, 3.1416] # the clouds' frame in base_frame, x y z (m) roll
                             # pitch yaw (rad), standing in for the bag's /tf_static

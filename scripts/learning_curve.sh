@@ -12,7 +12,8 @@
 # demonstrations twice, once per training seed, so they carry the seeds' spread but are
 # narrower than two independent test sets would give. Then `costmap_train curve`.
 # SEED=11 picks the simulator seed, SIZES="100 300" and TRAIN_SEEDS="1 2" the points;
-# CITY_SECONDS=180 the training drives. A finished model is kept: rerunning resumes.
+# CITY_SECONDS=180 the training drives. A finished model is kept and a cut-off one continues
+# from its checkpoint: rerunning resumes.
 # Results: out/curve/n<N>/t<seed>/report, out/curve/n<N>/pooled, and the curve in
 # out/curve/curve (curve.md, curve.png).
 set -euo pipefail
@@ -33,9 +34,11 @@ for n in $sizes; do
     d=$out/n$n/t$t
     mkdir -p $d
     for mode in scratch pretrained; do
+      # A run cut off mid-way continues from its checkpoint.
+      resume=(); [ -f $d/$mode.safetensors.checkpoint.json ] && resume=(--resume)
       [ -f $d/$mode.safetensors ] || $bin/costmap_train train --mode $mode --bags $drives/train --val-bags $drives/val \
         --test-fraction 0 --cache $drives/samples --out $d/$mode.safetensors --max-samples $n --seed $t \
-        --epochs $epochs --pretrain-epochs 2
+        --epochs $epochs --pretrain-epochs 2 "${resume[@]}"
     done
     [ -f $d/report/report.json ] || (cd $d && $bin/costmap_train report --split all --models manual,scratch.safetensors,pretrained.safetensors \
       --bags ../../drives/city ../../drives/corners --out report > /dev/null)

@@ -6,19 +6,21 @@
 #                (validation: places never trained on);
 #   DIR/city     three 50 s city drives of SEED+3, held out;
 #   DIR/corners  two 20 s drives of each corner scene of SEED+1, held out.
+# Grids are recorded at 1 Hz (--grid-rate 1): training and evaluation take a sample a second,
+# the same ones as from 10 Hz grids, at a tenth of the disk.
 # The corner scenes run side by side, each scene's three sets in turn: a simulation runs its
 # drivers in parallel, and one, two or three drivers leave a core idle.
 simulate_seed() {
   local s=$1 seed=$2 city_seconds=$3 bin=${BIN:-target/release}
-  $bin/costmap_sim --scene city --seed "$seed" --duration "$city_seconds" --drivers 13 --out "$s/train"
-  $bin/costmap_sim --scene city --seed $((seed + 4)) --duration 50 --drivers 2 --out "$s/val"
-  $bin/costmap_sim --scene city --seed $((seed + 3)) --duration 50 --drivers 3 --out "$s/city"
+  $bin/costmap_sim --grid-rate 1 --scene city --seed "$seed" --duration "$city_seconds" --drivers 13 --out "$s/train"
+  $bin/costmap_sim --grid-rate 1 --scene city --seed $((seed + 4)) --duration 50 --drivers 2 --out "$s/val"
+  $bin/costmap_sim --grid-rate 1 --scene city --seed $((seed + 3)) --duration 50 --drivers 3 --out "$s/city"
   local pids=() scene
   for scene in stairs bollards grass underpass slope; do
     (
-      $bin/costmap_sim --scene $scene --seed $((seed + 2)) --duration 80 --drivers 3 --out "$s/train"
-      $bin/costmap_sim --scene $scene --seed $((seed + 5)) --duration 50 --drivers 1 --out "$s/val"
-      $bin/costmap_sim --scene $scene --seed $((seed + 1)) --duration 20 --drivers 2 --out "$s/corners"
+      $bin/costmap_sim --grid-rate 1 --scene $scene --seed $((seed + 2)) --duration 80 --drivers 3 --out "$s/train"
+      $bin/costmap_sim --grid-rate 1 --scene $scene --seed $((seed + 5)) --duration 50 --drivers 1 --out "$s/val"
+      $bin/costmap_sim --grid-rate 1 --scene $scene --seed $((seed + 1)) --duration 20 --drivers 2 --out "$s/corners"
     ) &
     pids+=($!)
   done

@@ -56,7 +56,7 @@ fn samples() -> (tempfile::TempDir, Vec<Sample>) {
     let dir = tempfile::tempdir().unwrap();
     let sim = SimConfig { scene: Scene::Stairs, seed: 4, duration: 16.0, drivers: 1, ..Default::default() };
     let bags = sim.run(dir.path(), &|| {}).unwrap();
-    let drive = DatasetConfig { frame_stride: 30, ..Default::default() }.load_drive(&bags[0]).unwrap();
+    let drive = DatasetConfig { sample_period: 3.0, ..Default::default() }.load_drive(&bags[0]).unwrap();
     (dir, drive.samples)
 }
 

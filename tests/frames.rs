@@ -101,7 +101,7 @@ fn clouds_in_the_lidars_frame_map_and_train_as_the_same_clouds_in_base_link() {
     assert!(differing_share(&by_tf, &by_param) < 1e-4);
 
     // The trainer reads the same transforms from the bag, and its samples are the same.
-    let config = DatasetConfig { grid_topic: "/no_grid".into(), demo_length: 2.0, frame_stride: 5, ..DatasetConfig::default() };
+    let config = DatasetConfig { grid_topic: "/no_grid".into(), demo_length: 2.0, sample_period: 0.5, ..DatasetConfig::default() };
     let (a, b) = (config.load_drive(&in_base).unwrap(), config.load_drive(&in_sensor).unwrap());
     assert_eq!(a.samples.len(), b.samples.len());
     assert!(a.samples.len() >= 4, "{} samples", a.samples.len());

@@ -29,7 +29,7 @@ fn split() -> &'static (tempfile::TempDir, Split, DatasetConfig) {
         let dir = tempfile::tempdir().unwrap();
         let sim = SimConfig { scene: Scene::City, seed: 1, duration: 20.0, drivers: 5, ..Default::default() };
         let bags = sim.run(dir.path(), &|| {}).unwrap();
-        let config = DatasetConfig { frame_stride: 10, ..Default::default() };
+        let config = DatasetConfig { sample_period: 1.0, ..Default::default() };
         let drives = bags.iter().map(|b| config.load_drive(b).unwrap()).collect();
         let split = config.split(drives).unwrap();
         (dir, split, config)

@@ -254,7 +254,7 @@ fn the_demonstration_window_solves_real_samples_as_the_whole_grid() {
     use irl_costmap::learn::mdp::DemoMdp;
     use irl_costmap::sim::{Scene, SimConfig};
     let dir = tempfile::tempdir().unwrap();
-    let config = DatasetConfig { frame_stride: 25, ..Default::default() };
+    let config = DatasetConfig { sample_period: 2.5, ..Default::default() };
     let samples: Vec<_> = [Scene::City, Scene::Stairs, Scene::Bollards]
         .into_iter()
         .flat_map(|scene| SimConfig { scene, seed: 21, duration: 30.0, drivers: 1, ..Default::default() }.run(dir.path(), &|| {}).unwrap())

@@ -13,7 +13,7 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
         .run(&dir.path().join("bags"), &|| {})
         .unwrap();
     let bag = &bags[0];
-    let config = DatasetConfig { frame_stride: 5, ..Default::default() };
+    let config = DatasetConfig { sample_period: 0.5, ..Default::default() };
     let caches = dir.path().join("cache");
 
     let mut progress = 0u64;

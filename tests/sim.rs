@@ -64,6 +64,36 @@ fn simulated_bag_reads_in_rosbags_with_the_configured_grid() {
     assert!(times.windows(2).all(|w| w[1] - w[0] == 20_000_000));
 }
 
+/// Bytes of a bag directory's files.
+fn bag_bytes(bag: &Path) -> u64 {
+    std::fs::read_dir(bag).unwrap().map(|e| e.unwrap().metadata().unwrap().len()).sum()
+}
+
+/// A drive recorded with grids at 1 Hz holds every tenth grid of the same drive at 10 Hz, bit
+/// for bit, and training takes the same samples from both: the drives made for training
+/// record only those.
+#[test]
+fn grids_at_one_hertz_are_the_samples_of_grids_at_ten() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = SimConfig { scene: Scene::City, seed: 5, duration: 20.0, drivers: 1, ..Default::default() };
+    let bag = |grid_rate: u32| SimConfig { grid_rate, ..config.clone() }.run(&dir.path().join(grid_rate.to_string()), &|| {}).unwrap();
+    let (at_10, at_1) = (&bag(10)[0], &bag(1)[0]);
+    let (every, tenth) = (frames(at_10), frames(at_1));
+    assert_eq!((every.len(), tenth.len()), (200, 20));
+    for (i, (grid, truth, corners)) in tenth.iter().enumerate() {
+        assert!(every[10 * i] == (grid.clone(), truth.clone(), corners.clone()), "grid {i} at 1 Hz is not grid {} at 10 Hz", 10 * i);
+    }
+    assert!(bag_bytes(at_1) * 5 < bag_bytes(at_10), "{} bytes at 1 Hz against {} at 10 Hz", bag_bytes(at_1), bag_bytes(at_10));
+
+    let dataset = irl_costmap::learn::dataset::DatasetConfig::default();
+    let (from_10, from_1) = (dataset.load_drive(at_10).unwrap().samples, dataset.load_drive(at_1).unwrap().samples);
+    assert!(from_10.len() >= 5, "{} samples", from_10.len());
+    assert_eq!(from_10.len(), from_1.len());
+    for (a, b) in from_10.iter().zip(&from_1) {
+        assert_eq!((&a.features, &a.demo, &a.truth), (&b.features, &b.demo, &b.truth));
+    }
+}
+
 #[test]
 fn ground_truth_is_lethal_where_the_lidar_sees_walls_and_cars() {
     let dir = tempfile::tempdir().unwrap();

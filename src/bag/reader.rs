@@ -172,13 +172,23 @@ impl BagMessage {
                 found: format!("{} ({} encoded)", self.type_name(), self.channel.message_encoding),
             });
         }
-        msgs::decode::<T>(&self.data).map_err(|source| BagError::Decode {
+        msgs::decode::<T>(&self.data).map_err(|source| self.decode_error(source))
+    }
+
+    /// The `std_msgs/Header` a stamped message (a grid, a cloud) starts with, the rest of the
+    /// payload not decoded: what a reader needs to decide whether it wants the message.
+    pub fn header(&self) -> Result<crate::msgs::std_msgs::Header, BagError> {
+        msgs::decode_prefix(&self.data).map(|(header, _)| header).map_err(|source| self.decode_error(source))
+    }
+
+    fn decode_error(&self, source: msgs::CdrError) -> BagError {
+        BagError::Decode {
             file: self.file.to_path_buf(),
             topic: self.topic().to_string(),
             index: self.index,
             log_time: self.log_time,
             source,
-        })
+        }
     }
 }
 

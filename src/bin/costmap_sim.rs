@@ -24,6 +24,10 @@ struct Cli {
     /// Number of drivers, each with its own style and its own bag.
     #[arg(long)]
     drivers: Option<usize>,
+    /// Grids recorded per second (a divisor of the lidar's 10 Hz; params `grid_rate`): 1 for
+    /// training drives, whose samples are a second apart.
+    #[arg(long, value_name = "HZ")]
+    grid_rate: Option<u32>,
     /// Also record the raw point clouds on /lidar/points (about 0.5 MB a frame).
     #[arg(long)]
     points: bool,
@@ -57,6 +61,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     set_from_flag(&mut config.seed, cli.seed);
     set_from_flag(&mut config.duration, cli.duration);
     set_from_flag(&mut config.drivers, cli.drivers);
+    set_from_flag(&mut config.grid_rate, cli.grid_rate);
     config.points |= cli.points;
     if cli.sensor_frame.is_some() {
         config.sensor_frame = cli.sensor_frame;
@@ -67,7 +72,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
     config.validate().map_err(anyhow::Error::msg)?;
 
     std::fs::create_dir_all(&cli.out).with_context(|| cli.out.display().to_string())?;
-    let total = config.frames_per_driver() * config.drivers as u64;
+    let total = config.revolutions_per_driver() * config.drivers as u64;
     let bar = irl_costmap::progress::count_bar(total, &format!("{} seed {}", config.scene.name(), config.seed));
     let start = Instant::now();
     let bags = config.run(&cli.out, &|| bar.inc(1))?;
@@ -77,6 +82,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         println!("{}", bag.display());
     }
     let drivers = if bags.len() == 1 { "driver" } else { "drivers" };
-    eprintln!("{total} frames from {} {drivers} in {secs:.1} s ({:.1} frames/s)", bags.len(), total as f64 / secs);
+    let grids = total.div_ceil(config.revolutions_per_grid());
+    eprintln!(
+        "{total} revolutions, {grids} grids, from {} {drivers} in {secs:.1} s ({:.1} revolutions/s)",
+        bags.len(),
+        total as f64 / secs
+    );
     Ok(())
 }

@@ -140,9 +140,9 @@ struct TrainArgs {
     /// Seed of the initialisation and the shuffling.
     #[arg(long)]
     seed: Option<u64>,
-    /// Every n-th grid frame becomes a sample.
-    #[arg(long)]
-    frame_stride: Option<usize>,
+    /// Seconds of drive between samples (0: every grid frame).
+    #[arg(long, value_name = "SECONDS")]
+    sample_period: Option<f32>,
     /// Train on at most N of the training samples, drawn at random with the seed (validation
     /// keeps all of its own): a learning curve's smaller sets from one set of drives.
     #[arg(long, value_name = "N")]
@@ -409,7 +409,7 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     set_from_flag(&mut config.batch_size, args.batch_size);
     set_from_flag(&mut config.average_epochs, args.average_epochs);
     set_from_flag(&mut config.seed, args.seed);
-    set_from_flag(&mut config.dataset.frame_stride, args.frame_stride);
+    set_from_flag(&mut config.dataset.sample_period, args.sample_period);
     config.validate()?;
 
     let bags = DatasetConfig::find_bags(&args.bags)?;

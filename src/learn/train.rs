@@ -230,6 +230,9 @@ impl TrainConfig {
         if !(self.average_epochs >= 0.0 && self.average_epochs.is_finite()) {
             return Err(TrainError::Config(format!("average_epochs {} must be 0 or more", self.average_epochs)));
         }
+        if !(self.dataset.sample_period >= 0.0 && self.dataset.sample_period.is_finite()) {
+            return Err(TrainError::Config(format!("dataset.sample_period {} must be 0 or more seconds", self.dataset.sample_period)));
+        }
         Range::UnitInterval.check(self.threshold_recall.into()).map_err(|why| TrainError::Config(format!("threshold_recall {why}")))?;
         let r = &self.ranking;
         if ![r.weight, r.margin, r.demo_clearance, r.shadow_depth].iter().all(|v| *v >= 0.0 && v.is_finite()) {

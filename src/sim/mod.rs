@@ -2,9 +2,10 @@
 //! rosbag2 bags with ground truth (docs/design.md section 4).
 //!
 //! A run builds one world for its scene and seed, then simulates each driver's drive on it
-//! (in parallel) into its own bag: `/lidar/grid` (GridMap, 10 Hz), `/ground_truth/cost` and
-//! `/ground_truth/corner_cases` (OccupancyGrid, same stamp and frame as the grid), `/odom`
-//! (50 Hz), `/clock`, and optionally `/lidar/points`. Everything is deterministic for a seed.
+//! (in parallel) into its own bag: `/lidar/grid` (GridMap, 10 Hz or fewer), `/ground_truth/cost`
+//! and `/ground_truth/corner_cases` (OccupancyGrid, same stamp and frame as the grid), `/odom`
+//! (50 Hz), `/clock`, and optionally `/lidar/points` (every revolution). Everything is
+//! deterministic for a seed.
 
 mod driver;
 mod lidar;
@@ -18,7 +19,7 @@ pub use scenes::{corner_cases, Scene, WORLD_RESOLUTION};
 pub use world::{Material, World};
 
 use crate::bag::{BagError, BagWriter, Qos};
-use crate::grid::{point_cloud, AccumulationConfig, FeatureGrid, GridSpec, GroundPose, ScanHistory};
+use crate::grid::{point_cloud, AccumulationConfig, GridSpec, GroundPose, ScanHistory};
 use crate::msgs::builtin_interfaces::Time;
 use crate::msgs::geometry_msgs::{Point, Pose, PoseWithCovariance, Quaternion, TransformStamped, Twist, TwistWithCovariance, Vector3};
 use crate::msgs::grid_map_msgs::GridMap;
@@ -56,8 +57,13 @@ pub struct SimConfig {
     /// How many past revolutions each `/lidar/grid` fuses (with the odometry).
     pub accumulation: AccumulationConfig,
     pub lidar: LidarConfig,
-    /// Lidar grids per second.
+    /// Lidar revolutions per second, each one accumulated.
     pub frame_rate: u32,
+    /// Grids recorded per second (with their ground truth), a divisor of `frame_rate`: every
+    /// `frame_rate / grid_rate`-th revolution's accumulated grid. Training takes a sample a
+    /// second, so drives recorded for it need 1: a tenth of the disk and of the gridding, the
+    /// same samples (a grid depends on the revolutions before it, all of which are simulated).
+    pub grid_rate: u32,
     /// Odometry (and simulation steps) per second.
     pub odom_rate: u32,
     /// Half the vehicle's width plus the clearance a careful driver keeps: how far the true
@@ -78,6 +84,7 @@ impl Default for SimConfig {
             accumulation: AccumulationConfig::default(),
             lidar: LidarConfig::default(),
             frame_rate: 10,
+            grid_rate: 10,
             odom_rate: 50,
             lethal_inflation: 0.45,
         }
@@ -147,12 +154,6 @@ impl SimWorld {
     }
 }
 
-/// One lidar frame as the simulator records it.
-pub struct Frame {
-    pub features: FeatureGrid,
-    pub cloud: PointCloud2,
-}
-
 impl SimConfig {
     /// Rejects configurations that cannot run.
     pub fn validate(&self) -> Result<(), String> {
@@ -161,6 +162,9 @@ impl SimConfig {
         }
         if self.frame_rate == 0 || self.odom_rate == 0 || !self.odom_rate.is_multiple_of(self.frame_rate) {
             return Err(format!("odom_rate ({}) must be a positive multiple of frame_rate ({})", self.odom_rate, self.frame_rate));
+        }
+        if self.grid_rate == 0 || !self.frame_rate.is_multiple_of(self.grid_rate) {
+            return Err(format!("grid_rate ({}) must divide frame_rate ({})", self.grid_rate, self.frame_rate));
         }
         if self.grid.cells() == 0 || !(self.grid.resolution > 0.0) {
             return Err(format!("grid {}x{} at {} m is empty", self.grid.rows, self.grid.cols, self.grid.resolution));
@@ -176,25 +180,33 @@ impl SimConfig {
         self.accumulation.validate()
     }
 
-    /// Grid frames each driver records.
-    pub fn frames_per_driver(&self) -> u64 {
+    /// Lidar revolutions each driver's drive takes.
+    pub fn revolutions_per_driver(&self) -> u64 {
         (self.duration * self.frame_rate as f32).round() as u64
     }
 
-    /// Scans the lidar at `pose` (`frame_seed` seeds its noise) and grids the revolution with
-    /// those of the accumulation window before it; the cloud is in `sensor_frame` if set.
-    pub fn frame(&self, sim: &SimWorld, history: &mut ScanHistory, pose: Pose2, header: Header, frame_seed: u64) -> Frame {
+    /// Revolutions per recorded grid.
+    pub fn revolutions_per_grid(&self) -> u64 {
+        (self.frame_rate / self.grid_rate) as u64
+    }
+
+    /// Scans the lidar at `pose` (`frame_seed` seeds its noise) and adds the revolution,
+    /// stamped `stamp`, to the accumulation window; returns its points in the vehicle frame.
+    pub fn revolution(&self, sim: &SimWorld, history: &mut ScanHistory, pose: Pose2, stamp: u64, frame_seed: u64) -> Vec<[f32; 4]> {
         let points = self.lidar.scan(&sim.world, &sim.blocks, pose, frame_seed);
-        let mount = self.lidar.mount();
-        let [sx, sy, _] = mount.single().origin();
+        let [sx, sy, _] = self.lidar.mount().single().origin();
         history
-            .push(header.stamp.as_nanos(), sim.ground_pose(pose), (sx, sy), points.iter().copied())
+            .push(stamp, sim.ground_pose(pose), (sx, sy), points.iter().copied())
             .expect("the simulator's revolutions come in time order");
-        let features = history.grid(header.clone(), self.grid);
-        let cloud = match &self.sensor_frame {
-            None => point_cloud(header, &points),
+        points
+    }
+
+    /// A revolution's points as `/lidar/points` records them: in `sensor_frame` if set.
+    fn cloud(&self, header: Header, points: &[[f32; 4]]) -> PointCloud2 {
+        match &self.sensor_frame {
+            None => point_cloud(header, points),
             Some(frame) => {
-                let to_sensor = mount.inverse().single();
+                let to_sensor = self.lidar.mount().inverse().single();
                 let in_sensor: Vec<[f32; 4]> = points
                     .iter()
                     .map(|&[x, y, z, i]| {
@@ -204,8 +216,7 @@ impl SimConfig {
                     .collect();
                 point_cloud(Header { frame_id: frame.clone(), ..header }, &in_sensor)
             }
-        };
-        Frame { features, cloud }
+        }
     }
 
     /// The lidar's pose on the vehicle as `/tf_static` announces it.
@@ -220,7 +231,7 @@ impl SimConfig {
     }
 
     /// Simulates every driver into `out/<scene>_s<seed>_d<NN>/`, calling `progress` once per
-    /// grid frame. Returns the bag directories.
+    /// revolution. Returns the bag directories.
     pub fn run(&self, out: &Path, progress: &(dyn Fn() + Sync)) -> Result<Vec<PathBuf>, BagError> {
         let sim = SimWorld::new(self);
         (0..self.drivers)
@@ -264,9 +275,10 @@ impl SimConfig {
         }
 
         let steps_per_frame = (self.odom_rate / self.frame_rate) as u64;
+        let steps_per_grid = steps_per_frame * self.revolutions_per_grid();
         let dt = 1.0 / self.odom_rate as f32;
         let step_ns = 1_000_000_000 / self.odom_rate as u64;
-        for step in 0..self.frames_per_driver() * steps_per_frame {
+        for step in 0..self.revolutions_per_driver() * steps_per_frame {
             let time = START_TIME_NS + step * step_ns;
             let stamp = Time::from_nanos(time);
             bag.write(clock_topic, time, &Clock { clock: stamp })?;
@@ -274,12 +286,14 @@ impl SimConfig {
             if step % steps_per_frame == 0 {
                 let header = Header { stamp, frame_id: "base_link".into() };
                 let frame_seed = self.seed ^ ((driver as u64) << 40) ^ step;
-                let frame = self.frame(sim, &mut history, drive.pose, header.clone(), frame_seed);
-                bag.write(grid_topic, time, &frame.features.to_grid_map())?;
-                bag.write(truth_topic, time, &sim.truth_grid(self.grid, drive.pose, &header))?;
-                bag.write(corner_topic, time, &sim.corner_case_grid(self.grid, drive.pose, &header))?;
+                let points = self.revolution(sim, &mut history, drive.pose, time, frame_seed);
+                if step % steps_per_grid == 0 {
+                    bag.write(grid_topic, time, &history.grid(header.clone(), self.grid).to_grid_map())?;
+                    bag.write(truth_topic, time, &sim.truth_grid(self.grid, drive.pose, &header))?;
+                    bag.write(corner_topic, time, &sim.corner_case_grid(self.grid, drive.pose, &header))?;
+                }
                 if let Some(topic) = points_topic {
-                    bag.write(topic, time, &frame.cloud)?;
+                    bag.write(topic, time, &self.cloud(header, &points))?;
                 }
                 progress();
             }
@@ -312,5 +326,19 @@ fn odometry(stamp: Time, at: GroundPose, speed: f32, yaw_rate: f32) -> Odometry 
             twist: Twist { linear: Vector3 { x: speed as f64, y: 0.0, z: 0.0 }, angular: Vector3 { x: 0.0, y: 0.0, z: yaw_rate as f64 } },
             covariance,
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SimConfig;
+
+    #[test]
+    fn grids_are_recorded_at_a_divisor_of_the_lidar_rate() {
+        let at = |grid_rate| SimConfig { grid_rate, ..Default::default() }.validate();
+        assert_eq!((at(10), at(5), at(1)), (Ok(()), Ok(()), Ok(())));
+        for refused in [0, 3, 20] {
+            assert_eq!(at(refused), Err(format!("grid_rate ({refused}) must divide frame_rate (10)")));
+        }
     }
 }

@@ -51,7 +51,9 @@ struct CacheKey {
     #[serde(default)]
     tf_topic: String,
     demo_length: f32,
-    frame_stride: usize,
+    /// Absent (NaN, never equal) in caches of the code that counted frames instead.
+    #[serde(default = "nan")]
+    sample_period: f32,
     grid: GridSpec,
     /// Absent in caches of the code before TF: their clouds were taken to be in `base_link`.
     #[serde(default = "base_link")]
@@ -65,6 +67,10 @@ struct CacheKey {
 
 fn base_link() -> String {
     "base_link".into()
+}
+
+fn nan() -> f32 {
+    f32::NAN
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -160,7 +166,7 @@ impl CacheKey {
             tf_static_topic: config.tf_static_topic.clone(),
             tf_topic: config.tf_topic.clone(),
             demo_length: config.demo_length,
-            frame_stride: config.frame_stride,
+            sample_period: config.sample_period,
             grid: config.grid,
             base_frame: config.base_frame.clone(),
             sensor_pose: config.sensor_pose,

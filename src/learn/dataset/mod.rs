@@ -38,8 +38,10 @@ pub struct DatasetConfig {
     pub corner_cases_topic: String,
     /// Metres of future path that make a demonstration.
     pub demo_length: f32,
-    /// Take every n-th grid frame (neighbouring frames are nearly the same sample).
-    pub frame_stride: usize,
+    /// Seconds of drive between samples (neighbouring frames are nearly the same sample): the
+    /// first grid frame of each period since the bag's first one becomes a sample, whatever
+    /// the rate the grids were recorded at (0: every frame).
+    pub sample_period: f32,
     /// Grid geometry for gridding point clouds.
     pub grid: GridSpec,
     /// The vehicle frame: point clouds are moved into it (with `/tf_static` and `/tf` from
@@ -73,7 +75,7 @@ impl Default for DatasetConfig {
             truth_topic: topics::TRUTH.into(),
             corner_cases_topic: topics::CORNER_CASES.into(),
             demo_length: 15.0,
-            frame_stride: 10,
+            sample_period: 1.0,
             grid: GridSpec::default(),
             base_frame: FramesConfig::default().base_frame,
             sensor_pose: None,
@@ -145,7 +147,7 @@ struct Scan<H> {
     truths: HashMap<u64, OccupancyGrid>,
     corners: HashMap<u64, OccupancyGrid>,
     frames: Vec<(u64, H)>,
-    /// Input frames in the bag, those skipped by `frame_stride` included.
+    /// Input frames in the bag, those skipped by `sample_period` included.
     frames_seen: usize,
 }
 
@@ -264,6 +266,33 @@ fn has_topic(reader: &BagReader, topic: &str) -> bool {
     reader.metadata().is_some_and(|m| m.topics_with_message_count.iter().any(|t| t.topic_metadata.name == topic && t.message_count > 0))
 }
 
+/// Which input frames become samples: the first of each `period` since the first frame, by
+/// the frames' own stamps, so that a bag with grids at 10 Hz and one with grids at 1 Hz of the
+/// same drive give the same samples. A frame stamped in a period already taken (or before
+/// it) is not.
+struct SampleClock {
+    period_ns: u64,
+    first: Option<u64>,
+    last_period: Option<u64>,
+}
+
+impl SampleClock {
+    fn new(period: f32) -> SampleClock {
+        SampleClock { period_ns: (period as f64 * 1e9).round() as u64, first: None, last_period: None }
+    }
+
+    fn takes(&mut self, stamp: u64) -> bool {
+        let since = stamp.saturating_sub(*self.first.get_or_insert(stamp));
+        // A period of 0 takes every later stamp.
+        let period = since.checked_div(self.period_ns).unwrap_or(since);
+        let taken = self.last_period.is_none_or(|last| period > last);
+        if taken {
+            self.last_period = Some(period);
+        }
+        taken
+    }
+}
+
 impl DatasetConfig {
     /// Every bag directory under `paths` (a bag itself, or a folder of bags), sorted.
     pub fn find_bags(paths: &[PathBuf]) -> Result<Vec<PathBuf>, DatasetError> {
@@ -312,7 +341,7 @@ impl DatasetConfig {
     /// Input frame `index` (0 = the first) of a bag, in one pass over it (a point-cloud bag's
     /// clouds accumulated as for training); `None` when the bag has fewer frames.
     pub fn frame(&self, bag: &Path, index: usize) -> Result<Option<BagFrame>, DatasetError> {
-        let every_frame = DatasetConfig { frame_stride: 1, ..self.clone() };
+        let every_frame = DatasetConfig { sample_period: 0.0, ..self.clone() };
         let mut seen = 0;
         let keep = |features, _: &str, _| {
             seen += 1;
@@ -337,8 +366,8 @@ impl DatasetConfig {
         (demo.len() >= 2 && demo[0] != demo[demo.len() - 1]).then_some(Demonstration { cells: demo, path })
     }
 
-    /// One pass over a bag: its odometry, its ground truth by stamp (with `truth`), and every
-    /// `frame_stride`-th input frame, handed to `keep` as soon as it is decoded (with its
+    /// One pass over a bag: its odometry, its ground truth by stamp (with `truth`), and the
+    /// input frames of [`SampleClock`], each handed to `keep` as soon as it is decoded (with its
     /// topic and message index) so that a caller can store it compactly. `progress` gets the bytes read.
     fn scan<H>(
         &self,
@@ -365,6 +394,7 @@ impl DatasetConfig {
         let (mut odometry, mut geometry) = (Vec::new(), None::<GridSpec>);
         let frames = FramesConfig { base_frame: self.base_frame.clone(), sensor_pose: self.sensor_pose };
         let mut clouds = CloudAccumulator::new(self.accumulation, self.grid, frames, self.ground_z, self.odom_tolerance);
+        let mut clock = SampleClock::new(self.sample_period);
         let mut messages = reader.messages(&topics);
         while let Some(msg) = messages.next() {
             let msg = msg?;
@@ -389,7 +419,7 @@ impl DatasetConfig {
                 by_stamp.insert(grid.header.stamp.as_nanos(), grid);
             } else {
                 scan.frames_seen += 1;
-                let kept = (scan.frames_seen - 1) % self.frame_stride.max(1) == 0;
+                let kept = clock.takes(msg.header()?.stamp.as_nanos());
                 // Every cloud is accumulated; only the kept frames are gridded.
                 let features = if use_points {
                     let error = |source| DatasetError::Accumulation {
@@ -504,5 +534,33 @@ impl DatasetConfig {
         split.train.append(&mut split.val);
         split.val = val_bags;
         Ok(split)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SampleClock;
+
+    fn taken(period: f32, stamps: &[u64]) -> Vec<u64> {
+        let mut clock = SampleClock::new(period);
+        stamps.iter().copied().filter(|&t| clock.takes(t)).collect()
+    }
+
+    const MS: u64 = 1_000_000;
+
+    #[test]
+    fn a_sample_a_second_whatever_the_grid_rate() {
+        let at_10_hz: Vec<u64> = (0..35).map(|i| 5_000 * MS + i * 100 * MS).collect();
+        let at_1_hz: Vec<u64> = (0..4).map(|i| 5_000 * MS + i * 1_000 * MS).collect();
+        assert_eq!(taken(1.0, &at_10_hz), at_1_hz);
+        assert_eq!(taken(1.0, &at_1_hz), at_1_hz);
+        assert_eq!(taken(0.0, &at_10_hz), at_10_hz, "a period of 0 takes every frame");
+    }
+
+    #[test]
+    fn jittered_stamps_give_one_sample_a_period_and_a_resend_none() {
+        let stamps = [0, 98 * MS, 1_003 * MS, 1_101 * MS, 1_999 * MS, 2_000 * MS, 2_000 * MS, 1_500 * MS, 3_020 * MS];
+        assert_eq!(taken(1.0, &stamps), [0, 1_003 * MS, 2_000 * MS, 3_020 * MS]);
+        assert_eq!(taken(0.0, &stamps[4..7]), [1_999 * MS, 2_000 * MS], "the same stamp twice is one frame");
     }
 }
