@@ -2,7 +2,7 @@
 # Every benchmark in release, each side by side with its peer in one run, gathered into one
 # table (Markdown). Peers run when installed: rosbags and numpy (pip), torch (pip, CPU is
 # enough). The node benchmark needs root (it makes a network namespace); FLOOD_SECONDS
-# shortens its 60 s flood.
+# shortens its 60 s flood. Then the scaling table of scripts/scaling.sh.
 #
 #     bash scripts/benchmarks.sh [> table.md]
 set -euo pipefail
@@ -19,3 +19,7 @@ echo
 echo "| benchmark | irl_costmap | peer | speed-up |"
 echo "|---|---|---|---|"
 grep '^| ' "$log"
+echo
+echo "Each stage at 1x, 4x and 16x the data (\`bash scripts/scaling.sh\`):"
+echo
+bash scripts/scaling.sh

@@ -195,13 +195,13 @@ impl SampleCache {
         let sizes = bags.iter().map(|bag| bag_bytes(bag)).collect::<Result<Vec<u64>, _>>()?;
         let bar = crate::progress::bytes_bar("sample cache");
         bar.set_length(sizes.iter().sum());
-        let mut caches = Vec::new();
+        let (mut caches, start, mut built, mut built_samples) = (Vec::new(), std::time::Instant::now(), 0, 0);
         for (bag, size) in bags.iter().zip(sizes) {
             let done = bar.position();
             let (cache, state) = SampleCache::open(dir, bag, config, |bytes| bar.set_position(done + bytes))?;
             bar.set_position(done + size);
             // suspend, not println: the line must show when the bar is hidden (no terminal).
-            match state {
+            match &state {
                 CacheState::Fresh => {}
                 CacheState::Built => {
                     bar.suspend(|| eprintln!("{}: {} samples cached in {}", bag.display(), cache.len(), cache.path.display()))
@@ -210,9 +210,16 @@ impl SampleCache {
                     bar.suspend(|| eprintln!("{}: the cache was stale ({why}); rebuilt: {} samples", bag.display(), cache.len()))
                 }
             }
+            if state != CacheState::Fresh {
+                (built, built_samples) = (built + 1, built_samples + cache.len());
+            }
             caches.push(cache);
         }
         bar.finish_and_clear();
+        if built > 0 {
+            let secs = start.elapsed().as_secs_f64();
+            eprintln!("{built} sample caches built in {secs:.1} s ({built_samples} samples, {:.1} samples/s)", built_samples as f64 / secs);
+        }
         Ok(caches)
     }
 
