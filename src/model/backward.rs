@@ -14,7 +14,7 @@
 //! - max pooling sends each gradient to the input that was the maximum, bilinear upsampling
 //!   sends it back with the weights it read with.
 
-use super::cpu::{bilinear_taps, Conv, CpuNet, ForwardPass, Maps, BLOCK};
+use super::cpu::{bilinear_taps, Conv, CpuNet, ForwardPass, Maps, Simd, BLOCK};
 use super::Activation;
 use crate::fastmath::madd;
 use multiversion::multiversion;
@@ -258,17 +258,14 @@ fn weight_gradient(inputs: &[&Maps], dz: &Maps, k: usize, grad: &mut ConvGradien
 /// fastest kernel this CPU has.
 fn weight_gradient_row(dz_t: &[[f32; BLOCK]], sources: &[&[f32]], acc: &mut [[f32; BLOCK]]) {
     assert!(sources.len() <= GROUP && acc.len() == sources.len() && sources.iter().all(|s| s.len() >= dz_t.len()));
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: AVX-512F and FMA are present, and every source holds a value per pixel.
-        return unsafe { weight_gradient_row_avx512(dz_t, sources, acc) };
+    match Simd::best() {
+        // SAFETY: the CPU has the kernel's instructions, and every source holds a value per pixel.
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512 => unsafe { weight_gradient_row_avx512(dz_t, sources, acc) },
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2 => unsafe { weight_gradient_row_avx2(dz_t, sources, acc) },
+        Simd::Portable => weight_gradient_row_portable(dz_t, sources, acc),
     }
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: AVX2 and FMA are present, and every source holds a value per pixel.
-        return unsafe { weight_gradient_row_avx2(dz_t, sources, acc) };
-    }
-    weight_gradient_row_portable(dz_t, sources, acc)
 }
 
 /// The AVX-512 kernel: [`GROUP`] accumulators (one per tap, a vector over 16 output channels)
@@ -476,17 +473,16 @@ mod tests {
         let expected: f32 = 1.0 + (0..cols).map(|x| dz_t[x][5] * rows[3][x]).sum::<f32>();
         assert!((want[3][5] - expected).abs() < 1e-4, "{} vs {expected}", want[3][5]);
         type Kernel = unsafe fn(&[[f32; BLOCK]], &[&[f32]], &mut [[f32; BLOCK]]);
-        let mut kernels: Vec<(&str, Kernel)> = vec![("dispatched", weight_gradient_row)];
-        #[cfg(target_arch = "x86_64")]
-        {
-            let fma = std::arch::is_x86_feature_detected!("fma");
-            if fma && std::arch::is_x86_feature_detected!("avx512f") {
-                kernels.push(("avx512", weight_gradient_row_avx512));
-            }
-            if fma && std::arch::is_x86_feature_detected!("avx2") {
-                kernels.push(("avx2", weight_gradient_row_avx2));
-            }
-        }
+        let kernels = std::iter::once(("dispatched".to_string(), weight_gradient_row as Kernel)).chain(Simd::available().map(|simd| {
+            let kernel: Kernel = match simd {
+                #[cfg(target_arch = "x86_64")]
+                Simd::Avx512 => weight_gradient_row_avx512,
+                #[cfg(target_arch = "x86_64")]
+                Simd::Avx2 => weight_gradient_row_avx2,
+                Simd::Portable => weight_gradient_row_portable,
+            };
+            (format!("{simd:?}"), kernel)
+        }));
         for (name, kernel) in kernels {
             let mut got = vec![[1.0f32; BLOCK]; 11];
             // SAFETY: only the kernels this CPU has, on sources as long as the gradient row.

@@ -18,6 +18,51 @@ use rayon::prelude::*;
 
 /// Output channels per register block (one vector) and pixels per block (the accumulators).
 pub(super) const BLOCK: usize = 16;
+
+/// The instruction sets the hand-written kernels (here and in `backward.rs`) come in, fastest
+/// first: each kernel's dispatch runs the first this CPU has, and each kernel's test checks
+/// every one it has against the portable loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) enum Simd {
+    /// AVX-512F with FMA: 32 vector registers, 16 lanes.
+    #[cfg(target_arch = "x86_64")]
+    Avx512,
+    /// AVX2 with FMA: 16 registers, 8 lanes.
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+    /// Plain loops the compiler vectorises (`multiversion`).
+    Portable,
+}
+
+impl Simd {
+    const FASTEST_FIRST: &[Simd] = &[
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512,
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2,
+        Simd::Portable,
+    ];
+
+    fn supported(self) -> bool {
+        match self {
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx512 => std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma"),
+            #[cfg(target_arch = "x86_64")]
+            Simd::Avx2 => std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"),
+            Simd::Portable => true,
+        }
+    }
+
+    /// Every instruction set this CPU runs, fastest first (the portable loops last).
+    pub(super) fn available() -> impl Iterator<Item = Simd> {
+        Simd::FASTEST_FIRST.iter().copied().filter(|s| s.supported())
+    }
+
+    /// The fastest instruction set this CPU runs (detection is cached by the standard library).
+    pub(super) fn best() -> Simd {
+        Simd::available().next().unwrap_or(Simd::Portable)
+    }
+}
 const LANES: usize = 16;
 
 /// Feature maps, row-interleaved: row y of channel c starts at `((y + margin) * channels + c)
@@ -182,17 +227,14 @@ fn conv_row(
     // Every tap row must hold a whole vector past the last column the kernel reads.
     let needed = cols.div_ceil(LANES) * LANES + k - 1;
     assert!(taps.iter().all(|r| r.len() >= needed) && weights.len() == taps.len() * k && outs.iter().all(|&o| o + cols <= out.len()));
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: AVX-512F and FMA are present, and the lengths the kernel reads were checked.
-        return unsafe { conv_row_avx512(taps, weights, bias, k, cols, act, out, outs) };
+    match Simd::best() {
+        // SAFETY: the CPU has the kernel's instructions, and the lengths it reads were checked.
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx512 => unsafe { conv_row_avx512(taps, weights, bias, k, cols, act, out, outs) },
+        #[cfg(target_arch = "x86_64")]
+        Simd::Avx2 => unsafe { conv_row_avx2(taps, weights, bias, k, cols, act, out, outs) },
+        Simd::Portable => conv_row_portable(taps, weights, bias, k, cols, act, out, outs),
     }
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        // SAFETY: AVX2 and FMA are present, and the lengths the kernel reads were checked.
-        return unsafe { conv_row_avx2(taps, weights, bias, k, cols, act, out, outs) };
-    }
-    conv_row_portable(taps, weights, bias, k, cols, act, out, outs)
 }
 
 /// The AVX-512 kernel: per 16 pixels, 16 accumulators (one per pixel, each a vector over the
@@ -470,7 +512,7 @@ mod tests {
         }
     }
 
-    /// Each kernel this CPU has (AVX-512, AVX2) against the portable one.
+    /// Each kernel this CPU has against the portable one.
     #[test]
     fn every_kernel_computes_the_same_row() {
         let (k, cols, cin) = (3usize, 37usize, 5usize);
@@ -482,17 +524,17 @@ mod tests {
         let bias: [f32; BLOCK] = std::array::from_fn(|co| co as f32 * 0.01);
         let outs: Vec<usize> = (0..BLOCK).map(|co| co * cols).collect();
         type Kernel = unsafe fn(&[&[f32]], &[[f32; BLOCK]], &[f32; BLOCK], usize, usize, Option<Activation>, &mut [f32], &[usize]);
-        let mut kernels: Vec<(&str, Kernel)> = vec![("dispatched", conv_row)];
-        #[cfg(target_arch = "x86_64")]
-        {
-            let fma = std::arch::is_x86_feature_detected!("fma");
-            if fma && std::arch::is_x86_feature_detected!("avx512f") {
-                kernels.push(("avx512", conv_row_avx512));
-            }
-            if fma && std::arch::is_x86_feature_detected!("avx2") {
-                kernels.push(("avx2", conv_row_avx2));
-            }
-        }
+        let kernels = std::iter::once(("dispatched".to_string(), conv_row as Kernel)).chain(Simd::available().map(|simd| {
+            let kernel: Kernel = match simd {
+                #[cfg(target_arch = "x86_64")]
+                Simd::Avx512 => conv_row_avx512,
+                #[cfg(target_arch = "x86_64")]
+                Simd::Avx2 => conv_row_avx2,
+                Simd::Portable => conv_row_portable,
+            };
+            (format!("{simd:?}"), kernel)
+        }));
+        let kernels: Vec<(String, Kernel)> = kernels.collect();
         for act in [Some(Activation::Sigmoid), Some(Activation::Relu), None] {
             let mut want = vec![0.0; BLOCK * cols];
             conv_row_portable(&taps, &weights, &bias, k, cols, act, &mut want, &outs);

@@ -105,11 +105,14 @@ impl PipelineStats {
     /// The status for the period of length `period` that ends now; starts the next period.
     pub fn status(&self, name: &str, model: &str, period: Duration) -> DiagnosticStatus {
         self.with(|c| {
-            let percentile = |mut values: Vec<f32>, p: f64| {
+            let sorted = |mut values: Vec<f32>| {
                 values.sort_by(f32::total_cmp);
-                values.get(((values.len() as f64 - 1.0) * p).round() as usize).map_or("n/a".to_string(), |v| format!("{v:.1}"))
+                values
             };
-            let lat = std::mem::take(&mut c.latencies_ms);
+            let percentile = |sorted: &[f32], p: f64| {
+                sorted.get(((sorted.len() as f64 - 1.0) * p).round() as usize).map_or("n/a".to_string(), |v| format!("{v:.1}"))
+            };
+            let lat = sorted(std::mem::take(&mut c.latencies_ms));
             let stages = std::mem::take(&mut c.stages_ms);
             let rate = c.period_received as f64 / period.as_secs_f64();
             let silent = c.last_input.is_none_or(|t| t.elapsed() > 2 * period);
@@ -128,8 +131,8 @@ impl PipelineStats {
             let kv = |key: &str, value: String| KeyValue { key: key.into(), value };
             let mut values = vec![
                 kv("input_rate_hz", format!("{rate:.2}")),
-                kv("latency_ms_p50", percentile(lat.clone(), 0.5)),
-                kv("latency_ms_max", percentile(lat, 1.0)),
+                kv("latency_ms_p50", percentile(&lat, 0.5)),
+                kv("latency_ms_max", percentile(&lat, 1.0)),
                 kv("dropped_frames", c.period_dropped.to_string()),
                 kv("bad_frames", c.period_bad.to_string()),
                 kv("frames_received_total", c.received.to_string()),
@@ -142,7 +145,7 @@ impl PipelineStats {
             ];
             // The median of each stage, from arrival to publication: where the latency goes.
             for (k, stage) in FrameTimes::STAGES.iter().enumerate() {
-                values.push(kv(&format!("{stage}_ms_p50"), percentile(stages.iter().map(|s| s[k]).collect(), 0.5)));
+                values.push(kv(&format!("{stage}_ms_p50"), percentile(&sorted(stages.iter().map(|s| s[k]).collect()), 0.5)));
             }
             (c.period_received, c.period_dropped, c.period_bad) = (0, 0, 0);
             DiagnosticStatus { level, name: name.into(), message, hardware_id: String::new(), values }
