@@ -6,7 +6,7 @@ costmap_train:
     pretrain_epochs: 4      # prior-regression epochs before MEDIRL (mode pretrained)
     lr: 0.003               # Adam learning rate for MEDIRL
     pretrain_lr: 0.003      # Adam learning rate for the prior regression
-    pretrain_cells: all     # the cells the prior regression fits: all | observed (unobserved left to MEDIRL)
+    pretrain_cells: all     # the cells the prior regression fits: all | observed (unobserved left to MEDIRL) | window (the MDP window, as MEDIRL: faster)
     weight_decay: 0.00001   # Adam weight decay
     batch_size: 4           # demonstrations per step
     patience: 8             # MEDIRL epochs without a better validation NLL before stopping

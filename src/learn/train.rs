@@ -55,6 +55,9 @@ pub enum PretrainCells {
     All,
     /// Only cells the lidar observed: the network's unobserved cost is left to MEDIRL.
     Observed,
+    /// Every cell of the sample's MDP window, the cells MEDIRL reads: the network runs on that
+    /// window (grown by its receptive field) only, as in a MEDIRL step.
+    Window,
 }
 
 impl PretrainCells {
@@ -62,6 +65,7 @@ impl PretrainCells {
         match self {
             PretrainCells::All => "all",
             PretrainCells::Observed => "observed",
+            PretrainCells::Window => "window",
         }
     }
 }
@@ -601,19 +605,25 @@ fn pretrain_step(
     samples: &[&Sample],
     config: &TrainConfig,
 ) -> Result<(MsFcn, f32), TrainError> {
-    step(
-        model,
-        optim,
-        config.pretrain_lr,
-        samples,
-        |_| None,
-        |b, cost, _| {
-            let features = &samples[b].features;
-            let (target, observed) = (config.prior.cost(features), features.channel(channel::OBSERVED));
-            let fit = |k: usize| config.pretrain_cells == PretrainCells::All || observed[k] > 0.0;
-            Ok(mse(cost, target.iter().enumerate().map(|(k, &t)| fit(k).then_some(t))))
-        },
-    )
+    let spec = samples[0].features.spec;
+    let region = |s: &Sample| (config.pretrain_cells == PretrainCells::Window).then(|| config.mdp.window(&s.demo, spec.rows, spec.cols));
+    step(model, optim, config.pretrain_lr, samples, region, |b, cost, part| Ok(pretrain_loss(config, samples[b], cost, part)))
+}
+
+/// The prior regression's loss of a sample and its gradient, from the costs `cost` of `part`
+/// of its grid: the MSE to the manual prior over the cells `pretrain_cells` says, which must
+/// lie in `part` (the same numbers to the bit as from the whole grid's costs).
+fn pretrain_loss(config: &TrainConfig, sample: &Sample, cost: &[f32], part: &Window) -> SampleLoss {
+    let features = &sample.features;
+    let (target, observed) = (config.prior.cost(features), features.channel(channel::OBSERVED));
+    let spec = features.spec;
+    let window = config.mdp.window(&sample.demo, spec.rows, spec.cols);
+    let fit = |k: usize| match config.pretrain_cells {
+        PretrainCells::All => true,
+        PretrainCells::Observed => observed[k] > 0.0,
+        PretrainCells::Window => window.contains(k),
+    };
+    mse(cost, (0..cost.len()).map(|i| part.global(i)).map(|k| fit(k).then_some(target[k])))
 }
 
 /// The oracle's step: regression to the ground truth (1 lethal, 0 free; cells outside the
@@ -717,6 +727,37 @@ mod tests {
         ranking.ranking.margin = defaults.ranking.margin;
         ranking.ranking.shadow_depth = f32::NAN;
         assert!(matches!(ranking.validate(), Err(TrainError::Config(m)) if m.contains("shadow_depth (NaN)")));
+    }
+
+    /// Pretraining on the MDP window reads the window's costs only, so computing it from the
+    /// costs of a larger part (the input window the step runs the network on) gives the loss of
+    /// the whole grid's costs to the bit, and its gradient at the same cells.
+    #[test]
+    fn the_window_s_prior_regression_is_the_whole_grid_s_over_the_window() {
+        let spec = GridSpec { rows: 60, cols: 60, resolution: 0.25 };
+        let mut features = FeatureGrid::empty(Header::default(), spec);
+        for k in (0..spec.cells()).step_by(3) {
+            features.channel_mut(channel::OBSERVED)[k] = 1.0;
+            features.channel_mut(channel::RANGE_Z)[k] = (k % 7) as f32 * 0.1;
+        }
+        let demo: Vec<usize> = (10..=30).map(|c| 30 * 60 + c).collect();
+        let sample = Sample { features, demo: demo.clone(), demo_path: Vec::new(), truth: None, corner_cases: None };
+        let config = TrainConfig { pretrain_cells: PretrainCells::Window, ..TrainConfig::default() };
+        let cost: Vec<f32> = (0..spec.cells()).map(|k| ((k * 7919) % 101) as f32 / 101.0).collect();
+        let whole = Window::whole(spec.rows, spec.cols);
+        let (loss, grad) = pretrain_loss(&config, &sample, &cost, &whole);
+
+        let mdp = config.mdp.window(&demo, spec.rows, spec.cols);
+        let part = input_window(&mdp);
+        assert!(mdp.rows * mdp.cols < spec.cells() && part.rows * part.cols > mdp.rows * mdp.cols, "{mdp:?} in {part:?}");
+        let (part_loss, part_grad) = pretrain_loss(&config, &sample, &part.crop(&cost), &part);
+        assert_eq!(part_loss.to_bits(), loss.to_bits());
+        assert!(loss > 0.0);
+        for k in 0..spec.cells() {
+            let inside = if part.contains(k) { part_grad[part.local(k)] } else { 0.0 };
+            assert_eq!(inside.to_bits(), grad[k].to_bits(), "cell {k}");
+            assert!(mdp.contains(k) || grad[k] == 0.0, "cell {k} outside the MDP window has a gradient");
+        }
     }
 
     #[test]
