@@ -20,8 +20,9 @@
 # Results in out/eval/: s<seed>/report_{city,corners}, pooled_*. A seed whose reports exist and
 # whose settings (s<seed>/settings: CITY_SECONDS, TRAIN_PARAMS; s<seed>/commit says which code made it) match is kept, so an
 # interrupted run resumes and SEEDS="21 31" adds seeds beside an earlier seed 11; a seed with
-# other settings is made again. A seed's bags and sample caches
-# take about 8 GB (its training drives 5.8 GB): the three seeds need about 25 GB of free disk.
+# other settings is made again. A seed's bags and sample caches took about 8 GB with grids at
+# 10 Hz; at 1 Hz (scripts/seed_drives.sh) a training sample costs 0.23 MB of bag (cargo bench
+# --bench sim) and 0.34 MB of cache (E90's), about 1.3 GB a seed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/seed_drives.sh
