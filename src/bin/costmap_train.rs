@@ -211,9 +211,9 @@ struct EvalData {
 
 impl EvalData {
     /// The training config, the cost functions of `models` (`manual` or model files; each one
-    /// checked against the data's accumulation before a bag is read) and the drives to
-    /// evaluate on.
-    fn load(&self, models: &[String]) -> anyhow::Result<(TrainConfig, Vec<CostFunction>, Vec<irl_costmap::learn::dataset::Drive>)> {
+    /// checked against the data's accumulation before a bag is read) and the bags to evaluate
+    /// on.
+    fn sources(&self, models: &[String]) -> anyhow::Result<(TrainConfig, Vec<CostFunction>, Vec<PathBuf>)> {
         let config = self.params.load()?;
         let prior = irl_costmap::params::load(&self.prior, "costmap_train")?;
         let device = irl_costmap::device();
@@ -231,11 +231,18 @@ impl EvalData {
                 Ok(source)
             })
             .collect::<anyhow::Result<Vec<_>>>()?;
-        let drives = config.dataset.load_drives(&self.bags)?;
-        let drives = match self.split {
-            SplitChoice::Test => config.dataset.split(drives)?.test,
-            SplitChoice::All => drives,
+        let bags = DatasetConfig::find_bags(&self.bags)?;
+        let bags = match self.split {
+            SplitChoice::Test => config.dataset.split_by_drive(bags, |b| b.as_path())?.test,
+            SplitChoice::All => bags,
         };
+        Ok((config, sources, bags))
+    }
+
+    /// [`EvalData::sources`], with the bags read into drives.
+    fn load(&self, models: &[String]) -> anyhow::Result<(TrainConfig, Vec<CostFunction>, Vec<irl_costmap::learn::dataset::Drive>)> {
+        let (config, sources, bags) = self.sources(models)?;
+        let drives = config.dataset.load_drives(&bags)?;
         Ok((config, sources, drives))
     }
 }
@@ -343,22 +350,31 @@ enum SplitChoice {
     All,
 }
 
+/// How many of the first evaluated frames `eval --pictures` draws.
+const PICTURED_FRAMES: usize = 6;
+
 fn run_eval(args: EvalArgs) -> anyhow::Result<()> {
     let name = args.model.as_ref().map_or("manual".to_string(), |m| m.display().to_string());
-    let (config, sources, drives) = args.data.load(std::slice::from_ref(&name))?;
+    let (config, sources, bags) = args.data.sources(std::slice::from_ref(&name))?;
     let source = sources.into_iter().next().expect("one cost function per name");
-    let samples: Vec<&irl_costmap::learn::dataset::Sample> = Split::samples(&drives).collect();
     let mdp = irl_costmap::eval::metrics::mdp_of(&source, config.mdp);
-    let report = irl_costmap::eval::metrics::evaluate(
-        &name,
-        &source,
-        &mdp,
-        &samples,
-        &EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() },
-    )?;
+    let eval = EvalConfig { demo_radius: config.dataset.demo_length, ..Default::default() };
+    // A drive at a time: memory holds one drive's samples, however many drives there are.
+    let (mut demos, mut pictured) = (irl_costmap::eval::metrics::Demos::default(), Vec::new());
+    let bar = irl_costmap::progress::count_bar(bags.len() as u64, "evaluating drives");
+    for bag in &bags {
+        let drive = config.dataset.load_drive(bag)?;
+        demos.add(&source, &mdp, &drive.samples.iter().collect::<Vec<_>>(), &eval)?;
+        if args.pictures.is_some() {
+            pictured.extend(drive.samples.into_iter().take(PICTURED_FRAMES.saturating_sub(pictured.len())));
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    let report = demos.report(&name, &source, &eval)?;
     std::fs::write(&args.json, serde_json::to_string_pretty(&report)?).with_context(|| args.json.display().to_string())?;
     if let Some(dir) = &args.pictures {
-        irl_costmap::eval::viz::save_sample_pictures(dir, &samples[..samples.len().min(6)], &source)?;
+        irl_costmap::eval::viz::save_sample_pictures(dir, &pictured.iter().collect::<Vec<_>>(), &source)?;
     }
     println!("{} -> {}", report.summary(), args.json.display());
     Ok(())

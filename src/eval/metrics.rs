@@ -747,16 +747,45 @@ pub fn evaluate(
     samples: &[&Sample],
     config: &EvalConfig,
 ) -> Result<EvalReport, EvalError> {
-    if samples.is_empty() {
+    let mut demos = Demos::default();
+    demos.add(source, mdp, samples, config)?;
+    demos.report(name, source, config)
+}
+
+/// The per-demonstration evaluations of samples given a batch at a time (a drive's, say, so
+/// that only one drive's samples need be in memory); [`Demos::report`] sums them up as
+/// [`evaluate`] of all the samples at once would, number for number.
+#[derive(Default)]
+pub struct Demos {
+    demos: Vec<DemoEvaluation>,
+}
+
+impl Demos {
+    /// Evaluates `source` on the next `samples`, numbered after those before them (a sample's
+    /// number seeds its sampled paths).
+    pub fn add(&mut self, source: &CostFunction, mdp: &MdpConfig, samples: &[&Sample], config: &EvalConfig) -> Result<(), EvalError> {
+        let first = self.demos.len();
+        let demos = samples
+            .par_iter()
+            .enumerate()
+            .map(|(i, s)| evaluate_demo(first + i, s, source, mdp, config))
+            .collect::<Result<Vec<DemoEvaluation>, EvalError>>()?;
+        self.demos.extend(demos);
+        Ok(())
+    }
+
+    /// The report of every demonstration added.
+    pub fn report(&self, name: &str, source: &CostFunction, config: &EvalConfig) -> Result<EvalReport, EvalError> {
+        summarize(name, source, &self.demos, config)
+    }
+}
+
+fn summarize(name: &str, source: &CostFunction, demos: &[DemoEvaluation], config: &EvalConfig) -> Result<EvalReport, EvalError> {
+    if demos.is_empty() {
         return Err(EvalError::Empty);
     }
-    let demos = samples
-        .par_iter()
-        .enumerate()
-        .map(|(i, s)| evaluate_demo(i, s, source, mdp, config))
-        .collect::<Result<Vec<DemoEvaluation>, EvalError>>()?;
     let n = demos.len() as f32;
-    let classification = classifications(&demos);
+    let classification = classifications(demos);
     let truth: Vec<TruthCell> = demos.iter().flat_map(|d| d.truth.iter().copied()).collect();
     let auc_where = |keep: &dyn Fn(&TruthCell) -> bool| {
         let (scores, labels): (Vec<f32>, Vec<bool>) = truth.iter().filter(|c| keep(c)).map(|c| (c.cost, c.lethal)).unzip();
@@ -794,7 +823,7 @@ pub fn evaluate(
         n_demos: demos.len(),
         n_demos_crossing_lethal: Some(demos.iter().filter(|d| d.crosses_lethal).count()),
         n_demos_on_truly_lethal: demos.iter().map(|d| d.on_truly_lethal.map(usize::from)).sum(),
-        case_steps: case_steps(&demos, config.mhd_samples),
+        case_steps: case_steps(demos, config.mhd_samples),
         n_collision_trajectories: collision.negatives,
         n_sampled_paths: demos.len() * config.mhd_samples,
         n_gt_cells_inside: n_in,
