@@ -124,10 +124,15 @@ fn draw_curve(points: &[CurvePoint], path: &Path) -> Result<(), String> {
                 .y_label_area_size(56)
                 .build_cartesian_2d((lo * 0.8..hi * 1.25).log_scale(), y0 - pad..y1 + pad)
                 .map_err(|e| e.to_string())?;
+            // A log axis gets keys at every 1-2-5 step: labelled only at the curve's sizes, and
+            // without their vertical lines, which crowd into a grey band near each decade.
+            let sizes: Vec<f32> = points.iter().map(|p| p.samples as f32).collect();
+            let at_a_size = |x: &f32| sizes.iter().any(|s| (x / s - 1.0).abs() < 0.01);
             chart
                 .configure_mesh()
+                .disable_x_mesh()
                 .x_desc("training samples")
-                .x_label_formatter(&|x| format!("{x:.0}"))
+                .x_label_formatter(&|x| if at_a_size(x) { format!("{x:.0}") } else { String::new() })
                 .label_style(("sans-serif", 13))
                 .draw()
                 .map_err(|e| e.to_string())?;
