@@ -4,8 +4,9 @@
 # corner-case scene a seed, grids at 1 Hz) with CITY_SECONDS=360 s city drives, about 15,000
 # training samples; validated (early stopping, calibration) on those seeds' validation drives,
 # never on their held-out drives, which `report` then scores for the model card. The mode is
-# the evaluation's best (MODE=pretrained: E90 has pretrained ahead of scratch at 1,000
-# samples); PARAMS=FILE adds a parameter layer over params/train.yaml.
+# the one the validation drives chose at the largest size measured (MODE=scratch: E90, 3,000
+# samples, 1.7-2.5 nats lower validation NLL than pretrained on both training seeds);
+# PARAMS=FILE adds a parameter layer over params/train.yaml.
 # It resumes: the drives and sample caches are kept, an interrupted training continues from
 # its checkpoint, and a finished model is not trained again. Results in out/shipped/:
 # model.safetensors (copy it to models/ once its card is written) and report/.
@@ -36,7 +37,7 @@ if [ ! -f $model ]; then
   resume=()
   [ -f $model.checkpoint.json ] && resume=(--resume)
   echo "== training ($(( $(date +%s) - start )) s)"
-  $bin/costmap_train train "${layers[@]}" --mode "${MODE:-pretrained}" --epochs "${EPOCHS:-30}" \
+  $bin/costmap_train train "${layers[@]}" --mode "${MODE:-scratch}" --epochs "${EPOCHS:-30}" \
     --bags $(for seed in $seeds; do echo $out/s$seed/train; done) \
     --val-bags $(for seed in $seeds; do echo $out/s$seed/val; done) \
     --test-fraction 0 --cache $out/samples --out $model "${resume[@]}"
