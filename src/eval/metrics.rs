@@ -485,16 +485,16 @@ fn lethal_share(cells: &[&TruthCell], output: &OutputConfig) -> f32 {
 
 /// The observed truth cells within `demo_radius`, truly lethal and truly free: the cells what
 /// the node publishes is judged on.
-fn near_observed(cells: &[TruthCell], demo_radius: f32) -> (Vec<&TruthCell>, Vec<&TruthCell>) {
-    cells.iter().filter(|c| c.distance() <= demo_radius && c.observed).partition(|c| c.lethal)
+fn near_observed<'a>(cells: impl Iterator<Item = &'a TruthCell>, demo_radius: f32) -> (Vec<&'a TruthCell>, Vec<&'a TruthCell>) {
+    cells.filter(|c| c.distance() <= demo_radius && c.observed).partition(|c| c.lethal)
 }
 
 /// The cells within `demo_radius` by truth and observation ([`EvalReport::inside_by_observation`]).
-fn by_observation(cells: &[TruthCell], demo_radius: f32) -> Vec<CellGroup> {
+fn by_observation<'a, I: Iterator<Item = &'a TruthCell>>(cells: impl Fn() -> I, demo_radius: f32) -> Vec<CellGroup> {
     OBSERVATION_GROUPS
         .into_iter()
         .filter_map(|(lethal, observed)| {
-            let costs = cells.iter().filter(|c| c.distance() <= demo_radius && c.lethal == lethal && c.observed == observed);
+            let costs = cells().filter(|c| c.distance() <= demo_radius && c.lethal == lethal && c.observed == observed);
             let (n, sum) = costs.fold((0usize, 0.0f64), |(n, sum), c| (n + 1, sum + c.cost as f64));
             (n > 0).then(|| CellGroup { lethal, observed, cells: n, mean_cost: (sum / n as f64) as f32 })
         })
@@ -786,9 +786,11 @@ fn summarize(name: &str, source: &CostFunction, demos: &[DemoEvaluation], config
     }
     let n = demos.len() as f32;
     let classification = classifications(demos);
-    let truth: Vec<TruthCell> = demos.iter().flat_map(|d| d.truth.iter().copied()).collect();
+    // Every demonstration's cells, read where they are: a copy of them all would double the
+    // memory an evaluation of many drives takes.
+    let truth = || demos.iter().flat_map(|d| d.truth.iter());
     let auc_where = |keep: &dyn Fn(&TruthCell) -> bool| {
-        let (scores, labels): (Vec<f32>, Vec<bool>) = truth.iter().filter(|c| keep(c)).map(|c| (c.cost, c.lethal)).unzip();
+        let (scores, labels): (Vec<f32>, Vec<bool>) = truth().filter(|c| keep(c)).map(|c| (c.cost, c.lethal)).unzip();
         (roc_auc(&scores, &labels), scores.len())
     };
     let inside = |c: &TruthCell| c.distance() <= config.demo_radius;
@@ -797,7 +799,7 @@ fn summarize(name: &str, source: &CostFunction, demos: &[DemoEvaluation], config
     let (auc_in_observed, _) = auc_where(&|c| inside(c) && c.observed);
     let (auc_in_unobserved, _) = auc_where(&|c| inside(c) && !c.observed);
     let output = source.output();
-    let (near_lethal, near_free) = near_observed(&truth, config.demo_radius);
+    let (near_lethal, near_free) = near_observed(truth(), config.demo_radius);
     let mut observed_costs: Vec<f32> = demos.iter().flat_map(|d| d.observed_costs.iter().copied()).collect();
     observed_costs.sort_by(f32::total_cmp);
     let cost_spread =
@@ -815,7 +817,7 @@ fn summarize(name: &str, source: &CostFunction, demos: &[DemoEvaluation], config
         gt_roc_auc_inside_clear: auc_in_clear,
         gt_roc_auc_inside_observed: auc_in_observed,
         gt_roc_auc_inside_unobserved: auc_in_unobserved,
-        inside_by_observation: by_observation(&truth, config.demo_radius),
+        inside_by_observation: by_observation(truth, config.demo_radius),
         free_by_clearance: by_distance(&near_free, &CLEARANCE_BANDS_M, |c| c.clearance, &output),
         lethal_by_depth: by_distance(&near_lethal, &DEPTH_BANDS_M, |c| c.depth, &output),
         cost_spread,
@@ -946,7 +948,7 @@ mod tests {
             cell(0.9, true, 1.0),
         ];
         let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
-        let (lethal, free) = near_observed(&cells, 15.0);
+        let (lethal, free) = near_observed(cells.iter(), 15.0);
         let p = published(&lethal, &free, &output).unwrap();
         assert_eq!((p.truly_lethal_cells, p.truly_free_cells), (3, 3), "the cell beyond the radius is left out");
         assert_eq!((p.lethal_of_truly_lethal, p.lethal_of_truly_free), (1.0 / 3.0, 1.0 / 3.0));
@@ -973,7 +975,7 @@ mod tests {
             TruthCell { observed: false, ..cell(0.9, false, 0.25, 5.0) },
         ];
         let output = OutputConfig { threshold: 0.5, free_level: 0.1, ..Default::default() };
-        let (lethal, free) = near_observed(&cells, 15.0);
+        let (lethal, free) = near_observed(cells.iter(), 15.0);
         let bands = by_distance(&free, &CLEARANCE_BANDS_M, |c| c.clearance, &output);
         let got: Vec<(f32, usize)> = bands.iter().map(|b| (b.from_m, b.cells)).collect();
         assert_eq!(got, [(0.0, 2), (1.0, 1), (4.0, 1)], "empty bands are left out, no lethal cell counts");
@@ -998,9 +1000,9 @@ mod tests {
             // Beyond the radius: left out.
             cell(0.0, true, false, 20.0),
         ];
-        let got: Vec<(bool, bool, usize)> = by_observation(&cells, 15.0).iter().map(|g| (g.lethal, g.observed, g.cells)).collect();
+        let got: Vec<(bool, bool, usize)> = by_observation(|| cells.iter(), 15.0).iter().map(|g| (g.lethal, g.observed, g.cells)).collect();
         assert_eq!(got, [(true, true, 2), (true, false, 1), (false, false, 2)], "no free observed cell: that group is left out");
-        let mean: Vec<f32> = by_observation(&cells, 15.0).iter().map(|g| g.mean_cost).collect();
+        let mean: Vec<f32> = by_observation(|| cells.iter(), 15.0).iter().map(|g| g.mean_cost).collect();
         assert!(mean.iter().zip([0.8, 0.2, 0.2]).all(|(m, want)| (m - want).abs() < 1e-6), "{mean:?}");
     }
 
