@@ -215,7 +215,7 @@ pub fn report(entries: &[Entry], drives: &[Drive], eval: &EvalConfig, out: &Path
 const PICTURED_SAMPLES: usize = 3;
 
 /// The samples a corner case's picture shows: those with most observed cells of the case, at
-/// least 5 samples apart (5 s of a drive at the default frame stride) so that the rows differ;
+/// least 5 samples apart (5 s of a drive at the default sample period) so that the rows differ;
 /// a held-out corner drive of 20 s has about 10.
 fn pictured_samples(samples: &[&Sample], case: CornerCase) -> Vec<usize> {
     let mut by_cells: Vec<(usize, usize)> =
