@@ -82,7 +82,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         println!("{}", bag.display());
     }
     let drivers = if bags.len() == 1 { "driver" } else { "drivers" };
-    let grids = total.div_ceil(config.revolutions_per_grid());
+    let grids = config.grids_per_driver() * config.drivers as u64;
     eprintln!(
         "{total} revolutions, {grids} grids, from {} {drivers} in {secs:.1} s ({:.1} revolutions/s)",
         bags.len(),

@@ -186,8 +186,14 @@ impl SimConfig {
     }
 
     /// Revolutions per recorded grid.
-    pub fn revolutions_per_grid(&self) -> u64 {
+    fn revolutions_per_grid(&self) -> u64 {
         (self.frame_rate / self.grid_rate) as u64
+    }
+
+    /// Grids each driver's drive records: its first revolution's, then every
+    /// [`SimConfig::revolutions_per_grid`]-th.
+    pub fn grids_per_driver(&self) -> u64 {
+        self.revolutions_per_driver().div_ceil(self.revolutions_per_grid())
     }
 
     /// Scans the lidar at `pose` (`frame_seed` seeds its noise) and adds the revolution,
@@ -340,5 +346,8 @@ mod tests {
         for refused in [0, 3, 20] {
             assert_eq!(at(refused), Err(format!("grid_rate ({refused}) must divide frame_rate (10)")));
         }
+        // 25 revolutions at 10 Hz, a grid at the 1st, 11th and 21st.
+        let short = SimConfig { duration: 2.5, grid_rate: 1, ..Default::default() };
+        assert_eq!((short.revolutions_per_driver(), short.grids_per_driver()), (25, 3));
     }
 }
