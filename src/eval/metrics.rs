@@ -776,66 +776,63 @@ impl Demos {
 
     /// The report of every demonstration added.
     pub fn report(&self, name: &str, source: &CostFunction, config: &EvalConfig) -> Result<EvalReport, EvalError> {
-        summarize(name, source, &self.demos, config)
+        let demos = &self.demos;
+        if demos.is_empty() {
+            return Err(EvalError::Empty);
+        }
+        let n = demos.len() as f32;
+        let classification = classifications(demos);
+        // Every demonstration's cells, read where they are: a copy of them all would double the
+        // memory an evaluation of many drives takes.
+        let truth = || demos.iter().flat_map(|d| d.truth.iter());
+        let auc_where = |keep: &dyn Fn(&TruthCell) -> bool| {
+            let (scores, labels): (Vec<f32>, Vec<bool>) = truth().filter(|c| keep(c)).map(|c| (c.cost, c.lethal)).unzip();
+            (roc_auc(&scores, &labels), scores.len())
+        };
+        let inside = |c: &TruthCell| c.distance() <= config.demo_radius;
+        let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(&inside), auc_where(&|c| !inside(c)));
+        let (auc_in_clear, _) = auc_where(&|c| inside(c) && (c.lethal || c.clearance >= CLEAR_OF_LETHAL_M));
+        let (auc_in_observed, _) = auc_where(&|c| inside(c) && c.observed);
+        let (auc_in_unobserved, _) = auc_where(&|c| inside(c) && !c.observed);
+        let output = source.output();
+        let (near_lethal, near_free) = near_observed(truth(), config.demo_radius);
+        let mut observed_costs: Vec<f32> = demos.iter().flat_map(|d| d.observed_costs.iter().copied()).collect();
+        observed_costs.sort_by(f32::total_cmp);
+        let cost_spread =
+            (!observed_costs.is_empty()).then(|| Spread { p5: quantile(&observed_costs, 0.05), p95: quantile(&observed_costs, 0.95) });
+        let collision = &classification[0];
+        Ok(EvalReport {
+            model: name.to_string(),
+            nll_per_trajectory: demos.iter().map(|d| d.nll).sum::<f32>() / n,
+            nll_per_step: demos.iter().map(|d| d.nll).sum::<f32>() / demos.iter().map(|d| d.steps).sum::<usize>() as f32,
+            mhd_m: demos.iter().map(|d| d.mhd).sum::<f32>() / n,
+            pr_auc: collision.pr_auc,
+            precision_at_90_recall: collision.precision_at_90_recall,
+            gt_roc_auc_inside: auc_in,
+            gt_roc_auc_outside: auc_out,
+            gt_roc_auc_inside_clear: auc_in_clear,
+            gt_roc_auc_inside_observed: auc_in_observed,
+            gt_roc_auc_inside_unobserved: auc_in_unobserved,
+            inside_by_observation: by_observation(truth, config.demo_radius),
+            free_by_clearance: by_distance(&near_free, &CLEARANCE_BANDS_M, |c| c.clearance, &output),
+            lethal_by_depth: by_distance(&near_lethal, &DEPTH_BANDS_M, |c| c.depth, &output),
+            cost_spread,
+            published: published(&near_lethal, &near_free, &output),
+            n_demos: demos.len(),
+            n_demos_crossing_lethal: Some(demos.iter().filter(|d| d.crosses_lethal).count()),
+            n_demos_on_truly_lethal: demos.iter().map(|d| d.on_truly_lethal.map(usize::from)).sum(),
+            case_steps: case_steps(demos, config.mhd_samples),
+            n_collision_trajectories: collision.negatives,
+            n_sampled_paths: demos.len() * config.mhd_samples,
+            n_gt_cells_inside: n_in,
+            n_gt_cells_outside: n_out,
+            pr_curve: collision.pr_curve.clone(),
+            demo_nll: demos.iter().map(|d| d.nll).collect(),
+            demo_mhd: demos.iter().map(|d| d.mhd).collect(),
+            demo_plans: demos.iter().map(|d| d.plan).collect(),
+            classification,
+        })
     }
-}
-
-fn summarize(name: &str, source: &CostFunction, demos: &[DemoEvaluation], config: &EvalConfig) -> Result<EvalReport, EvalError> {
-    if demos.is_empty() {
-        return Err(EvalError::Empty);
-    }
-    let n = demos.len() as f32;
-    let classification = classifications(demos);
-    // Every demonstration's cells, read where they are: a copy of them all would double the
-    // memory an evaluation of many drives takes.
-    let truth = || demos.iter().flat_map(|d| d.truth.iter());
-    let auc_where = |keep: &dyn Fn(&TruthCell) -> bool| {
-        let (scores, labels): (Vec<f32>, Vec<bool>) = truth().filter(|c| keep(c)).map(|c| (c.cost, c.lethal)).unzip();
-        (roc_auc(&scores, &labels), scores.len())
-    };
-    let inside = |c: &TruthCell| c.distance() <= config.demo_radius;
-    let ((auc_in, n_in), (auc_out, n_out)) = (auc_where(&inside), auc_where(&|c| !inside(c)));
-    let (auc_in_clear, _) = auc_where(&|c| inside(c) && (c.lethal || c.clearance >= CLEAR_OF_LETHAL_M));
-    let (auc_in_observed, _) = auc_where(&|c| inside(c) && c.observed);
-    let (auc_in_unobserved, _) = auc_where(&|c| inside(c) && !c.observed);
-    let output = source.output();
-    let (near_lethal, near_free) = near_observed(truth(), config.demo_radius);
-    let mut observed_costs: Vec<f32> = demos.iter().flat_map(|d| d.observed_costs.iter().copied()).collect();
-    observed_costs.sort_by(f32::total_cmp);
-    let cost_spread =
-        (!observed_costs.is_empty()).then(|| Spread { p5: quantile(&observed_costs, 0.05), p95: quantile(&observed_costs, 0.95) });
-    let collision = &classification[0];
-    Ok(EvalReport {
-        model: name.to_string(),
-        nll_per_trajectory: demos.iter().map(|d| d.nll).sum::<f32>() / n,
-        nll_per_step: demos.iter().map(|d| d.nll).sum::<f32>() / demos.iter().map(|d| d.steps).sum::<usize>() as f32,
-        mhd_m: demos.iter().map(|d| d.mhd).sum::<f32>() / n,
-        pr_auc: collision.pr_auc,
-        precision_at_90_recall: collision.precision_at_90_recall,
-        gt_roc_auc_inside: auc_in,
-        gt_roc_auc_outside: auc_out,
-        gt_roc_auc_inside_clear: auc_in_clear,
-        gt_roc_auc_inside_observed: auc_in_observed,
-        gt_roc_auc_inside_unobserved: auc_in_unobserved,
-        inside_by_observation: by_observation(truth, config.demo_radius),
-        free_by_clearance: by_distance(&near_free, &CLEARANCE_BANDS_M, |c| c.clearance, &output),
-        lethal_by_depth: by_distance(&near_lethal, &DEPTH_BANDS_M, |c| c.depth, &output),
-        cost_spread,
-        published: published(&near_lethal, &near_free, &output),
-        n_demos: demos.len(),
-        n_demos_crossing_lethal: Some(demos.iter().filter(|d| d.crosses_lethal).count()),
-        n_demos_on_truly_lethal: demos.iter().map(|d| d.on_truly_lethal.map(usize::from)).sum(),
-        case_steps: case_steps(demos, config.mhd_samples),
-        n_collision_trajectories: collision.negatives,
-        n_sampled_paths: demos.len() * config.mhd_samples,
-        n_gt_cells_inside: n_in,
-        n_gt_cells_outside: n_out,
-        pr_curve: collision.pr_curve.clone(),
-        demo_nll: demos.iter().map(|d| d.nll).collect(),
-        demo_mhd: demos.iter().map(|d| d.mhd).collect(),
-        demo_plans: demos.iter().map(|d| d.plan).collect(),
-        classification,
-    })
 }
 
 #[cfg(test)]
