@@ -316,3 +316,71 @@ fn the_metrics_equal_an_independent_numpy_computation() {
     }
     assert!(want["roc_auc"].as_f64().unwrap() > 0.6, "the case separates the classes, but not perfectly: {want}");
 }
+
+/// `costmap_train published` scores the maps of a bag against the drive they were made from:
+/// the truth itself, published as the maps, scores perfectly; the maps `costmap_node replay`
+/// makes are each paired with their grid and judged on the same cells; the replay of another
+/// drive (whose stamps are the same: every simulated drive starts at one time) is refused.
+#[test]
+fn published_maps_are_scored_against_the_drive_they_were_made_from() {
+    use irl_costmap::bag::{BagReader, BagWriter, Qos};
+    use irl_costmap::eval::published::PublishedReport;
+    use irl_costmap::msgs::nav_msgs::OccupancyGrid;
+    let dir = tempfile::tempdir().unwrap();
+    let sim = SimConfig { scene: Scene::Grass, seed: 6, duration: 12.0, drivers: 2, grid_rate: 1, ..Default::default() };
+    let bags = sim.run(&dir.path().join("bags"), &|| {}).unwrap();
+    let truth_maps = dir.path().join("truth_maps");
+    let mut writer = BagWriter::create(&truth_maps).unwrap();
+    let topic = writer.add_topic::<OccupancyGrid>("/irl_costmap/costmap", &[Qos::latched()]).unwrap();
+    for msg in BagReader::open(&bags[0]).unwrap().messages(&["/ground_truth/cost"]) {
+        let msg = msg.unwrap();
+        writer.write_serialized(topic, msg.log_time, &msg.data).unwrap();
+    }
+    writer.finish().unwrap();
+    let published = |maps: &std::path::Path, drive: &std::path::Path| {
+        let json = dir.path().join("published.json");
+        let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
+            .args(["published", "--maps", maps.to_str().unwrap(), "--drives", drive.to_str().unwrap(), "--json", json.to_str().unwrap()])
+            .output()
+            .unwrap();
+        let report =
+            out.status.success().then(|| serde_json::from_str::<PublishedReport>(&std::fs::read_to_string(&json).unwrap()).unwrap());
+        (report, String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+    };
+    let (truth, md, stderr) = published(&truth_maps, &bags[0]);
+    let truth = truth.unwrap_or_else(|| panic!("{stderr}")).total;
+    assert_eq!(truth.maps, 12, "one map a second");
+    assert!(truth.truly_lethal.cells > 0 && truth.truly_lethal.share() == Some(1.0), "{truth:?}");
+    assert!(truth.truly_free().cells > 0 && truth.truly_free().share() == Some(0.0), "{truth:?}");
+    assert_eq!(truth.free_median(), Some(0));
+    let grass = truth.cases.iter().find(|c| c.case == "grass").unwrap();
+    assert!(grass.inside.cells > 0 && grass.observed.cells > grass.inside.cells && grass.observed.share() == Some(1.0), "{grass:?}");
+    assert!(md.contains("| all | 12 |") && md.contains("| grass | lethal |"), "{md}");
+
+    let replayed: Vec<_> = (0..2).map(|i| dir.path().join(format!("replayed_{i}"))).collect();
+    for (bag, out) in bags.iter().zip(&replayed) {
+        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+        let run = Command::new(env!("CARGO_BIN_EXE_costmap_node"))
+            .args([
+                "replay",
+                "--bag",
+                bag.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--ros-args",
+                "-p",
+                &format!("model:={model}"),
+            ])
+            .output()
+            .unwrap();
+        assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    }
+    let (node, _, stderr) = published(&replayed[0], &bags[0]);
+    let node = node.unwrap_or_else(|| panic!("{stderr}")).total;
+    // The same maps' worth of cells, judged by what the model published.
+    assert_eq!((node.maps, node.truly_lethal.cells, node.truly_free().cells), (12, truth.truly_lethal.cells, truth.truly_free().cells));
+    let lethal = node.truly_lethal.share().unwrap();
+    assert!(lethal > node.truly_free().share().unwrap(), "the model tells lethal from free: {node:?}");
+    let (other, _, stderr) = published(&replayed[1], &bags[0]);
+    assert!(other.is_none() && stderr.contains("made from another drive"), "{stderr}");
+}

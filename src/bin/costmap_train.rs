@@ -39,6 +39,12 @@ enum Command {
     /// paired bootstrap intervals, the PR curves of all models on one plot, and the corner cases
     /// (pictures, mean costs, shares published lethal).
     Report(ReportArgs),
+    /// Score the maps a node published (`costmap_node replay`'s output bags, or bags recorded
+    /// beside the node) against the ground truth of the simulator drives they were made from:
+    /// over the observed cells within the demonstration radius, the shares of the truly lethal
+    /// and truly free cells published lethal, the free cells' median value, and per corner case
+    /// the share published lethal. Markdown on stdout.
+    Published(PublishedArgs),
     /// Pool the reports of several simulator seeds (the same models in each): the differences'
     /// intervals over all their demonstrations, the other numbers averaged.
     Pool {
@@ -344,6 +350,40 @@ fn run_report(args: ReportArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+#[derive(clap::Args)]
+struct PublishedArgs {
+    /// Bags of maps, or folders of them (sorted by path), one per drive.
+    #[arg(long, num_args = 1.., required = true)]
+    maps: Vec<PathBuf>,
+    /// The simulator drives the maps were made from, or folders of them, in the same order.
+    #[arg(long, num_args = 1.., required = true)]
+    drives: Vec<PathBuf>,
+    /// The topic of the maps (nav_msgs/OccupancyGrid).
+    #[arg(long, default_value = "/irl_costmap/costmap")]
+    map_topic: String,
+    /// Where to write every count as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// The drives' topics and the demonstration radius (`dataset.demo_length`).
+    #[command(flatten)]
+    params: TrainParams,
+}
+
+fn run_published(args: PublishedArgs) -> anyhow::Result<()> {
+    let dataset = args.params.load()?.dataset;
+    let (maps, drives) = (DatasetConfig::find_bags(&args.maps)?, DatasetConfig::find_bags(&args.drives)?);
+    let bar = irl_costmap::progress::count_bar(maps.len() as u64, "scoring");
+    let report = irl_costmap::eval::published::score(&maps, &drives, &args.map_topic, &dataset, dataset.demo_length, |done, _| {
+        bar.set_position(done as u64)
+    })?;
+    bar.finish_and_clear();
+    if let Some(json) = &args.json {
+        std::fs::write(json, serde_json::to_string_pretty(&report)?).with_context(|| json.display().to_string())?;
+    }
+    print!("{}", report.markdown());
+    Ok(())
+}
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 enum SplitChoice {
     Test,
@@ -519,6 +559,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Eval(args) => run_eval(args)?,
         Command::Calibrate(args) => run_calibrate(args)?,
         Command::Report(args) => run_report(args)?,
+        Command::Published(args) => run_published(args)?,
         Command::Pool { reports, out } => {
             irl_costmap::eval::report::pool(&reports, &out)?;
             let md = out.join("pooled.md");
