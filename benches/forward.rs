@@ -41,7 +41,7 @@ fn time_ms(mut f: impl FnMut()) -> f64 {
 }
 
 fn main() {
-    let model_file = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors"));
+    let model_file = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/models/shipped.safetensors"));
     let device = irl_costmap::device();
     let model = CostModel::load(model_file, &device).unwrap();
     let dir = tempfile::tempdir().unwrap();

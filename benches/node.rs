@@ -17,7 +17,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 const NODE: &str = env!("CARGO_BIN_EXE_costmap_node");
-const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/shipped.safetensors");
 const PEER: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/cyclone_peer.py");
 
 fn bag() -> std::path::PathBuf {

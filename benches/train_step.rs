@@ -137,7 +137,7 @@ fn main() {
     let bags = SimConfig { seed: 31, duration, drivers: 1, ..Default::default() }.run(dir.path(), &|| {}).unwrap();
     let drive = DatasetConfig { sample_period: 0.5, ..Default::default() }.load_drive(&bags[0]).unwrap();
     let inference = irl_costmap::device().autodiff();
-    let mut model = CostModel::load(&root.join("models/city_pretrained.safetensors"), &inference).unwrap();
+    let mut model = CostModel::load(&root.join("models/shipped.safetensors"), &inference).unwrap();
     let train = TrainConfig::default();
     let mut optim = adam();
     let samples: Vec<&Sample> = drive.samples.iter().collect();

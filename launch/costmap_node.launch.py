@@ -23,7 +23,7 @@ def generate_launch_description():
     use_sim_time = LaunchConfiguration("use_sim_time")
     return LaunchDescription([
         DeclareLaunchArgument("params_file", default_value=str(ROOT / "params" / "costmap_node.yaml")),
-        DeclareLaunchArgument("model", default_value=str(ROOT / "models" / "city_pretrained.safetensors"),
+        DeclareLaunchArgument("model", default_value=str(ROOT / "models" / "shipped.safetensors"),
                               description="a model file, or `manual` for the prior"),
         DeclareLaunchArgument("use_sim_time", default_value="false"),
         ExecuteProcess(

@@ -6,7 +6,7 @@ irl_costmap:
   ros__parameters:
     # A model file trained by costmap_train, or `manual` for the hand-made prior alone. Relative
     # paths are relative to the working directory; launch files pass absolute ones.
-    model: models/city_pretrained.safetensors
+    model: models/shipped.safetensors
     input:
       # grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an
       # accumulated grid, as costmap_sim records it); point_cloud: sensor_msgs/PointCloud2 on

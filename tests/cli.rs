@@ -46,7 +46,7 @@ fn bags_frame_draws_a_frame_and_names_a_missing_one() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("frame.png");
     let root = env!("CARGO_MANIFEST_DIR");
-    let (bag, model) = (format!("{root}/bags/city_s7_d00"), format!("{root}/models/city_pretrained.safetensors"));
+    let (bag, model) = (format!("{root}/bags/city_s7_d00"), format!("{root}/models/shipped.safetensors"));
     let frame = |index: &str| {
         Command::new(env!("CARGO_BIN_EXE_costmap_train"))
             .args(["bags", "frame", &bag, "--index", index, "--model", &model, "--png"])
@@ -74,7 +74,7 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
     let sim = irl_costmap::sim::SimConfig { seed: 3, duration: 12.0, drivers: 3, ..Default::default() };
     let bags = sim.run(&dir.path().join("bags"), &|| {}).unwrap();
     let model = dir.path().join("model.safetensors");
-    std::fs::copy(format!("{root}/models/city_pretrained.safetensors"), &model).unwrap();
+    std::fs::copy(format!("{root}/models/shipped.safetensors"), &model).unwrap();
     let calibrate_with = |recall: &str, extra: &[&str]| {
         let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
             .args(["calibrate", "--recall", recall, "--model"])
@@ -134,7 +134,7 @@ fn eval_report_and_calibrate_refuse_a_model_trained_on_another_window() {
     let three = dir.path().join("train_3s.yaml");
     std::fs::write(&three, "costmap_train:\n  ros__parameters:\n    dataset.accumulation.window: 3.0\n").unwrap();
     let defaults = format!("{root}/params/train.yaml");
-    let model = format!("{root}/models/city_pretrained.safetensors");
+    let model = format!("{root}/models/shipped.safetensors");
     let bag = format!("{root}/bags/city_s7_d00");
     let run = |args: &[&str]| {
         let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
@@ -154,7 +154,7 @@ fn eval_report_and_calibrate_refuse_a_model_trained_on_another_window() {
     ] {
         assert!(!ok, "{said}");
         assert!(
-            said.contains("city_pretrained.safetensors: the bags' grids have a window of 3 s, but the model was trained on grids of 2 s"),
+            said.contains("shipped.safetensors: the bags' grids have a window of 3 s, but the model was trained on grids of 2 s"),
             "{said}"
         );
         assert!(said.contains("train.yaml + ") && said.contains("train_3s.yaml"), "names the parameter files: {said}");

@@ -359,7 +359,7 @@ fn published_maps_are_scored_against_the_drive_they_were_made_from() {
 
     let replayed: Vec<_> = (0..2).map(|i| dir.path().join(format!("replayed_{i}"))).collect();
     for (bag, out) in bags.iter().zip(&replayed) {
-        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/shipped.safetensors");
         let run = Command::new(env!("CARGO_BIN_EXE_costmap_node"))
             .args([
                 "replay",

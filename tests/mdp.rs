@@ -262,7 +262,7 @@ fn the_demonstration_window_solves_real_samples_as_the_whole_grid() {
         .collect();
     assert!(samples.len() >= 6, "{} samples", samples.len());
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let model = irl_costmap::model::CostModel::load(&root.join("models/city_pretrained.safetensors"), &irl_costmap::device()).unwrap();
+    let model = irl_costmap::model::CostModel::load(&root.join("models/shipped.safetensors"), &irl_costmap::device()).unwrap();
     let prior = irl_costmap::prior::PriorConfig::default();
     let windowed = MdpConfig::default();
     let whole = MdpConfig { window_margin_cells: None, ..windowed };

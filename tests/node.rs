@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 const NODE: &str = env!("CARGO_BIN_EXE_costmap_node");
-const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/shipped.safetensors");
 
 fn sample_bag() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("bags/city_s7_d00")

@@ -93,7 +93,7 @@ fn run() -> anyhow::Result<()> {
                 summary.dropped.len()
             );
         }
-        Some(Command::Parameters { yaml: true }) => print!("{}", node::parameters::params_file("models/city_pretrained.safetensors")),
+        Some(Command::Parameters { yaml: true }) => print!("{}", node::parameters::params_file("models/shipped.safetensors")),
         Some(Command::Parameters { yaml: false }) => print!("{}", node::parameters::markdown_table()),
     }
     Ok(())

@@ -302,7 +302,7 @@ mod tests {
         assert!(err("n --ros-args -p diagnostics_period:=0").contains("diagnostics_period"));
         assert!(err("n --ros-args -p grid.rows:=0").contains("grid"));
         assert!(err("n --ros-args -p free_level:=1.5").contains("free_level"));
-        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/shipped.safetensors");
         assert!(err(&format!("n --ros-args -p model:={model} -p grid.resolution:=0.5")).contains("trained at 0.25 m"));
         let window = err(&format!("n --ros-args -p model:={model} -p input.accumulation.window:=0.5"));
         assert!(window.contains("a window of 0.5 s, but the model was trained on grids of 2 s"), "{window}");
@@ -336,7 +336,7 @@ mod tests {
 
     #[test]
     fn a_model_of_the_height_channels_maps_grid_maps_without_the_surface_layers() {
-        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/city_pretrained.safetensors");
+        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/shipped.safetensors");
         let mut node = configure_line(&format!("n --ros-args -p model:={model}")).unwrap();
         assert_eq!(node.mapper.cost.model_channels(), crate::grid::HEIGHT_CHANNELS);
         let grid = node.source.features(&height_layers_only()).unwrap();

@@ -629,7 +629,7 @@ mod tests {
     fn the_params_file_and_the_docs_table_are_written_from_the_specs() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
         let file = std::fs::read_to_string(root.join("params/costmap_node.yaml")).unwrap();
-        let want = params_file("models/city_pretrained.safetensors");
+        let want = params_file("models/shipped.safetensors");
         assert!(file == want, "params/costmap_node.yaml differs: `costmap_node parameters --yaml > params/costmap_node.yaml`\n{want}");
         let docs = std::fs::read_to_string(root.join("docs/node.md")).unwrap();
         let table = markdown_table();
