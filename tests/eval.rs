@@ -329,14 +329,23 @@ fn published_maps_are_scored_against_the_drive_they_were_made_from() {
     let dir = tempfile::tempdir().unwrap();
     let sim = SimConfig { scene: Scene::Grass, seed: 6, duration: 12.0, drivers: 2, grid_rate: 1, ..Default::default() };
     let bags = sim.run(&dir.path().join("bags"), &|| {}).unwrap();
-    let truth_maps = dir.path().join("truth_maps");
-    let mut writer = BagWriter::create(&truth_maps).unwrap();
-    let topic = writer.add_topic::<OccupancyGrid>("/irl_costmap/costmap", &[Qos::latched()]).unwrap();
-    for msg in BagReader::open(&bags[0]).unwrap().messages(&["/ground_truth/cost"]) {
-        let msg = msg.unwrap();
-        writer.write_serialized(topic, msg.log_time, &msg.data).unwrap();
-    }
-    writer.finish().unwrap();
+    // The truth as maps; with `cut`, the fifth map a row short.
+    let truth_as_maps = |name: &str, cut: bool| {
+        let path = dir.path().join(name);
+        let mut writer = BagWriter::create(&path).unwrap();
+        let topic = writer.add_topic::<OccupancyGrid>("/irl_costmap/costmap", &[Qos::latched()]).unwrap();
+        for (i, msg) in BagReader::open(&bags[0]).unwrap().messages(&["/ground_truth/cost"]).enumerate() {
+            let msg = msg.unwrap();
+            let mut map: OccupancyGrid = msg.decode().unwrap();
+            if cut && i == 4 {
+                map.data.truncate(map.data.len() - map.info.width as usize);
+            }
+            writer.write(topic, msg.log_time, &map).unwrap();
+        }
+        writer.finish().unwrap();
+        path
+    };
+    let truth_maps = truth_as_maps("truth_maps", false);
     let published = |maps: &std::path::Path, drive: &std::path::Path| {
         let json = dir.path().join("published.json");
         let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
@@ -383,4 +392,6 @@ fn published_maps_are_scored_against_the_drive_they_were_made_from() {
     assert!(lethal > node.truly_free().share().unwrap(), "the model tells lethal from free: {node:?}");
     let (other, _, stderr) = published(&replayed[1], &bags[0]);
     assert!(other.is_none() && stderr.contains("made from another drive"), "{stderr}");
+    let (cut, _, stderr) = published(&truth_as_maps("cut_maps", true), &bags[0]);
+    assert!(cut.is_none() && stderr.contains("has 39800 cells, the grid it was made from 40000"), "{stderr}");
 }

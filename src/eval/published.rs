@@ -32,7 +32,9 @@ pub enum PublishedError {
     OtherDrive { maps: PathBuf, drive: PathBuf, stamp: u64 },
     #[error("{maps}: the map stamped {stamp} ns has {got} cells, the grid it was made from {expected}")]
     Size { maps: PathBuf, stamp: u64, got: usize, expected: usize },
-    #[error("{maps} and {drives} drives: each bag of maps needs the drive it was made from")]
+    #[error("{drive}: the truth or the corner-case labels stamped {stamp} ns are not of its grid's {expected} cells")]
+    TruthSize { drive: PathBuf, stamp: u64, expected: usize },
+    #[error("{maps} bags of maps and {drives} drives: each bag of maps needs the drive it was made from")]
     Pairs { maps: usize, drives: usize },
 }
 
@@ -234,8 +236,11 @@ fn score_drive(maps: &Path, drive: &Path, map_topic: &str, dataset: &DatasetConf
     let mut finish = |stamp: u64, frame: Pending, tally: &mut Tally| -> Result<(), PublishedError> {
         let (Some((spec, observed)), Some(truth)) = (frame.grid, frame.truth) else { return Ok(()) };
         let Some(values) = by_stamp.remove(&stamp) else { return Ok(()) };
-        if values.len() != spec.cells() || truth.len() != spec.cells() {
+        if values.len() != spec.cells() {
             return Err(PublishedError::Size { maps: maps.into(), stamp, got: values.len(), expected: spec.cells() });
+        }
+        if truth.len() != spec.cells() || frame.labels.as_ref().is_some_and(|l| l.len() != spec.cells()) {
+            return Err(PublishedError::TruthSize { drive: drive.into(), stamp, expected: spec.cells() });
         }
         tally.add(&Frame { spec, observed, truth, labels: frame.labels }, &values, demo_radius);
         Ok(())

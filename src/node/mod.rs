@@ -308,13 +308,13 @@ mod tests {
         assert!(window.contains("a window of 0.5 s, but the model was trained on grids of 2 s"), "{window}");
     }
 
-    /// A model of every channel, with a neutral normalisation, written to `dir`.
-    fn surface_model(dir: &std::path::Path) -> String {
+    /// An untrained model of `channels`, with a neutral normalisation, written to `dir`.
+    fn untrained_model(dir: &std::path::Path, channels: &[&str]) -> String {
         use crate::model::{CostModel, ModelHeader};
-        let channels: Vec<String> = crate::grid::CHANNELS.iter().map(|c| c.to_string()).collect();
+        let channels: Vec<String> = channels.iter().map(|c| c.to_string()).collect();
         let header =
             ModelHeader { free_level: 0.1, ..ModelHeader::untrained(channels, GridSpec::default(), AccumulationConfig::default()) };
-        let path = dir.join("surfaces.safetensors");
+        let path = dir.join("untrained.safetensors");
         CostModel::new(header, &crate::device()).save(&path).unwrap();
         path.display().to_string()
     }
@@ -336,7 +336,8 @@ mod tests {
 
     #[test]
     fn a_model_of_the_height_channels_maps_grid_maps_without_the_surface_layers() {
-        let model = concat!(env!("CARGO_MANIFEST_DIR"), "/models/shipped.safetensors");
+        let dir = tempfile::tempdir().unwrap();
+        let model = untrained_model(dir.path(), &crate::grid::HEIGHT_CHANNELS);
         let mut node = configure_line(&format!("n --ros-args -p model:={model}")).unwrap();
         assert_eq!(node.mapper.cost.model_channels(), crate::grid::HEIGHT_CHANNELS);
         let grid = node.source.features(&height_layers_only()).unwrap();
@@ -350,7 +351,7 @@ mod tests {
     #[test]
     fn a_model_of_the_surface_channels_refuses_what_lacks_them_or_another_vehicle_height() {
         let dir = tempfile::tempdir().unwrap();
-        let model = surface_model(dir.path());
+        let model = untrained_model(dir.path(), &crate::grid::CHANNELS);
         let mut node = configure_line(&format!("n --ros-args -p model:={model}")).unwrap();
         let err = node.source.features(&height_layers_only()).unwrap_err().to_string();
         assert!(err.contains("surface_z") && err.contains("gap_below"), "names the missing layers: {err}");
