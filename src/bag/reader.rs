@@ -76,6 +76,12 @@ impl BagReader {
         self.metadata.as_ref()
     }
 
+    /// Whether metadata.yaml counts messages on `topic` (false for a bare `.mcap` file, which
+    /// has none to say so without a scan).
+    pub fn has_topic(&self, topic: &str) -> bool {
+        self.metadata().is_some_and(|m| m.topics_with_message_count.iter().any(|t| t.topic_metadata.name == topic && t.message_count > 0))
+    }
+
     /// Streams the messages of `topics` (every topic when empty) in file order. An error (a
     /// truncated file, a corrupt chunk) is yielded after the messages before it, and reading
     /// goes on with the next file.

@@ -373,9 +373,7 @@ fn run_published(args: PublishedArgs) -> anyhow::Result<()> {
     let dataset = args.params.load()?.dataset;
     let (maps, drives) = (DatasetConfig::find_bags(&args.maps)?, DatasetConfig::find_bags(&args.drives)?);
     let bar = irl_costmap::progress::count_bar(maps.len() as u64, "scoring");
-    let report = irl_costmap::eval::published::score(&maps, &drives, &args.map_topic, &dataset, dataset.demo_length, |done, _| {
-        bar.set_position(done as u64)
-    })?;
+    let report = irl_costmap::eval::published::score(&maps, &drives, &args.map_topic, &dataset, |done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
     if let Some(json) = &args.json {
         std::fs::write(json, serde_json::to_string_pretty(&report)?).with_context(|| json.display().to_string())?;

@@ -185,16 +185,17 @@ struct Pending {
 }
 
 /// Scores each bag of `maps` (on `map_topic`) against the drive bag it was made from (same
-/// position in `drives`), over the observed cells within `demo_radius` m of the vehicle.
-/// `progress(done, total)` counts the pairs.
+/// position in `drives`, read with `dataset`'s topics), over the observed cells within the
+/// demonstration radius (`dataset.demo_length`) of the vehicle. `progress(done, total)` counts
+/// the pairs.
 pub fn score(
     maps: &[PathBuf],
     drives: &[PathBuf],
     map_topic: &str,
     dataset: &DatasetConfig,
-    demo_radius: f32,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<PublishedReport, PublishedError> {
+    let demo_radius = dataset.demo_length;
     if maps.len() != drives.len() {
         return Err(PublishedError::Pairs { maps: maps.len(), drives: drives.len() });
     }
@@ -228,8 +229,8 @@ fn score_drive(maps: &Path, drive: &Path, map_topic: &str, dataset: &DatasetConf
     }
     let count = by_stamp.len();
     let reader = BagReader::open(drive)?;
-    let labelled =
-        reader.metadata().is_none_or(|m| m.topics_with_message_count.iter().any(|t| t.topic_metadata.name == dataset.corner_cases_topic));
+    // Without metadata.yaml nothing says whether labels come: a frame waits for them until the end.
+    let labelled = reader.metadata().is_none() || reader.has_topic(&dataset.corner_cases_topic);
     let topics = [dataset.grid_topic.as_str(), &dataset.truth_topic, &dataset.corner_cases_topic];
     let mut pending: HashMap<u64, Pending> = HashMap::new();
     let mut tally = Tally::default();

@@ -262,10 +262,6 @@ fn topic_list(reader: &BagReader) -> String {
         .unwrap_or_default()
 }
 
-fn has_topic(reader: &BagReader, topic: &str) -> bool {
-    reader.metadata().is_some_and(|m| m.topics_with_message_count.iter().any(|t| t.topic_metadata.name == topic && t.message_count > 0))
-}
-
 /// Which input frames become samples: the first of each `period` since the first frame, by
 /// the frames' own stamps, so that a bag with grids at 10 Hz and one with grids at 1 Hz of the
 /// same drive give the same samples. A frame stamped in a period already taken (or before
@@ -377,10 +373,10 @@ impl DatasetConfig {
         mut progress: impl FnMut(u64),
     ) -> Result<Scan<H>, DatasetError> {
         let reader = BagReader::open(bag)?;
-        if reader.metadata().is_some() && !has_topic(&reader, &self.odom_topic) {
+        if reader.metadata().is_some() && !reader.has_topic(&self.odom_topic) {
             return Err(DatasetError::NoOdometry { bag: bag.into(), topic: self.odom_topic.clone(), topics: topic_list(&reader) });
         }
-        let use_points = !has_topic(&reader, &self.grid_topic) && has_topic(&reader, &self.points_topic);
+        let use_points = !reader.has_topic(&self.grid_topic) && reader.has_topic(&self.points_topic);
         let input = if use_points { &self.points_topic } else { &self.grid_topic };
         let mut topics = vec![self.odom_topic.as_str(), input.as_str()];
         if use_points {
