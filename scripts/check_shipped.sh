@@ -13,12 +13,18 @@
 # SEEDS="201 301" picks the seeds; results in OUT (out/check_shipped): per model NAME (its
 # file's stem, so two models need two stems) NAME/city.md, NAME/corners.md and their JSON, and
 # table.md with the models side by side. Drives and replays are kept and reused.
+# NODE_PARAMS adds node parameters to every replay and TAG to every NAME, e.g. a lethal
+# threshold other than the model file's:
+#
+#     NODE_PARAMS="threshold:=0.2" TAG=_t0.2 bash scripts/check_shipped.sh
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release --bin costmap_sim --bin costmap_node --bin costmap_train
 bin=$PWD/target/release
 out=${OUT:-out/check_shipped}
 read -r -a models <<< "${MODELS:-models/shipped.safetensors}"
+node_params=()
+for p in ${NODE_PARAMS:-}; do node_params+=(-p "$p"); done
 seeds=${SEEDS:-201 301}
 for seed in $seeds; do
   d=$out/drives/s$seed
@@ -34,7 +40,7 @@ for seed in $seeds; do
 done
 names=()
 for model in "${models[@]}"; do
-  name=$(basename "$model" .safetensors)
+  name=$(basename "$model" .safetensors)${TAG:-}
   names+=("$name")
   model=$(realpath "$model")
   for kind in city corners; do
@@ -47,7 +53,7 @@ for model in "${models[@]}"; do
         if [ ! -f "$replayed/metadata.yaml" ]; then
           rm -rf "$replayed"
           mkdir -p "$(dirname "$replayed")"
-          $bin/costmap_node replay --bag "$bag" --out "$replayed" --ros-args -p "model:=$model" > /dev/null
+          $bin/costmap_node replay --bag "$bag" --out "$replayed" --ros-args -p "model:=$model" "${node_params[@]}" > /dev/null
         fi
         maps+=("$replayed") drives+=("$bag")
       done
@@ -59,25 +65,15 @@ done
 python3 - "$out" "${names[@]}" > "$out/table.md" <<'PY'
 import json, sys
 out, names = sys.argv[1], sys.argv[2:]
-read = lambda name, kind: json.load(open(f'{out}/{name}/{kind}.json'))['total']
-def share(count):
-    return f"{100 * count['lethal'] / count['cells']:.1f} %" if count['cells'] else 'n/a'
-def free(tally):
-    values = tally['free_values']
-    return {'cells': sum(values), 'lethal': values[-1]}
-def median(tally):
-    values, below = tally['free_values'], 0
-    for v, count in enumerate(values):
-        below += count
-        if below > sum(values) // 2:
-            return str(v)
-    return 'n/a'
-city = {n: read(n, 'city') for n in names}
-corners = {n: read(n, 'corners') for n in names}
+report = lambda name, kind: json.load(open(f'{out}/{name}/{kind}.json'))
+share = lambda count: f"{100 * count['lethal'] / count['cells']:.1f} %" if count['cells'] else 'n/a'
+median = lambda report: 'n/a' if report['free_median'] is None else str(report['free_median'])
+city = {n: report(n, 'city') for n in names}
+corners = {n: report(n, 'corners')['total'] for n in names}
 print('| observed cells within 15 m, fresh seeds | bar | ' + ' | '.join(names) + ' |')
 print('|---|---|' + '---|' * len(names))
-print('| city: truly lethal published lethal | >= 85 % | ' + ' | '.join(share(city[n]['truly_lethal']) for n in names) + ' |')
-print('| city: truly free published lethal | <= 5 % | ' + ' | '.join(share(free(city[n])) for n in names) + ' |')
+print('| city: truly lethal published lethal | >= 85 % | ' + ' | '.join(share(city[n]['total']['truly_lethal']) for n in names) + ' |')
+print('| city: truly free published lethal | <= 5 % | ' + ' | '.join(share(city[n]['truly_free']) for n in names) + ' |')
 print('| city: truly free, median value | <= 10 | ' + ' | '.join(median(city[n]) for n in names) + ' |')
 bars = {'grass': '>= 80 %', 'bollard core': '>= 80 %'}
 for i, case in enumerate(corners[names[0]]['cases']):
@@ -86,6 +82,6 @@ for i, case in enumerate(corners[names[0]]['cases']):
     truth = 'lethal' if case['lethal_truth'] else 'free'
     print(f"| {case['case']} ({truth}, {case['inside']['cells']} cells): published lethal | {bars.get(case['case'], 'no worse than the best other')} | "
           + ' | '.join(share(corners[n]['cases'][i]['inside']) for n in names) + ' |')
-print(f"\n{city[names[0]]['maps']} city maps, {corners[names[0]]['maps']} corner maps.")
+print(f"\n{city[names[0]]['total']['maps']} city maps, {corners[names[0]]['maps']} corner maps.")
 PY
 cat "$out/table.md"

@@ -357,7 +357,9 @@ fn published_maps_are_scored_against_the_drive_they_were_made_from() {
         (report, String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
     };
     let (truth, md, stderr) = published(&truth_maps, &bags[0]);
-    let truth = truth.unwrap_or_else(|| panic!("{stderr}")).total;
+    let truth = truth.unwrap_or_else(|| panic!("{stderr}"));
+    assert_eq!((truth.truly_free, truth.free_median), (truth.total.truly_free(), truth.total.free_median()));
+    let truth = truth.total;
     assert_eq!(truth.maps, 12, "one map a second");
     assert!(truth.truly_lethal.cells > 0 && truth.truly_lethal.share() == Some(1.0), "{truth:?}");
     assert!(truth.truly_free().cells > 0 && truth.truly_free().share() == Some(0.0), "{truth:?}");

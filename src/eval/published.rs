@@ -164,6 +164,10 @@ impl Tally {
 pub struct PublishedReport {
     pub demo_radius_m: f32,
     pub total: Tally,
+    /// `total`'s truly free cells and their median value, written out for the JSON's readers
+    /// (`scripts/check_shipped.sh`) so that none has to count them again.
+    pub truly_free: LethalCount,
+    pub free_median: Option<u8>,
     /// Per pair of bags: the bag of maps and its tally.
     pub drives: Vec<(String, Tally)>,
 }
@@ -199,14 +203,20 @@ pub fn score(
     if maps.len() != drives.len() {
         return Err(PublishedError::Pairs { maps: maps.len(), drives: drives.len() });
     }
-    let mut report = PublishedReport { demo_radius_m: demo_radius, total: Tally::default(), drives: Vec::new() };
+    let (mut total, mut scored) = (Tally::default(), Vec::new());
     for (i, (m, d)) in maps.iter().zip(drives).enumerate() {
         let tally = score_drive(m, d, map_topic, dataset, demo_radius)?;
-        report.total.merge(&tally);
-        report.drives.push((m.display().to_string(), tally));
+        total.merge(&tally);
+        scored.push((m.display().to_string(), tally));
         progress(i + 1, maps.len());
     }
-    Ok(report)
+    Ok(PublishedReport {
+        demo_radius_m: demo_radius,
+        truly_free: total.truly_free(),
+        free_median: total.free_median(),
+        total,
+        drives: scored,
+    })
 }
 
 /// One bag of maps against its drive: the maps are read first (by stamp), then the drive is
