@@ -67,7 +67,7 @@ import json, sys
 out, names = sys.argv[1], sys.argv[2:]
 report = lambda name, kind: json.load(open(f'{out}/{name}/{kind}.json'))
 share = lambda count: f"{100 * count['lethal'] / count['cells']:.1f} %" if count['cells'] else 'n/a'
-median = lambda report: 'n/a' if report['free_median'] is None else str(report['free_median'])
+median = lambda scored: 'n/a' if scored['free_median'] is None else str(scored['free_median'])
 city = {n: report(n, 'city') for n in names}
 corners = {n: report(n, 'corners')['total'] for n in names}
 print('| observed cells within 15 m, fresh seeds | bar | ' + ' | '.join(names) + ' |')
@@ -76,11 +76,12 @@ print('| city: truly lethal published lethal | >= 85 % | ' + ' | '.join(share(ci
 print('| city: truly free published lethal | <= 5 % | ' + ' | '.join(share(city[n]['truly_free']) for n in names) + ' |')
 print('| city: truly free, median value | <= 10 | ' + ' | '.join(median(city[n]) for n in names) + ' |')
 bars = {'grass': '>= 80 %', 'bollard core': '>= 80 %'}
+no_worse = "no worse than the paper table's"
 for i, case in enumerate(corners[names[0]]['cases']):
     if case['inside']['cells'] == 0:
         continue
     truth = 'lethal' if case['lethal_truth'] else 'free'
-    print(f"| {case['case']} ({truth}, {case['inside']['cells']} cells): published lethal | {bars.get(case['case'], 'no worse than the best other')} | "
+    print(f"| {case['case']} ({truth}, {case['inside']['cells']} cells): published lethal | {bars.get(case['case'], no_worse)} | "
           + ' | '.join(share(corners[n]['cases'][i]['inside']) for n in names) + ' |')
 print(f"\n{city[names[0]]['total']['maps']} city maps, {corners[names[0]]['maps']} corner maps.")
 PY
