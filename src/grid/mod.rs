@@ -12,7 +12,6 @@ mod features;
 mod grid_map;
 mod point_cloud;
 mod shadow;
-mod terrain;
 mod window;
 
 pub use accumulate::{AccumulationConfig, AccumulationError, CloudAccumulator, GroundPose, OutOfOrder, ScanHistory};
@@ -21,7 +20,6 @@ pub use features::{grid_points, grid_returns, surface, Return, GAP_PER_METRE, MA
 pub use grid_map::MAX_GRID_CELLS;
 pub use point_cloud::{point_cloud, CloudPoints};
 pub use shadow::shadowed;
-pub use terrain::{derive_terrain, PLANE_RADIUS, STEP_RADIUS};
 pub use window::Window;
 
 use crate::msgs::geometry_msgs::{Point, Pose, Quaternion};
@@ -30,32 +28,11 @@ use serde::{Deserialize, Serialize};
 
 /// The feature channels of every grid, in this order (docs/design.md section 2). `recency` is
 /// 1 / (1 + the seconds since the cell was last seen) in an accumulated grid, 0 where it never
-/// was. The next four describe the cell's returns as vertical intervals (see
+/// was. The last four describe the cell's returns as vertical intervals (see
 /// [`surface`]): the surface a vehicle could stand on, its thickness, the headroom above
-/// it and the gap below it. The last three, the terrain, are the shape of the surfaces around
-/// the cell (see [`derive_terrain`]): derived from `surface_z` and `observed`, never measured
-/// or stored. A model reads the channels its file names, in its own order.
-pub const CHANNELS: [&str; 15] = [
-    "max_z",
-    "min_z",
-    "mean_z",
-    "range_z",
-    "count",
-    "intensity",
-    "observed",
-    "recency",
-    "surface_z",
-    "thickness",
-    "headroom",
-    "gap_below",
-    "step",
-    "grade",
-    "roughness",
-];
-
-/// The channels measured from a cell's returns, [`CHANNELS`]' first: what the gridding writes
-/// and the sample cache stores; the terrain after them derives from these.
-pub const MEASURED_CHANNELS: usize = 12;
+/// it and the gap below it. A model reads the channels its file names, in its own order.
+pub const CHANNELS: [&str; 12] =
+    ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency", "surface_z", "thickness", "headroom", "gap_below"];
 
 /// The channels before the surface ones: what models trained before them read.
 pub const HEIGHT_CHANNELS: [&str; 8] = ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency"];
@@ -74,28 +51,8 @@ pub mod channel {
     pub const THICKNESS: usize = 9;
     pub const HEADROOM: usize = 10;
     pub const GAP_BELOW: usize = 11;
-    pub const STEP: usize = 12;
-    pub const GRADE: usize = 13;
-    pub const ROUGHNESS: usize = 14;
-    /// The terrain channels, derived from [`SURFACE_Z`] and [`OBSERVED`].
-    pub const TERRAIN: [usize; 3] = [STEP, GRADE, ROUGHNESS];
-    /// Every channel.
-    pub const ALL: [usize; 15] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14];
-
-    /// The channels a GridMap must carry for a model reading `channels`: each measured one
-    /// itself, a terrain channel the surface and `observed` it derives from.
-    pub fn carried(channels: &[usize]) -> Vec<usize> {
-        let mut carried = Vec::new();
-        for &c in channels {
-            let sources = if TERRAIN.contains(&c) { vec![SURFACE_Z, OBSERVED] } else { vec![c] };
-            for s in sources {
-                if !carried.contains(&s) {
-                    carried.push(s);
-                }
-            }
-        }
-        carried
-    }
+    /// Every channel, for a GridMap that must carry them all.
+    pub const ALL: [usize; 12] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
 
     /// The index of the channel named `name`, if it is one.
     pub fn index(name: &str) -> Option<usize> {
