@@ -1,6 +1,6 @@
 //! The gridding and the GridMap convention, against hand-computed cells.
 
-use irl_costmap::grid::{channel, derive_reach, grid_points, point_cloud, FeatureGrid, GridError, GridSpec, CHANNELS, MEASURED_CHANNELS};
+use irl_costmap::grid::{channel, grid_points, point_cloud, FeatureGrid, GridError, GridSpec, CHANNELS};
 use irl_costmap::msgs::grid_map_msgs::GridMap;
 use irl_costmap::msgs::sensor_msgs::{PointCloud2, PointField};
 use irl_costmap::msgs::std_msgs::Header;
@@ -39,10 +39,7 @@ fn gridding_matches_hand_computed_cells() {
     for (k, (got, want)) in c.iter().zip(expect).enumerate() {
         assert!((got - want).abs() < 1e-6, "channel {}: {got} != {want}", CHANNELS[k]);
     }
-    assert_eq!(cell(&grid, 3, 0)[..MEASURED_CHANNELS], [0.3, 0.3, 0.3, 0.0, 2f32.ln(), 5.0, 1.0, 1.0, 0.3, 0.0, 4.0, 0.0]);
-    // Neither surface lies within 0.1 m of the ground plane (1 m and 0.3 m up): no ground
-    // around the vehicle to grow the reachable region from.
-    assert_eq!((cell(&grid, 2, 2)[channel::REACHABLE], cell(&grid, 3, 0)[channel::REACHABLE]), (0.0, 0.0));
+    assert_eq!(cell(&grid, 3, 0), [0.3, 0.3, 0.3, 0.0, 2f32.ln(), 5.0, 1.0, 1.0, 0.3, 0.0, 4.0, 0.0]);
     let observed: f32 = grid.channel(channel::OBSERVED).iter().sum();
     assert_eq!(observed, 2.0, "only two cells saw points");
     assert_eq!(cell(&grid, 0, 0), [0.0; CHANNELS.len()], "empty cells are all zero");
@@ -117,14 +114,12 @@ fn clouds_without_z_or_with_short_data_are_errors() {
     assert!(matches!(grid_points(&cloud, SPEC, 0.0, 2.0), Err(GridError::FieldOutsidePoint { .. })));
 }
 
-/// Features whose every measured value tells its channel and cell apart, with the reach they
-/// give.
+/// Features whose every value tells its channel and cell apart.
 fn distinct_features(spec: GridSpec) -> FeatureGrid {
     let mut grid = FeatureGrid::empty(header(), spec);
-    for (k, v) in grid.data[..MEASURED_CHANNELS * spec.cells()].iter_mut().enumerate() {
+    for (k, v) in grid.data.iter_mut().enumerate() {
         *v = k as f32 * 0.5 - 3.0;
     }
-    derive_reach(&mut grid);
     grid
 }
 
@@ -135,7 +130,7 @@ fn grid_map_uses_the_grid_map_index_convention() {
     let grid = distinct_features(spec);
     let msg = grid.to_grid_map();
     assert_eq!((msg.info.length_x, msg.info.length_y), (1.5, 1.0));
-    assert_eq!(msg.layers, CHANNELS[..MEASURED_CHANNELS]);
+    assert_eq!(msg.layers, CHANNELS);
     let layer = &msg.data[channel::MAX_Z];
     assert_eq!(layer.layout.dim[0].label, "column_index");
     assert_eq!((layer.layout.dim[0].size, layer.layout.dim[1].size), (2, 3));

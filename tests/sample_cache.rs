@@ -2,7 +2,7 @@
 //! precision), used again while it is fresh, rebuilt with the reason when the bag or the
 //! dataset parameters change or the file is damaged.
 
-use irl_costmap::grid::MEASURED_CHANNELS;
+use irl_costmap::grid::CHANNELS;
 use irl_costmap::learn::dataset::{CacheState, DatasetConfig, DatasetError, SampleCache};
 use irl_costmap::sim::{Scene, SimConfig};
 
@@ -49,8 +49,8 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
         .samples
         .iter()
         .map(|s| {
-            let held = (0..spec.cells()).filter(|&k| (0..MEASURED_CHANNELS).any(|c| s.features.channel(c)[k] != 0.0)).count();
-            (4 + spec.cells().div_ceil(8) + 2 * MEASURED_CHANNELS * held) as u64
+            let held = (0..spec.cells()).filter(|&k| (0..CHANNELS.len()).any(|c| s.features.channel(c)[k] != 0.0)).count();
+            (4 + spec.cells().div_ceil(8) + 2 * CHANNELS.len() * held) as u64
         })
         .sum();
     assert_eq!(
@@ -60,7 +60,7 @@ fn the_cache_holds_the_bags_samples_and_is_rebuilt_when_stale() {
         cache.skipped_short
     );
     let size = bytes.len() as u64;
-    let f32_size = (cache.len() * spec.cells() * MEASURED_CHANNELS * 4) as u64;
+    let f32_size = (cache.len() * spec.cells() * CHANNELS.len() * 4) as u64;
     eprintln!("{} samples: cache {size} bytes, {:.1} % of their f32 features", cache.len(), 100.0 * size as f64 / f32_size as f64);
     assert!(size < f32_size / 4, "compact: {size} bytes for {f32_size} bytes of f32 features");
 

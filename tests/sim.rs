@@ -5,7 +5,7 @@
 mod common;
 
 use irl_costmap::bag::BagReader;
-use irl_costmap::grid::{channel, FeatureGrid, CHANNELS, MEASURED_CHANNELS};
+use irl_costmap::grid::{channel, FeatureGrid, CHANNELS};
 use irl_costmap::msgs::grid_map_msgs::GridMap;
 use irl_costmap::msgs::nav_msgs::OccupancyGrid;
 use irl_costmap::prior::PriorConfig;
@@ -43,7 +43,7 @@ fn simulated_bag_reads_in_rosbags_with_the_configured_grid() {
     assert_eq!(topics["/clock"]["type"], "rosgraph_msgs/msg/Clock");
     assert!(topics["/lidar/points"]["points"].as_u64().unwrap() > 20_000, "a full revolution of points");
     let grid = &summary["grid"];
-    assert_eq!(grid["layers"], serde_json::json!(CHANNELS[..MEASURED_CHANNELS]), "`reachable` is derived by the reader");
+    assert_eq!(grid["layers"], serde_json::json!(CHANNELS));
     assert_eq!(grid["resolution"], 0.25);
     assert_eq!(grid["length"], serde_json::json!([50.0, 50.0]));
     assert!(grid["layer_sizes"].as_array().unwrap().iter().all(|n| n == 40_000));

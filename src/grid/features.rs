@@ -1,7 +1,7 @@
 //! Points -> per-cell lidar features (docs/design.md section 2): the one gridding used by the
 //! simulator, the trainer and the node.
 
-use super::{channel, derive_reach, CloudPoints, FeatureGrid, GridError, GridSpec, MEASURED_CHANNELS};
+use super::{channel, CloudPoints, FeatureGrid, GridError, GridSpec, CHANNELS};
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
 
@@ -73,7 +73,6 @@ pub fn grid_returns(spec: GridSpec, vehicle_height: f32, header: Header, returns
     let mut tall = Intervals::new(&stats, &kept);
     let mut grid = FeatureGrid::empty(header, spec);
     stats.finish(&mut tall, vehicle_height, &mut grid);
-    derive_reach(&mut grid);
     grid
 }
 
@@ -138,16 +137,16 @@ impl CellStats {
         self.cells[k].max_z - self.cells[k].min_z > MIN_GAP
     }
 
-    /// The measured channels (`reachable` is derived from them after); empty cells are 0 in
-    /// every channel, `observed` 0.
+    /// The feature channels; empty cells are 0 in every channel, `observed` 0.
     fn finish(self, tall: &mut Intervals, vehicle_height: f32, grid: &mut FeatureGrid) {
         let n = self.spec.cells();
         let mut planes: Vec<&mut [f32]> = grid.data.chunks_mut(n).collect();
+        debug_assert_eq!(planes.len(), CHANNELS.len());
         for k in 0..n {
             let cell = self.cells[k];
             let count = cell.count;
             let values = if count == 0 {
-                [0.0; MEASURED_CHANNELS]
+                [0.0; CHANNELS.len()]
             } else {
                 let (max_z, min_z) = (cell.max_z, cell.min_z);
                 let [surface_z, thickness, headroom, gap_below] = match self.tall(k) {
@@ -155,7 +154,7 @@ impl CellStats {
                     false => [max_z, max_z - min_z, MAX_HEADROOM, 0.0],
                 };
                 let inv = 1.0 / count as f32;
-                let mut v = [0.0; MEASURED_CHANNELS];
+                let mut v = [0.0; CHANNELS.len()];
                 v[channel::MAX_Z] = max_z;
                 v[channel::MIN_Z] = min_z;
                 v[channel::MEAN_Z] = cell.sum_z * inv;

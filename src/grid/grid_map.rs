@@ -9,7 +9,7 @@
 //!   (s - start) mod size, with `outer_start_index` for the first axis, `inner_start_index`
 //!   for the second.
 
-use super::{channel, derive_reach, FeatureGrid, GridError, GridSpec, CHANNELS, MEASURED_CHANNELS};
+use super::{FeatureGrid, GridError, GridSpec, CHANNELS};
 use crate::msgs::grid_map_msgs::{GridMap, GridMapInfo};
 use crate::msgs::std_msgs::{Float32MultiArray, MultiArrayDimension, MultiArrayLayout};
 
@@ -27,8 +27,8 @@ fn storage_index(spec: &GridSpec, row: usize, col: usize, outer_start: usize, in
 }
 
 impl FeatureGrid {
-    /// The grid as a GridMap with one layer per measured channel, named as in [`CHANNELS`],
-    /// start indices 0 (`reachable` is its reader's to derive, as [`Self::from_grid_map`] does).
+    /// The grid as a GridMap with one layer per channel, named as in [`CHANNELS`], start
+    /// indices 0.
     pub fn to_grid_map(&self) -> GridMap {
         let spec = self.spec;
         let (size_x, size_y) = (spec.cols, spec.rows);
@@ -39,7 +39,7 @@ impl FeatureGrid {
             ],
             data_offset: 0,
         };
-        let data = (0..MEASURED_CHANNELS)
+        let data = (0..CHANNELS.len())
             .map(|c| {
                 let plane = self.channel(c);
                 let mut out = vec![0.0f32; spec.cells()];
@@ -59,7 +59,7 @@ impl FeatureGrid {
                 length_y: size_y as f64 * spec.resolution as f64,
                 pose: self.center,
             },
-            layers: CHANNELS[..MEASURED_CHANNELS].iter().map(|c| c.to_string()).collect(),
+            layers: CHANNELS.iter().map(|c| c.to_string()).collect(),
             basic_layers: Vec::new(),
             data,
             outer_start_index: 0,
@@ -69,11 +69,8 @@ impl FeatureGrid {
 
     /// Reads the feature layers of a GridMap (other layers are ignored). Checks everything a
     /// sender can get wrong: missing layers, sizes, layouts, start indices, non-finite values.
-    /// The `required` channels (indices of [`CHANNELS`]) must be there, `reachable` as the
-    /// surface it derives from ([`channel::carried`]); a channel that is not required and not
-    /// there is NaN in the grid, so that nothing can read it as a value. `reachable` is always
-    /// derived here from the surface ([`derive_reach`]), never read: a layer of that name is
-    /// left out like any other.
+    /// The `required` channels (indices of [`CHANNELS`]) must be there; a channel that is not
+    /// required and not there is NaN in the grid, so that nothing can read it as a value.
     pub fn from_grid_map(msg: &GridMap, required: &[usize]) -> Result<FeatureGrid, GridError> {
         let info = &msg.info;
         if !(info.resolution.is_finite() && info.resolution > 0.0) {
@@ -97,8 +94,7 @@ impl FeatureGrid {
             return Err(GridError::LayerCount { layers: msg.layers.len(), arrays: msg.data.len() });
         }
         let layer_of = |name: &str| msg.layers.iter().position(|l| l == name);
-        let missing: Vec<&'static str> =
-            channel::carried(required).iter().map(|&c| CHANNELS[c]).filter(|c| layer_of(c).is_none()).collect();
+        let missing: Vec<&'static str> = required.iter().map(|&c| CHANNELS[c]).filter(|c| layer_of(c).is_none()).collect();
         if !missing.is_empty() {
             return Err(GridError::MissingLayers { missing, present: msg.layers.clone() });
         }
@@ -108,14 +104,14 @@ impl FeatureGrid {
         }
         // Every layer's length is checked before the grid is allocated: a message that only
         // declares a large grid costs nothing.
-        let layers = CHANNELS[..MEASURED_CHANNELS]
+        let layers = CHANNELS
             .iter()
             .enumerate()
             .filter_map(|(c, name)| layer_of(name).map(|layer| (c, name, &msg.data[layer])))
             .map(|(c, name, array)| Ok((c, *name, array, layer_values(name, array, size_x, size_y)?)))
             .collect::<Result<Vec<_>, GridError>>()?;
         let mut grid = FeatureGrid { center: info.pose, ..FeatureGrid::empty(msg.header.clone(), spec) };
-        for c in (0..MEASURED_CHANNELS).filter(|c| layers.iter().all(|l| l.0 != *c)) {
+        for c in (0..CHANNELS.len()).filter(|c| layers.iter().all(|l| l.0 != *c)) {
             grid.channel_mut(c).fill(f32::NAN);
         }
         // storage_index split into its column and row parts (no division per cell): cell (row,
@@ -144,7 +140,6 @@ impl FeatureGrid {
                 return Err(GridError::NonFinite { layer: name.to_string(), count: bad, row: first_bad.0, col: first_bad.1 });
             }
         }
-        derive_reach(&mut grid);
         Ok(grid)
     }
 }

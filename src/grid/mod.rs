@@ -11,7 +11,6 @@ mod distance;
 mod features;
 mod grid_map;
 mod point_cloud;
-mod reach;
 mod shadow;
 mod window;
 
@@ -20,7 +19,6 @@ pub use distance::distance_transform;
 pub use features::{grid_points, grid_returns, surface, Return, GAP_PER_METRE, MAX_HEADROOM, MIN_GAP};
 pub use grid_map::MAX_GRID_CELLS;
 pub use point_cloud::{point_cloud, CloudPoints};
-pub use reach::{derive_reach, MAX_GRADE, SEED_HEIGHT, SEED_RADIUS};
 pub use shadow::shadowed;
 pub use window::Window;
 
@@ -30,31 +28,11 @@ use serde::{Deserialize, Serialize};
 
 /// The feature channels of every grid, in this order (docs/design.md section 2). `recency` is
 /// 1 / (1 + the seconds since the cell was last seen) in an accumulated grid, 0 where it never
-/// was. The next four describe the cell's returns as vertical intervals (see
+/// was. The last four describe the cell's returns as vertical intervals (see
 /// [`surface`]): the surface a vehicle could stand on, its thickness, the headroom above
-/// it and the gap below it. The last, `reachable`, says whether the vehicle could drive onto
-/// the cell's surface from where it stands (see [`derive_reach`]): derived from `surface_z` and
-/// `observed`, never measured or stored. A model reads the channels its file names, in its own
-/// order.
-pub const CHANNELS: [&str; 13] = [
-    "max_z",
-    "min_z",
-    "mean_z",
-    "range_z",
-    "count",
-    "intensity",
-    "observed",
-    "recency",
-    "surface_z",
-    "thickness",
-    "headroom",
-    "gap_below",
-    "reachable",
-];
-
-/// The channels measured from a cell's returns, [`CHANNELS`]' first: what the gridding writes
-/// and the sample cache stores; the derived channel after them comes from these.
-pub const MEASURED_CHANNELS: usize = 12;
+/// it and the gap below it. A model reads the channels its file names, in its own order.
+pub const CHANNELS: [&str; 12] =
+    ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency", "surface_z", "thickness", "headroom", "gap_below"];
 
 /// The channels before the surface ones: what models trained before them read.
 pub const HEIGHT_CHANNELS: [&str; 8] = ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency"];
@@ -73,25 +51,8 @@ pub mod channel {
     pub const THICKNESS: usize = 9;
     pub const HEADROOM: usize = 10;
     pub const GAP_BELOW: usize = 11;
-    /// Derived from [`SURFACE_Z`] and [`OBSERVED`], never carried.
-    pub const REACHABLE: usize = 12;
-    /// Every channel.
-    pub const ALL: [usize; 13] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12];
-
-    /// The channels a GridMap must carry for a model reading `channels`: each measured one
-    /// itself, `reachable` the surface and `observed` it derives from.
-    pub fn carried(channels: &[usize]) -> Vec<usize> {
-        let mut carried = Vec::new();
-        for &c in channels {
-            let sources = if c == REACHABLE { vec![SURFACE_Z, OBSERVED] } else { vec![c] };
-            for s in sources {
-                if !carried.contains(&s) {
-                    carried.push(s);
-                }
-            }
-        }
-        carried
-    }
+    /// Every channel, for a GridMap that must carry them all.
+    pub const ALL: [usize; 12] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
 
     /// The index of the channel named `name`, if it is one.
     pub fn index(name: &str) -> Option<usize> {

@@ -10,9 +10,8 @@
 //! - each sample's features (and those of any frame without a demonstration between samples;
 //!   the drive's last frames, with too little path ahead, are not kept): a `u32` count n of
 //!   stored cells, a bitmask of the cells (those with any non-zero channel; the rest are all
-//!   zero, as unobserved cells are), then per measured channel the n stored values as
-//!   little-endian f16 (0.5 mm at 1 m, 4 mm at 5 m); `reachable` is derived again when a
-//!   sample is read, as for a GridMap;
+//!   zero, as unobserved cells are), then per channel the n stored values as little-endian f16
+//!   (0.5 mm at 1 m, 4 mm at 5 m);
 //! - the sample table (JSON: each sample's offset and length, stamp, frame, demonstration), then its
 //!   offset and length as two `u64` and the line again as an end mark. A file cut short has
 //!   no end mark and is rebuilt.
@@ -21,7 +20,7 @@
 
 use super::{DatasetConfig, DatasetError, Demonstration, Sample};
 use crate::bag::BagError;
-use crate::grid::{derive_reach, FeatureGrid, GridSpec, MEASURED_CHANNELS};
+use crate::grid::{FeatureGrid, GridSpec, CHANNELS};
 use crate::msgs::geometry_msgs::Pose;
 use crate::msgs::std_msgs::Header;
 use half::f16;
@@ -371,13 +370,13 @@ struct Table {
 /// The compact record of a grid's features (see the module's documentation).
 fn encode_features(grid: &FeatureGrid, out: &mut Vec<u8>) {
     let n = grid.spec.cells();
-    let stored: Vec<usize> = (0..n).filter(|&k| (0..MEASURED_CHANNELS).any(|c| grid.channel(c)[k] != 0.0)).collect();
+    let stored: Vec<usize> = (0..n).filter(|&k| (0..CHANNELS.len()).any(|c| grid.channel(c)[k] != 0.0)).collect();
     out.clear();
     out.extend((stored.len() as u32).to_le_bytes());
     let mut mask = vec![0u8; n.div_ceil(8)];
     stored.iter().for_each(|&k| mask[k / 8] |= 1 << (k % 8));
     out.extend(mask);
-    for c in 0..MEASURED_CHANNELS {
+    for c in 0..CHANNELS.len() {
         let plane = grid.channel(c);
         out.extend(stored.iter().flat_map(|&k| f16::from_f32(plane[k]).to_le_bytes()));
     }
@@ -389,7 +388,7 @@ fn decode_features(bytes: &[u8], grid: &mut FeatureGrid) -> Result<(), String> {
     let mask = bytes.get(4..4 + n.div_ceil(8)).ok_or("cell mask cut short")?;
     let stored: Vec<usize> = (0..n).filter(|&k| mask[k / 8] & (1 << (k % 8)) != 0).collect();
     let values = &bytes[4 + mask.len()..];
-    if stored.len() != count || values.len() != 2 * count * MEASURED_CHANNELS {
+    if stored.len() != count || values.len() != 2 * count * CHANNELS.len() {
         return Err(format!("{} stored cells and {} value bytes for a count of {count}", stored.len(), values.len()));
     }
     if count == 0 {
@@ -401,7 +400,6 @@ fn decode_features(bytes: &[u8], grid: &mut FeatureGrid) -> Result<(), String> {
             dst[k] = f16::from_le_bytes([v[0], v[1]]).to_f32();
         }
     }
-    derive_reach(grid);
     Ok(())
 }
 
@@ -424,25 +422,19 @@ mod tests {
     fn features_survive_the_compact_record_to_f16_precision() {
         let spec = GridSpec { rows: 13, cols: 11, resolution: 0.25 };
         let mut grid = FeatureGrid::empty(Header::default(), spec);
-        for c in 0..MEASURED_CHANNELS {
+        for c in 0..CHANNELS.len() {
             for k in (c..spec.cells()).step_by(5) {
                 grid.channel_mut(c)[k] = (k as f32 * 0.37).sin() * 4.0;
             }
         }
-        derive_reach(&mut grid);
         let mut bytes = Vec::new();
         encode_features(&grid, &mut bytes);
         let mut back = FeatureGrid::empty(Header::default(), spec);
         decode_features(&bytes, &mut back).unwrap();
-        let measured = MEASURED_CHANNELS * spec.cells();
-        for (a, b) in grid.data[..measured].iter().zip(&back.data[..measured]) {
+        for (a, b) in grid.data.iter().zip(&back.data) {
             assert!((a - b).abs() <= a.abs() / 1024.0, "{a} -> {b}");
             assert_eq!(*a == 0.0, *b == 0.0, "zeros stay zeros, others stay non-zero");
         }
-        // `reachable` is not stored but derived again, from the surface as it was stored.
-        let (reach, again) = (grid.channel(crate::grid::channel::REACHABLE), back.channel(crate::grid::channel::REACHABLE));
-        assert!(reach.contains(&1.0));
-        assert_eq!(reach, again);
         assert!(decode_features(&bytes[..bytes.len() - 1], &mut back).is_err(), "a short record is an error");
     }
 }
