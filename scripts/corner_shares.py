@@ -16,21 +16,15 @@ from pathlib import Path
 
 import numpy as np
 from rosbags.rosbag2 import Reader
-from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-MSG_DIR = Path(__file__).resolve().parents[1] / "msg"
+# The project's one rosbags type store (grid_map_msgs registered from msg/): the bag tests' peer's.
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "peers"))
+from rosbags_peer import typestore  # noqa: E402
 # src/topics.rs: CornerCase.
 CASES = {1: "stairs", 2: "grass", 3: "bollard core", 4: "bollard surroundings", 5: "slope", 6: "underpass floor"}
 LETHAL = 100
 # The vehicle stands above the ground when its odometry is this high (m).
 ABOVE_GROUND = 0.02
-
-
-def typestore():
-    store = get_typestore(Stores.ROS2_HUMBLE)
-    for path in sorted((MSG_DIR / "grid_map_msgs").glob("*.msg")):
-        store.register(get_types_from_msg(path.read_text(), f"grid_map_msgs/msg/{path.stem}"))
-    return store
 
 
 def stamp(msg):
@@ -64,8 +58,8 @@ def read(bag, store, layers=True):
                 frames.setdefault(stamp(msg), {})[con.topic] = grid
             elif con.topic == "/lidar/grid" and layers:
                 msg = store.deserialize_cdr(raw, con.msgtype)
-                layers = {name: grid_map_layer(msg, name) for name in ("observed", "surface_z")}
-                frames.setdefault(stamp(msg), {}).update(layers)
+                planes = {name: grid_map_layer(msg, name) for name in ("observed", "surface_z")}
+                frames.setdefault(stamp(msg), {}).update(planes)
     return frames, np.array(odom) if odom else np.zeros((0, 2))
 
 
@@ -75,10 +69,12 @@ def main(pairs):
     tally = {}
     for drive, replay in pairs:
         truth, odom = read(drive, store)
+        if len(odom) == 0:
+            continue  # no vehicle height to split its frames by
         published, _ = read(replay, store, layers=False)
         for t, frame in truth.items():
             maps = [g for topic, g in published.get(t, {}).items() if topic.endswith("costmap")]
-            if not maps or "/ground_truth/corner_cases" not in frame or len(odom) == 0:
+            if not maps or "/ground_truth/corner_cases" not in frame:
                 continue
             lethal = maps[0] == LETHAL
             where = "above" if odom[np.argmin(abs(odom[:, 0] - t)), 1] > ABOVE_GROUND else "ground"
