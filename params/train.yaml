@@ -51,6 +51,9 @@ costmap_train:
       demo_clearance: 0.6   # obstacle cells nearer than this to the demonstration are left out (m)
       shadow_depth: 0.0     # unobserved cells this far behind an obstacle, seen from the vehicle, ranked with
                             # it (m; the far sides of cars, the buildings behind walls); 0: observed cells only
+    repeat: []              # training drives that come N times in every epoch (and in the calibration), as if
+                            # recorded N times: "PATTERN=N" on the bag's name, e.g. ["slope_*=6"] (the last
+                            # matching rule decides; validation drives come once; docs/design.md section 3)
     dataset:                # samples from bags
       grid_topic: /lidar/grid
       points_topic: /lidar/points   # gridded in the trainer when a bag has no grid_topic

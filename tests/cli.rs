@@ -162,10 +162,11 @@ fn eval_report_and_calibrate_refuse_a_model_trained_on_another_window() {
     assert!(!std::path::Path::new(&json).exists(), "nothing written");
 }
 
-/// `train` records in the model file what trained it on what: the bags with their samples and
-/// minutes, the trainer's build and command; the node serves it read only.
+/// `train` records in the model file what trained it on what: the bags with their samples,
+/// minutes and repeats, the trainer's build and command; the node serves it read only. A
+/// repeat rule that matches no training drive is refused before anything is read.
 #[test]
-fn train_records_its_drives_and_build_in_the_model_and_the_node_serves_them() {
+fn train_records_its_drives_repeats_and_build_in_the_model_and_the_node_serves_them() {
     use irl_costmap::model::CostModel;
     use irl_costmap::sim::{Scene, SimConfig};
     let dir = tempfile::tempdir().unwrap();
@@ -173,17 +174,25 @@ fn train_records_its_drives_and_build_in_the_model_and_the_node_serves_them() {
     let sim = SimConfig { scene: Scene::Grass, seed: 6, duration: 20.0, drivers: 2, ..Default::default() };
     sim.run(&dir.path().join("bags"), &|| {}).unwrap();
     let model = dir.path().join("model.safetensors");
-    let out = Command::new(env!("CARGO_BIN_EXE_costmap_train"))
-        .args(["train", "--mode", "scratch", "--epochs", "1", "--test-fraction", "0", "--bags"])
-        .arg(dir.path().join("bags/grass_s6_d00"))
-        .arg("--val-bags")
-        .arg(dir.path().join("bags/grass_s6_d01"))
-        .arg("--cache")
-        .arg(dir.path().join("samples"))
-        .arg("--out")
-        .arg(&model)
-        .output()
-        .unwrap();
+    let train = |repeat: &str| {
+        Command::new(env!("CARGO_BIN_EXE_costmap_train"))
+            .args(["train", "--mode", "scratch", "--epochs", "1", "--test-fraction", "0", "--repeat", repeat, "--bags"])
+            .arg(dir.path().join("bags/grass_s6_d00"))
+            .arg("--val-bags")
+            .arg(dir.path().join("bags/grass_s6_d01"))
+            .arg("--cache")
+            .arg(dir.path().join("samples"))
+            .arg("--out")
+            .arg(&model)
+            .output()
+            .unwrap()
+    };
+    let refused = train("slope_*=3");
+    let said = String::from_utf8_lossy(&refused.stderr);
+    assert!(!refused.status.success() && said.contains("repeat \"slope_*=3\" matches none of the training drives"), "{said}");
+    assert!(!model.exists() && !dir.path().join("samples").exists(), "refused before reading a bag");
+
+    let out = train("grass_*=3");
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let header = CostModel::load(&model, &irl_costmap::device()).unwrap().header;
     let p = header.provenance.expect("a provenance record");
@@ -191,7 +200,8 @@ fn train_records_its_drives_and_build_in_the_model_and_the_node_serves_them() {
     assert!(p.built_by.starts_with(&format!("costmap_train {} (", env!("CARGO_PKG_VERSION"))), "{}", p.built_by);
     let (trained, validated) = (&p.trained_on, &p.validated_on);
     assert_eq!((trained.len(), trained[0].bag.as_str(), validated[0].bag.as_str()), (1, "grass_s6_d00", "grass_s6_d01"));
-    assert_eq!(Some(trained[0].samples), header.training.samples);
+    assert_eq!((trained[0].repeat, validated[0].repeat), (3, 1), "the training drive three times, validation once");
+    assert_eq!(Some(3 * trained[0].samples), header.training.samples, "an epoch holds the drive's samples three times");
     assert!(trained[0].samples > 0 && (19.0..20.0).contains(&trained[0].seconds.unwrap()), "{trained:?}");
 
     let line = format!("n --ros-args -p model:={}", model.display());
@@ -200,6 +210,6 @@ fn train_records_its_drives_and_build_in_the_model_and_the_node_serves_them() {
     let names = ["model.trained_on".to_string(), "model.built_by".to_string()];
     let served: Vec<String> =
         node.parameters.get(&names).into_iter().map(|v| format!("{:?}", ros2_client::ParameterValue::from(v))).collect();
-    let summary = format!("1 drive, {} samples, 0.3 min (grass_s6_d00)", trained[0].samples);
+    let summary = format!("1 drive, {} samples, 0.3 min (grass_s6_d00 x3)", trained[0].samples);
     assert!(served[0].contains(&summary) && served[1].contains(&p.built_by), "{served:?}");
 }

@@ -7,7 +7,7 @@ use irl_costmap::bag::BagReader;
 use irl_costmap::eval::curve::{write_curve, CurvePoint};
 use irl_costmap::eval::metrics::EvalConfig;
 use irl_costmap::grid::AccumulationConfig;
-use irl_costmap::learn::dataset::{DatasetConfig, SampleCache, SampleSet, Split, Subset};
+use irl_costmap::learn::dataset::{repeats, DatasetConfig, RepeatRule, Repeated, SampleCache, SampleSet, Split, Subset};
 use irl_costmap::learn::train::{Mode, PretrainCells, RunFiles, TrainConfig};
 use irl_costmap::model::{CostModel, DriveRecord, Provenance};
 use irl_costmap::params::set_from_flag;
@@ -149,6 +149,12 @@ struct TrainArgs {
     /// Seconds of drive between samples (0: every grid frame).
     #[arg(long, value_name = "SECONDS")]
     sample_period: Option<f32>,
+    /// Training drives whose bag's name matches PATTERN (a glob) come N times in every epoch
+    /// and in the calibration, as if recorded N times (`repeat`; given once or more, these
+    /// replace the params files' rules; the last rule matching a bag decides): --repeat
+    /// 'slope_*=6'.
+    #[arg(long, value_name = "PATTERN=N", num_args = 1..)]
+    repeat: Option<Vec<RepeatRule>>,
     /// Train on at most N of the training samples, drawn at random with the seed (validation
     /// keeps all of its own): a learning curve's smaller sets from one set of drives.
     #[arg(long, value_name = "N")]
@@ -434,16 +440,29 @@ struct SplitArgs {
     test_fraction: Option<f32>,
 }
 
-/// Trains on `train`, or on `max_samples` of its samples drawn with the configured seed.
+/// Trains on `train`, its drives (of `drive_samples` samples each) each as many times as
+/// `repeats` says, and at most `max_samples` of those.
+#[allow(clippy::too_many_arguments)]
 fn train_on(
     config: &TrainConfig,
     train: &dyn SampleSet,
+    (drive_samples, repeats): (&[usize], &[usize]),
     max_samples: Option<usize>,
     val: &dyn SampleSet,
     files: &RunFiles,
     device: &burn::tensor::Device,
     bars: &mut irl_costmap::progress::EpochBars,
 ) -> anyhow::Result<irl_costmap::learn::train::TrainOutcome> {
+    let repeated = Repeated::new(train, drive_samples, repeats);
+    if repeated.len() != train.len() {
+        let more = repeats.iter().filter(|&&r| r > 1).count();
+        eprintln!(
+            "repeat: {more} of the training drives come more than once, {} samples an epoch instead of {}",
+            repeated.len(),
+            train.len()
+        );
+    }
+    let train: &dyn SampleSet = &repeated;
     let subset = max_samples.map(|n| Subset::random(train, n, config.seed));
     if let Some(subset) = &subset {
         eprintln!("training on {} of the {} training samples (--max-samples, seed {})", subset.len(), train.len(), config.seed);
@@ -464,12 +483,14 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     set_from_flag(&mut config.average_epochs, args.average_epochs);
     set_from_flag(&mut config.seed, args.seed);
     set_from_flag(&mut config.dataset.sample_period, args.sample_period);
+    set_from_flag(&mut config.repeat, args.repeat);
     config.validate()?;
 
     let bags = DatasetConfig::find_bags(&args.bags)?;
     let n_bags = bags.len();
     let Split { train: train_bags, val: val_bags, test: test_bags } =
         config.dataset.split_bags(bags, &args.split.val_bags, args.split.test_fraction)?;
+    let repeats = repeats(&config.repeat, &train_bags)?;
     let held_out = match test_bags.iter().map(|b| b.display().to_string()).collect::<Vec<_>>() {
         names if names.is_empty() => "test drives: none (all of BAGS train)".to_string(),
         names => format!("test drives (held out): {}", names.join(", ")),
@@ -490,10 +511,15 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             test_bags.len()
         );
         eprintln!("{held_out}");
-        let records = |drives: &[irl_costmap::learn::dataset::Drive]| -> anyhow::Result<Vec<DriveRecord>> {
-            drives.iter().map(|d| drive_record(&d.bag, d.samples.len())).collect()
+        let records = |drives: &[irl_costmap::learn::dataset::Drive], repeats: &[usize]| -> anyhow::Result<Vec<DriveRecord>> {
+            drives.iter().zip(repeats).map(|(d, &r)| drive_record(&d.bag, d.samples.len(), r)).collect()
         };
-        (train_on(&config, &train, args.max_samples, &val, &files, &device, &mut bars)?, records(&train)?, records(&val)?)
+        let drive_samples: Vec<usize> = train.iter().map(|d| d.samples.len()).collect();
+        (
+            train_on(&config, &train, (&drive_samples, &repeats), args.max_samples, &val, &files, &device, &mut bars)?,
+            records(&train, &repeats)?,
+            records(&val, &vec![1; val.len()])?,
+        )
     } else {
         let cache_dir = args.cache.clone().unwrap_or_else(|| PathBuf::from(format!("{}.samples", args.out.display())));
         let train = SampleCache::open_all(&cache_dir, &train_bags, &config.dataset)?;
@@ -508,9 +534,15 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
             cache_dir.display()
         );
         eprintln!("{held_out}");
-        let records =
-            |caches: &[SampleCache]| -> anyhow::Result<Vec<DriveRecord>> { caches.iter().map(|c| drive_record(&c.bag, c.len())).collect() };
-        (train_on(&config, &train, args.max_samples, &val, &files, &device, &mut bars)?, records(&train)?, records(&val)?)
+        let records = |caches: &[SampleCache], repeats: &[usize]| -> anyhow::Result<Vec<DriveRecord>> {
+            caches.iter().zip(repeats).map(|(c, &r)| drive_record(&c.bag, c.len(), r)).collect()
+        };
+        let drive_samples: Vec<usize> = train.iter().map(SampleCache::len).collect();
+        (
+            train_on(&config, &train, (&drive_samples, &repeats), args.max_samples, &val, &files, &device, &mut bars)?,
+            records(&train, &repeats)?,
+            records(&val, &vec![1; val.len()])?,
+        )
     };
     // What trained the model, on what, into the file it wrote.
     let mut model = CostModel::load(&args.out, &device)?;
@@ -539,10 +571,10 @@ fn main() -> ExitCode {
 }
 
 /// A drive a model learned from or was validated on, with the samples it gave.
-fn drive_record(bag: &Path, samples: usize) -> anyhow::Result<DriveRecord> {
+fn drive_record(bag: &Path, samples: usize, repeat: usize) -> anyhow::Result<DriveRecord> {
     let reader = BagReader::open(bag)?;
     let name = bag.file_name().map_or_else(|| bag.display().to_string(), |n| n.to_string_lossy().into_owned());
-    Ok(DriveRecord { bag: name, seconds: reader.metadata().map(|m| m.duration.nanoseconds as f64 * 1e-9), samples })
+    Ok(DriveRecord { bag: name, seconds: reader.metadata().map(|m| m.duration.nanoseconds as f64 * 1e-9), samples, repeat })
 }
 
 /// A learning-curve point, `SAMPLES=FILE`.

@@ -5,7 +5,7 @@
 
 use super::calibrate::calibrate;
 use crate::grid::{channel, Window, CHANNELS};
-use crate::learn::dataset::{DatasetConfig, DatasetError, Sample, SampleSet};
+use crate::learn::dataset::{DatasetConfig, DatasetError, RepeatRule, Sample, SampleSet};
 use crate::learn::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::learn::ranking::RankingConfig;
 use crate::model::{
@@ -116,6 +116,10 @@ pub struct TrainConfig {
     /// pretrained; weight 0: off).
     pub ranking: RankingConfig,
     pub dataset: DatasetConfig,
+    /// Training drives that come several times in every epoch (and in the calibration), as if
+    /// recorded that often: `PATTERN=N` on the bag's directory name (`slope_*=6`); the rare
+    /// scenes of a set weigh more in its loss. Validation drives come once.
+    pub repeat: Vec<RepeatRule>,
 }
 
 impl Default for TrainConfig {
@@ -141,6 +145,7 @@ impl Default for TrainConfig {
             prior: PriorConfig::default(),
             ranking: RankingConfig::default(),
             dataset: DatasetConfig::default(),
+            repeat: Vec::new(),
         }
     }
 }

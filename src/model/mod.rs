@@ -412,7 +412,7 @@ pub struct Provenance {
 }
 
 /// One recorded drive a model learned from or was validated on.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DriveRecord {
     /// The bag's directory name (the simulator's say scene, seed and driver: `city_s11_d03`).
     pub bag: String,
@@ -421,6 +421,17 @@ pub struct DriveRecord {
     pub seconds: Option<f64>,
     /// The samples it gave.
     pub samples: usize,
+    /// How many times it came in every epoch (the trainer's `repeat`).
+    #[serde(default = "once", skip_serializing_if = "is_once")]
+    pub repeat: usize,
+}
+
+fn once() -> usize {
+    1
+}
+
+fn is_once(times: &usize) -> bool {
+    *times == 1
 }
 
 impl Provenance {
@@ -430,11 +441,13 @@ impl Provenance {
         Provenance { command, built_by, trained_on, validated_on }
     }
 
-    /// The drives in a line: `13 drives, 2,203 samples, 39.0 min (city_s11_d00, ...)`.
+    /// The drives in a line: `13 drives, 2,203 samples, 39.0 min (city_s11_d00, ..., slope_s11_d00 x6)`,
+    /// each repeated drive with its repeat.
     pub fn summary(drives: &[DriveRecord]) -> String {
         let samples: usize = drives.iter().map(|d| d.samples).sum();
         let minutes = drives.iter().filter_map(|d| d.seconds).sum::<f64>() / 60.0;
-        let names: Vec<&str> = drives.iter().map(|d| d.bag.as_str()).collect();
+        let names: Vec<String> =
+            drives.iter().map(|d| if d.repeat == 1 { d.bag.clone() } else { format!("{} x{}", d.bag, d.repeat) }).collect();
         let plural = if drives.len() == 1 { "" } else { "s" };
         format!("{} drive{plural}, {samples} samples, {minutes:.1} min ({})", drives.len(), names.join(", "))
     }

@@ -2,8 +2,10 @@
 //! (docs/design.md section 2), split into train / validation / test by drive, never by frame.
 
 mod cache;
+mod repeat;
 
 pub use cache::{bag_bytes, CacheState, SampleCache};
+pub use repeat::{repeats, RepeatRule, Repeated};
 
 use crate::bag::{BagError, BagReader};
 use crate::grid::{AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
@@ -117,6 +119,8 @@ pub enum DatasetError {
     OutOfRange { bag: PathBuf, topic: String, index: u64, value: f32 },
     #[error("{path}: {why}")]
     Cache { path: PathBuf, why: String },
+    #[error("repeat {0:?} matches none of the training drives' bags")]
+    RepeatUnmatched(String),
 }
 
 /// One grid frame and the demonstration that starts there.
