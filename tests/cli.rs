@@ -124,6 +124,16 @@ fn calibrate_resets_the_levels_of_a_trained_model_and_keeps_its_weights() {
     assert_eq!(drives(&said), Some(bags.len()), "{said}");
     let (ok, said) = calibrate_with("0.5", &["--test-fraction", "0"]);
     assert!(!ok && said.contains("a test fraction of 0 needs validation drives of their own (--val-bags)"), "{said}");
+    // A model trained with --repeat is calibrated with its drives repeated as they trained.
+    let val_city = ["--val-bags", &format!("{root}/bags/city_s7_d00"), "--test-fraction", "0"];
+    let once = read_header(&model).unwrap();
+    let first = bags[0].file_name().unwrap().to_string_lossy().into_owned();
+    let (ok, said) = calibrate_with("0.5", &[&val_city[..], &["--repeat", &format!("{first}=20")]].concat());
+    assert!(ok, "{said}");
+    let repeated = read_header(&model).unwrap();
+    assert_ne!((repeated.threshold, repeated.free_level), (once.threshold, once.free_level), "one drive twenty times moves the levels");
+    let (ok, said) = calibrate_with("0.5", &[&val_city[..], &["--repeat", "slope_*=3"]].concat());
+    assert!(!ok && said.contains("repeat \"slope_*=3\" matches none of the training drives"), "{said}");
 }
 
 #[test]

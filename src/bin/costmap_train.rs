@@ -289,6 +289,10 @@ struct CalibrateArgs {
     /// The share of the training demonstrations the threshold lies above (`threshold_recall`).
     #[arg(long)]
     recall: Option<f32>,
+    /// The repeats it was trained with (`train --repeat`), if any: a repeated drive counts as
+    /// often in the calibration.
+    #[arg(long, value_name = "PATTERN=N", num_args = 1..)]
+    repeat: Option<Vec<RepeatRule>>,
     #[command(flatten)]
     params: TrainParams,
 }
@@ -296,6 +300,7 @@ struct CalibrateArgs {
 fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     let mut config = args.params.load()?;
     set_from_flag(&mut config.threshold_recall, args.recall);
+    set_from_flag(&mut config.repeat, args.repeat);
     config.validate()?;
     let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
     check_accumulation(
@@ -308,8 +313,10 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     let before = (model.header.threshold, model.header.free_level);
     let train_bags =
         config.dataset.split_bags(DatasetConfig::find_bags(&args.bags)?, &args.split.val_bags, args.split.test_fraction)?.train;
+    let repeats = repeats(&config.repeat, &train_bags)?;
     let train = config.dataset.load_drives(&train_bags)?;
-    irl_costmap::learn::calibrate::calibrate(&mut model, &train, &config)?;
+    let drive_samples: Vec<usize> = train.iter().map(|d| d.samples.len()).collect();
+    irl_costmap::learn::calibrate::calibrate(&mut model, &Repeated::new(&train, &drive_samples, &repeats), &config)?;
     model.save(&args.model)?;
     println!(
         "{}: lethal threshold {} -> {}, free level {} -> {}, range offsets {} (recall {}, {} training drives)",
