@@ -70,7 +70,7 @@ def main(pairs):
     for drive, replay in pairs:
         truth, odom = read(drive, store)
         if len(odom) == 0:
-            continue  # no vehicle height to split its frames by
+            sys.exit(f"{drive}: no /odom messages, so no vehicle height to split its frames by")
         published, _ = read(replay, store, layers=False)
         for t, frame in truth.items():
             maps = [g for topic, g in published.get(t, {}).items() if topic.endswith("costmap")]
