@@ -4,7 +4,7 @@
 
 use irl_costmap::bag::{BagWriter, Qos};
 use irl_costmap::grid::{channel, CHANNELS};
-use irl_costmap::learn::dataset::{DatasetConfig, DatasetError, SampleSet, Split, Subset};
+use irl_costmap::learn::dataset::{DatasetConfig, DatasetError, SampleSet, Selection, Split};
 use irl_costmap::learn::train::{train, EpochReport, Mode, Progress, RunFiles, TrainConfig};
 use irl_costmap::model::{CostModel, ModelError};
 use irl_costmap::msgs::rosgraph_msgs::Clock;
@@ -327,14 +327,15 @@ fn every_epoch_s_model_is_kept_calibrated_on_request() {
 #[test]
 fn a_random_subset_of_the_training_samples_is_drawn_by_the_seed_and_recorded() {
     let (_, split, dataset) = split();
-    let demos = |set: &Subset| (0..set.len()).map(|i| set.get(i).unwrap().demo.clone()).collect::<Vec<_>>();
-    let (a, again, other) = (Subset::random(&split.train, 6, 1), Subset::random(&split.train, 6, 1), Subset::random(&split.train, 6, 2));
+    let demos = |set: &Selection| (0..set.len()).map(|i| set.get(i).unwrap().demo.clone()).collect::<Vec<_>>();
+    let (a, again, other) =
+        (Selection::random(&split.train, 6, 1), Selection::random(&split.train, 6, 1), Selection::random(&split.train, 6, 2));
     assert_eq!(a.len(), 6);
     assert_eq!(demos(&a), demos(&again), "the seed decides");
     assert_ne!(demos(&a), demos(&other));
     let all: Vec<Vec<usize>> = Split::samples(&split.train).map(|s| s.demo.clone()).collect();
     assert!(demos(&a).iter().all(|d| all.contains(d)), "samples of the set");
-    assert_eq!(Subset::random(&split.train, 10_000, 1).len(), all.len(), "at most the whole set");
+    assert_eq!(Selection::random(&split.train, 10_000, 1).len(), all.len(), "at most the whole set");
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("six.safetensors");
     let config = TrainConfig { mode: Mode::Scratch, epochs: 1, dataset: dataset.clone(), ..Default::default() };

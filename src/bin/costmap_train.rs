@@ -7,7 +7,7 @@ use irl_costmap::bag::BagReader;
 use irl_costmap::eval::curve::{write_curve, CurvePoint};
 use irl_costmap::eval::metrics::EvalConfig;
 use irl_costmap::grid::AccumulationConfig;
-use irl_costmap::learn::dataset::{repeats, DatasetConfig, RepeatRule, Repeated, SampleCache, SampleSet, Split, Subset};
+use irl_costmap::learn::dataset::{repeats, DatasetConfig, RepeatRule, SampleCache, SampleSet, Selection, Split};
 use irl_costmap::learn::train::{Mode, PretrainCells, RunFiles, TrainConfig};
 use irl_costmap::model::{CostModel, DriveRecord, Provenance};
 use irl_costmap::params::set_from_flag;
@@ -316,7 +316,7 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     let repeats = repeats(&config.repeat, &train_bags)?;
     let train = config.dataset.load_drives(&train_bags)?;
     let drive_samples: Vec<usize> = train.iter().map(|d| d.samples.len()).collect();
-    irl_costmap::learn::calibrate::calibrate(&mut model, &Repeated::new(&train, &drive_samples, &repeats), &config)?;
+    irl_costmap::learn::calibrate::calibrate(&mut model, &Selection::repeated(&train, &drive_samples, &repeats), &config)?;
     model.save(&args.model)?;
     println!(
         "{}: lethal threshold {} -> {}, free level {} -> {}, range offsets {} (recall {}, {} training drives)",
@@ -460,7 +460,7 @@ fn train_on(
     device: &burn::tensor::Device,
     bars: &mut irl_costmap::progress::EpochBars,
 ) -> anyhow::Result<irl_costmap::learn::train::TrainOutcome> {
-    let repeated = Repeated::new(train, drive_samples, repeats);
+    let repeated = Selection::repeated(train, drive_samples, repeats);
     if repeated.len() != train.len() {
         let more = repeats.iter().filter(|&&r| r > 1).count();
         eprintln!(
@@ -470,7 +470,7 @@ fn train_on(
         );
     }
     let train: &dyn SampleSet = &repeated;
-    let subset = max_samples.map(|n| Subset::random(train, n, config.seed));
+    let subset = max_samples.map(|n| Selection::random(train, n, config.seed));
     if let Some(subset) = &subset {
         eprintln!("training on {} of the {} training samples (--max-samples, seed {})", subset.len(), train.len(), config.seed);
     }

@@ -5,7 +5,7 @@ mod cache;
 mod repeat;
 
 pub use cache::{bag_bytes, CacheState, SampleCache};
-pub use repeat::{repeats, RepeatRule, Repeated};
+pub use repeat::{repeats, RepeatRule};
 
 use crate::bag::{BagError, BagReader};
 use crate::grid::{AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
@@ -199,24 +199,26 @@ pub trait SampleSet: Sync {
     }
 }
 
-/// At most `n` samples of a set, drawn at random without replacement (seeded), in the set's
-/// order: the smaller training sets of a learning curve, from one set's caches.
-pub struct Subset<'a> {
+/// Samples of a set picked by index: a random subset ([`Selection::random`]) or the set with
+/// some drives repeated ([`Selection::repeated`]).
+pub struct Selection<'a> {
     set: &'a dyn SampleSet,
     indices: Vec<usize>,
 }
 
-impl<'a> Subset<'a> {
-    pub fn random(set: &'a dyn SampleSet, n: usize, seed: u64) -> Subset<'a> {
+impl<'a> Selection<'a> {
+    /// At most `n` samples of `set`, drawn at random without replacement (seeded), in the
+    /// set's order: the smaller training sets of a learning curve, from one set's caches.
+    pub fn random(set: &'a dyn SampleSet, n: usize, seed: u64) -> Selection<'a> {
         let mut indices: Vec<usize> = (0..set.len()).collect();
         indices.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
         indices.truncate(n);
         indices.sort_unstable();
-        Subset { set, indices }
+        Selection { set, indices }
     }
 }
 
-impl SampleSet for Subset<'_> {
+impl SampleSet for Selection<'_> {
     fn len(&self) -> usize {
         self.indices.len()
     }

@@ -3,9 +3,8 @@
 //! in the loss (docs/design.md section 3, "Training set weights"). Validation is never
 //! repeated: early stopping and the choice of model see the drives as they are.
 
-use super::{DatasetError, Sample, SampleSet};
+use super::{DatasetError, SampleSet, Selection};
 use serde::{Deserialize, Serialize};
-use std::borrow::Cow;
 use std::path::PathBuf;
 
 /// `PATTERN=N`: the training drives whose bag's directory name matches the glob PATTERN
@@ -56,15 +55,10 @@ pub fn repeats(rules: &[RepeatRule], bags: &[PathBuf]) -> Result<Vec<usize>, Dat
     Ok(bags.iter().map(|bag| rules.iter().rev().find(|rule| rule.pattern.matches(&name(bag))).map_or(1, |rule| rule.times)).collect())
 }
 
-/// A set of drives in which drive k's samples come `repeats[k]` times, each time as itself.
-pub struct Repeated<'a> {
-    set: &'a dyn SampleSet,
-    indices: Vec<usize>,
-}
-
-impl<'a> Repeated<'a> {
-    /// `set` is the concatenation of drives of `drive_samples[k]` samples each, in order.
-    pub fn new(set: &'a dyn SampleSet, drive_samples: &[usize], repeats: &[usize]) -> Repeated<'a> {
+impl<'a> Selection<'a> {
+    /// `set`, the concatenation of drives of `drive_samples[k]` samples each, with drive k's
+    /// samples `repeats[k]` times, each time as itself.
+    pub fn repeated(set: &'a dyn SampleSet, drive_samples: &[usize], repeats: &[usize]) -> Selection<'a> {
         debug_assert_eq!(drive_samples.len(), repeats.len());
         debug_assert_eq!(drive_samples.iter().sum::<usize>(), set.len());
         let mut indices = Vec::with_capacity(drive_samples.iter().zip(repeats).map(|(n, r)| n * r).sum());
@@ -75,23 +69,15 @@ impl<'a> Repeated<'a> {
             }
             start += n;
         }
-        Repeated { set, indices }
-    }
-}
-
-impl SampleSet for Repeated<'_> {
-    fn len(&self) -> usize {
-        self.indices.len()
-    }
-
-    fn get(&self, i: usize) -> Result<Cow<'_, Sample>, DatasetError> {
-        self.set.get(self.indices[i])
+        Selection { set, indices }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::learn::dataset::Sample;
+    use std::borrow::Cow;
 
     fn rules(texts: &[&str]) -> Vec<RepeatRule> {
         texts.iter().map(|t| t.parse().unwrap()).collect()
@@ -147,7 +133,7 @@ mod tests {
     #[test]
     fn each_drive_comes_as_often_as_its_repeat_and_as_itself() {
         let set = Numbered(5);
-        let repeated = Repeated::new(&set, &[2, 3], &[3, 1]);
+        let repeated = Selection::repeated(&set, &[2, 3], &[3, 1]);
         let which: Vec<usize> = (0..repeated.len()).map(|i| repeated.get(i).unwrap().demo[0]).collect();
         assert_eq!(which, [0, 1, 0, 1, 0, 1, 2, 3, 4]);
     }
