@@ -8,13 +8,17 @@ use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// `PATTERN=N`: the training drives whose bag's directory name matches the glob PATTERN
-/// (`slope_*`) come N times in every epoch.
+/// (`slope_*`) come N times in every epoch, N from 1 to [`MAX_REPEAT`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "String", into = "String")]
 pub struct RepeatRule {
     pattern: glob::Pattern,
     times: usize,
 }
+
+/// The most times a drive may repeat: an epoch's index list grows with it, and a weight past
+/// this is a typo, not a weighting.
+pub const MAX_REPEAT: usize = 1000;
 
 impl std::str::FromStr for RepeatRule {
     type Err = String;
@@ -23,8 +27,8 @@ impl std::str::FromStr for RepeatRule {
         let (pattern, times) = text.rsplit_once('=').ok_or_else(|| format!("repeat {text:?}: expected PATTERN=N (slope_*=3)"))?;
         let pattern = glob::Pattern::new(pattern).map_err(|e| format!("repeat {text:?}: the pattern: {e}"))?;
         match times.parse::<usize>() {
-            Ok(times) if times >= 1 => Ok(RepeatRule { pattern, times }),
-            _ => Err(format!("repeat {text:?}: N must be a whole number of times, 1 or more")),
+            Ok(times) if (1..=MAX_REPEAT).contains(&times) => Ok(RepeatRule { pattern, times }),
+            _ => Err(format!("repeat {text:?}: N must be a whole number of times from 1 to {MAX_REPEAT}")),
         }
     }
 }
@@ -100,9 +104,13 @@ mod tests {
     fn a_rule_that_matches_no_drive_or_does_not_parse_is_refused() {
         let err = repeats(&rules(&["slpoe_*=6"]), &bags(&["slope_s101_d00"])).unwrap_err();
         assert_eq!(err.to_string(), "repeat \"slpoe_*=6\" matches none of the training drives' bags");
-        for (text, why) in
-            [("slope_*", "expected PATTERN=N"), ("slope_*=0", "1 or more"), ("slope_*=1.5", "1 or more"), ("slope_[=3", "the pattern")]
-        {
+        for (text, why) in [
+            ("slope_*", "expected PATTERN=N"),
+            ("slope_*=0", "from 1 to 1000"),
+            ("slope_*=1.5", "from 1 to 1000"),
+            ("slope_*=1001", "from 1 to 1000"),
+            ("slope_[=3", "the pattern"),
+        ] {
             let err = text.parse::<RepeatRule>().unwrap_err();
             assert!(err.contains(why), "{text}: {err}");
         }
