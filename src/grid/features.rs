@@ -67,10 +67,9 @@ pub fn grid_returns(spec: GridSpec, vehicle_height: f32, header: Header, returns
     let mut kept = Vec::with_capacity(returns.size_hint().0);
     for r in returns {
         if let Some(k) = stats.add(&r) {
-            kept.push(Kept { cell: k as u32, x: r.x, y: r.y, z: r.z, range: r.range });
+            kept.push(Kept { cell: k as u32, z: r.z, range: r.range });
         }
     }
-    stats.tiers(&kept);
     let mut tall = Intervals::new(&stats, &kept);
     let mut grid = FeatureGrid::empty(header, spec);
     stats.finish(&mut tall, vehicle_height, &mut grid);
@@ -81,8 +80,6 @@ pub fn grid_returns(spec: GridSpec, vehicle_height: f32, header: Header, returns
 #[derive(Debug, Clone, Copy)]
 struct Kept {
     cell: u32,
-    x: f32,
-    y: f32,
     z: f32,
     range: f32,
 }
@@ -92,13 +89,7 @@ struct Kept {
 struct CellStats {
     spec: GridSpec,
     cells: Vec<Cell>,
-    /// Per cell whose returns span more than [`TIER_MIN_SPAN`]: the sums of x and y and the
-    /// count of its returns below and above its mid-height.
-    tiers: Vec<[f32; 6]>,
 }
-
-/// A cell whose returns span at most this (m) is one tier: its `tier_offset` is 0.
-pub const TIER_MIN_SPAN: f32 = 0.05;
 
 #[derive(Debug, Clone, Copy)]
 struct Cell {
@@ -114,32 +105,7 @@ struct Cell {
 impl CellStats {
     fn new(spec: GridSpec) -> CellStats {
         let empty = Cell { max_z: f32::NEG_INFINITY, min_z: f32::INFINITY, sum_z: 0.0, sum_intensity: 0.0, count: 0, age: f32::INFINITY };
-        CellStats { spec, cells: vec![empty; spec.cells()], tiers: vec![[0.0; 6]; spec.cells()] }
-    }
-
-    /// Splits each cell's returns at its mid-height: a step's lower and upper treads lie side
-    /// by side, half a cell apart on average wherever the riser is, while the ground seen
-    /// through a grating lies under the deck, its returns among the deck's.
-    fn tiers(&mut self, kept: &[Kept]) {
-        for r in kept {
-            let c = self.cells[r.cell as usize];
-            if c.max_z - c.min_z > TIER_MIN_SPAN {
-                let at = if r.z > 0.5 * (c.max_z + c.min_z) { 3 } else { 0 };
-                let t = &mut self.tiers[r.cell as usize];
-                t[at] += r.x;
-                t[at + 1] += r.y;
-                t[at + 2] += 1.0;
-            }
-        }
-    }
-
-    /// The horizontal distance between the centroids of cell `k`'s lower and upper returns.
-    fn tier_offset(&self, k: usize) -> f32 {
-        let t = self.tiers[k];
-        if t[2] == 0.0 || t[5] == 0.0 {
-            return 0.0;
-        }
-        (t[0] / t[2] - t[3] / t[5]).hypot(t[1] / t[2] - t[4] / t[5])
+        CellStats { spec, cells: vec![empty; spec.cells()] }
     }
 
     /// The cell of `r`, if it is in the grid and its values are finite.
@@ -201,7 +167,6 @@ impl CellStats {
                 v[channel::THICKNESS] = thickness;
                 v[channel::HEADROOM] = headroom;
                 v[channel::GAP_BELOW] = gap_below;
-                v[channel::TIER_OFFSET] = self.tier_offset(k);
                 v
             };
             for (plane, value) in planes.iter_mut().zip(values) {

@@ -31,21 +31,8 @@ use serde::{Deserialize, Serialize};
 /// was. The last four describe the cell's returns as vertical intervals (see
 /// [`surface`]): the surface a vehicle could stand on, its thickness, the headroom above
 /// it and the gap below it. A model reads the channels its file names, in its own order.
-pub const CHANNELS: [&str; 13] = [
-    "max_z",
-    "min_z",
-    "mean_z",
-    "range_z",
-    "count",
-    "intensity",
-    "observed",
-    "recency",
-    "surface_z",
-    "thickness",
-    "headroom",
-    "gap_below",
-    "tier_offset",
-];
+pub const CHANNELS: [&str; 12] =
+    ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency", "surface_z", "thickness", "headroom", "gap_below"];
 
 /// The channels before the surface ones: what models trained before them read.
 pub const HEIGHT_CHANNELS: [&str; 8] = ["max_z", "min_z", "mean_z", "range_z", "count", "intensity", "observed", "recency"];
@@ -64,9 +51,8 @@ pub mod channel {
     pub const THICKNESS: usize = 9;
     pub const HEADROOM: usize = 10;
     pub const GAP_BELOW: usize = 11;
-    pub const TIER_OFFSET: usize = 12;
     /// Every channel, for a GridMap that must carry them all.
-    pub const ALL: [usize; 13] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12];
+    pub const ALL: [usize; 12] = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11];
 
     /// The index of the channel named `name`, if it is one.
     pub fn index(name: &str) -> Option<usize> {
