@@ -517,9 +517,12 @@ impl DemoMdp {
     /// outside the window.
     pub fn loss(&self) -> Result<DemoLoss, MdpError> {
         let local = self.mdp.demo_loss(&self.demo)?;
-        let mut grad = vec![0.0; self.window.grid_rows * self.window.grid_cols];
-        self.window.paste(&local.grad, &mut grad);
-        Ok(DemoLoss { grad, ..local })
+        let paste = |local: &[f32]| {
+            let mut grid = vec![0.0; self.window.grid_rows * self.window.grid_cols];
+            self.window.paste(local, &mut grid);
+            grid
+        };
+        Ok(DemoLoss { grad: paste(&local.grad), visits: paste(&local.visits), ..local })
     }
 }
 
@@ -530,6 +533,9 @@ pub struct DemoLoss {
     pub nll: f32,
     /// dNLL/dc(s) = alpha * (mu_D - E[mu]).
     pub grad: Vec<f32>,
+    /// mu_D + E[mu]: how much the demonstration and the policy visit each cell; a cell with
+    /// none is one that this demonstration does not decide.
+    pub visits: Vec<f32>,
     pub sweeps: usize,
     pub converged: bool,
 }
@@ -557,6 +563,7 @@ impl GridMdp {
         let visits = policy.visitation(path[0], steps, self.config.svf_tolerance);
         let mu_d = demo_visitation(path, self.rows, self.cols);
         let grad = mu_d.iter().zip(&visits.expected).map(|(d, e)| self.config.alpha * (d - e)).collect();
-        Ok(DemoLoss { nll, grad, sweeps: values.sweeps, converged: values.converged })
+        let visits = mu_d.iter().zip(&visits.expected).map(|(d, e)| d + e).collect();
+        Ok(DemoLoss { nll, grad, visits, sweeps: values.sweeps, converged: values.converged })
     }
 }

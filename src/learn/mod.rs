@@ -5,6 +5,7 @@
 //! Data flows one way here too: bags -> [`dataset`] (features + [`demo`]) -> [`train`] (the
 //! network through [`mdp`] and [`ranking`]) -> [`calibrate`] -> the model file.
 
+pub mod anchor;
 pub mod calibrate;
 pub mod dataset;
 pub mod demo;

@@ -67,6 +67,31 @@ impl NetGradients {
         }
     }
 
+    /// Adds `weight` times the gradient of the L2-SP term |theta - theta_0|^2 (`net`'s weights
+    /// theta, `start`'s theta_0: 2 (theta - theta_0) each, biases too) and returns `weight`
+    /// times the term.
+    pub fn add_l2sp(&mut self, net: &CpuNet, start: &CpuNet, weight: f32) -> f32 {
+        let layers = [
+            (&mut self.full_5x5, &net.full_5x5, &start.full_5x5),
+            (&mut self.full_3x3, &net.full_3x3, &start.full_3x3),
+            (&mut self.coarse_3x3_a, &net.coarse_3x3_a, &start.coarse_3x3_a),
+            (&mut self.coarse_3x3_b, &net.coarse_3x3_b, &start.coarse_3x3_b),
+            (&mut self.mix_1x1, &net.mix_1x1, &start.mix_1x1),
+            (&mut self.out_1x1, &net.out_1x1, &start.out_1x1),
+        ];
+        let mut term = 0.0f64;
+        for (grad, conv, conv0) in layers {
+            let pairs = grad.weight.iter_mut().zip(conv.dense_weights().iter().zip(conv0.dense_weights()));
+            let bias = grad.bias.iter_mut().zip(conv.dense_bias().zip(conv0.dense_bias()));
+            for (g, (w, w0)) in pairs.map(|(g, (w, w0))| (g, (*w, *w0))).chain(bias) {
+                let d = w - w0;
+                *g += 2.0 * weight * d;
+                term += f64::from(d * d);
+            }
+        }
+        weight * term as f32
+    }
+
     /// Adds `other`'s gradients to these, weight by weight.
     pub fn add(&mut self, other: &NetGradients) {
         let pairs = [

@@ -153,6 +153,16 @@ impl Conv {
         Conv::from_dense(cout, cin, k, w, &b)
     }
 
+    /// The weights as burn holds them, `[cout][cin][ky][kx]`.
+    pub(super) fn dense_weights(&self) -> &[f32] {
+        &self.dense
+    }
+
+    /// The biases, one per output channel.
+    pub(super) fn dense_bias(&self) -> impl Iterator<Item = f32> + '_ {
+        self.bias.iter().flatten().copied().take(self.cout)
+    }
+
     /// The convolution that carries gradients back from this one's output to its input: for
     /// a 'same' convolution with an odd kernel, the one with input and output channels swapped
     /// and the kernel turned by 180 degrees, without bias.
