@@ -45,15 +45,18 @@ pub(crate) fn ln_small(y: f32) -> f32 {
     e as f32 * std::f32::consts::LN_2 + series
 }
 
-/// The logistic function 1 / (1 + e^-x), from e^-|x| so it never overflows.
+/// The logistic function 1 / (1 + e^-x), from e^-|x| so it never overflows; NaN stays NaN
+/// (a poisoned weight must reach the published map as what it is, never as a cost near 0).
 #[inline(always)]
 pub(crate) fn sigmoid(x: f32, fma: bool) -> f32 {
     let e = exp_neg(-x.abs(), fma);
     let s = 1.0 / (1.0 + e);
     if x >= 0.0 {
         s
-    } else {
+    } else if x < 0.0 {
         e * s
+    } else {
+        x
     }
 }
 
@@ -87,5 +90,6 @@ mod tests {
         // Far out it saturates, without overflow: exp's argument is clamped at -87.
         assert!((0.0..1e-37).contains(&sigmoid(-200.0, false)), "{}", sigmoid(-200.0, false));
         assert_eq!(sigmoid(200.0, false), 1.0);
+        assert!(sigmoid(f32::NAN, false).is_nan() && sigmoid(f32::NAN, true).is_nan(), "NaN in, NaN out");
     }
 }

@@ -29,6 +29,7 @@
 pub mod bag;
 pub mod eval;
 mod fastmath;
+pub mod files;
 pub mod grid;
 pub mod learn;
 pub mod model;

@@ -22,6 +22,16 @@ pub struct Rigid {
 /// tf2 refuses a quaternion whose norm is farther than this from 1 (and normalises the rest).
 const QUATERNION_TOLERANCE: f64 = 1e-2;
 
+/// The norm of a finite rotation quaternion that tf2 would take (within
+/// [`QUATERNION_TOLERANCE`] of 1); else why not.
+pub fn unit_norm(q: &Quaternion) -> Result<f64, String> {
+    let norm = (q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w).sqrt();
+    if !(norm.is_finite() && (norm - 1.0).abs() <= QUATERNION_TOLERANCE) {
+        return Err(format!("a rotation quaternion of norm {norm:.4}, not 1"));
+    }
+    Ok(norm)
+}
+
 impl Rigid {
     pub const IDENTITY: Rigid = Rigid { rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], translation: [0.0; 3] };
 
@@ -49,10 +59,7 @@ impl Rigid {
         if ![x, y, z, qx, qy, qz, qw].iter().all(|v| v.is_finite()) {
             return Err(format!("a value that is not finite ({t:?})"));
         }
-        let norm = (qx * qx + qy * qy + qz * qz + qw * qw).sqrt();
-        if (norm - 1.0).abs() > QUATERNION_TOLERANCE {
-            return Err(format!("a rotation quaternion of norm {norm:.4}, not 1"));
-        }
+        let norm = unit_norm(&t.rotation)?;
         let (qx, qy, qz, qw) = (qx / norm, qy / norm, qz / norm, qw / norm);
         Ok(Rigid {
             rotation: [
@@ -379,6 +386,12 @@ impl SensorFrames {
     /// Stores a `/tf_static` or `/tf` message.
     pub fn transforms(&mut self, msg: &TFMessage, is_static: bool) -> Result<(), TfError> {
         self.tree.add(msg, is_static)
+    }
+
+    /// Forgets every `/tf` edge and keeps the static ones, as tf2's buffer does when the clock
+    /// jumps back.
+    pub fn clear_dynamic(&mut self) {
+        self.tree.edges.retain(|_, (_, edge)| matches!(edge, Edge::Static(_)));
     }
 
     /// Where a cloud of frame `frame_id` stamped `stamp` sits in the vehicle frame.

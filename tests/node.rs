@@ -412,6 +412,59 @@ fn the_node_exits_with_an_error_when_its_inference_thread_ends() {
     assert!(stderr.contains("no cost maps can be published any more"), "{stderr}");
 }
 
+/// The node against the Cyclone DDS peer's `bench` (frames at `rate` for `seconds`), with
+/// the fail points `failpoints`: the peer's result and the node's log.
+fn bench_with_failpoints(name: &str, failpoints: &str, rate: u32, seconds: u32) -> (serde_json::Value, String) {
+    let dir = tempfile::tempdir().unwrap();
+    let ns = NetNs::new(name);
+    let log = dir.path().join("node.log");
+    let params = ["--ros-args", "-p", "model:=manual", "-p", "diagnostics_period:=0.5"];
+    let node = Running::spawn(ns.command(NODE).args(params).env("FAILPOINTS", failpoints), &log);
+    let out = dir.path().join("peer.json");
+    let peer = ns
+        .command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/cyclone_peer.py"))
+        .args(["bench", "--rate", &rate.to_string(), "--seconds", &seconds.to_string(), "--bag"])
+        .arg(sample_bag())
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .expect("python3 with cyclonedds");
+    drop(node);
+    let stderr = std::fs::read_to_string(&log).unwrap();
+    assert!(peer.status.success(), "{}\n{stderr}", String::from_utf8_lossy(&peer.stderr));
+    (serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap(), stderr)
+}
+
+/// A stalled inference (a fail point holds every frame 4 s) leaves the last map latched and
+/// looking current: `/diagnostics` turns to ERROR within two periods and the log says why.
+/// Before the watchdog it stayed at WARN ("frames dropped").
+#[test]
+fn a_stalled_inference_turns_the_diagnostics_to_error() {
+    let (result, stderr) = bench_with_failpoints("stalled", "inference=sleep(4000)", 10, 3);
+    let status = result["node_status"].as_array().unwrap();
+    let stalled = status.iter().any(|s| s[0] == 2 && s[1].as_str().unwrap().starts_with("inference stalled"));
+    assert!(stalled, "{status:?}");
+    assert!(stderr.contains("inference stalled: one frame held"), "{stderr}");
+}
+
+/// Input faster than the node makes features (a fail point holds each frame 100 ms on the
+/// features thread against 50 frames a second) is counted, not lost: the DDS thread takes
+/// every frame and hands it on, and what finds the queue full is dropped and reported. When
+/// the features were made on the DDS thread (the fail point there), its reader of depth 1 was
+/// overwritten while it worked: about four frames in five vanished uncounted.
+#[test]
+fn input_the_node_cannot_keep_up_with_is_counted_not_lost() {
+    let (result, stderr) = bench_with_failpoints("flood", "features=sleep(100)", 50, 5);
+    let sent = result["sent"].as_u64().unwrap();
+    let last = result["node_status"].as_array().unwrap().last().expect("diagnostics").clone();
+    let total = |key: &str| last[2][key].as_str().unwrap().parse::<u64>().unwrap();
+    let received = total("frames_received_total");
+    assert!(received * 10 >= sent * 9, "{received} of {sent} frames taken from DDS: {last}");
+    assert!(total("queue_full_dropped_total") > 0, "the queue filled and said so: {last}");
+    assert!(stderr.contains("the features thread is behind"), "{stderr}");
+}
+
 /// A ROS 2 user's rclpy on Fast DDS (rmw_fastrtps_cpp, ROS 2's default RMW) against the
 /// point-cloud node: the node in rclpy's graph with its topics and types; every parameter
 /// listed, read, described and typed through rclpy's parameter client; output parameters set

@@ -83,6 +83,9 @@ fn run() -> anyhow::Result<()> {
             for why in &summary.dropped {
                 eprintln!("costmap_node: dropped {why}");
             }
+            if summary.time_jumps > 0 {
+                eprintln!("costmap_node: time went back {} times; the histories were cleared each time", summary.time_jumps);
+            }
             println!(
                 "{}: {} frames of {} -> {} cost maps on {} ({} dropped)",
                 out.display(),

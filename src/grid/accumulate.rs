@@ -73,9 +73,18 @@ pub struct GroundPose {
 
 impl GroundPose {
     /// Where an odometry message puts the vehicle: its planar pose, and its z as the ground.
-    pub fn of_odometry(odom: &crate::msgs::nav_msgs::Odometry) -> GroundPose {
+    /// A position that is not finite, or an orientation that is no rotation (as tf2 judges a
+    /// transform's), is refused: a NaN pose would move every return off the grid and leave a
+    /// map with no obstacle in it.
+    pub fn of_odometry(odom: &crate::msgs::nav_msgs::Odometry) -> Result<GroundPose, AccumulationError> {
         let pose = &odom.pose.pose;
-        GroundPose { pose: Pose2::from_pose(pose), ground_z: pose.position.z as f32 }
+        let p = &pose.position;
+        let bad = |why: String| AccumulationError::Pose { stamp: odom.header.stamp.as_nanos(), why };
+        if ![p.x, p.y, p.z].iter().all(|v| v.is_finite()) {
+            return Err(bad(format!("position ({}, {}, {}) is not finite", p.x, p.y, p.z)));
+        }
+        crate::tf::unit_norm(&pose.orientation).map_err(bad)?;
+        Ok(GroundPose { pose: Pose2::from_pose(pose), ground_z: p.z as f32 })
     }
 }
 
@@ -196,7 +205,51 @@ pub enum AccumulationError {
     Frame(#[from] TfError),
     #[error("no odometry within {tolerance} s of the cloud stamped {stamp} ns ({odometry})")]
     NoOdometry { stamp: u64, tolerance: f32, odometry: String },
+    #[error("odometry stamped {stamp} ns: {why}")]
+    Pose { stamp: u64, why: String },
+    /// A stamp later than the clock allows: taken, it would become the newest and hold every
+    /// message of the right time back as out of order.
+    #[error("a stamp {ahead:.3} s ahead of the clock ({stamp} ns; at most {limit} s)")]
+    Future { stamp: u64, ahead: f64, limit: f32 },
 }
+
+/// A stamp more than this older than the newest one taken is time going back (a bag played
+/// again, `--loop`, sim time reset), not a late message: the histories are cleared, as
+/// tf2_ros clears its buffer when the clock jumps back.
+pub const TIME_JUMP_BACK_NS: u64 = 1_000_000_000;
+
+/// Where the input's time stands: the newest stamp taken and the clock that stamps are checked
+/// against.
+#[derive(Debug, Clone, Copy, Default)]
+struct TimeLine {
+    newest: Option<u64>,
+    /// The node's clock (ns; none: no check, as when replaying a bag).
+    now: Option<u64>,
+    /// The most a stamp may be ahead of `now` (s).
+    max_ahead: f32,
+}
+
+impl TimeLine {
+    /// Takes `stamp`: refused when it is too far ahead of the clock; true when it is time going
+    /// back, and the caller must clear what it holds.
+    fn take(&mut self, stamp: u64) -> Result<bool, AccumulationError> {
+        if let Some(now) = self.now {
+            let ahead = stamp.saturating_sub(now) as f64 * 1e-9;
+            if ahead > f64::from(self.max_ahead) {
+                return Err(AccumulationError::Future { stamp, ahead, limit: self.max_ahead });
+            }
+        }
+        let back = self.newest.is_some_and(|newest| stamp.saturating_add(TIME_JUMP_BACK_NS) < newest);
+        if back || self.newest.is_none_or(|newest| stamp > newest) {
+            self.newest = Some(stamp);
+        }
+        Ok(back)
+    }
+}
+
+/// How far ahead of the clock a stamp may be by default (s): clocks of one robot agree far
+/// better; a bag's stamps replayed without sim time are decades behind, never ahead.
+pub const DEFAULT_MAX_AHEAD: f32 = 1.0;
 
 /// Odometry messages a [`CloudAccumulator`] keeps to find a cloud's pose: 4 s at 50 Hz.
 const ODOMETRY_KEPT: usize = 200;
@@ -215,6 +268,9 @@ pub struct CloudAccumulator {
     /// The most a cloud's stamp may be from the odometry that places it (s).
     tolerance: f32,
     newest: Option<Header>,
+    time: TimeLine,
+    /// How often time went back and the histories were cleared.
+    time_jumps: u64,
 }
 
 impl CloudAccumulator {
@@ -227,28 +283,68 @@ impl CloudAccumulator {
             ground_z,
             tolerance,
             newest: None,
+            time: TimeLine { max_ahead: DEFAULT_MAX_AHEAD, ..TimeLine::default() },
+            time_jumps: 0,
         }
     }
 
-    /// Stores the transforms of a `/tf_static` (`is_static`) or `/tf` message.
-    pub fn transforms(&mut self, msg: &TFMessage, is_static: bool) -> Result<(), TfError> {
-        self.frames.transforms(msg, is_static)
+    /// Stamps more than `max_ahead` seconds ahead of `now` (ns) are refused from now on.
+    pub fn set_clock(&mut self, now: u64, max_ahead: f32) {
+        self.time.now = Some(now);
+        self.time.max_ahead = max_ahead;
+    }
+
+    /// How often time went back and odometry, transforms and revolutions were cleared.
+    pub fn time_jumps(&self) -> u64 {
+        self.time_jumps
+    }
+
+    /// Takes a message's stamp; when it is time going back, clears odometry, the dynamic
+    /// transforms and the revolutions (what the static transforms say still holds).
+    fn take_stamp(&mut self, stamp: u64) -> Result<(), AccumulationError> {
+        let newest = self.time.newest;
+        if self.time.take(stamp)? {
+            log::warn!(
+                "time went back from {:.3} s to {:.3} s: cleared the odometry, the transforms of /tf and the revolutions held",
+                newest.unwrap_or(0) as f64 * 1e-9,
+                stamp as f64 * 1e-9
+            );
+            self.odometry.clear();
+            self.frames.clear_dynamic();
+            self.history = ScanHistory::new(self.history.config);
+            self.newest = None;
+            self.time_jumps += 1;
+        }
+        Ok(())
+    }
+
+    /// Stores the transforms of a `/tf_static` (`is_static`) or `/tf` message; a `/tf` message's
+    /// stamps move the time line (a static transform holds at any time).
+    pub fn transforms(&mut self, msg: &TFMessage, is_static: bool) -> Result<(), AccumulationError> {
+        if !is_static {
+            for t in &msg.transforms {
+                self.take_stamp(t.header.stamp.as_nanos())?;
+            }
+        }
+        Ok(self.frames.transforms(msg, is_static)?)
     }
 
     pub fn config(&self) -> AccumulationConfig {
         self.history.config()
     }
 
-    /// Records where the vehicle was at `stamp` (odometry arrives in time order; an older
-    /// message than the newest is ignored).
-    pub fn odometry(&mut self, stamp: u64, at: GroundPose) {
+    /// Records where the vehicle was at `stamp` (odometry arrives in time order; a message
+    /// slightly older than the newest is ignored, one from well before it is time going back).
+    pub fn odometry(&mut self, stamp: u64, at: GroundPose) -> Result<(), AccumulationError> {
+        self.take_stamp(stamp)?;
         if self.odometry.back().is_some_and(|&(t, _)| t >= stamp) {
-            return;
+            return Ok(());
         }
         if self.odometry.len() == ODOMETRY_KEPT {
             self.odometry.pop_front();
         }
         self.odometry.push_back((stamp, at));
+        Ok(())
     }
 
     /// The pose at `stamp`: interpolated between the odometry around it, or the nearest
@@ -278,6 +374,7 @@ impl CloudAccumulator {
     /// Adds a cloud at the pose its stamp has, moved from its frame into the vehicle frame.
     pub fn push(&mut self, cloud: &crate::msgs::sensor_msgs::PointCloud2) -> Result<(), AccumulationError> {
         let stamp = cloud.header.stamp.as_nanos();
+        self.take_stamp(stamp)?;
         let mount = self.frames.sensor_in_base(&cloud.header.frame_id, stamp, (self.tolerance as f64 * 1e9) as u64)?;
         let at = self.pose_at(stamp)?;
         self.history.push_cloud(cloud, at, mount.single(), self.ground_z)?;
@@ -336,6 +433,19 @@ mod tests {
         assert_eq!(err, OutOfOrder { stamp: 1_000_000_000, newest: 1_300_000_000 });
     }
 
+    /// An accumulator fed odometry every 0.2 s from `from` s for one second, driving +x.
+    fn driven(acc: &mut CloudAccumulator, from: f64) {
+        for i in 0..=5u64 {
+            let pose = Pose2 { x: 0.4 * i as f32, y: 0.0, yaw: 0.0 };
+            let stamp = (from * 1e9) as u64 + i * 200_000_000;
+            acc.odometry(stamp, GroundPose { pose, ground_z: 0.0 }).unwrap();
+        }
+    }
+
+    fn accumulator() -> CloudAccumulator {
+        CloudAccumulator::new(AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() }, SPEC, FramesConfig::default(), 1.8, 0.1)
+    }
+
     fn cloud(stamp_ns: u64, points: &[[f32; 4]]) -> crate::msgs::sensor_msgs::PointCloud2 {
         let header = Header { stamp: crate::msgs::builtin_interfaces::Time::from_nanos(stamp_ns), frame_id: "base_link".into() };
         crate::grid::point_cloud(header, points)
@@ -343,20 +453,11 @@ mod tests {
 
     #[test]
     fn clouds_are_placed_by_the_odometry_at_their_stamp() {
-        let mut acc = CloudAccumulator::new(
-            AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() },
-            SPEC,
-            FramesConfig::default(),
-            1.8,
-            0.1,
-        );
+        let mut acc = accumulator();
         let err = acc.push(&cloud(0, &[])).unwrap_err();
         assert!(matches!(err, AccumulationError::NoOdometry { stamp: 0, .. }), "{err}");
         // Driving +x at 2 m/s; odometry every 0.2 s.
-        for i in 0..=5u64 {
-            let pose = Pose2 { x: 0.4 * i as f32, y: 0.0, yaw: 0.0 };
-            acc.odometry(i * 200_000_000, GroundPose { pose, ground_z: 0.0 });
-        }
+        driven(&mut acc, 0.0);
         // A post seen 4 m ahead at 0.1 s (between two odometry messages: at x = 0.2), then
         // nothing new at 1.0 s (at x = 2.0): the post is now 2.2 m ahead. Heights are taken
         // from the ground plane 1.8 m below the vehicle frame's origin (`ground_z`).
@@ -369,6 +470,77 @@ mod tests {
         acc.push(&cloud(1_050_000_000, &[])).unwrap();
         let err = acc.push(&cloud(1_150_000_000, &[])).unwrap_err();
         assert_eq!(err.to_string(), "no odometry within 0.1 s of the cloud stamped 1150000000 ns (odometry held from 0 to 1000000000 ns)");
+    }
+
+    #[test]
+    fn time_going_back_clears_what_is_held_and_the_clouds_of_the_new_time_are_gridded() {
+        // A bag played twice in a row: 100-101 s, then 0-1 s again. Before the time line, the
+        // second pass was refused cloud by cloud as out of order (and its odometry ignored).
+        let mut acc = accumulator();
+        driven(&mut acc, 100.0);
+        acc.push(&cloud(100_100_000_000, &[[4.1, 0.5, 2.3, 0.0]])).unwrap();
+        assert_eq!(acc.grid().channel(channel::OBSERVED).iter().sum::<f32>(), 1.0);
+        driven(&mut acc, 0.0);
+        assert_eq!(acc.time_jumps(), 1);
+        acc.push(&cloud(500_000_000, &[[3.1, -0.5, 2.3, 0.0]])).unwrap();
+        let grid = acc.grid();
+        assert_eq!(grid.header.stamp.as_nanos(), 500_000_000);
+        assert_eq!(grid.channel(channel::OBSERVED).iter().sum::<f32>(), 1.0, "the first pass's revolution is gone");
+        assert!((value(&grid, channel::MAX_Z, 3.1, -0.5) - 0.5).abs() < 1e-5, "placed by the second pass's odometry");
+        // A message a little late (within the jump's second) is not time going back.
+        acc.push(&cloud(300_000_000, &[])).unwrap_err();
+        assert_eq!(acc.time_jumps(), 1);
+    }
+
+    #[test]
+    fn one_stamp_from_the_future_is_refused_by_the_clock_and_does_not_lock_the_input_out() {
+        let mut acc = accumulator();
+        acc.set_clock(10_000_000_000, DEFAULT_MAX_AHEAD);
+        driven(&mut acc, 9.5);
+        // One odometry message stamped in 2038.
+        let future = 2_145_916_800 * 1_000_000_000;
+        let err = acc.odometry(future, GroundPose::default()).unwrap_err();
+        assert!(matches!(err, AccumulationError::Future { stamp, .. } if stamp == future), "{err}");
+        acc.push(&cloud(10_000_000_000, &[[4.1, 0.5, 2.3, 0.0]])).unwrap();
+        assert_eq!(acc.grid().channel(channel::OBSERVED).iter().sum::<f32>(), 1.0);
+        // Without a clock (a replay) the same stamp is taken, and the next message of the right
+        // time is time going back from it: one clear, then the input flows again.
+        let mut replayed = accumulator();
+        driven(&mut replayed, 9.5);
+        replayed.odometry(future, GroundPose::default()).unwrap();
+        driven(&mut replayed, 10.0);
+        replayed.push(&cloud(10_500_000_000, &[[4.1, 0.5, 2.3, 0.0]])).unwrap();
+        assert_eq!(replayed.time_jumps(), 1);
+        assert_eq!(replayed.grid().channel(channel::OBSERVED).iter().sum::<f32>(), 1.0);
+    }
+
+    #[test]
+    fn a_time_jump_keeps_the_static_transforms_and_takes_the_new_passes_dynamic_ones() {
+        use crate::msgs::geometry_msgs::TransformStamped;
+        use crate::tf::Rigid;
+        let edge = |child: &str, stamp: u64| TFMessage {
+            transforms: vec![TransformStamped {
+                header: Header { frame_id: "base_link".into(), stamp: crate::msgs::builtin_interfaces::Time::from_nanos(stamp) },
+                child_frame_id: child.into(),
+                transform: Rigid::IDENTITY.to_msg(),
+            }],
+        };
+        let in_frame = |acc: &mut CloudAccumulator, frame: &str, stamp: u64| {
+            let mut c = cloud(stamp, &[[4.1, 0.5, 2.3, 0.0]]);
+            c.header.frame_id = frame.into();
+            acc.push(&c)
+        };
+        let mut acc = accumulator();
+        acc.transforms(&edge("lidar_mount", 0), true).unwrap();
+        acc.transforms(&edge("velodyne", 100_000_000_000), false).unwrap();
+        driven(&mut acc, 100.0);
+        in_frame(&mut acc, "velodyne", 100_000_000_000).unwrap();
+        driven(&mut acc, 0.0);
+        in_frame(&mut acc, "lidar_mount", 200_000_000).unwrap();
+        // Held beside the first pass's edge at 100 s, this one was dropped as out of order.
+        acc.transforms(&edge("velodyne", 400_000_000), false).unwrap();
+        in_frame(&mut acc, "velodyne", 400_000_000).unwrap();
+        assert_eq!(acc.time_jumps(), 1);
     }
 
     #[test]
@@ -397,8 +569,8 @@ mod tests {
             .collect();
         let accumulator = || CloudAccumulator::new(config, SPEC, FramesConfig::default(), 0.0, 0.1);
         let (mut by_vehicle, mut by_tf) = (accumulator(), accumulator());
-        by_vehicle.odometry(0, GroundPose::default());
-        by_tf.odometry(0, GroundPose::default());
+        by_vehicle.odometry(0, GroundPose::default()).unwrap();
+        by_tf.odometry(0, GroundPose::default()).unwrap();
         by_vehicle.push(&cloud(0, &in_vehicle)).unwrap();
         let mut sensor_cloud = cloud(0, &in_sensor);
         sensor_cloud.header.frame_id = "velodyne".into();

@@ -14,7 +14,9 @@ mod point_cloud;
 mod shadow;
 mod window;
 
-pub use accumulate::{AccumulationConfig, AccumulationError, CloudAccumulator, GroundPose, OutOfOrder, ScanHistory};
+pub use accumulate::{
+    AccumulationConfig, AccumulationError, CloudAccumulator, GroundPose, OutOfOrder, ScanHistory, DEFAULT_MAX_AHEAD, TIME_JUMP_BACK_NS,
+};
 pub use distance::distance_transform;
 pub use features::{grid_points, grid_returns, surface, Return, GAP_PER_METRE, MAX_HEADROOM, MIN_GAP};
 pub use grid_map::MAX_GRID_CELLS;

@@ -480,9 +480,9 @@ impl ModelHeader {
     pub fn check(&self) -> Result<(), String> {
         check_channels(&self.channels)?;
         let channels = self.channels.len();
-        if self.net.in_channels != channels || self.net.width == 0 {
+        if self.net.in_channels != channels || self.net.width == 0 || self.net.width > MAX_WIDTH {
             return Err(format!(
-                "a network of {} input channels and width {} for {channels} channels",
+                "a network of {} input channels and width {} for {channels} channels (widths 1 to {MAX_WIDTH})",
                 self.net.in_channels, self.net.width
             ));
         }
@@ -494,7 +494,8 @@ impl ModelHeader {
             return Err(format!("channel {} has mean {} and deviation {}", self.channels[c], norm.mean[c], norm.std[c]));
         }
         let grid = &self.grid;
-        if grid.rows == 0 || grid.cols == 0 || !(grid.resolution.is_finite() && grid.resolution > 0.0) {
+        let cells = grid.rows.checked_mul(grid.cols).unwrap_or(usize::MAX);
+        if cells == 0 || cells > crate::grid::MAX_GRID_CELLS || !(grid.resolution.is_finite() && grid.resolution > 0.0) {
             return Err(format!("a grid of {grid}"));
         }
         crate::params::Range::UnitInterval.check(self.threshold.into()).map_err(|why| format!("a lethal threshold of {why}"))?;
@@ -533,7 +534,19 @@ pub struct TrainingRecord {
     /// The ranking hinge beside MEDIRL, when it was on; absent otherwise and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub ranking: Option<crate::learn::ranking::RankingConfig>,
+    /// The prior the network was regressed to, for mode `pretrained`; absent otherwise and in
+    /// older files (the manual rule's defaults then).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prior: Option<crate::prior::PriorConfig>,
+    /// The anchors toward the starting model beside MEDIRL, when they were on; absent
+    /// otherwise and in older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anchor: Option<crate::learn::anchor::AnchorConfig>,
 }
+
+/// The widest network a model file may declare: its header is checked before the network is
+/// built, so a forged width cannot ask for more memory than this one needs (a few MB).
+pub const MAX_WIDTH: usize = 256;
 
 /// Version 2: accumulated grids (the `recency` channel, `accumulation`) and a `free_level`.
 pub const FORMAT: &str = "irl_costmap-model/2";
@@ -638,7 +651,7 @@ impl CostModel {
         self.net.save_into(&mut store).map_err(|e| weights(&e))?;
         let bytes = store.get_bytes().map_err(|e| weights(&e))?;
         let file = with_sorted_header(&bytes).map_err(|e| weights(&e))?;
-        std::fs::write(path, file).map_err(|source| ModelError::Io { path: path.into(), source })
+        crate::files::write_atomic(path, &file).map_err(|source| ModelError::Io { path: path.into(), source })
     }
 
     /// Reads a model file onto `device`, checking that it is ours and made for channels this
@@ -653,6 +666,9 @@ impl CostModel {
             return Err(ModelError::Channels { path: path.into(), found: header.channels, expected });
         }
         header.check().map_err(|why| ModelError::Header { path: path.into(), why })?;
+        // Before the network is built: a tensor the inference kernels cannot read must be refused
+        // here, not panic on the node's inference thread or publish NaN costs.
+        check_tensors(&bytes).map_err(|why| ModelError::Weights { path: path.into(), why })?;
         let mut model = CostModel::new(header, device);
         let mut store = SafetensorsStore::from_bytes(Some(bytes));
         let applied = model.net.load_from(&mut store).map_err(|e| ModelError::Weights { path: path.into(), why: e.to_string() })?;
@@ -693,6 +709,23 @@ pub fn read_header(path: &Path) -> Result<ModelHeader, ModelError> {
 
 fn read_file(path: &Path) -> Result<Vec<u8>, ModelError> {
     std::fs::read(path).map_err(|source| ModelError::Io { path: path.into(), source })
+}
+
+/// Every tensor of a SafeTensors file is F32 with finite values; else which is not.
+fn check_tensors(bytes: &[u8]) -> Result<(), String> {
+    let file = safetensors::SafeTensors::deserialize(bytes).map_err(|e| e.to_string())?;
+    let mut tensors = file.tensors();
+    tensors.sort_by(|a, b| a.0.cmp(&b.0));
+    for (name, tensor) in tensors {
+        if tensor.dtype() != safetensors::Dtype::F32 {
+            return Err(format!("tensor `{name}` is {:?}; model files hold F32", tensor.dtype()));
+        }
+        let values = tensor.data().chunks_exact(4).map(|b| f32::from_le_bytes(b.try_into().expect("4 bytes")));
+        if let Some((i, v)) = values.enumerate().find(|(_, v)| !v.is_finite()) {
+            return Err(format!("tensor `{name}` holds {v} at index {i}: a model's weights must be finite"));
+        }
+    }
+    Ok(())
 }
 
 /// [`read_header`] of a file's bytes.

@@ -1,8 +1,10 @@
-//! The node on DDS (ros2-client): the input subscription (with `/odom` for point clouds),
-//! `/clock` for sim time, the cost-map publishers, `/rosout` and `/diagnostics`. The DDS thread
-//! takes messages, turns them into features ([`FeatureSource`]: every point cloud must be
-//! accumulated) and leaves the newest in a [`LatestSlot`]; the model runs on its own thread, so
-//! a slow model never blocks DDS and nothing queues without bound.
+//! The node on DDS (ros2-client): the input subscription (with `/odom` and TF for point
+//! clouds), `/clock` for sim time, the cost-map publishers, `/rosout` and `/diagnostics`. Three
+//! threads, data flowing one way: the DDS thread only takes messages and hands them on, in
+//! order, through a bounded queue (a message that finds it full is counted as dropped); the
+//! features thread turns them into features ([`FeatureSource`]: every point cloud it is handed
+//! is accumulated) and leaves the newest in a [`LatestSlot`]; the model runs on the inference
+//! thread. A slow model or a slow cloud never blocks DDS, and nothing queues without bound.
 
 use super::endpoint::{self, dds, domain_id, publisher, subscription, NodeError, DIAGNOSTICS, LATCHED, SENSOR};
 use super::log::{warn_throttled, RosClock, RosLog, Throttle};
@@ -14,7 +16,7 @@ use super::{
     ODOM_TOPIC, TF_STATIC_TOPIC, TF_TOPIC,
 };
 use crate::grid::FeatureGrid;
-use crate::msgs::diagnostic_msgs::DiagnosticArray;
+use crate::msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::Costmap;
 use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
@@ -28,6 +30,7 @@ use ros2_client::qos::History;
 use ros2_client::{Context, ContextOptions, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use serde::de::DeserializeOwned;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::{Duration, Instant};
 
@@ -51,6 +54,38 @@ const TF_STATIC: Token = Token(4);
 const TF: Token = Token(5);
 /// How often a warning of one kind may be logged.
 const WARN_EVERY: Duration = Duration::from_secs(5);
+/// Messages waiting for the features thread at most: a second of 50 Hz odometry, 100 Hz TF and
+/// clouds arriving together, or at most this many clouds' memory when a flood fills it alone.
+const SOURCE_QUEUE: usize = 128;
+/// The input reader's depth: with the DDS thread only taking and handing on, a burst is taken
+/// before it overwrites (SensorDataQoS's depth).
+const INPUT_DEPTH: usize = 5;
+
+/// What the DDS thread hands the features thread, in the order it took them.
+enum ToSource {
+    Input { input: Input, received: Instant, decode: Duration },
+    Odometry(Odometry),
+    Transforms { msg: TFMessage, is_static: bool },
+}
+
+impl ToSource {
+    fn kind(&self) -> &'static str {
+        match self {
+            ToSource::Input { .. } => "input",
+            ToSource::Odometry(_) => "odometry",
+            ToSource::Transforms { .. } => "transform",
+        }
+    }
+}
+
+/// Hands `msg` to the features thread; one that finds the queue full is dropped and counted.
+fn hand_on(queue: &SyncSender<ToSource>, msg: ToSource, stats: &PipelineStats, throttle: &Throttle) {
+    if let Err(TrySendError::Full(msg)) = queue.try_send(msg) {
+        stats.queue_full();
+        warn_throttled!(throttle, "queue_full", WARN_EVERY, "dropped a message ({}): the features thread is behind", msg.kind());
+    }
+    // Disconnected: the features thread ended, and the DDS loop says so and stops.
+}
 
 /// A frame's features waiting for the model.
 struct Frame {
@@ -87,9 +122,10 @@ impl Endpoints {
         let costmap = publisher::<OccupancyGrid>(node, &costmap_topic, LATCHED)?;
         let raw = publisher::<Costmap>(node, &names.resolve(COSTMAP_RAW_TOPIC)?, LATCHED)?;
         let diagnostics = publisher::<DiagnosticArray>(node, &names.resolve(DIAGNOSTICS_TOPIC)?, DIAGNOSTICS)?;
+        let input_qos = QosProfile { history: History::KeepLast { depth: INPUT_DEPTH }, ..SENSOR };
         let input = match params.input.kind {
-            InputKind::GridMap => InputSubscription::GridMap(subscription(node, input_topic, SENSOR)?),
-            InputKind::PointCloud => InputSubscription::PointCloud(subscription(node, input_topic, SENSOR)?),
+            InputKind::GridMap => InputSubscription::GridMap(subscription(node, input_topic, input_qos)?),
+            InputKind::PointCloud => InputSubscription::PointCloud(subscription(node, input_topic, input_qos)?),
         };
         let clock = match params.use_sim_time {
             true => Some(subscription::<Clock>(node, &names.resolve(CLOCK_TOPIC)?, SENSOR)?),
@@ -167,7 +203,7 @@ fn start_message(
 /// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary).
 pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool>) -> Result<(), NodeError> {
     let input_topic = configured.input_topic()?;
-    let Configured { names, parameters: mut table, mut source, mapper, files_without_section } = configured;
+    let Configured { names, parameters: mut table, source, mapper, files_without_section } = configured;
     let params = table.params().clone();
     let fq_name = names.fully_qualified();
     let mapping = service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref())?;
@@ -200,6 +236,15 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
 
     let slot = Arc::new(LatestSlot::<Frame>::default());
     let stats = Arc::new(PipelineStats::default());
+    let (queue, handed) = std::sync::mpsc::sync_channel(SOURCE_QUEUE);
+    let features = {
+        let (slot, stats, throttle, clock) = (slot.clone(), stats.clone(), throttle.clone(), clock.clone());
+        let max_ahead = params.input.max_stamp_ahead;
+        std::thread::Builder::new()
+            .name("features".into())
+            .spawn(move || make_features(source, &handed, &clock, max_ahead, &slot, &stats, &throttle))
+            .map_err(|e| dds("features thread", e))?
+    };
     let tunables = Arc::new(Mutex::new(table.tunables()));
     let inference = {
         let (slot, stats, throttle, tunables) = (slot.clone(), stats.clone(), throttle.clone(), tunables.clone());
@@ -215,10 +260,12 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let mut events = Events::with_capacity(8);
     let status_name = format!("{}: cost map pipeline", fq_name.trim_start_matches('/'));
     while !shutdown.load(Ordering::Relaxed) {
-        // A node without its inference thread would look alive and publish nothing: exit with
-        // an error instead, so that `ros2 launch` (respawn) can restart it.
-        if inference.is_finished() {
-            let err = NodeError::InferenceEnded(why_it_ended(inference));
+        // A node without its features or inference thread would look alive and publish
+        // nothing: exit with an error instead, so that `ros2 launch` (respawn) can restart it.
+        let ended = [("features", &features), ("inference", &inference)].into_iter().find(|(_, t)| t.is_finished());
+        if let Some((thread, _)) = ended {
+            let handle = if thread == "features" { features } else { inference };
+            let err = NodeError::ThreadEnded { thread, why: why_it_ended(handle) };
             log::error!("{err}");
             node.stop_spinner();
             let _ = spin_thread.join();
@@ -241,23 +288,24 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         if let Some((tf_static, tf)) = &endpoints.tf {
             for (sub, is_static) in [(tf_static, true), (tf, false)] {
                 while let Ok(Some((msg, _))) = sub.take() {
-                    if let Err(e) = source.transforms(&msg, is_static) {
-                        warn_throttled!(throttle, "transform", WARN_EVERY, "ignored a transform: {e}");
-                    }
+                    hand_on(&queue, ToSource::Transforms { msg, is_static }, &stats, &throttle);
                 }
             }
         }
         if let Some(o) = &endpoints.odom {
             while let Ok(Some((msg, _))) = o.take() {
-                source.odometry(&msg);
+                hand_on(&queue, ToSource::Odometry(msg), &stats, &throttle);
             }
         }
-        endpoints.input.drain(&input_topic, &mut source, &slot, &stats, &throttle);
+        endpoints.input.drain(&input_topic, &queue, &stats, &throttle);
         if let Some(changed) = services.serve(&mut table, &throttle, clock.now()) {
             *tunables.lock().unwrap_or_else(PoisonError::into_inner) = changed;
         }
         if Instant::now() >= next_report {
             let status = stats.status(&status_name, &params.model, period);
+            if status.level == DiagnosticStatus::ERROR {
+                log::error!("{}", status.message);
+            }
             let msg = DiagnosticArray { header: Header { stamp: clock.now(), frame_id: String::new() }, status: vec![status] };
             if let Err(e) = endpoints.diagnostics.publish(msg) {
                 warn_throttled!(throttle, "diagnostics", WARN_EVERY, "could not publish diagnostics: {e}");
@@ -269,6 +317,8 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         }
     }
     log::info!("shutting down");
+    drop(queue);
+    let _ = features.join();
     slot.close();
     let _ = inference.join();
     node.stop_spinner();
@@ -290,22 +340,21 @@ impl InputSubscription {
         }
     }
 
-    fn drain(&self, topic: &str, source: &mut FeatureSource, slot: &LatestSlot<Frame>, stats: &PipelineStats, throttle: &Throttle) {
+    fn drain(&self, topic: &str, queue: &SyncSender<ToSource>, stats: &PipelineStats, throttle: &Throttle) {
         match self {
-            InputSubscription::GridMap(s) => drain(s, Input::GridMap, topic, source, slot, stats, throttle),
-            InputSubscription::PointCloud(s) => drain(s, Input::PointCloud, topic, source, slot, stats, throttle),
+            InputSubscription::GridMap(s) => drain(s, Input::GridMap, topic, queue, stats, throttle),
+            InputSubscription::PointCloud(s) => drain(s, Input::PointCloud, topic, queue, stats, throttle),
         }
     }
 }
 
-/// Takes every waiting message through the feature source into the slot; one that does not
-/// decode, or whose features cannot be made, is logged and counted.
+/// Takes every waiting input message and hands it on; one that does not decode is logged and
+/// counted.
 fn drain<M: DeserializeOwned + 'static>(
     sub: &Subscription<M>,
     wrap: fn(M) -> Input,
     topic: &str,
-    source: &mut FeatureSource,
-    slot: &LatestSlot<Frame>,
+    queue: &SyncSender<ToSource>,
     stats: &PipelineStats,
     throttle: &Throttle,
 ) {
@@ -314,12 +363,57 @@ fn drain<M: DeserializeOwned + 'static>(
         let received = Instant::now();
         match sub.take() {
             Ok(Some((msg, _))) => {
+                stats.received();
                 let decode = received.elapsed();
-                let input = wrap(msg);
+                hand_on(queue, ToSource::Input { input: wrap(msg), received, decode }, stats, throttle);
+            }
+            Ok(None) => return,
+            Err(e) => {
+                stats.received();
+                stats.bad(&format!("a message on {topic} that does not decode: {e}"));
+                warn_throttled!(throttle, "malformed", WARN_EVERY, "dropped a message on {topic} that does not decode: {e}");
+            }
+        }
+    }
+}
+
+/// The features thread: what the DDS thread hands on, in order, through the feature source;
+/// each input's features into the slot. Stamps are judged by the node's clock.
+fn make_features(
+    mut source: FeatureSource,
+    handed: &Receiver<ToSource>,
+    clock: &RosClock,
+    max_ahead: f32,
+    slot: &LatestSlot<Frame>,
+    stats: &PipelineStats,
+    throttle: &Throttle,
+) {
+    while let Ok(msg) = handed.recv() {
+        // Before the first /clock message sim time is 0: nothing to judge stamps by yet.
+        let now = clock.now();
+        if now.as_nanos() > 0 {
+            source.set_clock(now, max_ahead);
+        }
+        match msg {
+            ToSource::Transforms { msg, is_static } => {
+                if let Err(e) = source.transforms(&msg, is_static) {
+                    warn_throttled!(throttle, "transform", WARN_EVERY, "ignored a transform: {e}");
+                }
+            }
+            ToSource::Odometry(msg) => {
+                if let Err(e) = source.odometry(&msg) {
+                    warn_throttled!(throttle, "odometry", WARN_EVERY, "ignored odometry: {e}");
+                }
+            }
+            ToSource::Input { input, received, decode } => {
+                // Tests slow this thread here (FAILPOINTS=features=sleep(ms)): the queue fills.
+                fail::fail_point!("features");
+                let making = Instant::now();
                 match source.features(&input) {
                     Ok(features) => {
-                        let made_in = received.elapsed() - decode;
-                        stats.received(slot.put(Frame { features, received, decode, made_in }))
+                        if slot.put(Frame { features, received, decode, made_in: making.elapsed() }) {
+                            stats.replaced();
+                        }
                     }
                     // Counted, not warned of: a peer retrying until it sees the map is no fault.
                     Err(e @ FrameError::Duplicate { .. }) => {
@@ -329,21 +423,9 @@ fn drain<M: DeserializeOwned + 'static>(
                     Err(e) => {
                         stats.bad(&e.to_string());
                         let stamp = input.header().stamp;
-                        warn_throttled!(
-                            throttle,
-                            e.kind(),
-                            WARN_EVERY,
-                            "dropped the frame stamped {}.{:09}: {e}",
-                            stamp.sec,
-                            stamp.nanosec
-                        );
+                        warn_throttled!(throttle, e.kind(), WARN_EVERY, "dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec);
                     }
                 }
-            }
-            Ok(None) => return,
-            Err(e) => {
-                stats.bad(&format!("a message on {topic} that does not decode: {e}"));
-                warn_throttled!(throttle, "malformed", WARN_EVERY, "dropped a message on {topic} that does not decode: {e}");
             }
         }
     }
@@ -360,7 +442,9 @@ fn infer(
     (costmap, raw): (Publisher<OccupancyGrid>, Publisher<Costmap>),
 ) {
     while let Some(frame) = slot.take() {
-        // Tests end the thread here (FAILPOINTS=inference=panic): no input can.
+        stats.inferring(true);
+        // Tests end or stall the thread here (FAILPOINTS=inference=panic, =sleep(ms)): no
+        // input can.
         fail::fail_point!("inference");
         let now = *tunables.lock().unwrap_or_else(PoisonError::into_inner);
         now.apply(&mut mapper);
@@ -390,6 +474,7 @@ fn infer(
                 warn_throttled!(throttle, "bad_frame", WARN_EVERY, "dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec);
             }
         }
+        stats.inferring(false);
     }
 }
 

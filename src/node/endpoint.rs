@@ -14,8 +14,8 @@ pub enum NodeError {
     Dds { what: String, why: String },
     #[error(transparent)]
     Names(#[from] super::ros_args::RosArgsError),
-    #[error("the inference thread ended ({0}): no cost maps can be published any more")]
-    InferenceEnded(String),
+    #[error("the {thread} thread ended ({why}): no cost maps can be published any more")]
+    ThreadEnded { thread: &'static str, why: String },
     #[error("RMW_IMPLEMENTATION `{0}`: this node speaks DDS with rmw_fastrtps_cpp (Fast DDS), rmw_cyclonedds_cpp and rmw_connextdds")]
     Rmw(String),
 }

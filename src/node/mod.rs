@@ -21,7 +21,7 @@ pub use stats::{FrameTimes, PipelineStats};
 use crate::grid::{AccumulationConfig, GridSpec};
 use crate::model::ModelError;
 use crate::params::ParamsError;
-use crate::pipeline::{CostFunction, CostMapper, FeatureSource, OutputConfig};
+use crate::pipeline::{CostFunction, CostMapper, FeatureSource, NonFiniteCost, OutputConfig};
 use crate::prior::PriorConfig;
 use crate::tf::FramesConfig;
 use crate::topics;
@@ -73,6 +73,8 @@ pub struct InputParams {
     pub accumulation: Option<AccumulationConfig>,
     /// A point cloud without odometry within this many seconds of its stamp is dropped.
     pub odom_tolerance: f32,
+    /// A message stamped more than this many seconds ahead of the node's clock is dropped.
+    pub max_stamp_ahead: f32,
 }
 
 impl Default for InputParams {
@@ -85,6 +87,7 @@ impl Default for InputParams {
             ground_z: 0.0,
             accumulation: None,
             odom_tolerance: 0.1,
+            max_stamp_ahead: crate::grid::DEFAULT_MAX_AHEAD,
         }
     }
 }
@@ -113,6 +116,8 @@ pub struct NodeParams {
     pub trinary: bool,
     pub trust_radius: f32,
     pub footprint_radius: f32,
+    /// What a cell whose cost is not finite is published as: lethal or unknown, never free.
+    pub non_finite_cost: NonFiniteCost,
     /// Also publish `nav2_msgs/Costmap` on `~/costmap_raw`.
     pub publish_raw: bool,
     /// Stamp logs and diagnostics with `/clock` (rosgraph_msgs/Clock) instead of the wall clock.
@@ -135,6 +140,7 @@ impl Default for NodeParams {
             trinary: output.trinary,
             trust_radius: output.trust_radius,
             footprint_radius: output.footprint_radius,
+            non_finite_cost: output.non_finite,
             publish_raw: false,
             use_sim_time: false,
             diagnostics_period: 1.0,
@@ -154,6 +160,7 @@ impl NodeParams {
             trinary: self.trinary,
             trust_radius: self.trust_radius,
             footprint_radius: self.footprint_radius,
+            non_finite: self.non_finite_cost,
             range_offsets: model.range_offsets,
         }
     }

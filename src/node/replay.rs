@@ -32,6 +32,9 @@ pub struct ReplaySummary {
     /// Messages that did not decode and frames the pipeline refused, as `message index: why`
     /// (the bag goes on, as the node does).
     pub dropped: Vec<String>,
+    /// How often time went back in the bag (a bag of bags, a recording restarted) and the
+    /// odometry, /tf and revolutions held were cleared.
+    pub time_jumps: u64,
 }
 
 /// Replays the configured input topic of `bag` (with `/odom`, `/tf_static` and `/tf` for point clouds) through the
@@ -73,9 +76,9 @@ pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl 
     for msg in reader.messages(&topics) {
         let msg = msg?;
         if msg.topic() == odom_topic {
-            match msg.decode::<Odometry>() {
-                Ok(odom) => node.source.odometry(&odom),
-                Err(e) => summary.dropped.push(format!("{odom_topic} message {}: {e}", msg.index)),
+            let stored = msg.decode::<Odometry>().map_err(|e| e.to_string()).and_then(|odom| node.source.odometry(&odom).map_err(|e| e.to_string()));
+            if let Err(e) = stored {
+                summary.dropped.push(format!("{odom_topic} message {}: {e}", msg.index));
             }
             continue;
         }
@@ -122,5 +125,6 @@ pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl 
         return Err(ReplayError::NoInput { bag: bag.display().to_string(), topic: input_topic, found: "no messages on it".into() });
     }
     writer.finish()?;
+    summary.time_jumps = node.source.time_jumps();
     Ok(summary)
 }

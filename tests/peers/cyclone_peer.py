@@ -814,7 +814,9 @@ def bench(args):
     stages = {stage: node_p50s(f"{stage}_ms_p50") for stage in ["decode", "features", "forward", "values", "publish"]}
     with open(args.out, "w") as f:
         json.dump({"sent": k, "received": len(lat), "latencies_ms": lat, "node_latency_ms_p50": node_p50s("latency_ms_p50"),
-                   "node_stage_ms_p50": stages}, f)
+                   "node_stage_ms_p50": stages,
+                   "node_status": [[st.level, st.message, {kv.key: kv.value for kv in st.values}]
+                                   for d in diagnostics.samples for st in d.status if st.name == "irl_costmap: cost map pipeline"]}, f)
 
 
 def main():

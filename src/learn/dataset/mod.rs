@@ -15,7 +15,7 @@ use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav_msgs::{OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::tf2_msgs::TFMessage;
-use crate::tf::{FramesConfig, TfError};
+use crate::tf::FramesConfig;
 use crate::topics;
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -101,8 +101,6 @@ pub enum DatasetError {
     NoInput { bag: PathBuf, grid: String, points: String, topics: String },
     #[error("{bag}: {topic} message #{index}: {source}")]
     Grid { bag: PathBuf, topic: String, index: u64, source: Box<GridError> },
-    #[error("{bag}: {topic} message #{index}: {source}")]
-    Transform { bag: PathBuf, topic: String, index: u64, source: Box<TfError> },
     #[error("{bag}: {topic} message #{index}: {source}")]
     Accumulation { bag: PathBuf, topic: String, index: u64, source: Box<AccumulationError> },
     #[error("{bag}: {topic} message #{index} is {got}, but the other frames are {expected}")]
@@ -404,12 +402,23 @@ impl DatasetConfig {
             let topic = msg.topic();
             if topic == self.odom_topic {
                 let odom: Odometry = msg.decode()?;
-                let (stamp, at) = (odom.header.stamp.as_nanos(), GroundPose::of_odometry(&odom));
-                clouds.odometry(stamp, at);
+                let at = GroundPose::of_odometry(&odom).map_err(|source| DatasetError::Accumulation {
+                    bag: bag.into(),
+                    topic: topic.into(),
+                    index: msg.index,
+                    source: Box::new(source),
+                })?;
+                let stamp = odom.header.stamp.as_nanos();
+                clouds.odometry(stamp, at).map_err(|source| DatasetError::Accumulation {
+                    bag: bag.into(),
+                    topic: topic.into(),
+                    index: msg.index,
+                    source: Box::new(source),
+                })?;
                 odometry.push((stamp, at.pose));
             } else if topic == self.tf_static_topic || topic == self.tf_topic {
                 let transforms: TFMessage = msg.decode()?;
-                clouds.transforms(&transforms, topic == self.tf_static_topic).map_err(|source| DatasetError::Transform {
+                clouds.transforms(&transforms, topic == self.tf_static_topic).map_err(|source| DatasetError::Accumulation {
                     bag: bag.into(),
                     topic: topic.into(),
                     index: msg.index,
