@@ -145,7 +145,7 @@ fn main() {
     assert!(!batches.is_empty(), "a drive of {duration} s gave {} samples", samples.len());
     let start = Instant::now();
     for b in &batches {
-        let (net, _) = irl_costmap::learn::train::medirl_step(&model, &mut optim, b, &train).unwrap();
+        let (net, _) = irl_costmap::learn::train::medirl_step(&model, &mut optim, b, &train, None).unwrap();
         model.net = net;
     }
     let per_sample = start.elapsed().as_secs_f64() / (batches.len() * batch) as f64;

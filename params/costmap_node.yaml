@@ -4,8 +4,9 @@
 # `-p` overrides win over this file; a `/**:` section applies to every node.
 irl_costmap:
   ros__parameters:
-    # A model file trained by costmap_train, or `manual` for the hand-made prior alone. Relative
-    # paths are relative to the working directory; launch files pass absolute ones.
+    # A model file trained by costmap_train, `manual` for the hand-made prior alone, or `expert` for
+    # it with the expert rules. Relative paths are relative to the working directory; launch files
+    # pass absolute ones.
     model: models/shipped.safetensors
     input:
       # grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an
@@ -37,6 +38,11 @@ irl_costmap:
         # vehicle_height: 2.0
       # A point cloud without odometry within this many seconds of its stamp is dropped (s).
       odom_tolerance: 0.1
+      # A cloud, odometry or /tf message stamped more than this many seconds ahead of the node's
+      # clock (/clock with use_sim_time) is dropped, so that one stamp from the future cannot hold
+      # the input back; a stamp more than 1 s behind the newest is time going back (a bag played
+      # again), and the odometry, /tf and revolutions held are cleared, as tf2_ros does.
+      max_stamp_ahead: 1.0
     grid:
       # Cells along y of every frame (frames of another size are dropped; point clouds are gridded
       # so). Absent: the model file's grid (200 x 200 at 0.25 m for `manual`).
@@ -61,6 +67,9 @@ irl_costmap:
     # (Nav2 clears a robot's footprint the same way), the lidar's blind ring is there, and every
     # demonstration starts there, so a model's threshold is calibrated beyond it.
     footprint_radius: 2.0
+    # What a cell whose cost is not a finite number (a poisoned model, an overflow) is published as:
+    # lethal or unknown, never free.
+    non_finite_cost: lethal
     # Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw.
     publish_raw: false
     # Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock) instead of the wall clock. Cost
@@ -69,9 +78,26 @@ irl_costmap:
     # Seconds between diagnostic_msgs/DiagnosticArray messages on /diagnostics.
     diagnostics_period: 1.0
     prior:
-      # The manual prior (model: manual): range_z above this is an obstacle (m).
+      # The hand-made prior (model: manual or expert): an obstacle is taller than this (m): range_z
+      # by the manual rule, the surface interval's thickness by the expert rules.
       height_threshold: 0.3
-      # The manual prior: obstacles are inflated by this (m), the vehicle's half width.
+      # The hand-made prior: obstacles are inflated by this (m), the vehicle's half width.
       inflation_radius: 0.6
-      # The manual prior: the cost of unobserved cells that no inflation reaches.
+      # The hand-made prior: the cost of unobserved cells that no inflation reaches.
       unknown_cost: 0.5
+      # The rules of model: manual: manual (the paper's height range) or expert (the surface rules
+      # below; model: expert takes them whatever this says).
+      rules: manual
+      expert:
+        # The expert rules: the smallest step of the surface to a neighbour that is a riser (m).
+        step_min: 0.08
+        # The expert rules: the tallest riser; a taller step is an obstacle itself (m).
+        step_max: 0.35
+        # The expert rules: a cell with this many risers within riser_radius is on a flight of
+        # steps, an obstacle.
+        riser_cells: 2
+        # The expert rules: how far a flight's risers are looked for (m).
+        riser_radius: 0.5
+        # The expert rules: an observed cell of this mean intensity or more is vegetation, an
+        # obstacle (0: no such rule).
+        vegetation_intensity: 62.0

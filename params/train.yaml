@@ -40,10 +40,23 @@ costmap_train:
       window_margin_cells: 24  # each demonstration's MDP is solved on its bounding box grown by this
                             # many cells (6 m at 0.25 m), not the whole grid (~ for the whole grid);
                             # 24 moves the NLL by 5e-10 on simulated samples, 16 by 9e-3 (tests/mdp.rs)
-    prior:                  # the manual cost function used for pretraining (see params/prior.yaml)
+    prior:                  # the hand-made cost function pretraining regresses to (see params/prior.yaml)
       height_threshold: 0.3
       inflation_radius: 0.6
       unknown_cost: 0.5
+      rules: manual         # manual (the paper's range_z rule) | expert (the surface rules below;
+                            # params/expert_prior.yaml layers them over this file)
+      expert:               # the expert rules (src/prior.rs, docs/design.md section 3)
+        step_min: 0.08      # a surface step to a neighbour from this ...
+        step_max: 0.35      # ... to this is a riser (m); a taller step is an obstacle itself
+        riser_cells: 2      # riser cells within riser_radius that put a cell on a flight of steps
+        riser_radius: 0.5   # (m; a square)
+        vegetation_intensity: 62.0  # mean intensity at and above which a cell is vegetation (0: off)
+    anchor:                 # what holds MEDIRL near the model it starts from where no demonstration
+                            # decides a cell (src/learn/anchor.rs; 0 and 0: off, the paper)
+      weights: 0.0          # L2-SP: lambda |theta - theta_0|^2 a step, theta_0 the starting weights
+      cost: 0.0             # lambda sum (c - c_0)^2 over the window's cells that neither the
+      silent_visits: 0.01   # demonstration nor the policy visit (mu_D + E[mu] below this)
     ranking:                # the prior's obstacles (observed, range_z above its height_threshold) ranked above
                             # the driven cells: a hinge beside MEDIRL's NLL (docs/decisions/0015-...; E67)
       weight: 0.0           # 0: MEDIRL alone (the paper); params/ranking.yaml layers 100 over this file

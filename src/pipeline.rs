@@ -11,8 +11,8 @@ use crate::msgs::nav2_msgs::{cost, Costmap, CostmapMetaData};
 use crate::msgs::nav_msgs::{occupancy, MapMetaData, OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::tf2_msgs::TFMessage;
-use crate::prior::PriorConfig;
-use crate::tf::{FramesConfig, TfError};
+use crate::prior::{PriorConfig, PriorRules};
+use crate::tf::FramesConfig;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -24,12 +24,13 @@ pub enum CostFunction {
 }
 
 impl CostFunction {
-    /// `manual` for the prior, otherwise a model file.
+    /// `manual` for the prior as `prior` says, `expert` for it with the expert rules,
+    /// otherwise a model file.
     pub fn load(model: &str, prior: PriorConfig, device: &burn::tensor::Device) -> Result<CostFunction, ModelError> {
-        if model == "manual" {
-            Ok(CostFunction::Manual(prior))
-        } else {
-            Ok(CostFunction::Model(Box::new(CostModel::load(Path::new(model), device)?)))
+        match model {
+            "manual" => Ok(CostFunction::Manual(prior)),
+            "expert" => Ok(CostFunction::Manual(PriorConfig { rules: PriorRules::Expert, ..prior })),
+            _ => Ok(CostFunction::Model(Box::new(CostModel::load(Path::new(model), device)?))),
         }
     }
 
@@ -63,7 +64,7 @@ impl CostFunction {
     /// `observed`, which the published map reads: a GridMap without them cannot be mapped.
     pub fn input_channels(&self) -> Vec<usize> {
         let mut channels = match self {
-            CostFunction::Manual(_) => vec![channel::RANGE_Z],
+            CostFunction::Manual(prior) => prior.channels(),
             CostFunction::Model(model) => model.header.channels.iter().filter_map(|c| channel::index(c)).collect(),
         };
         if !channels.contains(&channel::OBSERVED) {
@@ -85,7 +86,9 @@ impl CostFunction {
     /// the drives trained on, and the trainer with its command.
     pub fn provenance(&self) -> [String; 2] {
         match self {
-            CostFunction::Manual(_) => ["nothing: the manual prior".into(), "irl_costmap's hand-made cost function".into()],
+            CostFunction::Manual(prior) => {
+                [format!("nothing: the {} prior", prior.rules.name()), "irl_costmap's hand-made cost function".into()]
+            }
             CostFunction::Model(model) => match &model.header.provenance {
                 None => ["not recorded (a model file written before provenance was)".into(), "not recorded".into()],
                 Some(p) => [crate::model::Provenance::summary(&p.trained_on), format!("{}: {}", p.built_by, p.command)],
@@ -149,10 +152,23 @@ pub struct OutputConfig {
     /// blind ring around the vehicle looked like an obstacle's shadow to the network; the
     /// threshold is calibrated on the demonstration cells beyond it.
     pub footprint_radius: f32,
+    /// What a cell whose cost is not a finite number is published as: never free
+    /// (docs/design.md section 2, failing closed).
+    pub non_finite: NonFiniteCost,
     /// Taken off each cell's cost by where it lies around the vehicle before the threshold and
     /// the free level apply: the model file's, never a parameter.
     #[serde(skip)]
     pub range_offsets: RangeOffsets,
+}
+
+/// What a non-finite cost (a poisoned weight, an overflow) is published as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NonFiniteCost {
+    /// 100: the planner goes around it.
+    Lethal,
+    /// -1: the planner's `allow_unknown` / `track_unknown_space` decide.
+    Unknown,
 }
 
 impl Default for OutputConfig {
@@ -163,6 +179,7 @@ impl Default for OutputConfig {
             trinary: false,
             trust_radius: 10.0,
             footprint_radius: 2.0,
+            non_finite: NonFiniteCost::Lethal,
             range_offsets: RangeOffsets::default(),
         }
     }
@@ -223,6 +240,13 @@ impl OutputConfig {
         let distance = range(x, y);
         if !observed && distance > self.trust_radius {
             Cell::Unknown
+        } else if !c.is_finite() {
+            // Before the footprint and the comparisons, which NaN fails (and -inf would pass
+            // as free).
+            match self.non_finite {
+                NonFiniteCost::Lethal => Cell::Lethal,
+                NonFiniteCost::Unknown => Cell::Unknown,
+            }
         } else if offsets {
             self.known(c - self.range_offsets.at(x, y, distance), distance)
         } else {
@@ -387,14 +411,27 @@ impl FeatureSource {
         self.clouds.config()
     }
 
-    /// Where the vehicle was: point clouds are placed with it.
-    pub fn odometry(&mut self, odom: &Odometry) {
-        self.clouds.odometry(odom.header.stamp.as_nanos(), GroundPose::of_odometry(odom));
+    /// Where the vehicle was: point clouds are placed with it. A pose that is not finite or
+    /// not a rotation is refused (the clouds it would place find no odometry and are dropped).
+    pub fn odometry(&mut self, odom: &Odometry) -> Result<(), AccumulationError> {
+        self.clouds.odometry(odom.header.stamp.as_nanos(), GroundPose::of_odometry(odom)?)
     }
 
     /// Where the sensors sit: a `/tf_static` (`is_static`) or `/tf` message.
-    pub fn transforms(&mut self, msg: &TFMessage, is_static: bool) -> Result<(), TfError> {
+    pub fn transforms(&mut self, msg: &TFMessage, is_static: bool) -> Result<(), AccumulationError> {
         self.clouds.transforms(msg, is_static)
+    }
+
+    /// The node's clock: stamps more than `max_ahead` seconds ahead of `now` are refused
+    /// (docs/design.md section 2, failing closed); a replay sets none.
+    pub fn set_clock(&mut self, now: crate::msgs::builtin_interfaces::Time, max_ahead: f32) {
+        self.clouds.set_clock(now.as_nanos(), max_ahead);
+    }
+
+    /// How often time went back and the odometry, transform and revolution histories were
+    /// cleared.
+    pub fn time_jumps(&self) -> u64 {
+        self.clouds.time_jumps()
     }
 
     /// The lidar features of a frame, checked against the configured grid. A frame stamped as
@@ -532,7 +569,7 @@ mod tests {
         let cloud = crate::grid::point_cloud(grid().header, &[[1.5, 0.5, 0.4, 0.0]]);
         let err = source.features(&Input::PointCloud(cloud.clone())).unwrap_err();
         assert!(matches!(err, FrameError::Accumulation(AccumulationError::NoOdometry { .. })), "{err}");
-        source.odometry(&Odometry { header: grid().header, ..Default::default() });
+        source.odometry(&Odometry { header: grid().header, ..Default::default() }).unwrap();
         let features = source.features(&Input::PointCloud(cloud)).unwrap();
         assert_eq!((features.header.stamp, features.channel(channel::MAX_Z)[2 * 6 + 4]), (grid().header.stamp, 0.4));
     }
@@ -550,7 +587,7 @@ mod tests {
         assert!(grids.features(&Input::GridMap(later.to_grid_map())).is_ok());
 
         // A cloud sent twice is accumulated once: the next frame's grid is as if it came once.
-        let odometry = |source: &mut FeatureSource| source.odometry(&Odometry { header: grid().header, ..Default::default() });
+        let odometry = |source: &mut FeatureSource| source.odometry(&Odometry { header: grid().header, ..Default::default() }).unwrap();
         let cloud = crate::grid::point_cloud(grid().header, &[[1.5, 0.5, 0.4, 0.0]]);
         let mut next = crate::grid::point_cloud(later.header.clone(), &[[0.5, 0.5, 0.2, 0.0]]);
         let (mut once, mut twice) = (source(), source());
@@ -567,5 +604,25 @@ mod tests {
         next.header.frame_id = "velodyne_rear".into();
         let err = twice.features(&Input::PointCloud(next)).unwrap_err();
         assert!(matches!(err, FrameError::Accumulation(AccumulationError::Frame(_))), "{err}");
+    }
+
+    #[test]
+    fn a_cost_that_is_not_finite_is_published_lethal_or_unknown_never_free() {
+        let mut g = FeatureGrid::empty(grid().header, SPEC);
+        g.channel_mut(channel::OBSERVED).fill(1.0);
+        let mut cost = vec![0.0f32; SPEC.cells()];
+        (cost[3], cost[4], cost[5]) = (f32::NAN, f32::NEG_INFINITY, f32::INFINITY);
+        // Footprint 0 aside, the defaults: a NaN fails every comparison and graded as 0 it was
+        // the free map a poisoned weight published.
+        let lethal = mapper(true).output;
+        let map = lethal.occupancy_grid(&g, &cost);
+        assert_eq!(&map.data[3..6], &[100, 100, 100]);
+        assert_eq!(map.data[0], 0);
+        assert_eq!(&lethal.nav2_costmap(&g, &cost).data[3..6], &[254, 254, 254]);
+        // Within the footprint, where even a lethal cost is published at most 98, too.
+        let near = OutputConfig { footprint_radius: 100.0, ..lethal };
+        assert_eq!(near.occupancy_grid(&g, &cost).data[3], 100);
+        let unknown = OutputConfig { non_finite: NonFiniteCost::Unknown, ..lethal };
+        assert_eq!(&unknown.occupancy_grid(&g, &cost).data[3..5], &[-1, -1]);
     }
 }

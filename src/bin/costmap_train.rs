@@ -162,6 +162,10 @@ struct TrainArgs {
     /// Continue from the checkpoint beside --out.
     #[arg(long)]
     resume: bool,
+    /// Replace --out if it exists (without it, an existing model file is refused, so that a
+    /// mistyped path does not overwrite a model).
+    #[arg(long)]
+    force: bool,
     /// Also write every MEDIRL (or oracle) epoch's model, calibrated as the best one is, to
     /// DIR/epoch_NN.safetensors: `report --models` over them shows how the map changes with the
     /// epochs.
@@ -492,6 +496,9 @@ fn run_train(args: TrainArgs) -> anyhow::Result<()> {
     set_from_flag(&mut config.dataset.sample_period, args.sample_period);
     set_from_flag(&mut config.repeat, args.repeat);
     config.validate()?;
+    if args.out.exists() && !args.resume && !args.force {
+        anyhow::bail!("{} exists: pass --force to replace it, or --resume to continue its run", args.out.display());
+    }
 
     let bags = DatasetConfig::find_bags(&args.bags)?;
     let n_bags = bags.len();

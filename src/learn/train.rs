@@ -3,6 +3,7 @@
 //! Adam, weight decay, early stopping on the validation NLL, a checkpoint each epoch and
 //! resuming from it. The training loop lives here, apart from the model.
 
+use super::anchor::AnchorConfig;
 use super::calibrate::calibrate;
 use crate::grid::{channel, Window, CHANNELS};
 use crate::learn::dataset::{DatasetConfig, DatasetError, RepeatRule, Sample, SampleSet};
@@ -115,6 +116,9 @@ pub struct TrainConfig {
     /// The prior's obstacles ranked above the driven cells beside MEDIRL's NLL (mode scratch and
     /// pretrained; weight 0: off).
     pub ranking: RankingConfig,
+    /// What pulls MEDIRL back toward the model it starts from where the demonstrations are
+    /// silent (mode scratch and pretrained; both terms 0: off, the paper).
+    pub anchor: AnchorConfig,
     pub dataset: DatasetConfig,
     /// Training drives that come several times in every epoch (and in the calibration), as if
     /// recorded that often: `PATTERN=N` on the bag's directory name (`slope_*=6`); the rare
@@ -144,6 +148,7 @@ impl Default for TrainConfig {
             mdp: MdpConfig::default(),
             prior: PriorConfig::default(),
             ranking: RankingConfig::default(),
+            anchor: AnchorConfig::default(),
             dataset: DatasetConfig::default(),
             repeat: Vec::new(),
         }
@@ -200,6 +205,11 @@ struct RunState {
     best_score: Option<f32>,
     bad_epochs: usize,
     history: Vec<EpochReport>,
+    /// The CRC-32 of every other file of the checkpoint, by file name: this state is written
+    /// last, so a crash between the files leaves a checkpoint that `--resume` refuses instead
+    /// of resuming one epoch's weights with another's optimiser state. Empty in older states.
+    #[serde(default)]
+    files: std::collections::BTreeMap<String, u32>,
 }
 
 /// The outcome of a run.
@@ -243,6 +253,11 @@ impl TrainConfig {
             return Err(TrainError::Config(format!("dataset.sample_period {} must be 0 or more seconds", self.dataset.sample_period)));
         }
         Range::UnitInterval.check(self.threshold_recall.into()).map_err(|why| TrainError::Config(format!("threshold_recall {why}")))?;
+        self.prior.check().map_err(TrainError::Config)?;
+        self.anchor.check().map_err(TrainError::Config)?;
+        if cfg!(feature = "wgpu") && self.anchor.weights > 0.0 {
+            return Err(TrainError::Config("anchor.weights (L2-SP) is computed by the CPU backward pass; the wgpu build has none".into()));
+        }
         let r = &self.ranking;
         if ![r.weight, r.margin, r.demo_clearance, r.shadow_depth].iter().all(|v| *v >= 0.0 && v.is_finite()) {
             return Err(TrainError::Config(format!(
@@ -277,8 +292,9 @@ fn checkpoint_error(path: &Path, why: impl std::fmt::Display) -> TrainError {
 }
 
 /// Beside the model file `out`: the checkpoint's live weights, optimiser state, run state,
-/// moving average of the weights and best model so far (not yet calibrated).
-fn checkpoint_paths(out: &Path) -> [PathBuf; 5] {
+/// moving average of the weights, best model so far (not yet calibrated) and the model MEDIRL
+/// started from (kept for the anchors).
+fn checkpoint_paths(out: &Path) -> [PathBuf; 6] {
     let with = |ext: &str| {
         let mut p = out.as_os_str().to_owned();
         p.push(ext);
@@ -290,7 +306,40 @@ fn checkpoint_paths(out: &Path) -> [PathBuf; 5] {
         with(".checkpoint.json"),
         with(".checkpoint.average.safetensors"),
         with(".checkpoint.best.safetensors"),
+        with(".checkpoint.start.safetensors"),
     ]
+}
+
+/// The CRC-32 of each of `paths` that exists, by file name.
+fn checkpoint_crcs(paths: &[&Path]) -> Result<std::collections::BTreeMap<String, u32>, TrainError> {
+    let mut crcs = std::collections::BTreeMap::new();
+    for path in paths.iter().filter(|p| p.exists()) {
+        let bytes = std::fs::read(path).map_err(|e| checkpoint_error(path, e))?;
+        crcs.insert(file_name(path), crc32fast::hash(&bytes));
+    }
+    Ok(crcs)
+}
+
+fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned())
+}
+
+impl RunState {
+    /// Whether every file this state lists beside `state_path` is the one it was written with.
+    fn check_files(&self, state_path: &Path) -> Result<(), TrainError> {
+        let dir = state_path.parent().unwrap_or(Path::new("."));
+        for (name, crc) in &self.files {
+            let path = dir.join(name);
+            let bytes = std::fs::read(&path).map_err(|e| checkpoint_error(&path, e))?;
+            if crc32fast::hash(&bytes) != *crc {
+                return Err(checkpoint_error(
+                    &path,
+                    format!("not the file {} was written with (a run stopped between the checkpoint's files): start again without --resume", file_name(state_path)),
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Where a run writes, and how it starts.
@@ -333,7 +382,7 @@ pub fn train(
     }
     let prior_val_nll = mean_nll(val, |s, window| Ok(window.crop(&config.prior.cost(&s.features))), &config.mdp)?;
 
-    let [ckpt_model, ckpt_optim, ckpt_state, ckpt_average, ckpt_best] = checkpoint_paths(out);
+    let [ckpt_model, ckpt_optim, ckpt_state, ckpt_average, ckpt_best, ckpt_start] = checkpoint_paths(out);
     if let Some(dir) = files.epoch_models {
         std::fs::create_dir_all(dir).map_err(|e| checkpoint_error(dir, e))?;
     }
@@ -345,6 +394,7 @@ pub fn train(
         let optim = adam().load(&ckpt_optim).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
         let text = std::fs::read_to_string(&ckpt_state).map_err(|e| checkpoint_error(&ckpt_state, e))?;
         let state: RunState = serde_json::from_str(&text).map_err(|e| checkpoint_error(&ckpt_state, e))?;
+        state.check_files(&ckpt_state)?;
         (model, optim, state)
     } else {
         (new_model(config, train, device)?, adam(), RunState::default())
@@ -357,6 +407,13 @@ pub fn train(
     let decay = (-1.0 / (config.average_epochs * train.len().div_ceil(config.batch_size) as f32)).exp();
     let mut average = if resume && averaging && state.pretrain_done >= pretrain_epochs && state.medirl_done > 0 {
         Some(WeightAverage::new(&CostModel::load(&ckpt_average, device)?.net))
+    } else {
+        None
+    };
+    // The model the anchors pull toward, from the first MEDIRL epoch on.
+    let anchoring = config.anchor.is_on() && config.mode != Mode::Supervised;
+    let mut start_net = if resume && anchoring && state.medirl_start_val_nll.is_some() {
+        Some(CpuNet::new(&CostModel::load(&ckpt_start, device)?.net))
     } else {
         None
     };
@@ -384,6 +441,10 @@ pub fn train(
                 Some(nll) => nll,
                 None => validation_nll(&model, val, &config.mdp)?,
             });
+            if anchoring {
+                model.save(&ckpt_start)?;
+                start_net = Some(CpuNet::new(&model.net));
+            }
         }
         let phase = match config.mode {
             _ if pretraining => "pretrain",
@@ -398,7 +459,8 @@ pub fn train(
             average = Some(WeightAverage::new(&model.net));
         }
         let average_with = average.as_mut().map(|average| (average, decay));
-        let train_loss = train_epoch(&mut model, &mut optim, average_with, train, &order, pretraining, config, progress)?;
+        let train_loss =
+            train_epoch(&mut model, &mut optim, average_with, start_net.as_ref(), train, &order, pretraining, config, progress)?;
         let samples_per_second = train.len() as f32 / start.elapsed().as_secs_f32();
         progress.validate(val.len());
         model.header.training.pretrain_epochs = state.pretrain_done + pretraining as usize;
@@ -456,8 +518,11 @@ pub fn train(
         if average.is_some() {
             judged.save(&ckpt_average)?;
         }
-        optim.save(&ckpt_optim).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
-        std::fs::write(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises"))
+        let partial = ckpt_optim.with_extension("optim.partial");
+        optim.save(&partial).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
+        std::fs::rename(&partial, &ckpt_optim).map_err(|e| checkpoint_error(&ckpt_optim, e))?;
+        state.files = checkpoint_crcs(&[&ckpt_model, &ckpt_optim, &ckpt_average, &ckpt_best, &ckpt_start])?;
+        crate::files::write_atomic(&ckpt_state, serde_json::to_string_pretty(&state).expect("state serialises").as_bytes())
             .map_err(|e| checkpoint_error(&ckpt_state, e))?;
     }
     let best_val_nll = state.best_val_nll.ok_or_else(|| TrainError::Config("no MEDIRL epoch ran (epochs = 0?)".into()))?;
@@ -486,6 +551,8 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
             seed: config.seed,
             samples: Some(train.len()),
             ranking: (config.mode != Mode::Supervised && config.ranking.weight > 0.0).then_some(config.ranking),
+            prior: (config.mode == Mode::Pretrained).then_some(config.prior),
+            anchor: (config.mode != Mode::Supervised && config.anchor.is_on()).then_some(config.anchor),
             ..Default::default()
         },
         ..ModelHeader::untrained(config.channels.clone(), train.get(0)?.features.spec, config.dataset.accumulation)
@@ -494,13 +561,14 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
 }
 
 /// One pass over the training samples in `order`, a step per batch (of the pretraining or of
-/// the mode), each moving `average` (if any, with its decay) towards the new weights; the mean
-/// training loss.
+/// the mode), each moving `average` (if any, with its decay) towards the new weights, MEDIRL's
+/// anchored to `start` (when the anchors are on); the mean training loss.
 #[allow(clippy::too_many_arguments)]
 fn train_epoch(
     model: &mut CostModel,
     optim: &mut ModuleOptimizer,
     mut average: Option<(&mut WeightAverage, f32)>,
+    start: Option<&CpuNet>,
     train: &dyn SampleSet,
     order: &[usize],
     pretraining: bool,
@@ -514,7 +582,7 @@ fn train_epoch(
         let (net, loss) = match config.mode {
             _ if pretraining => pretrain_step(model, optim, &samples, config)?,
             Mode::Supervised => supervised_step(model, optim, &samples, config)?,
-            Mode::Scratch | Mode::Pretrained => medirl_step(model, optim, &samples, config)?,
+            Mode::Scratch | Mode::Pretrained => medirl_step(model, optim, &samples, config, start)?,
         };
         model.net = net;
         if let Some((average, decay)) = average.as_mut() {
@@ -554,7 +622,9 @@ type SampleLoss = (f32, Vec<f32>);
 /// on a CPU that is `region(sample)` when the loss reads no other cells, and the network runs
 /// only there (grown by its receptive field), forward and back in plain Rust
 /// (`model/backward.rs`, decision 7). On a GPU (the `wgpu` feature) burn autodiff runs the
-/// whole batch on whole grids, the gradient injected as sum(c * g.detach()).
+/// whole batch on whole grids, the gradient injected as sum(c * g.detach()). `l2sp`: the
+/// L2-SP term toward those weights with that lambda, added once per step (CPU only).
+#[allow(clippy::too_many_arguments)]
 fn step(
     model: &CostModel,
     optim: &mut ModuleOptimizer,
@@ -562,6 +632,7 @@ fn step(
     samples: &[&Sample],
     region: impl Fn(&Sample) -> Option<Window> + Sync,
     loss: impl Fn(usize, &[f32], &Window) -> Result<SampleLoss, TrainError> + Sync,
+    l2sp: Option<(&CpuNet, f32)>,
 ) -> Result<(MsFcn, f32), TrainError> {
     let spec = samples[0].features.spec;
     let whole = Window::whole(spec.rows, spec.cols);
@@ -597,7 +668,12 @@ fn step(
             .collect::<Result<Vec<_>, TrainError>>()?;
         let mut grads = NetGradients::zeros(&cpu);
         per_sample.iter().for_each(|(_, g)| grads.add(g));
-        (per_sample.iter().map(|(loss, _)| *loss).collect(), model.net.gradients_params(&grads, scale))
+        let mut losses: Vec<f32> = per_sample.iter().map(|(loss, _)| *loss).collect();
+        if let Some((start, weight)) = l2sp {
+            // The batch's sum is scaled by 1 / batch below; the term, once a step, is not.
+            losses.push(grads.add_l2sp(&cpu, start, weight / scale));
+        }
+        (losses, model.net.gradients_params(&grads, scale))
     };
     let mean = losses.iter().sum::<f32>() * scale;
     Ok((optim.step(lr, model.net.clone(), grads), mean))
@@ -612,7 +688,7 @@ fn pretrain_step(
 ) -> Result<(MsFcn, f32), TrainError> {
     let spec = samples[0].features.spec;
     let region = |s: &Sample| (config.pretrain_cells == PretrainCells::Window).then(|| config.mdp.window(&s.demo, spec.rows, spec.cols));
-    step(model, optim, config.pretrain_lr, samples, region, |b, cost, part| Ok(pretrain_loss(config, samples[b], cost, part)))
+    step(model, optim, config.pretrain_lr, samples, region, |b, cost, part| Ok(pretrain_loss(config, samples[b], cost, part)), None)
 }
 
 /// The prior regression's loss of a sample and its gradient, from the costs `cost` of `part`
@@ -639,7 +715,7 @@ fn supervised_step(
     samples: &[&Sample],
     config: &TrainConfig,
 ) -> Result<(MsFcn, f32), TrainError> {
-    step(model, optim, config.lr, samples, |_| None, |b, cost, _| Ok(mse(cost, truth_targets(samples[b])?)))
+    step(model, optim, config.lr, samples, |_| None, |b, cost, _| Ok(mse(cost, truth_targets(samples[b])?)), None)
 }
 
 /// The oracle's regression targets: 1 where the truth is lethal, 0 where it is free, none
@@ -658,25 +734,35 @@ fn mse(cost: &[f32], target: impl Iterator<Item = Option<f32>>) -> SampleLoss {
     (loss, diff.iter().map(|d| d.map_or(0.0, |d| 2.0 * d / n)).collect())
 }
 
-/// One MEDIRL step on a batch: the MDP's NLL and gradient per demonstration, on its window;
-/// returns the updated network and the batch's mean NLL.
+/// One MEDIRL step on a batch: the MDP's NLL and gradient per demonstration, on its window,
+/// with the anchors toward `start` when they are on; returns the updated network and the
+/// batch's mean loss.
 pub fn medirl_step(
     model: &CostModel,
     optim: &mut ModuleOptimizer,
     samples: &[&Sample],
     config: &TrainConfig,
+    start: Option<&CpuNet>,
 ) -> Result<(MsFcn, f32), TrainError> {
     let spec = samples[0].features.spec;
     // Where the MDP reads costs: its window.
     let mdp_window = |s: &Sample| Some(config.mdp.window(&s.demo, spec.rows, spec.cols));
-    step(model, optim, config.lr, samples, mdp_window, |b, cost, window| {
+    let anchor = &config.anchor;
+    let l2sp = start.filter(|_| anchor.weights > 0.0).map(|start| (start, anchor.weights));
+    let loss = |b: usize, cost: &[f32], window: &Window| {
         let demo_mdp = DemoMdp::within(cost, window, &samples[b].demo, config.mdp)?;
         let mut loss = demo_mdp.loss()?;
         if config.ranking.weight > 0.0 {
             loss.nll += add_ranking(&demo_mdp, cost, window, samples[b], config, &mut loss.grad);
         }
+        if let Some(start) = start.filter(|_| anchor.cost > 0.0) {
+            let start_cost = start.forward(&model.normalized_window(&samples[b].features, window)?, window.rows, window.cols);
+            let cells = (0..demo_mdp.window.rows * demo_mdp.window.cols).map(|k| demo_mdp.window.global(k));
+            loss.nll += anchor.add_cost_term(cost, &start_cost, &loss.visits, cells, &mut loss.grad);
+        }
         Ok((loss.nll, loss.grad))
-    })
+    };
+    step(model, optim, config.lr, samples, mdp_window, loss, l2sp)
 }
 
 /// The ranking hinge ([`RankingConfig::loss`]) on a demonstration's MDP window: returns its

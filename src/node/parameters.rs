@@ -12,7 +12,7 @@
 
 use super::NodeParams;
 use crate::params::Range;
-use crate::pipeline::{CostMapper, OutputConfig};
+use crate::pipeline::{CostMapper, NonFiniteCost, OutputConfig};
 use ros2_client::parameters::raw;
 use ros2_client::rcl_interfaces::ListParametersResult;
 use ros2_client::{Parameter, ParameterValue};
@@ -94,6 +94,15 @@ fn set_bool(field: &mut bool, value: &ParameterValue) -> bool {
     true
 }
 
+fn set_non_finite(field: &mut NonFiniteCost, value: &ParameterValue) -> bool {
+    match value {
+        ParameterValue::String(s) if s == "lethal" => *field = NonFiniteCost::Lethal,
+        ParameterValue::String(s) if s == "unknown" => *field = NonFiniteCost::Unknown,
+        _ => return false,
+    }
+    true
+}
+
 const fn unset(spec: ParamSpec, example: &'static str) -> ParamSpec {
     ParamSpec { example: Some(example), ..spec }
 }
@@ -107,8 +116,8 @@ const NON_NEGATIVE: Rule = Rule::Range(Range::NonNegative);
 const POSITIVE: Rule = Rule::Range(Range::Positive);
 
 /// Every parameter of the node, in the order of its params file.
-pub const PARAMETERS: [ParamSpec; 23] = [
-    param("model", Rule::Any, "A model file trained by costmap_train, or `manual` for the hand-made prior alone. Relative paths are relative to the working directory; launch files pass absolute ones."),
+pub const PARAMETERS: [ParamSpec; 31] = [
+    param("model", Rule::Any, "A model file trained by costmap_train, `manual` for the hand-made prior alone, or `expert` for it with the expert rules. Relative paths are relative to the working directory; launch files pass absolute ones."),
     param("input.kind", Rule::Any, "grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an accumulated grid, as costmap_sim records it); point_cloud: sensor_msgs/PointCloud2 on /lidar/points (x, y, z, intensity), accumulated with nav_msgs/Odometry on /odom and gridded in the node. Remap the topics with -r."),
     param("input.base_frame", Rule::Any, "The vehicle frame (point_cloud input): each cloud is moved from its own frame into it (by input.sensor_pose, or /tf_static and /tf) before gridding, and the maps are published in it. Its z = 0 plane is the ground (a base_footprint-style frame), unless input.ground_z says otherwise."),
     unset_meaning(param("input.sensor_pose", Rule::Any, "Where the point clouds' frame sits in input.base_frame, whatever their frame id: x y z (m), roll pitch yaw (rad), as static_transform_publisher takes it. Absent: each cloud's frame is looked up on /tf_static and /tf; a cloud without a transform is dropped with a warning."), "[0.4, 0.0, 1.9, 0.0, 0.0524, 3.1416]", "TF"),
@@ -117,6 +126,7 @@ pub const PARAMETERS: [ParamSpec; 23] = [
     unset(param("input.accumulation.max_scans", POSITIVE, "At most this many revolutions are kept, whatever the lidar's rate."), "32"),
     unset(param("input.accumulation.vehicle_height", POSITIVE, "A cell's surface is the lowest interval of its returns with this much free height above it (m): the surface_z, thickness, headroom and gap_below channels. Absent: the model file's; another than the model's is refused at start if the model reads those channels."), "2.0"),
     param("input.odom_tolerance", NON_NEGATIVE, "A point cloud without odometry within this many seconds of its stamp is dropped (s)."),
+    param("input.max_stamp_ahead", NON_NEGATIVE, "A cloud, odometry or /tf message stamped more than this many seconds ahead of the node's clock (/clock with use_sim_time) is dropped, so that one stamp from the future cannot hold the input back; a stamp more than 1 s behind the newest is time going back (a bag played again), and the odometry, /tf and revolutions held are cleared, as tf2_ros does."),
     unset(param("grid.rows", POSITIVE, "Cells along y of every frame (frames of another size are dropped; point clouds are gridded so). Absent: the model file's grid (200 x 200 at 0.25 m for `manual`)."), "200"),
     unset(param("grid.cols", POSITIVE, "Cells along x of every frame."), "200"),
     unset(param("grid.resolution", POSITIVE, "Metres per cell: the model's."), "0.25"),
@@ -125,12 +135,19 @@ pub const PARAMETERS: [ParamSpec; 23] = [
     tunable("trinary", Rule::Any, |p, v| set_bool(&mut p.trinary, v), "Free cells as 0 instead of graded 0..98 (Nav2 with trinary_costmap: true)."),
     tunable("trust_radius", NON_NEGATIVE, |p, v| set_f32(&mut p.trust_radius, v), "Unobserved cells farther than this from the vehicle (m) are unknown (-1)."),
     tunable("footprint_radius", NON_NEGATIVE, |p, v| set_f32(&mut p.footprint_radius, v), "Cells within this of the vehicle (m) are never lethal (at most 98): the vehicle stands there (Nav2 clears a robot's footprint the same way), the lidar's blind ring is there, and every demonstration starts there, so a model's threshold is calibrated beyond it."),
+    tunable("non_finite_cost", Rule::Any, |p, v| set_non_finite(&mut p.non_finite_cost, v), "What a cell whose cost is not a finite number (a poisoned model, an overflow) is published as: lethal or unknown, never free."),
     tunable("publish_raw", Rule::Any, |p, v| set_bool(&mut p.publish_raw, v), "Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw."),
     param("use_sim_time", Rule::Any, "Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock) instead of the wall clock. Cost maps always carry their input's stamp."),
     param("diagnostics_period", POSITIVE, "Seconds between diagnostic_msgs/DiagnosticArray messages on /diagnostics."),
-    param("prior.height_threshold", NON_NEGATIVE, "The manual prior (model: manual): range_z above this is an obstacle (m)."),
-    param("prior.inflation_radius", NON_NEGATIVE, "The manual prior: obstacles are inflated by this (m), the vehicle's half width."),
-    param("prior.unknown_cost", Rule::Range(Range::Cost), "The manual prior: the cost of unobserved cells that no inflation reaches."),
+    param("prior.height_threshold", NON_NEGATIVE, "The hand-made prior (model: manual or expert): an obstacle is taller than this (m): range_z by the manual rule, the surface interval's thickness by the expert rules."),
+    param("prior.inflation_radius", NON_NEGATIVE, "The hand-made prior: obstacles are inflated by this (m), the vehicle's half width."),
+    param("prior.unknown_cost", Rule::Range(Range::Cost), "The hand-made prior: the cost of unobserved cells that no inflation reaches."),
+    param("prior.rules", Rule::Any, "The rules of model: manual: manual (the paper's height range) or expert (the surface rules below; model: expert takes them whatever this says)."),
+    param("prior.expert.step_min", NON_NEGATIVE, "The expert rules: the smallest step of the surface to a neighbour that is a riser (m)."),
+    param("prior.expert.step_max", NON_NEGATIVE, "The expert rules: the tallest riser; a taller step is an obstacle itself (m)."),
+    param("prior.expert.riser_cells", Rule::Any, "The expert rules: a cell with this many risers within riser_radius is on a flight of steps, an obstacle."),
+    param("prior.expert.riser_radius", NON_NEGATIVE, "The expert rules: how far a flight's risers are looked for (m)."),
+    param("prior.expert.vegetation_intensity", NON_NEGATIVE, "The expert rules: an observed cell of this mean intensity or more is vegetation, an obstacle (0: no such rule)."),
 ];
 
 /// What the node serves of the model file it runs, read only: not settable, not in the params
@@ -519,7 +536,7 @@ mod tests {
         assert_eq!(d.len(), all.len());
         assert!(d.iter().all(|d| !d.description.is_empty()));
         let tunable: Vec<&str> = d.iter().filter(|d| !d.read_only).map(|d| d.name.as_str()).collect();
-        assert_eq!(tunable, ["footprint_radius", "free_level", "publish_raw", "threshold", "trinary", "trust_radius"]);
+        assert_eq!(tunable, ["footprint_radius", "free_level", "non_finite_cost", "publish_raw", "threshold", "trinary", "trust_radius"]);
         assert_eq!(
             t.types(&names(&["model", "grid.rows", "threshold", "trinary", "nope"])),
             [raw::ParameterType::STRING, raw::ParameterType::INTEGER, raw::ParameterType::DOUBLE, raw::ParameterType::BOOL, 0]
@@ -555,7 +572,8 @@ mod tests {
         assert_eq!(grid.prefixes, ["grid"]);
         let all = t.list(&[], 0);
         assert_eq!(all.names.len(), t.names().count());
-        assert_eq!(all.prefixes, ["grid", "input", "prior"]);
+        // rclcpp's order: each name's prefix as the sorted names first show it.
+        assert_eq!(all.prefixes, ["grid", "input", "prior.expert", "prior"]);
     }
 
     #[test]
