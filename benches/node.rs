@@ -24,16 +24,6 @@ fn bag() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("bags/city_s7_d00")
 }
 
-/// Resident memory of a process, MiB.
-fn rss_mib(pid: u32) -> f64 {
-    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmRSS:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
-        .map_or(f64::NAN, |kb| kb / 1024.0)
-}
-
 fn percentile(sorted: &[f64], p: f64) -> f64 {
     sorted.get(((sorted.len() as f64 - 1.0) * p).round() as usize).copied().unwrap_or(f64::NAN)
 }
@@ -87,10 +77,10 @@ fn main() {
     let mut lat: Vec<f64> = at10["latencies_ms"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
     lat.sort_by(f64::total_cmp);
 
-    let rss_before = rss_mib(pid);
+    let rss_before = common::memory_mib(pid, "VmRSS");
     let mut rss = Vec::new();
-    let flood = peer_bench(&ns, 100.0, flood_seconds, |t| rss.push((t, rss_mib(pid))));
-    let rss_after = rss_mib(pid);
+    let flood = peer_bench(&ns, 100.0, flood_seconds, |t| rss.push((t, common::memory_mib(pid, "VmRSS"))));
+    let rss_after = common::memory_mib(pid, "VmRSS");
     let status = node.stop();
     assert!(status.success(), "{}", std::fs::read_to_string(&log).unwrap());
 

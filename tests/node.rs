@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{rosbags_json, NetNs, Running};
+use common::{memory_mib, rosbags_json, NetNs, Running};
 use irl_costmap::bag::BagReader;
 use irl_costmap::msgs::nav_msgs::OccupancyGrid;
 use std::collections::BTreeMap;
@@ -420,6 +420,14 @@ fn bench_with_failpoints(name: &str, failpoints: &str, rate: u32, seconds: u32) 
     let log = dir.path().join("node.log");
     let params = ["--ros-args", "-p", "model:=manual", "-p", "diagnostics_period:=0.5"];
     let node = Running::spawn(ns.command(NODE).args(params).env("FAILPOINTS", failpoints), &log);
+    let result = peer_bench(&ns, rate, seconds);
+    drop(node);
+    (result, std::fs::read_to_string(&log).unwrap())
+}
+
+/// The Cyclone DDS peer's `bench` in `ns` against the node running there: its result.
+fn peer_bench(ns: &NetNs, rate: u32, seconds: u32) -> serde_json::Value {
+    let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("peer.json");
     let peer = ns
         .command("python3")
@@ -430,10 +438,8 @@ fn bench_with_failpoints(name: &str, failpoints: &str, rate: u32, seconds: u32) 
         .arg(&out)
         .output()
         .expect("python3 with cyclonedds");
-    drop(node);
-    let stderr = std::fs::read_to_string(&log).unwrap();
-    assert!(peer.status.success(), "{}\n{stderr}", String::from_utf8_lossy(&peer.stderr));
-    (serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap(), stderr)
+    assert!(peer.status.success(), "{}", String::from_utf8_lossy(&peer.stderr));
+    serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
 }
 
 /// A stalled inference (a fail point holds every frame 4 s) leaves the last map latched and
@@ -451,8 +457,8 @@ fn a_stalled_inference_turns_the_diagnostics_to_error() {
 /// Input faster than the node makes features (a fail point holds each frame 100 ms on the
 /// features thread against 50 frames a second) is counted, not lost: the DDS thread takes
 /// every frame and hands it on, and what finds the queue full is dropped and reported. When
-/// the features were made on the DDS thread (the fail point there), its reader of depth 1 was
-/// overwritten while it worked: about four frames in five vanished uncounted.
+/// the features were made on the DDS thread, its reader of depth 1 was overwritten while it
+/// worked: with the fail point there, the frames arriving meanwhile vanished uncounted.
 #[test]
 fn input_the_node_cannot_keep_up_with_is_counted_not_lost() {
     let (result, stderr) = bench_with_failpoints("flood", "features=sleep(100)", 50, 5);
@@ -463,6 +469,36 @@ fn input_the_node_cannot_keep_up_with_is_counted_not_lost() {
     assert!(received * 10 >= sent * 9, "{received} of {sent} frames taken from DDS: {last}");
     assert!(total("queue_full_dropped_total") > 0, "the queue filled and said so: {last}");
     assert!(stderr.contains("the features thread is behind"), "{stderr}");
+}
+
+/// A stranger's DATA_FRAG declares the size of the sample it opens, and RustDDS 0.15.1 allocated
+/// and zeroed that size before any data arrived: six forged fragments declaring 512 MiB and
+/// eight declaring 60 MiB, to the node's discovery reader, raised its peak resident memory from
+/// 16 MB to 0.5-1.5 GB (three runs; not every datagram is taken). With the patch (docs/decisions/0017) samples over 64 MiB are refused and all
+/// assembly buffers together hold at most 256 MiB; the node goes on mapping.
+#[test]
+fn forged_fragments_cannot_make_the_node_allocate_what_they_declare() {
+    let dir = tempfile::tempdir().unwrap();
+    let ns = NetNs::new("forged");
+    let log = dir.path().join("node.log");
+    let mut node = Running::spawn(ns.command(NODE).args(["--ros-args", "-p", "model:=manual"]), &log);
+    std::thread::sleep(std::time::Duration::from_secs(2));
+    let before = memory_mib(node.pid(), "VmRSS");
+    let forger = ns
+        .command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/forge_datafrag.py"))
+        .args(["--sizes", &format!("{}x6", 512 << 20), &format!("{}x8", 60 << 20)])
+        .output()
+        .expect("python3");
+    assert!(forger.status.success(), "{}", String::from_utf8_lossy(&forger.stderr));
+    std::thread::sleep(std::time::Duration::from_millis(500));
+    let peak = memory_mib(node.pid(), "VmHWM");
+    let stderr = std::fs::read_to_string(&log).unwrap();
+    assert!(peak - before < 300.0, "resident memory {before:.0} -> peak {peak:.0} MiB\n{stderr}");
+    assert!(node.exits_within(std::time::Duration::from_millis(100)).is_none(), "{stderr}");
+    // Still a node: it maps what a peer sends.
+    let result = peer_bench(&ns, 10, 2);
+    assert!(result["received"].as_u64().unwrap() > 0, "{result}");
 }
 
 /// A ROS 2 user's rclpy on Fast DDS (rmw_fastrtps_cpp, ROS 2's default RMW) against the

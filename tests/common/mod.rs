@@ -24,6 +24,17 @@ pub fn rosbags_json(command: &str, bag: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap()
 }
 
+/// A process's memory from `/proc/PID/status`, MiB: `field` `VmRSS` (resident now) or `VmHWM`
+/// (its peak); NaN once it is gone.
+pub fn memory_mib(pid: u32, field: &str) -> f64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix(field)?.strip_prefix(':'))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        .map_or(f64::NAN, |kb| kb / 1024.0)
+}
+
 /// A private network namespace with only `lo` up, deleted on drop: DDS participants started
 /// in it cannot send a packet off the machine (docs/design.md section 5).
 pub struct NetNs {
