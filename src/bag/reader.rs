@@ -11,9 +11,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 
-/// Largest record (or decompressed chunk) the reader accepts; a corrupt length field must not
-/// make it allocate gigabytes.
-const RECORD_LENGTH_LIMIT: usize = 1 << 30;
+/// Largest record (or decompressed chunk) the reader accepts: the MCAP reader allocates what
+/// a record's length field (or a chunk's uncompressed size) declares before the data arrive, so
+/// a corrupt or forged field must not make it allocate gigabytes (the fuzzer found 3.7 GB at
+/// the earlier 1 GiB). rosbag2's MCAP chunks are 768 KiB and a 128-beam lidar's cloud 10-20 MB.
+const RECORD_LENGTH_LIMIT: usize = 64 << 20;
 
 /// An opened bag: a rosbag2 directory (`metadata.yaml` + its `.mcap` files) or one `.mcap` file.
 #[derive(Debug, Clone)]

@@ -98,7 +98,10 @@ impl<'a> CloudPoints<'a> {
         let c = self.cloud;
         let (step, row_step) = (c.point_step as usize, c.row_step as usize);
         let big = c.is_bigendian;
-        (0..c.height as usize)
+        // A cloud of no columns has no points, however many rows it declares (and its rows
+        // need not lie in its data: `new` checked none).
+        let rows = if c.width == 0 { 0 } else { c.height as usize };
+        (0..rows)
             .flat_map(move |row| {
                 let row_data = &c.data[row * row_step..];
                 (0..c.width as usize).map(move |col| {
