@@ -121,7 +121,8 @@ impl ExpertRules {
                     return 0.0;
                 }
                 let (i, j) = (k / cols, k % cols);
-                let neighbours = [(i > 0).then(|| k - cols), (i + 1 < rows).then(|| k + cols), (j > 0).then(|| k - 1), (j + 1 < cols).then(|| k + 1)];
+                let neighbours =
+                    [(i > 0).then(|| k - cols), (i + 1 < rows).then(|| k + cols), (j > 0).then(|| k - 1), (j + 1 < cols).then(|| k + 1)];
                 neighbours.into_iter().flatten().filter(|&n| observed[n] > 0.0).map(|n| (surface[k] - surface[n]).abs()).fold(0.0, f32::max)
             })
             .collect();
@@ -146,7 +147,8 @@ fn graded_surface(surface: &[f32], observed: &[f32], rows: usize, cols: usize, s
     let mut frontier: Vec<usize> = (0..rows * cols).filter(|&k| reached[k]).collect();
     while let Some(k) = frontier.pop() {
         let (i, j) = (k / cols, k % cols);
-        let neighbours = [(i > 0).then(|| k - cols), (i + 1 < rows).then(|| k + cols), (j > 0).then(|| k - 1), (j + 1 < cols).then(|| k + 1)];
+        let neighbours =
+            [(i > 0).then(|| k - cols), (i + 1 < rows).then(|| k + cols), (j > 0).then(|| k - 1), (j + 1 < cols).then(|| k + 1)];
         for n in neighbours.into_iter().flatten() {
             if !reached[n] && observed[n] > 0.0 && (surface[n] - surface[k]).abs() < step {
                 reached[n] = true;
@@ -170,7 +172,8 @@ fn box_counts(marked: &[bool], rows: usize, cols: usize, radius: usize) -> Vec<u
     (0..rows * cols)
         .map(|k| {
             let (i, j) = (k / cols, k % cols);
-            let (i0, i1, j0, j1) = (i.saturating_sub(radius), (i + radius + 1).min(rows), j.saturating_sub(radius), (j + radius + 1).min(cols));
+            let (i0, i1, j0, j1) =
+                (i.saturating_sub(radius), (i + radius + 1).min(rows), j.saturating_sub(radius), (j + radius + 1).min(cols));
             sums[i1 * (cols + 1) + j1] + sums[i0 * (cols + 1) + j0] - sums[i0 * (cols + 1) + j1] - sums[i1 * (cols + 1) + j0]
         })
         .collect()

@@ -443,7 +443,13 @@ mod tests {
     }
 
     fn accumulator() -> CloudAccumulator {
-        CloudAccumulator::new(AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() }, SPEC, FramesConfig::default(), 1.8, 0.1)
+        CloudAccumulator::new(
+            AccumulationConfig { window: 1.0, max_scans: 8, ..Default::default() },
+            SPEC,
+            FramesConfig::default(),
+            1.8,
+            0.1,
+        )
     }
 
     fn cloud(stamp_ns: u64, points: &[[f32; 4]]) -> crate::msgs::sensor_msgs::PointCloud2 {

@@ -334,7 +334,10 @@ impl RunState {
             if crc32fast::hash(&bytes) != *crc {
                 return Err(checkpoint_error(
                     &path,
-                    format!("not the file {} was written with (a run stopped between the checkpoint's files): start again without --resume", file_name(state_path)),
+                    format!(
+                        "not the file {} was written with (a run stopped between the checkpoint's files): start again without --resume",
+                        file_name(state_path)
+                    ),
                 ));
             }
         }

@@ -423,7 +423,14 @@ fn make_features(
                     Err(e) => {
                         stats.bad(&e.to_string());
                         let stamp = input.header().stamp;
-                        warn_throttled!(throttle, e.kind(), WARN_EVERY, "dropped the frame stamped {}.{:09}: {e}", stamp.sec, stamp.nanosec);
+                        warn_throttled!(
+                            throttle,
+                            e.kind(),
+                            WARN_EVERY,
+                            "dropped the frame stamped {}.{:09}: {e}",
+                            stamp.sec,
+                            stamp.nanosec
+                        );
                     }
                 }
             }

@@ -76,7 +76,8 @@ pub fn replay(node: &mut Configured, bag: &Path, out: &Path, mut progress: impl 
     for msg in reader.messages(&topics) {
         let msg = msg?;
         if msg.topic() == odom_topic {
-            let stored = msg.decode::<Odometry>().map_err(|e| e.to_string()).and_then(|odom| node.source.odometry(&odom).map_err(|e| e.to_string()));
+            let stored =
+                msg.decode::<Odometry>().map_err(|e| e.to_string()).and_then(|odom| node.source.odometry(&odom).map_err(|e| e.to_string()));
             if let Err(e) = stored {
                 summary.dropped.push(format!("{odom_topic} message {}: {e}", msg.index));
             }

@@ -146,7 +146,10 @@ impl PipelineStats {
             // a planner must hear that nothing new comes (docs/design.md section 2).
             let stalled = c.inferring_since.map(|t| t.elapsed()).filter(|held| *held > period);
             let (level, message) = if let Some(held) = stalled {
-                (DiagnosticStatus::ERROR, format!("inference stalled: one frame held {:.1} s, no cost map published since", held.as_secs_f64()))
+                (
+                    DiagnosticStatus::ERROR,
+                    format!("inference stalled: one frame held {:.1} s, no cost map published since", held.as_secs_f64()),
+                )
             } else if c.period_bad > 0 {
                 (DiagnosticStatus::WARN, format!("{} bad frames dropped; the last: {last_bad}", c.period_bad))
             } else if silent {
