@@ -361,6 +361,64 @@ fn the_node_serves_a_cyclone_dds_peer() {
     assert!(points_stderr.contains("does not fit in point_step 8"), "{points_stderr}");
 }
 
+/// `ros2 bag play --loop`, and one odometry message from 2038: a point-cloud drive replayed
+/// twice in a row (the second pass stamped as the first, so time goes back), with one `/odom`
+/// of the first pass stamped twelve years ahead. Before the time line, every odometry message
+/// after the 2038 one was ignored as older (the clouds then found none and were dropped), and
+/// the second pass's clouds were refused as out of order: no map after either. Now each is time
+/// going back: the histories are cleared, and maps resume within a second.
+#[test]
+fn a_bag_played_twice_and_a_stamp_from_the_future_do_not_stop_the_maps() {
+    use irl_costmap::bag::{BagWriter, Qos};
+    use irl_costmap::msgs::nav_msgs::Odometry;
+    use irl_costmap::msgs::sensor_msgs::PointCloud2;
+    let dir = tempfile::tempdir().unwrap();
+    let bag = points_bag(dir.path(), 3.0);
+    let messages: Vec<_> = BagReader::open(&bag).unwrap().messages(&["/lidar/points", "/odom"]).map(Result::unwrap).collect();
+    let looped = dir.path().join("looped");
+    let mut writer = BagWriter::create(&looped).unwrap();
+    let points = writer.add_topic::<PointCloud2>("/lidar/points", &[Qos::sensor_data(5)]).unwrap();
+    let odom = writer.add_topic::<Odometry>("/odom", &[Qos::sensor_data(50)]).unwrap();
+    let (first, last) = (messages[0].log_time, messages.last().unwrap().log_time);
+    let mut pass_starts = Vec::new();
+    for pass in 0..2u64 {
+        let mut cloud_stamps = Vec::new();
+        for (k, msg) in messages.iter().enumerate() {
+            let at = msg.log_time + pass * (last - first + 100_000_000);
+            if msg.topic() == "/lidar/points" {
+                writer.write_serialized(points, at, &msg.data).unwrap();
+                cloud_stamps.push(msg.header().unwrap().stamp);
+            } else {
+                writer.write_serialized(odom, at, &msg.data).unwrap();
+            }
+            if pass == 0 && k == messages.len() / 3 {
+                let mut future = msg.decode::<Odometry>().unwrap();
+                future.header.stamp.sec += 12 * 365 * 86_400;
+                writer.write(odom, at, &future).unwrap();
+            }
+        }
+        pass_starts.push(cloud_stamps[0]);
+    }
+    writer.finish().unwrap();
+    let out = dir.path().join("out");
+    let run = replay(&looped, &out, &["model:=manual", "input.kind:=point_cloud"]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    assert!(stderr.contains("time went back 2 times"), "{stderr}");
+    // The maps in the order they were published: the second pass's start is where the stamps go back.
+    let stamps: Vec<f64> = BagReader::open(&out)
+        .unwrap()
+        .messages(&["/irl_costmap/costmap"])
+        .map(|m| m.unwrap().header().unwrap().stamp)
+        .map(|t| t.sec as f64 + t.nanosec as f64 * 1e-9)
+        .collect();
+    let back = stamps.windows(2).position(|w| w[1] < w[0]).expect("maps of the second pass") + 1;
+    let start = |k: usize| pass_starts[k].sec as f64 + pass_starts[k].nanosec as f64 * 1e-9;
+    assert!(stamps[back] - start(1) < 1.0, "the second pass maps from {:.2} s, its clouds from {:.2} s", stamps[back], start(1));
+    // And the first pass goes on past the future stamp: maps until its end.
+    assert!(stamps[back - 1] > start(0) + 2.0, "the first pass's maps end at {:.2} s", stamps[back - 1]);
+}
+
 /// `input.kind: point_cloud` accumulates clouds with `/odom` exactly as the simulator's
 /// `/lidar/grid` does: replaying a drive's clouds gives the maps of replaying its grids.
 #[test]
