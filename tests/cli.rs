@@ -213,6 +213,13 @@ fn train_records_its_drives_repeats_and_build_in_the_model_and_the_node_serves_t
     assert_eq!((trained[0].repeat, validated[0].repeat), (3, 1), "the training drive three times, validation once");
     assert_eq!(Some(3 * trained[0].samples), header.training.samples, "an epoch holds the drive's samples three times");
     assert!(trained[0].samples > 0 && (19.0..20.0).contains(&trained[0].seconds.unwrap()), "{trained:?}");
+    // A second run to the same --out is refused and leaves the model as it was (it used to
+    // overwrite it without a word).
+    let before = std::fs::read(&model).unwrap();
+    let again = train("grass_*=3");
+    let said = String::from_utf8_lossy(&again.stderr);
+    assert!(!again.status.success() && said.contains("exists: pass --force to replace it, or --resume"), "{said}");
+    assert!(std::fs::read(&model).unwrap() == before);
 
     let line = format!("n --ros-args -p model:={}", model.display());
     let (_, ros) = irl_costmap::node::ros_args::split(line.split_whitespace().map(Into::into)).unwrap();

@@ -215,6 +215,12 @@ fn bad_grid_maps_are_errors() {
     msg.data[3].data[5] = f32::NAN;
     let err = FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap_err();
     assert_eq!(err, GridError::NonFinite { layer: "range_z".into(), count: 1, row: 2, col: 2 });
+    // A finite value beyond f16, which the trainer's sample cache refuses, is refused here too
+    // (it passed before: only NaN and the infinities were).
+    msg.data[3].data[5] = 3e38;
+    msg.data[3].data[6] = -65504.0;
+    let err = FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap_err();
+    assert!(matches!(err, GridError::NonFinite { count: 2, .. }), "{err}");
 
     let mut msg = good.clone();
     msg.info.length_x = 1e5;

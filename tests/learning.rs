@@ -369,4 +369,21 @@ fn training_resumes_from_its_checkpoint() {
     // The best model is calibrated when the run ends, interrupted or not: the same file.
     assert_eq!(CostModel::load(&out, &irl_costmap::device()).unwrap().header.training.threshold_recall, Some(config.threshold_recall));
     assert!(std::fs::read(&out).unwrap() == std::fs::read(&straight_out).unwrap(), "the resumed run writes the straight run's model");
+    // A checkpoint torn between its files (a crash after the weights, before the state): its
+    // state's CRC-32s no longer match, and --resume refuses instead of resuming one epoch's
+    // weights with another's optimiser state.
+    let mut checkpoint = out.as_os_str().to_owned();
+    checkpoint.push(".checkpoint.safetensors");
+    std::fs::write(&checkpoint, std::fs::read(&straight_out).unwrap()).unwrap();
+    let err = train(
+        &TrainConfig { epochs: 3, ..more },
+        &split.train,
+        &split.val,
+        &RunFiles { resume: true, ..RunFiles::to(&out) },
+        &device,
+        &mut Quiet,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("not the file") && err.contains("start again without --resume"), "{err}");
 }

@@ -479,6 +479,22 @@ mod tests {
     }
 
     #[test]
+    fn odometry_that_is_not_finite_or_not_a_rotation_is_refused() {
+        use crate::msgs::nav_msgs::Odometry;
+        let mut odom = Odometry::default();
+        assert!(GroundPose::of_odometry(&odom).is_ok());
+        odom.pose.pose.position.x = f64::NAN;
+        let err = GroundPose::of_odometry(&odom).unwrap_err();
+        assert!(err.to_string().contains("position (NaN, 0, 0) is not finite"), "{err}");
+        odom.pose.pose.position.x = 0.0;
+        odom.pose.pose.orientation.w = 0.0; // all zeros: no rotation
+        let err = GroundPose::of_odometry(&odom).unwrap_err();
+        assert!(err.to_string().contains("a rotation quaternion of norm 0.0000, not 1"), "{err}");
+        odom.pose.pose.orientation.w = f64::INFINITY;
+        assert!(GroundPose::of_odometry(&odom).is_err());
+    }
+
+    #[test]
     fn time_going_back_clears_what_is_held_and_the_clouds_of_the_new_time_are_gridded() {
         // A bag played twice in a row: 100-101 s, then 0-1 s again. Before the time line, the
         // second pass was refused cloud by cloud as out of order (and its odometry ignored).

@@ -17,6 +17,10 @@ use crate::msgs::std_msgs::{Float32MultiArray, MultiArrayDimension, MultiArrayLa
 /// the reader allocate gigabytes.
 pub const MAX_GRID_CELLS: usize = 1 << 24;
 
+/// A feature value's magnitude stays below this: the largest f16, the sample cache's type (a
+/// layer of 3e38 would overflow every sum the network makes). Refused beyond, as NaN is.
+pub const MAX_FEATURE_VALUE: f32 = 65504.0;
+
 /// Storage position in a grid_map layer of our cell (row, col), honouring the start indices.
 #[inline]
 fn storage_index(spec: &GridSpec, row: usize, col: usize, outer_start: usize, inner_start: usize) -> usize {
@@ -127,7 +131,7 @@ impl FeatureGrid {
                 let b = storage_index(&spec, row, 0, outer, inner) / size_x;
                 for (col, &a) in a_of_col.iter().enumerate() {
                     let v = values[a * col_step + b * row_step];
-                    if !v.is_finite() {
+                    if !(v.abs() < MAX_FEATURE_VALUE) {
                         if bad == 0 {
                             first_bad = (row, col);
                         }

@@ -19,7 +19,7 @@ pub use accumulate::{
 };
 pub use distance::distance_transform;
 pub use features::{grid_points, grid_returns, surface, Return, GAP_PER_METRE, MAX_HEADROOM, MIN_GAP};
-pub use grid_map::MAX_GRID_CELLS;
+pub use grid_map::{MAX_FEATURE_VALUE, MAX_GRID_CELLS};
 pub use point_cloud::{point_cloud, CloudPoints};
 pub use shadow::shadowed;
 pub use window::Window;
@@ -208,7 +208,7 @@ pub enum GridError {
     LayerSize { layer: String, len: usize, offset: usize, expected: usize, size_x: usize, size_y: usize },
     #[error("GridMap layer `{layer}` has layout {labels:?}; expected column_index,row_index (or row_index,column_index) of sizes {size_x} x {size_y}")]
     Layout { layer: String, labels: Vec<String>, size_x: usize, size_y: usize },
-    #[error("GridMap layer `{layer}` has {count} non-finite values (first at cell row {row}, col {col})")]
+    #[error("GridMap layer `{layer}` has {count} values that are not finite or not below 65504 in magnitude (first at cell row {row}, col {col})")]
     NonFinite { layer: String, count: usize, row: usize, col: usize },
     #[error("GridMap start indices ({outer}, {inner}) outside its {size_x} x {size_y} cells")]
     StartIndex { outer: u16, inner: u16, size_x: usize, size_y: usize },

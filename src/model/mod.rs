@@ -752,7 +752,77 @@ fn header_of(path: &Path, bytes: &[u8]) -> Result<ModelHeader, ModelError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use safetensors::{Dtype, SafeTensors};
     use std::f32::consts::{PI, TAU};
+
+    /// A small untrained model file's bytes, rewritten: each tensor through `tensor` (name,
+    /// F32 bytes -> dtype, bytes) and the irl_costmap header through `header`.
+    fn rewritten(tensor: impl Fn(&str, &[u8]) -> (Dtype, Vec<u8>), header: impl Fn(&mut serde_json::Value)) -> Vec<u8> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.safetensors");
+        let channels = CHANNELS.iter().map(|c| c.to_string()).collect();
+        let spec = GridSpec { rows: 16, cols: 16, resolution: 0.25 };
+        CostModel::new(ModelHeader::untrained(channels, spec, AccumulationConfig::default()), &crate::device()).save(&path).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let file = SafeTensors::deserialize(&bytes).unwrap();
+        let tensors: Vec<(String, Dtype, Vec<usize>, Vec<u8>)> = file
+            .tensors()
+            .into_iter()
+            .map(|(name, t)| {
+                let (dtype, data) = tensor(&name, t.data());
+                (name, dtype, t.shape().to_vec(), data)
+            })
+            .collect();
+        let (_, metadata) = SafeTensors::read_metadata(&bytes).unwrap();
+        let mut info = metadata.metadata().clone().unwrap();
+        let mut json: serde_json::Value = serde_json::from_str(&info[METADATA_KEY]).unwrap();
+        header(&mut json);
+        info.insert(METADATA_KEY.into(), json.to_string());
+        let views = tensors
+            .iter()
+            .map(|(name, dtype, shape, data)| (name.clone(), safetensors::tensor::TensorView::new(*dtype, shape.clone(), data).unwrap()));
+        safetensors::serialize(views, Some(info)).unwrap()
+    }
+
+    fn load(bytes: &[u8]) -> Result<CostModel, ModelError> {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("m.safetensors");
+        std::fs::write(&path, bytes).unwrap();
+        CostModel::load(&path, &crate::device())
+    }
+
+    #[test]
+    fn a_model_file_is_refused_for_a_non_finite_weight_a_tensor_not_f32_or_an_absurd_width() {
+        let same = |_: &str, data: &[u8]| (Dtype::F32, data.to_vec());
+        assert!(load(&rewritten(same, |_| {})).is_ok());
+        // One NaN weight: before, it loaded, and every cost came out NaN (published free).
+        let poisoned = rewritten(
+            |name: &str, data: &[u8]| {
+                let mut data = data.to_vec();
+                if name.ends_with("weight") && name.contains("full_5x5") {
+                    data[4..8].copy_from_slice(&f32::NAN.to_le_bytes());
+                }
+                (Dtype::F32, data)
+            },
+            |_| {},
+        );
+        let err = load(&poisoned).err().expect("refused").to_string();
+        assert!(err.contains("full_5x5") && err.contains("NaN at index 1"), "{err}");
+        // F64 tensors of the right shapes: before, they loaded and the inference thread panicked.
+        let wide = rewritten(
+            |_: &str, data: &[u8]| {
+                let doubles = data.chunks_exact(4).flat_map(|b| f64::from(f32::from_le_bytes(b.try_into().unwrap())).to_le_bytes());
+                (Dtype::F64, doubles.collect())
+            },
+            |_| {},
+        );
+        let err = load(&wide).err().expect("refused").to_string();
+        assert!(err.contains("is F64; model files hold F32"), "{err}");
+        // A width of 10^5 asked for hundreds of GB before the shapes were compared.
+        let huge = rewritten(same, |h| h["net"]["width"] = 100_000.into());
+        let err = load(&huge).err().expect("refused").to_string();
+        assert!(err.contains("widths 1 to 256"), "{err}");
+    }
 
     #[test]
     fn a_cell_lies_in_the_band_of_its_distance_and_the_sector_nearest_its_bearing() {

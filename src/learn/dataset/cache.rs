@@ -282,7 +282,7 @@ impl SampleCache {
             bag,
             false,
             |features, topic, index| {
-                if let Some(&value) = features.data.iter().find(|v| !(v.abs() < 65504.0)) {
+                if let Some(&value) = features.data.iter().find(|v| !(v.abs() < crate::grid::MAX_FEATURE_VALUE)) {
                     return Err(DatasetError::OutOfRange { bag: bag.into(), topic: topic.into(), index, value });
                 }
                 let offset = out.stream_position().map_err(io(&partial))?;
