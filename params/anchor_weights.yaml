@@ -4,4 +4,4 @@ costmap_train:
   ros__parameters:
     weight_decay: 0.0
     anchor:
-      weights: 1.0
+      weights: 0.01
