@@ -79,7 +79,7 @@ mod tests {
             let h = 1e-3;
             let mut up = cost;
             up[k] += h;
-            let numeric = (anchor.add_cost_term(&up, &start, &visits, 0..3, &mut vec![0.0; 3]) - term) / h;
+            let numeric = (anchor.add_cost_term(&up, &start, &visits, 0..3, &mut [0.0; 3]) - term) / h;
             assert!((numeric - grad[k]).abs() < 2e-3, "cell {k}: {numeric} against {}", grad[k]);
         }
     }

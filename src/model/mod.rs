@@ -494,7 +494,7 @@ impl ModelHeader {
             return Err(format!("channel {} has mean {} and deviation {}", self.channels[c], norm.mean[c], norm.std[c]));
         }
         let grid = &self.grid;
-        let cells = grid.rows.checked_mul(grid.cols).unwrap_or(usize::MAX);
+        let cells = grid.rows.saturating_mul(grid.cols);
         if cells == 0 || cells > crate::grid::MAX_GRID_CELLS || !(grid.resolution.is_finite() && grid.resolution > 0.0) {
             return Err(format!("a grid of {grid}"));
         }
@@ -806,7 +806,7 @@ mod tests {
             },
             |_| {},
         );
-        let err = load(&poisoned).err().expect("refused").to_string();
+        let err = load(&poisoned).map(drop).unwrap_err().to_string();
         assert!(err.contains("full_5x5") && err.contains("NaN at index 1"), "{err}");
         // F64 tensors of the right shapes: before, they loaded and the inference thread panicked.
         let wide = rewritten(
@@ -816,11 +816,11 @@ mod tests {
             },
             |_| {},
         );
-        let err = load(&wide).err().expect("refused").to_string();
+        let err = load(&wide).map(drop).unwrap_err().to_string();
         assert!(err.contains("is F64; model files hold F32"), "{err}");
         // A width of 10^5 asked for hundreds of GB before the shapes were compared.
         let huge = rewritten(same, |h| h["net"]["width"] = 100_000.into());
-        let err = load(&huge).err().expect("refused").to_string();
+        let err = load(&huge).map(drop).unwrap_err().to_string();
         assert!(err.contains("widths 1 to 256"), "{err}");
     }
 

@@ -63,9 +63,17 @@ const INPUT_DEPTH: usize = 5;
 
 /// What the DDS thread hands the features thread, in the order it took them.
 enum ToSource {
-    Input { input: Input, received: Instant, decode: Duration },
-    Odometry(Odometry),
-    Transforms { msg: TFMessage, is_static: bool },
+    Input {
+        input: Input,
+        received: Instant,
+        decode: Duration,
+    },
+    /// Boxed: an odometry message (two covariances) is three times an input's handle.
+    Odometry(Box<Odometry>),
+    Transforms {
+        msg: TFMessage,
+        is_static: bool,
+    },
 }
 
 impl ToSource {
@@ -294,7 +302,7 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         }
         if let Some(o) = &endpoints.odom {
             while let Ok(Some((msg, _))) = o.take() {
-                hand_on(&queue, ToSource::Odometry(msg), &stats, &throttle);
+                hand_on(&queue, ToSource::Odometry(Box::new(msg)), &stats, &throttle);
             }
         }
         endpoints.input.drain(&input_topic, &queue, &stats, &throttle);
