@@ -40,8 +40,8 @@ irl_costmap:
       odom_tolerance: 0.1
       # A cloud, odometry or /tf message stamped more than this many seconds ahead of the node's
       # clock (/clock with use_sim_time) is dropped, so that one stamp from the future cannot hold
-      # the input back; a stamp more than 1 s behind the newest is time going back (a bag played
-      # again), and the odometry, /tf and revolutions held are cleared, as tf2_ros does.
+      # the input back. The clock going back by more than 1 s (a bag played again with --clock)
+      # clears the odometry, /tf and revolutions held, as tf2_ros does.
       max_stamp_ahead: 1.0
     grid:
       # Cells along y of every frame (frames of another size are dropped; point clouds are gridded

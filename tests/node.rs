@@ -419,6 +419,46 @@ fn a_bag_played_twice_and_a_stamp_from_the_future_do_not_stop_the_maps() {
     assert!(stamps[back - 1] > start(0) + 2.0, "the first pass's maps end at {:.2} s", stamps[back - 1]);
 }
 
+/// The same through DDS with sim time, as `ros2 bag play --loop --clock` plays it to a robot:
+/// rclpy on Fast DDS sends a point-cloud drive twice in a row with `/clock` following the
+/// clouds' stamps, and one `/odom` of the first pass stamped twelve years ahead. The node's
+/// clock refuses the 2038 stamp (more than `input.max_stamp_ahead` ahead), and the second
+/// pass is time going back: before the time line its clouds were refused as out of order and
+/// no map came back; now the second pass maps from its first clouds on.
+#[test]
+fn the_node_maps_a_looped_bag_with_sim_time_and_refuses_a_stamp_from_the_future() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = points_bag(dir.path(), 2.0);
+    let ns = NetNs::new("looped");
+    let node_log = dir.path().join("node.log");
+    let mut node_command = ns.command(NODE);
+    node_command.args(["--ros-args", "-p", "model:=manual", "-p", "input.kind:=point_cloud", "-p", "use_sim_time:=true"]);
+    let node = Running::spawn(node_command.env_remove("RMW_IMPLEMENTATION"), &node_log);
+    let result = dir.path().join("peer.json");
+    let peer = ns
+        .command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
+        .args(["loop", "--bag"])
+        .arg(&bag)
+        .arg("--out")
+        .arg(&result)
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        .output()
+        .expect("python3 with rclpy");
+    drop(node);
+    let node_stderr = std::fs::read_to_string(&node_log).unwrap();
+    assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{node_stderr}", String::from_utf8_lossy(&peer.stderr));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+    let mapped =
+        |pass: usize| -> Vec<bool> { r["passes"][pass].as_array().unwrap().iter().map(|c| c["mapped"].as_bool().unwrap()).collect() };
+    let (first, second) = (mapped(0), mapped(1));
+    assert!(first.iter().all(|&m| m), "every cloud of the first pass mapped, after the 2038 stamp too: {first:?}");
+    // The clouds of the second pass's first second (10 Hz) map, and all the rest.
+    assert!(second.iter().skip(1).all(|&m| m), "the second pass maps from its second cloud on: {second:?}\n{node_stderr}");
+    assert!(node_stderr.contains("ignored odometry: a stamp") && node_stderr.contains("ahead of the clock"), "{node_stderr}");
+    assert!(node_stderr.contains("time went back from"), "{node_stderr}");
+}
+
 /// `input.kind: point_cloud` accumulates clouds with `/odom` exactly as the simulator's
 /// `/lidar/grid` does: replaying a drive's clouds gives the maps of replaying its grids.
 #[test]
@@ -594,7 +634,7 @@ fn the_node_serves_rclpy_on_fast_dds() {
     let peer = ns
         .command("python3")
         .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
-        .args(["--frames", "5", "--bag"])
+        .args(["check", "--frames", "5", "--bag"])
         .arg(&bag)
         .arg("--out")
         .arg(&result)
@@ -631,7 +671,7 @@ fn the_node_serves_rclpy_on_fast_dds() {
     assert_eq!(listed["trust_radius"]["value"], 10.0);
     assert!(listed.values().all(|p| !p["description"].as_str().unwrap().is_empty()));
     let tunable: Vec<&str> = listed.iter().filter(|(_, p)| p["read_only"] == false).map(|(n, _)| n.as_str()).collect();
-    assert_eq!(tunable, ["footprint_radius", "free_level", "publish_raw", "threshold", "trinary", "trust_radius"]);
+    assert_eq!(tunable, ["footprint_radius", "free_level", "non_finite_cost", "publish_raw", "threshold", "trinary", "trust_radius"]);
     let set = &r["parameters_set"];
     assert_eq!(set["accepted"], serde_json::json!([[true, ""], [true, ""]]));
     let refused: Vec<&str> = set["refused"].as_array().unwrap().iter().map(|o| o[1].as_str().unwrap()).collect();

@@ -213,9 +213,10 @@ pub enum AccumulationError {
     Future { stamp: u64, ahead: f64, limit: f32 },
 }
 
-/// A stamp more than this older than the newest one taken is time going back (a bag played
-/// again, `--loop`, sim time reset), not a late message: the histories are cleared, as
-/// tf2_ros clears its buffer when the clock jumps back.
+/// Time going back by more than this is a jump (a bag played again, `--loop`, sim time reset),
+/// not jitter: the histories are cleared, as tf2_ros clears its buffer when the clock jumps
+/// back. With a clock (the node) it is the clock that is watched, so that a stale message
+/// cannot wipe what the node holds; without one (a replay) the newest stamp taken.
 pub const TIME_JUMP_BACK_NS: u64 = 1_000_000_000;
 
 /// Where the input's time stands: the newest stamp taken and the clock that stamps are checked
@@ -230,8 +231,8 @@ struct TimeLine {
 }
 
 impl TimeLine {
-    /// Takes `stamp`: refused when it is too far ahead of the clock; true when it is time going
-    /// back, and the caller must clear what it holds.
+    /// Takes `stamp`: refused when it is too far ahead of the clock. Without a clock, true
+    /// when it is time going back, and the caller must clear what it holds.
     fn take(&mut self, stamp: u64) -> Result<bool, AccumulationError> {
         if let Some(now) = self.now {
             let ahead = stamp.saturating_sub(now) as f64 * 1e-9;
@@ -239,11 +240,21 @@ impl TimeLine {
                 return Err(AccumulationError::Future { stamp, ahead, limit: self.max_ahead });
             }
         }
-        let back = self.newest.is_some_and(|newest| stamp.saturating_add(TIME_JUMP_BACK_NS) < newest);
+        let back = self.now.is_none() && self.newest.is_some_and(|newest| stamp.saturating_add(TIME_JUMP_BACK_NS) < newest);
         if back || self.newest.is_none_or(|newest| stamp > newest) {
             self.newest = Some(stamp);
         }
         Ok(back)
+    }
+
+    /// Moves the clock to `now`; true when it went back by more than a jump.
+    fn set_clock(&mut self, now: u64, max_ahead: f32) -> bool {
+        let back = self.now.is_some_and(|before| now.saturating_add(TIME_JUMP_BACK_NS) < before);
+        (self.now, self.max_ahead) = (Some(now), max_ahead);
+        if back {
+            self.newest = None;
+        }
+        back
     }
 }
 
@@ -289,9 +300,13 @@ impl CloudAccumulator {
     }
 
     /// Stamps more than `max_ahead` seconds ahead of `now` (ns) are refused from now on.
+    /// (From the node's clock, ns.) The clock going back by more than [`TIME_JUMP_BACK_NS`]
+    /// clears what [`Self::take_stamp`] clears on a jump.
     pub fn set_clock(&mut self, now: u64, max_ahead: f32) {
-        self.time.now = Some(now);
-        self.time.max_ahead = max_ahead;
+        let before = self.time.now;
+        if self.time.set_clock(now, max_ahead) {
+            self.time_went_back(before.unwrap_or(0), now);
+        }
     }
 
     /// How often time went back and odometry, transforms and revolutions were cleared.
@@ -304,18 +319,23 @@ impl CloudAccumulator {
     fn take_stamp(&mut self, stamp: u64) -> Result<(), AccumulationError> {
         let newest = self.time.newest;
         if self.time.take(stamp)? {
-            log::warn!(
-                "time went back from {:.3} s to {:.3} s: cleared the odometry, the transforms of /tf and the revolutions held",
-                newest.unwrap_or(0) as f64 * 1e-9,
-                stamp as f64 * 1e-9
-            );
-            self.odometry.clear();
-            self.frames.clear_dynamic();
-            self.history = ScanHistory::new(self.history.config);
-            self.newest = None;
-            self.time_jumps += 1;
+            self.time_went_back(newest.unwrap_or(0), stamp);
         }
         Ok(())
+    }
+
+    /// Clears odometry, the dynamic transforms and the revolutions, saying so.
+    fn time_went_back(&mut self, from: u64, to: u64) {
+        log::warn!(
+            "time went back from {:.3} s to {:.3} s: cleared the odometry, the transforms of /tf and the revolutions held",
+            from as f64 * 1e-9,
+            to as f64 * 1e-9
+        );
+        self.odometry.clear();
+        self.frames.clear_dynamic();
+        self.history = ScanHistory::new(self.history.config);
+        self.newest = None;
+        self.time_jumps += 1;
     }
 
     /// Stores the transforms of a `/tf_static` (`is_static`) or `/tf` message; a `/tf` message's
@@ -534,6 +554,24 @@ mod tests {
         replayed.push(&cloud(10_500_000_000, &[[4.1, 0.5, 2.3, 0.0]])).unwrap();
         assert_eq!(replayed.time_jumps(), 1);
         assert_eq!(replayed.grid().channel(channel::OBSERVED).iter().sum::<f32>(), 1.0);
+    }
+
+    #[test]
+    fn with_a_clock_a_stale_message_is_out_of_order_and_the_clock_going_back_clears() {
+        let mut acc = accumulator();
+        acc.set_clock(100_500_000_000, DEFAULT_MAX_AHEAD);
+        driven(&mut acc, 100.0);
+        acc.push(&cloud(100_100_000_000, &[[4.1, 0.5, 2.3, 0.0]])).unwrap();
+        // A cloud 20 s stale (a lagging driver): refused, and nothing held is lost.
+        let err = acc.push(&cloud(80_000_000_000, &[])).unwrap_err();
+        assert!(matches!(err, AccumulationError::NoOdometry { .. } | AccumulationError::OutOfOrder(_)), "{err}");
+        assert_eq!((acc.time_jumps(), acc.grid().channel(channel::OBSERVED).iter().sum::<f32>()), (0, 1.0));
+        // The clock itself going back (sim time from a bag played again) is the jump.
+        acc.set_clock(500_000_000, DEFAULT_MAX_AHEAD);
+        assert_eq!(acc.time_jumps(), 1);
+        driven(&mut acc, 0.0);
+        acc.push(&cloud(500_000_000, &[[3.1, -0.5, 2.3, 0.0]])).unwrap();
+        assert_eq!(acc.grid().channel(channel::OBSERVED).iter().sum::<f32>(), 1.0, "the first pass's revolution is gone");
     }
 
     #[test]

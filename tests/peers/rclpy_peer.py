@@ -1,17 +1,20 @@
 """A ROS 2 user's rclpy script against costmap_node, on the RMW that ROS 2 installs by default
 (Fast DDS, rmw_fastrtps_cpp), for tests/node.rs. Run it only inside a private network namespace.
 
-  rclpy_peer.py --bag BAG --frames N --out JSON
+  rclpy_peer.py check --bag BAG --frames N --out JSON
+  rclpy_peer.py loop --bag BAG --out JSON
 
-Replays BAG's point clouds (with its /odom, and /clock from their stamps) to the node in the
+check replays BAG's point clouds (with its /odom, and /clock from their stamps) to the node in the
 order they were recorded, each until its cost map comes back; looks at the node as a ROS 2 user does
 (the graph, its topics and types, its parameters through rclpy's parameter client); sets
 threshold and trinary, then sends one more frame; records what a late joiner gets,
 /diagnostics, /rosout and the node's /parameter_events. Messages are rclpy's own types, decoded
-from the bag's CDR bytes by rclpy's serialization.
+from the bag's CDR bytes by rclpy's serialization. loop replays them twice in a row with
+/clock, as `ros2 bag play --loop --clock` does, one odometry message stamped years ahead.
 """
 
 import argparse
+import copy
 import itertools
 import json
 import time
@@ -187,12 +190,69 @@ def check(args):
     rclpy.shutdown()
 
 
+def loop(args):
+    """The bag's clouds twice in a row with /clock following their stamps, as `ros2 bag play
+    --loop --clock` sends them, and one /odom of the first pass stamped twelve years ahead:
+    which clouds of each pass came back as maps (each sent until mapped, at most 3 s)."""
+    rclpy.init()
+    peer = Peer()
+    peer.spin_until(lambda: peer.points.get_subscription_count() > 0 and peer.odom.get_subscription_count() > 0,
+                    "the node's subscriptions to /lidar/points and /odom")
+    messages = recorded(args.bag)
+    passes = []
+    for p in range(2):
+        peer.maps.clear()
+        clouds, odometry = [], []
+        for k, (topic, msg) in enumerate(messages):
+            if topic == "/odom":
+                odometry.append(msg)
+                if p == 0 and k == len(messages) // 3:
+                    future = copy.deepcopy(msg)
+                    future.header.stamp.sec += 12 * 365 * 86_400
+                    odometry.append(future)
+                continue
+
+            def send(cloud=msg, poses=odometry):
+                for pose in poses:
+                    peer.odom.publish(pose)
+                peer.clock.publish(Clock(clock=cloud.header.stamp))
+                peer.points.publish(cloud)
+
+            stamp = stamp_of(msg.header.stamp)
+            if p == 0 and not clouds:
+                # The first cloud of all waits for discovery as long as it takes.
+                peer.send_until_mapped(send, stamp)
+                mapped = True
+            else:
+                mapped = False
+                for _ in range(3):
+                    send()
+                    try:
+                        peer.wait_for_map(peer.maps, stamp, timeout=1.0)
+                        mapped = True
+                        break
+                    except SystemExit:
+                        pass
+            clouds.append({"stamp": stamp, "mapped": mapped})
+            odometry = []
+        passes.append(clouds)
+    with open(args.out, "w") as f:
+        json.dump({"passes": passes, "future_after_message": len(messages) // 3}, f)
+    peer.node.destroy_node()
+    rclpy.shutdown()
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--bag", required=True, help="a drive recorded with its point clouds (costmap_sim --points)")
-    p.add_argument("--frames", type=int, default=5, help="frames before the parameters change")
-    p.add_argument("--out", required=True, help="JSON of what was seen")
-    check(p.parse_args())
+    sub = p.add_subparsers(dest="command", required=True)
+    for name in ["check", "loop"]:
+        c = sub.add_parser(name)
+        c.add_argument("--bag", required=True, help="a drive recorded with its point clouds (costmap_sim --points)")
+        c.add_argument("--out", required=True, help="JSON of what was seen")
+        if name == "check":
+            c.add_argument("--frames", type=int, default=5, help="frames before the parameters change")
+    args = p.parse_args()
+    {"check": check, "loop": loop}[args.command](args)
 
 
 if __name__ == "__main__":
