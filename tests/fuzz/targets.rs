@@ -43,7 +43,8 @@ pub const TARGETS: &[Target] = &[
     Target { name: "tf_message", layout: Layout::Cdr, seeds: tf_seeds, run: tf_message },
     Target { name: "mcap", layout: Layout::Binary, seeds: mcap_seeds, run: mcap },
     Target { name: "model_file", layout: Layout::Binary, seeds: model_seeds, run: model_file },
-    Target { name: "params", layout: Layout::Text, seeds: params_seeds, run: params },
+    Target { name: "node_params", layout: Layout::Text, seeds: node_params_seeds, run: node_params },
+    Target { name: "train_params", layout: Layout::Text, seeds: train_params_seeds, run: train_params },
 ];
 
 /// A small grid, so that a run costs well under a millisecond.
@@ -206,33 +207,52 @@ fn model_file(bytes: &[u8]) -> Result<(), String> {
     irl_costmap::model::CostModel::load(&file, &irl_costmap::device()).map(drop).map_err(|e| e.to_string())
 }
 
-fn params_seeds() -> Vec<Vec<u8>> {
-    let file = |name: &str| std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("params").join(name)).unwrap();
-    vec![file("costmap_node.yaml"), file("train.yaml"), file("anchor_weights.yaml")]
+fn params_file(name: &str) -> Vec<u8> {
+    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("params").join(name)).unwrap()
 }
 
-/// A params file as the node reads it (`--params-file`, its model made the manual prior so
-/// that a run costs no model load) and as the trainer does.
-fn params(bytes: &[u8]) -> Result<(), String> {
+/// `bytes` as a params file in a scratch directory, for `f`.
+fn with_params_file<T>(bytes: &[u8], f: impl FnOnce(&Path) -> Result<T, String>) -> Result<T, String> {
     let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
     let file = dir.path().join("fuzzed.yaml");
     std::fs::write(&file, bytes).map_err(|e| e.to_string())?;
-    let args = [
-        "costmap_node",
-        "--ros-args",
-        "--params-file",
-        file.to_str().unwrap(),
-        "-p",
-        "model:=manual",
-        "-p",
-        "grid.rows:=40",
-        "-p",
-        "grid.cols:=40",
-    ];
-    let (_, ros) = irl_costmap::node::ros_args::split(args.iter().map(Into::into)).map_err(|e| e.to_string())?;
-    let node = irl_costmap::node::configure(&ros, &irl_costmap::device()).map(drop).map_err(|e| e.to_string());
-    let trainer = irl_costmap::params::load_layers::<irl_costmap::learn::train::TrainConfig>(&[&file], "costmap_train")
-        .map_err(|e| e.to_string())
-        .and_then(|config| config.validate().map_err(|e| e.to_string()));
-    node.and(trainer)
+    f(&file)
+}
+
+fn node_params_seeds() -> Vec<Vec<u8>> {
+    vec![params_file("costmap_node.yaml")]
+}
+
+/// A params file as the node reads it (`--params-file`), its model made the manual prior so
+/// that a run costs no model load.
+fn node_params(bytes: &[u8]) -> Result<(), String> {
+    with_params_file(bytes, |file| {
+        let args = [
+            "costmap_node",
+            "--ros-args",
+            "--params-file",
+            file.to_str().unwrap(),
+            "-p",
+            "model:=manual",
+            "-p",
+            "grid.rows:=40",
+            "-p",
+            "grid.cols:=40",
+        ];
+        let (_, ros) = irl_costmap::node::ros_args::split(args.iter().map(Into::into)).map_err(|e| e.to_string())?;
+        irl_costmap::node::configure(&ros, &irl_costmap::device()).map(drop).map_err(|e| e.to_string())
+    })
+}
+
+fn train_params_seeds() -> Vec<Vec<u8>> {
+    ["train.yaml", "anchor_weights.yaml", "expert_prior.yaml"].map(params_file).to_vec()
+}
+
+/// A params file as `costmap_train --params` reads it, and the config's checks.
+fn train_params(bytes: &[u8]) -> Result<(), String> {
+    with_params_file(bytes, |file| {
+        let config = irl_costmap::params::load_layers::<irl_costmap::learn::train::TrainConfig>(&[file], "costmap_train")
+            .map_err(|e| e.to_string())?;
+        config.validate().map_err(|e| e.to_string())
+    })
 }
