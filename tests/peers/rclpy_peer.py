@@ -104,6 +104,10 @@ def check(args):
     peer.spin_until(lambda: (NODE, "/") in node.get_node_names_and_namespaces(), f"{NODE} in the graph")
     peer.spin_until(lambda: peer.points.get_subscription_count() > 0 and peer.odom.get_subscription_count() > 0,
                     "the node's subscriptions to /lidar/points and /odom")
+    # The readers are matched before the graph ties them to the node's name (its
+    # ros_discovery_info): wait for that too, or a busy machine snapshots a graph without them.
+    by_node = lambda: {name for name, _ in node.get_subscriber_names_and_types_by_node(NODE, "/")}
+    peer.spin_until(lambda: {"/lidar/points", "/odom", "/clock"} <= by_node(), "the node's subscriptions in the graph")
     graph = {
         "nodes": [list(n) for n in node.get_node_names_and_namespaces()],
         "topics": {name: types for name, types in node.get_topic_names_and_types()},
