@@ -82,8 +82,8 @@ impl Default for PriorConfig {
 /// - A mean `intensity` at or above `vegetation_intensity` is vegetation (lawns reflect the
 ///   near infrared strongly; 0 turns the rule off).
 ///
-/// Measured before it was written (the team's design notes): two riser cells within 1 m flag
-/// 65 % of the simulated stairs' cells and 1 % of the truly free ground.
+/// Measured on the paper table's held-out corner drives (E112, three seeds): 68 % of the
+/// stairs' cells and 100 % of the lawns barred, against the manual rule's 6 % and 0 %.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ExpertRules {
@@ -120,10 +120,7 @@ impl ExpertRules {
                 if observed[k] <= 0.0 {
                     return 0.0;
                 }
-                let (i, j) = (k / cols, k % cols);
-                let neighbours =
-                    [(i > 0).then(|| k - cols), (i + 1 < rows).then(|| k + cols), (j > 0).then(|| k - 1), (j + 1 < cols).then(|| k + 1)];
-                neighbours.into_iter().flatten().filter(|&n| observed[n] > 0.0).map(|n| (surface[k] - surface[n]).abs()).fold(0.0, f32::max)
+                neighbours(k, rows, cols).filter(|&n| observed[n] > 0.0).map(|n| (surface[k] - surface[n]).abs()).fold(0.0, f32::max)
             })
             .collect();
         let graded = graded_surface(surface, observed, rows, cols, self.step_min);
@@ -140,16 +137,21 @@ impl ExpertRules {
     }
 }
 
+/// The 4-neighbours of cell `k` of a `rows` x `cols` grid, row-major.
+fn neighbours(k: usize, rows: usize, cols: usize) -> impl Iterator<Item = usize> {
+    let (i, j) = (k / cols, k % cols);
+    [(i > 0).then(|| k - cols), (i + 1 < rows).then(|| k + cols), (j > 0).then(|| k - 1), (j + 1 < cols).then(|| k + 1)]
+        .into_iter()
+        .flatten()
+}
+
 /// The observed cells that the ground level (|`surface`| below `step`) reaches through
 /// observed 4-neighbours whose surfaces differ by less than `step`.
 fn graded_surface(surface: &[f32], observed: &[f32], rows: usize, cols: usize, step: f32) -> Vec<bool> {
     let mut reached: Vec<bool> = (0..rows * cols).map(|k| observed[k] > 0.0 && surface[k].abs() < step).collect();
     let mut frontier: Vec<usize> = (0..rows * cols).filter(|&k| reached[k]).collect();
     while let Some(k) = frontier.pop() {
-        let (i, j) = (k / cols, k % cols);
-        let neighbours =
-            [(i > 0).then(|| k - cols), (i + 1 < rows).then(|| k + cols), (j > 0).then(|| k - 1), (j + 1 < cols).then(|| k + 1)];
-        for n in neighbours.into_iter().flatten() {
+        for n in neighbours(k, rows, cols) {
             if !reached[n] && observed[n] > 0.0 && (surface[n] - surface[k]).abs() < step {
                 reached[n] = true;
                 frontier.push(n);

@@ -400,30 +400,17 @@ impl DatasetConfig {
             let msg = msg?;
             progress(messages.bytes_read());
             let topic = msg.topic();
+            let refused =
+                |source| DatasetError::Accumulation { bag: bag.into(), topic: topic.into(), index: msg.index, source: Box::new(source) };
             if topic == self.odom_topic {
                 let odom: Odometry = msg.decode()?;
-                let at = GroundPose::of_odometry(&odom).map_err(|source| DatasetError::Accumulation {
-                    bag: bag.into(),
-                    topic: topic.into(),
-                    index: msg.index,
-                    source: Box::new(source),
-                })?;
+                let at = GroundPose::of_odometry(&odom).map_err(refused)?;
                 let stamp = odom.header.stamp.as_nanos();
-                clouds.odometry(stamp, at).map_err(|source| DatasetError::Accumulation {
-                    bag: bag.into(),
-                    topic: topic.into(),
-                    index: msg.index,
-                    source: Box::new(source),
-                })?;
+                clouds.odometry(stamp, at).map_err(refused)?;
                 odometry.push((stamp, at.pose));
             } else if topic == self.tf_static_topic || topic == self.tf_topic {
                 let transforms: TFMessage = msg.decode()?;
-                clouds.transforms(&transforms, topic == self.tf_static_topic).map_err(|source| DatasetError::Accumulation {
-                    bag: bag.into(),
-                    topic: topic.into(),
-                    index: msg.index,
-                    source: Box::new(source),
-                })?;
+                clouds.transforms(&transforms, topic == self.tf_static_topic).map_err(refused)?;
             } else if topic == self.truth_topic || topic == self.corner_cases_topic {
                 let grid: OccupancyGrid = msg.decode()?;
                 let by_stamp = if topic == self.truth_topic { &mut scan.truths } else { &mut scan.corners };
