@@ -54,7 +54,7 @@ fn main() {
     for n in [128, 200, 400] {
         let input: Vec<f32> = (0..model.header.net.in_channels * n * n).map(|_| rng.random_range(-2.0..2.0)).collect();
         let mut ours = Vec::new();
-        let plain = time_ms(|| ours = CpuNet::new(&model.net).forward(&input, n, n));
+        let plain = time_ms(|| ours = CpuNet::new(&model.net).forward(&input, None, n, n));
         let x = Tensor::<4>::from_data(TensorData::new(input.clone(), [1, model.header.net.in_channels, n, n]), &device);
         let burn = time_ms(|| {
             std::hint::black_box(model.net.forward(x.clone()).into_data());

@@ -69,7 +69,7 @@ fn plain_step(net: MsFcn, optim: &mut ModuleOptimizer, inputs: &[Vec<f32>], g: &
     let cpu = CpuNet::new(&net);
     let mut grads = NetGradients::zeros(&cpu);
     for x in inputs {
-        let pass = cpu.forward_pass(x, ROWS, COLS);
+        let pass = cpu.forward_pass(x, None, ROWS, COLS);
         cpu.backward(&pass, g, &mut grads);
     }
     let grads = net.gradients_params(&grads, 1.0 / inputs.len() as f32);

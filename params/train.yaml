@@ -2,6 +2,7 @@
 costmap_train:
   ros__parameters:
     mode: pretrained        # scratch (MEDIRL from random init) | pretrained (prior regression, then MEDIRL)
+                            # | residual (MEDIRL on a correction f of the prior: sigmoid(logit prior + f), f from 0)
     epochs: 20              # MEDIRL epochs at most (early stopping may end sooner)
     pretrain_epochs: 4      # prior-regression epochs before MEDIRL (mode pretrained)
     lr: 0.003               # Adam learning rate for MEDIRL
@@ -40,7 +41,7 @@ costmap_train:
       window_margin_cells: 24  # each demonstration's MDP is solved on its bounding box grown by this
                             # many cells (6 m at 0.25 m), not the whole grid (~ for the whole grid);
                             # 24 moves the NLL by 5e-10 on simulated samples, 16 by 9e-3 (tests/mdp.rs)
-    prior:                  # the hand-made cost function pretraining regresses to (see params/prior.yaml)
+    prior:                  # the hand-made cost function pretraining regresses to, or mode residual corrects
       height_threshold: 0.3
       inflation_radius: 0.6
       unknown_cost: 0.5
@@ -52,6 +53,7 @@ costmap_train:
         riser_cells: 2      # riser cells within riser_radius that put a cell on a flight of steps
         riser_radius: 0.5   # (m; a square)
         vegetation_intensity: 62.0  # mean intensity at and above which a cell is vegetation (0: off)
+    residual_margin: 0.05   # mode residual: the prior's costs squeezed into [this, 1 - this] before their logit
     anchor:                 # what holds MEDIRL near the model it starts from where no demonstration
                             # decides a cell (src/learn/anchor.rs; 0 and 0: off, the paper)
       weights: 0.0          # L2-SP: lambda |theta - theta_0|^2 a step, theta_0 the starting weights

@@ -8,26 +8,39 @@
 #   ARMS="pretrained=pretrained expert=pretrained:params/expert_prior.yaml" SEEDS="11 21 31" \
 #     OUT=out/e112 bash scripts/arms.sh
 # CITY_SECONDS (40, E89's) sets the training city drives. An arm whose model exists is kept, so
-# a run resumes and arms can be added; a seed's drives are simulated once.
+# a run resumes and arms can be added; a seed's drives are simulated once. DRIVES_FROM=DIR (an
+# earlier series of the same CITY_SECONDS) links that series' drives of each seed instead of
+# simulating them again, and its models of the arms' names (trained by its build: kept as they are).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/seed_drives.sh
 out=${OUT:?OUT=DIR}
-# The binaries are copied once, so that one series runs one build while the tree moves on.
+# The binaries and the params files are copied once, so that one series runs one build and
+# the parameters it reads while the tree moves on (a layer under params/ is read from the copy).
 bin=$out/bin
 if [ ! -x $bin/costmap_train ]; then
   cargo build --release --bin costmap_sim --bin costmap_train
   mkdir -p $bin
   cp target/release/costmap_sim target/release/costmap_train $bin/
+  cp -r params $bin/params
   git rev-parse --short HEAD > $bin/commit
-  git diff --quiet HEAD -- src || echo "(with uncommitted changes to src/)" >> $bin/commit
+  git diff --quiet HEAD -- src params || echo "(with uncommitted changes to src/ or params/)" >> $bin/commit
 fi
+[ -d $bin/params ] || { echo "$bin has no params/: copy the ones its build read there" >&2; exit 1; }
 export BIN=$bin
 seeds=${SEEDS:-11 21 31}
 start=$(date +%s)
 for seed in $seeds; do
   s=$out/s$seed
-  if [ ! -f $s/simulated ]; then
+  from=${DRIVES_FROM:+$(realpath "$DRIVES_FROM")/s$seed}
+  if [ ! -e $s/simulated ] && [ -n "$from" ] && [ -f "$from/simulated" ]; then
+    mkdir -p "$s"
+    for d in city corners train val samples simulated; do ln -sfn "$from/$d" "$s/$d"; done
+    for arm in $ARMS; do
+      if [ -f "$from/${arm%%=*}.safetensors" ]; then ln -sfn "$from/${arm%%=*}.safetensors" "$s/${arm%%=*}.safetensors"; fi
+    done
+  fi
+  if [ ! -e $s/simulated ]; then
     rm -rf "$s"
     mkdir -p "$s"
     simulate_seed $s $seed "${CITY_SECONDS:-40}"
@@ -36,10 +49,10 @@ for seed in $seeds; do
   models=manual,expert
   for arm in ${ARMS:?ARMS=\"NAME=MODE[:LAYERS] ...\"}; do
     name=${arm%%=*} spec=${arm#*=}
-    mode=${spec%%:*} layers=(--params params/train.yaml)
+    mode=${spec%%:*} layers=(--params $bin/params/train.yaml)
     if [ "$spec" != "$mode" ]; then
       IFS=, read -ra extra <<< "${spec#*:}"
-      for l in "${extra[@]}"; do layers+=(--params "$l"); done
+      for l in "${extra[@]}"; do layers+=(--params "${l/#params\//$bin/params/}"); done
     fi
     if [ ! -f $s/$name.safetensors ]; then
       echo "== seed $seed, $name: $mode ${layers[*]} ($(( $(date +%s) - start )) s)"
@@ -50,7 +63,8 @@ for seed in $seeds; do
     models+=,$s/$name.safetensors
   done
   for set in city corners; do
-    $bin/costmap_train report --split all --models $models --bags $s/$set --out $s/report_$set > /dev/null
+    $bin/costmap_train report --split all --models $models --bags $s/$set --out $s/report_$set \
+      --params $bin/params/train.yaml --prior $bin/params/prior.yaml > /dev/null
   done
   echo "seed $seed done at $(( $(date +%s) - start )) s"
 done

@@ -140,6 +140,37 @@ fn both_modes_beat_the_prior_and_pretraining_starts_lower() {
     assert!(worst.iter().any(|&w| w < t && w.next_up() >= t), "threshold {t} is just above a demonstration's costliest cell");
 }
 
+/// Mode residual starts MEDIRL at its prior exactly (the network's correction is zero: the
+/// validation NLL is the squeezed prior's), learns from there, and its file carries the prior.
+#[test]
+fn a_residual_model_starts_at_its_prior_and_learns_from_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("residual.safetensors");
+    let outcome = run(Mode::Residual, &out);
+    let (_, split, _) = split();
+    let residual = irl_costmap::model::ResidualPrior { prior: Default::default(), margin: TrainConfig::default().residual_margin };
+    let squeezed = |s: &irl_costmap::learn::dataset::Sample, window: &irl_costmap::grid::Window| {
+        Ok(window.crop(&residual.logits(&s.features)).into_iter().map(|z| 1.0 / (1.0 + (-z).exp())).collect())
+    };
+    let prior_start = irl_costmap::learn::train::mean_nll(&split.val, squeezed, &Default::default()).unwrap();
+    let off = (outcome.medirl_start_val_nll - prior_start).abs();
+    assert!(off < 1e-4 * prior_start, "MEDIRL starts at {}, the squeezed prior's NLL is {prior_start}", outcome.medirl_start_val_nll);
+    assert!(
+        outcome.best_val_nll < outcome.medirl_start_val_nll,
+        "best val NLL {} vs the prior's start {}",
+        outcome.best_val_nll,
+        outcome.medirl_start_val_nll
+    );
+    let model = CostModel::load(&out, &irl_costmap::device()).unwrap();
+    assert_eq!((model.header.training.mode.as_str(), model.header.residual), ("residual", Some(residual)));
+    assert_eq!(model.header.format, irl_costmap::model::FORMAT_RESIDUAL);
+    // Trained, the costs are the prior's corrected, not the prior's: the network moved.
+    let grid = &split.test[0].samples[0].features;
+    let (cost, start) = (model.cost(grid).unwrap(), residual.logits(grid));
+    let moved = cost.iter().zip(&start).filter(|(c, z)| (**c - 1.0 / (1.0 + (-**z).exp())).abs() > 1e-3).count();
+    assert!(moved > 0, "no cell moved off the prior");
+}
+
 #[test]
 fn a_saved_model_predicts_the_same_map_bit_for_bit() {
     let dir = tempfile::tempdir().unwrap();

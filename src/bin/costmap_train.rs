@@ -24,8 +24,9 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Train a cost model from bags: prior regression then MEDIRL (`pretrained`), or MEDIRL
-    /// from random weights (`scratch`). Writes the model with the best validation NLL.
+    /// Train a cost model from bags: prior regression then MEDIRL (`pretrained`), MEDIRL
+    /// from random weights (`scratch`), or MEDIRL on a correction of the prior (`residual`).
+    /// Writes the model with the best validation NLL.
     Train(TrainArgs),
     /// Evaluate a model (or the manual prior) on held-out drives: NLL, MHD of sampled paths,
     /// trajectory classification (PR AUC, precision at 90 % recall) and, with ground truth,
@@ -106,8 +107,8 @@ enum BagsCommand {
 
 #[derive(clap::Args)]
 struct TrainArgs {
-    /// scratch | pretrained | supervised (an oracle: regression to the simulator's ground truth,
-    /// never to be shipped)
+    /// scratch | pretrained | residual | supervised (an oracle: regression to the simulator's
+    /// ground truth, never to be shipped)
     #[arg(long, value_enum)]
     mode: Option<Mode>,
     /// Bags, or folders of bags; each bag is one drive (splits never cut a drive).

@@ -10,7 +10,8 @@ use crate::learn::dataset::{DatasetConfig, DatasetError, RepeatRule, Sample, Sam
 use crate::learn::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::learn::ranking::RankingConfig;
 use crate::model::{
-    input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, TrainingRecord,
+    input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, ResidualPrior,
+    TrainingRecord,
     WeightAverage,
 };
 use crate::msgs::nav_msgs::occupancy::LETHAL;
@@ -32,6 +33,9 @@ pub enum Mode {
     Scratch,
     /// Regression to the manual prior, then MEDIRL.
     Pretrained,
+    /// MEDIRL on a correction of the prior: cost = sigmoid(logit of the prior's cost + f(x)),
+    /// the network's f starting at zero ([`crate::model::ResidualPrior`]).
+    Residual,
     /// An oracle, never shipped: regression to the simulator's ground truth
     /// (`/ground_truth/cost`), to show what the features allow (docs/design.md section 3).
     Supervised,
@@ -42,6 +46,7 @@ impl Mode {
         match self {
             Mode::Scratch => "scratch",
             Mode::Pretrained => "pretrained",
+            Mode::Residual => "residual",
             Mode::Supervised => "supervised",
         }
     }
@@ -113,6 +118,9 @@ pub struct TrainConfig {
     pub net: MsFcnConfig,
     pub mdp: MdpConfig,
     pub prior: PriorConfig,
+    /// Mode `residual`: the prior's costs are squeezed into [margin, 1 - margin] before their
+    /// logit is taken (its 0 and 1 have none): the start's contrast, logit(1 - margin) * 2.
+    pub residual_margin: f32,
     /// The prior's obstacles ranked above the driven cells beside MEDIRL's NLL (mode scratch and
     /// pretrained; weight 0: off).
     pub ranking: RankingConfig,
@@ -147,6 +155,7 @@ impl Default for TrainConfig {
             net: MsFcnConfig::default(),
             mdp: MdpConfig::default(),
             prior: PriorConfig::default(),
+            residual_margin: 0.05,
             ranking: RankingConfig::default(),
             anchor: AnchorConfig::default(),
             dataset: DatasetConfig::default(),
@@ -254,6 +263,7 @@ impl TrainConfig {
         }
         Range::UnitInterval.check(self.threshold_recall.into()).map_err(|why| TrainError::Config(format!("threshold_recall {why}")))?;
         self.prior.check().map_err(TrainError::Config)?;
+        ResidualPrior { prior: self.prior, margin: self.residual_margin }.check().map_err(TrainError::Config)?;
         self.anchor.check().map_err(TrainError::Config)?;
         if cfg!(feature = "wgpu") && self.anchor.weights > 0.0 {
             return Err(TrainError::Config("anchor.weights (L2-SP) is computed by the CPU backward pass; the wgpu build has none".into()));
@@ -452,7 +462,7 @@ pub fn train(
         let phase = match config.mode {
             _ if pretraining => "pretrain",
             Mode::Supervised => "supervised",
-            Mode::Scratch | Mode::Pretrained => "medirl",
+            Mode::Scratch | Mode::Pretrained | Mode::Residual => "medirl",
         };
         let epoch = if pretraining { state.pretrain_done + 1 } else { state.medirl_done + 1 };
         let start = std::time::Instant::now();
@@ -479,7 +489,7 @@ pub fn train(
         // demonstrations), by validation NLL; the oracle by its own target, the truth.
         let score = match config.mode {
             Mode::Supervised => validation_truth_mse(&judged, val)?,
-            Mode::Scratch | Mode::Pretrained => val_nll,
+            Mode::Scratch | Mode::Pretrained | Mode::Residual => val_nll,
         };
         let best = !pretraining && state.best_score.is_none_or(|b| score < b);
         if pretraining {
@@ -543,8 +553,10 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
     for i in 0..train.len() {
         fit.add(&train.get(i)?.features);
     }
+    let residual = (config.mode == Mode::Residual).then_some(ResidualPrior { prior: config.prior, margin: config.residual_margin });
     let header = ModelHeader {
         net: MsFcnConfig { in_channels: config.channels.len(), ..config.net },
+        residual,
         normalization: fit.finish(),
         threshold: config.threshold.unwrap_or(0.5),
         mdp: config.mdp,
@@ -560,7 +572,11 @@ fn new_model(config: &TrainConfig, train: &dyn SampleSet, device: &Device) -> Re
         },
         ..ModelHeader::untrained(config.channels.clone(), train.get(0)?.features.spec, config.dataset.accumulation)
     };
-    Ok(CostModel::new(header, device))
+    let mut model = CostModel::new(header, device);
+    if residual.is_some() {
+        model.net = model.net.with_zero_output();
+    }
+    Ok(model)
 }
 
 /// One pass over the training samples in `order`, a step per batch (of the pretraining or of
@@ -585,7 +601,7 @@ fn train_epoch(
         let (net, loss) = match config.mode {
             _ if pretraining => pretrain_step(model, optim, &samples, config)?,
             Mode::Supervised => supervised_step(model, optim, &samples, config)?,
-            Mode::Scratch | Mode::Pretrained => medirl_step(model, optim, &samples, config, start)?,
+            Mode::Scratch | Mode::Pretrained | Mode::Residual => medirl_step(model, optim, &samples, config, start)?,
         };
         model.net = net;
         if let Some((average, decay)) = average.as_mut() {
@@ -642,7 +658,7 @@ fn step(
     let scale = 1.0 / samples.len() as f32;
     let (losses, grads) = if cfg!(feature = "wgpu") {
         let n = spec.cells();
-        let cost = model.net.forward(model.input(&samples.iter().map(|s| &s.features).collect::<Vec<_>>())?);
+        let cost = model.forward(&samples.iter().map(|s| &s.features).collect::<Vec<_>>())?;
         let values: Vec<f32> = cost.clone().detach().into_data().try_to_vec::<f32>().expect("f32 costs");
         let losses =
             (0..samples.len()).into_par_iter().map(|b| loss(b, &values[b * n..(b + 1) * n], &whole)).collect::<Result<Vec<_>, _>>()?;
@@ -662,7 +678,7 @@ fn step(
                 // The costs inside the region equal the whole grid's when the network sees its
                 // input window.
                 let window = region(s).map_or(whole, |w| input_window(&w));
-                let pass = cpu.forward_pass(&model.normalized_window(&s.features, &window)?, window.rows, window.cols);
+                let pass = model.forward_pass(&cpu, &s.features, &window)?;
                 let (loss, g) = loss(b, &pass.cost, &window)?;
                 let mut grads = NetGradients::zeros(&cpu);
                 cpu.backward(&pass, &g, &mut grads);
@@ -759,7 +775,7 @@ pub fn medirl_step(
             loss.nll += add_ranking(&demo_mdp, cost, window, samples[b], config, &mut loss.grad);
         }
         if let Some(start) = start.filter(|_| anchor.cost > 0.0) {
-            let start_cost = start.forward(&model.normalized_window(&samples[b].features, window)?, window.rows, window.cols);
+            let start_cost = model.forward_pass(start, &samples[b].features, window)?.cost;
             let cells = (0..demo_mdp.window.rows * demo_mdp.window.cols).map(|k| demo_mdp.window.global(k));
             loss.nll += anchor.add_cost_term(cost, &start_cost, &loss.visits, cells, &mut loss.grad);
         }

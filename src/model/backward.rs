@@ -362,6 +362,7 @@ mod tests {
     use super::*;
     use crate::model::{Activation, MsFcnConfig};
     use burn::optim::GradientsParams;
+    use burn::tensor::activation::sigmoid;
     use burn::tensor::{Distribution, Tensor};
 
     fn worst_relative(ours: &[f32], theirs: &[f32]) -> f32 {
@@ -374,17 +375,28 @@ mod tests {
     #[test]
     fn the_backward_pass_equals_burn_autodiff() {
         let device = crate::device().autodiff();
-        for (seed, activation, rows, cols) in
-            [(1, Activation::Sigmoid, 37, 53), (2, Activation::Relu, 30, 17), (3, Activation::Sigmoid, 200, 200)]
-        {
+        // The last case adds a base logit a cell (a residual model's prior), which the backward
+        // pass never reads.
+        for (seed, activation, rows, cols, with_base) in [
+            (1, Activation::Sigmoid, 37, 53, false),
+            (2, Activation::Relu, 30, 17, false),
+            (3, Activation::Sigmoid, 200, 200, false),
+            (8, Activation::Sigmoid, 41, 29, true),
+        ] {
             device.seed(seed);
             let net = MsFcnConfig { activation, ..Default::default() }.init(&device);
             let x = Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device);
             let g = Tensor::<4>::random([1, 1, rows, cols], Distribution::Normal(0.0, 1.0), &device);
-            let burn_grads = GradientsParams::from_grads((net.forward(x.clone()) * g.clone()).sum().backward(), &net);
+            let base = Tensor::<4>::random([1, 1, rows, cols], Distribution::Normal(0.0, 2.0), &device);
+            let cost = if with_base { sigmoid(net.logits(x.clone()) + base.clone()) } else { net.forward(x.clone()) };
+            let burn_grads = GradientsParams::from_grads((cost.clone() * g.clone()).sum().backward(), &net);
 
             let cpu = CpuNet::new(&net);
-            let pass = cpu.forward_pass(&x.into_data().try_to_vec::<f32>().unwrap(), rows, cols);
+            let base = with_base.then(|| base.into_data().try_to_vec::<f32>().unwrap());
+            let pass = cpu.forward_pass(&x.into_data().try_to_vec::<f32>().unwrap(), base.as_deref(), rows, cols);
+            let burn_cost = cost.into_data().try_to_vec::<f32>().unwrap();
+            let cost_diff = pass.cost.iter().zip(&burn_cost).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
+            assert!(cost_diff < 1e-5, "{activation:?} {rows}x{cols}: costs off by {cost_diff}");
             let mut ours = NetGradients::zeros(&cpu);
             cpu.backward(&pass, &g.into_data().try_to_vec::<f32>().unwrap(), &mut ours);
             for (name, conv, grad) in net.convolutions_with(&ours) {
@@ -416,14 +428,14 @@ mod tests {
                     .unwrap();
             let inner = Window::around(&path, rows, cols, 6);
             let dcost: Vec<f32> = (0..rows * cols).map(|k| if inner.contains(k) { ((k * 7919) % 13) as f32 - 6.0 } else { 0.0 }).collect();
-            let full = cpu.forward_pass(&input, rows, cols);
+            let full = cpu.forward_pass(&input, None, rows, cols);
             let mut expected = NetGradients::zeros(&cpu);
             cpu.backward(&full, &dcost, &mut expected);
 
             let window = crate::model::input_window(&inner);
             assert!(window.rows * window.cols < rows * cols / 2, "{window:?}");
             let cropped: Vec<f32> = input.chunks(rows * cols).flat_map(|c| window.crop(c)).collect();
-            let pass = cpu.forward_pass(&cropped, window.rows, window.cols);
+            let pass = cpu.forward_pass(&cropped, None, window.rows, window.cols);
             let cost_diff = (0..rows * cols)
                 .filter(|&k| inner.contains(k))
                 .map(|k| (pass.cost[window.local(k)] - full.cost[k]).abs())
@@ -453,7 +465,7 @@ mod tests {
             .try_to_vec()
             .unwrap();
         let dcost: Vec<f32> = (0..rows * cols).map(|k| ((k * 7919) % 13) as f32 - 6.0).collect();
-        let pass = cpu.forward_pass(&input, rows, cols);
+        let pass = cpu.forward_pass(&input, None, rows, cols);
         let on_threads = |n| {
             rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(|| {
                 let mut grads = NetGradients::zeros(&cpu);
@@ -475,7 +487,7 @@ mod tests {
         let cpu = CpuNet::new(&MsFcnConfig::default().init(&device));
         let input: Vec<f32> = (0..crate::grid::CHANNELS.len() * 20 * 24).map(|i| ((i * 37) % 17) as f32 / 8.0 - 1.0).collect();
         let dcost: Vec<f32> = (0..20 * 24).map(|i| ((i * 13) % 7) as f32 - 3.0).collect();
-        let pass = cpu.forward_pass(&input, 20, 24);
+        let pass = cpu.forward_pass(&input, None, 20, 24);
         let (mut once, mut twice) = (NetGradients::zeros(&cpu), NetGradients::zeros(&cpu));
         cpu.backward(&pass, &dcost, &mut once);
         cpu.backward(&pass, &dcost, &mut twice);

@@ -471,15 +471,18 @@ impl CpuNet {
     }
 
     /// Normalised features, channel-major `[channels][rows * cols]` -> costs `[rows * cols]`,
-    /// as [`MsFcn::forward`] computes them.
-    pub fn forward(&self, input: &[f32], rows: usize, cols: usize) -> Vec<f32> {
-        self.forward_pass(input, rows, cols).cost
+    /// as [`MsFcn::forward`] computes them; `base`, a logit per cell added to the network's
+    /// before the output sigmoid (a residual model's prior, [`super::ResidualPrior`]).
+    pub fn forward(&self, input: &[f32], base: Option<&[f32]>, rows: usize, cols: usize) -> Vec<f32> {
+        self.forward_pass(input, base, rows, cols).cost
     }
 
-    /// The forward pass, keeping every layer's output for [`CpuNet::backward`].
-    pub fn forward_pass(&self, input: &[f32], rows: usize, cols: usize) -> ForwardPass {
+    /// The forward pass, keeping every layer's output for [`CpuNet::backward`] (which needs
+    /// nothing of `base`: dc/dz is c (1 - c) whatever was added to z).
+    pub fn forward_pass(&self, input: &[f32], base: Option<&[f32]>, rows: usize, cols: usize) -> ForwardPass {
         let channels = self.full_5x5.cin;
         assert_eq!(input.len(), channels * rows * cols, "input of {channels} channels of {rows}x{cols}");
+        assert!(base.is_none_or(|b| b.len() == rows * cols), "one base logit per cell of {rows}x{cols}");
         let mut x = Maps::zeros(channels, rows, cols, self.full_5x5.k / 2);
         let (stride, m) = (x.stride, x.margin);
         x.interior_rows_mut().for_each(|(y, row)| {
@@ -494,8 +497,17 @@ impl CpuNet {
         let coarse = self.coarse_3x3_b.forward(&[&coarse_a], Some(self.act), 0);
         let up = upsample(&coarse, rows, cols);
         let mixed = self.mix_1x1.forward(&[&full, &up], Some(self.act), 0);
-        let cost = self.out_1x1.forward(&[&mixed], Some(Activation::Sigmoid), 0);
-        let cost = (0..rows * cols).map(|k| cost.get(k / cols, 0, k % cols)).collect();
+        let cost = match base {
+            // Without a base the sigmoid runs in the convolution's vectorised store.
+            None => {
+                let cost = self.out_1x1.forward(&[&mixed], Some(Activation::Sigmoid), 0);
+                (0..rows * cols).map(|k| cost.get(k / cols, 0, k % cols)).collect()
+            }
+            Some(base) => {
+                let z = self.out_1x1.forward(&[&mixed], None, 0);
+                (0..rows * cols).map(|k| sigmoid(z.get(k / cols, 0, k % cols) + base[k], false)).collect()
+            }
+        };
         ForwardPass { x, full_5x5, full, pooled, coarse_a, coarse, up, mixed, cost }
     }
 }
@@ -516,7 +528,7 @@ mod tests {
             let x = Tensor::<4>::random([1, crate::grid::CHANNELS.len(), rows, cols], Distribution::Normal(0.0, 1.5), &device);
             let input = x.clone().into_data().try_to_vec::<f32>().unwrap();
             let expected = net.forward(x).into_data().try_to_vec::<f32>().unwrap();
-            let ours = CpuNet::new(&net).forward(&input, rows, cols);
+            let ours = CpuNet::new(&net).forward(&input, None, rows, cols);
             let worst = ours.iter().zip(&expected).map(|(a, b)| (a - b).abs()).fold(0.0, f32::max);
             assert!(worst < 1e-5, "{activation:?} {rows}x{cols}: differs by {worst}");
         }

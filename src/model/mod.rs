@@ -125,6 +125,11 @@ impl MsFcn {
 
     /// Normalised features `[batch, channels, rows, cols]` -> costs `[batch, 1, rows, cols]`.
     pub fn forward(&self, x: Tensor<4>) -> Tensor<4> {
+        sigmoid(self.logits(x))
+    }
+
+    /// The output layer before its sigmoid: a residual model adds its prior's logits here.
+    pub fn logits(&self, x: Tensor<4>) -> Tensor<4> {
         let [_, _, rows, cols] = x.dims();
         let full = self.act(self.full_3x3.forward(self.act(self.full_5x5.forward(x))));
         let coarse = self.pool.forward(full.clone());
@@ -136,7 +141,16 @@ impl MsFcn {
             .init();
         let coarse = Interpolate2d::forward(&up, coarse);
         let mixed = self.act(self.mix_1x1.forward(Tensor::cat(vec![full, coarse], 1)));
-        sigmoid(self.out_1x1.forward(mixed))
+        self.out_1x1.forward(mixed)
+    }
+
+    /// The network with its output layer's weights and bias zeroed: f(x) = 0 everywhere, so a
+    /// residual model starts as its prior exactly.
+    pub fn with_zero_output(mut self) -> MsFcn {
+        let zero = |p: Param<Tensor<4>>| p.map(|t| t.zeros_like());
+        self.out_1x1.weight = zero(self.out_1x1.weight);
+        self.out_1x1.bias = self.out_1x1.bias.map(|b| b.map(|t| t.zeros_like()));
+        self
     }
 }
 
@@ -371,6 +385,38 @@ impl std::fmt::Display for RangeOffsets {
     }
 }
 
+/// A residual model's prior (docs/design.md section 3, "What no demonstration decides"): the
+/// network learns a correction f(x) of the prior's logit, cost = sigmoid(logit(p') + f(x)),
+/// where p' is the prior's cost p squeezed into [margin, 1 - margin] (the prior's 0 and 1
+/// have no finite logit). f starts at zero, so a cell that no demonstration moves keeps the
+/// prior's cost, and weight decay pulls toward the prior instead of toward 0.5.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResidualPrior {
+    pub prior: crate::prior::PriorConfig,
+    pub margin: f32,
+}
+
+impl ResidualPrior {
+    /// The base logit of every cell of `grid`, row-major over the whole grid (the expert
+    /// prior's graded surface is a flood fill over the whole grid, so a window's logits are
+    /// the whole grid's, cropped).
+    pub fn logits(&self, grid: &FeatureGrid) -> Vec<f32> {
+        let m = self.margin;
+        self.prior.cost(grid).into_iter().map(|p| {
+            let p = m + (1.0 - 2.0 * m) * p.clamp(0.0, 1.0);
+            (p / (1.0 - p)).ln()
+        }).collect()
+    }
+
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.margin > 0.0 && self.margin < 0.5) {
+            return Err(format!("a residual margin of {}, not in (0, 0.5)", self.margin));
+        }
+        self.prior.check()
+    }
+}
+
 /// What a model file records besides the weights.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelHeader {
@@ -390,6 +436,10 @@ pub struct ModelHeader {
     #[serde(default, skip_serializing_if = "RangeOffsets::is_zero")]
     pub range_offsets: RangeOffsets,
     pub mdp: MdpConfig,
+    /// The prior the network's output corrects (mode `residual`): the cost is then
+    /// sigmoid(logit of the prior's cost + the network's output); absent for a plain network.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub residual: Option<ResidualPrior>,
     /// How it was trained: `scratch` or `pretrained`, epochs, best validation NLL.
     pub training: TrainingRecord,
     /// What trained it, on what data; absent in files written before it was recorded.
@@ -470,8 +520,19 @@ impl ModelHeader {
             free_level: 0.0,
             range_offsets: RangeOffsets::default(),
             mdp: Default::default(),
+            residual: None,
             training: Default::default(),
             provenance: None,
+        }
+    }
+
+    /// The format this header is written in: version 3 for a residual model, so that a build
+    /// that knows no residual (and would publish the correction alone) refuses the file.
+    pub fn format_for(residual: Option<&ResidualPrior>) -> &'static str {
+        if residual.is_some() {
+            FORMAT_RESIDUAL
+        } else {
+            FORMAT
         }
     }
 
@@ -506,6 +567,9 @@ impl ModelHeader {
             return Err(format!("a range offset of {o}, not in (-1, 1)"));
         }
         self.accumulation.validate()?;
+        if let Some(residual) = &self.residual {
+            residual.check().map_err(|why| format!("its residual prior: {why}"))?;
+        }
         self.mdp.validate().map_err(|e| e.to_string())
     }
 }
@@ -550,6 +614,8 @@ pub const MAX_WIDTH: usize = 256;
 
 /// Version 2: accumulated grids (the `recency` channel, `accumulation`) and a `free_level`.
 pub const FORMAT: &str = "irl_costmap-model/2";
+/// Version 3: version 2 with a [`ResidualPrior`], written only by residual models.
+pub const FORMAT_RESIDUAL: &str = "irl_costmap-model/3";
 const METADATA_KEY: &str = "irl_costmap";
 
 #[derive(Debug, thiserror::Error)]
@@ -606,11 +672,11 @@ impl CostModel {
     /// (the `wgpu` feature) by burn.
     pub fn cost(&self, grid: &FeatureGrid) -> Result<Vec<f32>, ModelError> {
         if cfg!(feature = "wgpu") {
-            let out = self.net.forward(self.input(&[grid])?);
+            let out = self.forward(&[grid])?;
             return Ok(out.into_data().try_to_vec::<f32>().expect("f32 output"));
         }
-        let input = self.normalized(&[grid])?;
-        Ok(CpuNet::new(&self.net).forward(&input, grid.spec.rows, grid.spec.cols))
+        let whole = Window::whole(grid.spec.rows, grid.spec.cols);
+        Ok(self.forward_pass(&CpuNet::new(&self.net), grid, &whole)?.cost)
     }
 
     /// The costs of `window` of `grid`, row-major over the window. On a CPU the network runs
@@ -620,8 +686,27 @@ impl CostModel {
             return Ok(window.crop(&self.cost(grid)?));
         }
         let around = input_window(window);
-        let pass = CpuNet::new(&self.net).forward_pass(&self.normalized_window(grid, &around)?, around.rows, around.cols);
+        let pass = self.forward_pass(&CpuNet::new(&self.net), grid, &around)?;
         Ok((0..window.rows * window.cols).map(|k| pass.cost[around.local(window.global(k))]).collect())
+    }
+
+    /// `net` (this model's weights, or a starting model's of the same header) forward on
+    /// `window` of `grid`, the residual prior's logits added: the costs of the window, row-major.
+    pub(crate) fn forward_pass(&self, net: &CpuNet, grid: &FeatureGrid, window: &Window) -> Result<ForwardPass, ModelError> {
+        let input = self.normalized_window(grid, window)?;
+        let base = self.header.residual.map(|r| window.crop(&r.logits(grid)));
+        Ok(net.forward_pass(&input, base.as_deref(), window.rows, window.cols))
+    }
+
+    /// burn's forward pass over grids of one size, the residual prior's logits added (the
+    /// `wgpu` path, whose autodiff trains the whole batch).
+    pub fn forward(&self, grids: &[&FeatureGrid]) -> Result<Tensor<4>, ModelError> {
+        let x = self.input(grids)?;
+        let Some(residual) = &self.header.residual else { return Ok(self.net.forward(x)) };
+        let [batch, _, rows, cols] = x.dims();
+        let base: Vec<f32> = grids.iter().flat_map(|g| residual.logits(g)).collect();
+        let base = Tensor::<4>::from_data(TensorData::new(base, [batch, 1, rows, cols]), &self.device);
+        Ok(sigmoid(self.net.logits(x) + base))
     }
 
     /// The normalised input (as [`CpuNet::forward`] takes it) of `window` of `grid`.
@@ -645,7 +730,8 @@ impl CostModel {
 
     /// Writes the model file: the same model gives the same bytes.
     pub fn save(&self, path: &Path) -> Result<(), ModelError> {
-        let header = serde_json::to_string(&self.header).expect("headers serialise");
+        let format = ModelHeader::format_for(self.header.residual.as_ref()).into();
+        let header = serde_json::to_string(&ModelHeader { format, ..self.header.clone() }).expect("headers serialise");
         let weights = |e: &dyn std::fmt::Display| ModelError::Weights { path: path.into(), why: e.to_string() };
         let mut store = SafetensorsStore::from_bytes(None).metadata(METADATA_KEY, header);
         self.net.save_into(&mut store).map_err(|e| weights(&e))?;
@@ -743,8 +829,10 @@ fn header_of(path: &Path, bytes: &[u8]) -> Result<ModelHeader, ModelError> {
         .and_then(|m| m.get(METADATA_KEY))
         .ok_or_else(|| not("no irl_costmap header in its metadata".into()))?;
     let header: ModelHeader = serde_json::from_str(text).map_err(|e| not(format!("bad irl_costmap header: {e}")))?;
-    if header.format != FORMAT {
-        return Err(not(format!("format `{}`, this build reads `{FORMAT}`", header.format)));
+    let expected = ModelHeader::format_for(header.residual.as_ref());
+    if header.format != expected {
+        let what = if header.residual.is_some() { "a residual model's" } else { "a plain model's" };
+        return Err(not(format!("format `{}`, where {what} is `{expected}` in this build", header.format)));
     }
     Ok(header)
 }
@@ -822,6 +910,34 @@ mod tests {
         let huge = rewritten(same, |h| h["net"]["width"] = 100_000.into());
         let err = load(&huge).map(drop).unwrap_err().to_string();
         assert!(err.contains("widths 1 to 256"), "{err}");
+    }
+
+    /// A residual model is format 3 and a plain one format 2, so that a build that knows no
+    /// residual refuses the first (it would publish the correction alone); each format is
+    /// refused with the other's header, and a residual's margin is checked.
+    #[test]
+    fn a_residual_model_has_its_own_format_and_a_checked_margin() {
+        let same = |_: &str, data: &[u8]| (Dtype::F32, data.to_vec());
+        let residual = |margin: f32| {
+            move |h: &mut serde_json::Value| {
+                h["residual"] = serde_json::to_value(ResidualPrior { prior: Default::default(), margin }).unwrap();
+                h["format"] = FORMAT_RESIDUAL.into();
+            }
+        };
+        let model = load(&rewritten(same, residual(0.05))).unwrap();
+        assert_eq!(model.header.residual.map(|r| r.margin), Some(0.05));
+        let err = load(&rewritten(same, residual(0.7))).map(drop).unwrap_err().to_string();
+        assert!(err.contains("a residual margin of 0.7"), "{err}");
+        let err = load(&rewritten(same, |h| {
+            residual(0.05)(h);
+            h["format"] = FORMAT.into();
+        }))
+        .map(drop)
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("a residual model's is `irl_costmap-model/3`"), "{err}");
+        let err = load(&rewritten(same, |h| h["format"] = FORMAT_RESIDUAL.into())).map(drop).unwrap_err().to_string();
+        assert!(err.contains("a plain model's is `irl_costmap-model/2`"), "{err}");
     }
 
     #[test]
