@@ -11,8 +11,7 @@ use crate::learn::mdp::{DemoMdp, MdpConfig, MdpError};
 use crate::learn::ranking::RankingConfig;
 use crate::model::{
     input_window, CostModel, CpuNet, ModelError, ModelHeader, MsFcn, MsFcnConfig, NetGradients, NormalizationFit, ResidualPrior,
-    TrainingRecord,
-    WeightAverage,
+    TrainingRecord, WeightAverage,
 };
 use crate::msgs::nav_msgs::occupancy::LETHAL;
 use crate::params::Range;

@@ -147,8 +147,7 @@ impl MsFcn {
     /// The network with its output layer's weights and bias zeroed: f(x) = 0 everywhere, so a
     /// residual model starts as its prior exactly.
     pub fn with_zero_output(mut self) -> MsFcn {
-        let zero = |p: Param<Tensor<4>>| p.map(|t| t.zeros_like());
-        self.out_1x1.weight = zero(self.out_1x1.weight);
+        self.out_1x1.weight = self.out_1x1.weight.map(|t| t.zeros_like());
         self.out_1x1.bias = self.out_1x1.bias.map(|b| b.map(|t| t.zeros_like()));
         self
     }
@@ -403,10 +402,14 @@ impl ResidualPrior {
     /// the whole grid's, cropped).
     pub fn logits(&self, grid: &FeatureGrid) -> Vec<f32> {
         let m = self.margin;
-        self.prior.cost(grid).into_iter().map(|p| {
-            let p = m + (1.0 - 2.0 * m) * p.clamp(0.0, 1.0);
-            (p / (1.0 - p)).ln()
-        }).collect()
+        self.prior
+            .cost(grid)
+            .into_iter()
+            .map(|p| {
+                let p = m + (1.0 - 2.0 * m) * p.clamp(0.0, 1.0);
+                (p / (1.0 - p)).ln()
+            })
+            .collect()
     }
 
     pub fn check(&self) -> Result<(), String> {
