@@ -128,6 +128,15 @@ impl Params {
         merge(&mut self.merged, &expand_dotted(&layer));
     }
 
+    /// Removes every parameter that is neither one of `known` (dotted names) nor a mapping
+    /// above one, as rclcpp ignores the overrides of parameters a node never declares (a
+    /// shared `/**` section holds other nodes' keys); returns the removed names.
+    pub fn remove_unknown(&mut self, known: &[&str]) -> Vec<String> {
+        let mut removed = Vec::new();
+        prune(&mut self.merged, "", known, &mut removed);
+        removed
+    }
+
     /// The parameters as `T` (missing keys keep `T`'s defaults).
     pub fn parse<T: DeserializeOwned>(&self) -> Result<T, serde_yaml_ng::Error> {
         serde_yaml_ng::from_value(Value::Mapping(self.merged.clone()))
@@ -155,6 +164,31 @@ fn expand_dotted(params: &Mapping) -> Mapping {
         merge(&mut out, &single);
     }
     out
+}
+
+/// [`Params::remove_unknown`] under `prefix` (`""` or `a.b.`); a mapping left empty goes too,
+/// so that an optional group (`grid`) is not set by its unknown keys alone.
+fn prune(map: &mut Mapping, prefix: &str, known: &[&str], removed: &mut Vec<String>) {
+    map.retain(|key, value| {
+        let name = format!("{prefix}{}", key.as_str().unwrap_or("?"));
+        if known.contains(&name.as_str()) {
+            return true;
+        }
+        let below = format!("{name}.");
+        let group = known.iter().any(|k| k.starts_with(&below));
+        match value {
+            Value::Mapping(inner) if group => {
+                prune(inner, &below, known, removed);
+                !inner.is_empty()
+            }
+            // A group written with nothing under it (`accumulation:` with its keys commented out).
+            Value::Null if group => true,
+            _ => {
+                removed.push(name);
+                false
+            }
+        }
+    });
 }
 
 /// Deep-merges `from` into `into`: nested mappings merge, other values replace.
@@ -201,6 +235,22 @@ mod tests {
             write("/**:\n  ros__parameters:\n    name: all\n    inner: {a: 1.5, b: 2}\nme:\n  ros__parameters:\n    inner: {b: 7}\n");
         let p: Params = load(&path, "me").unwrap();
         assert_eq!(p, Params { name: "all".into(), inner: Inner { a: 1.5, b: 7 } });
+    }
+
+    #[test]
+    fn unknown_parameters_are_removed_by_name_and_known_ones_kept() {
+        let mut params = super::Params::default();
+        params.set("input.kind", Value::String("grid_map".into()));
+        params.set("input.kind_of", Value::Bool(true));
+        params.set("grid.rowz", Value::Number(3.into()));
+        params.set("controller_frequency", Value::Number(20.into()));
+        params.set("model", Value::Number(1.into()));
+        let mut removed = params.remove_unknown(&["model", "input.kind", "grid.rows"]);
+        removed.sort();
+        assert_eq!(removed, ["controller_frequency", "grid.rowz", "input.kind_of"]);
+        // `grid` held only an unknown key: gone whole, not left as an empty group.
+        let left: serde_yaml_ng::Value = params.parse().unwrap();
+        assert_eq!(serde_yaml_ng::to_string(&left).unwrap(), "input:\n  kind: grid_map\nmodel: 1\n");
     }
 
     #[test]

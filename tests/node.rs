@@ -181,8 +181,9 @@ fn a_missing_or_mismatched_model_stops_the_node_at_start() {
     let run = costmap_node(&["--ros-args", "-p", &format!("model:={MODEL}"), "-p", "input.accumulation.window:=0.5"]);
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(!run.status.success() && err.contains("a window of 0.5 s, but the model was trained on grids of 2 s"), "{err}");
-    let run = costmap_node(&["--ros-args", "--enclave", "/x"]);
-    assert!(String::from_utf8_lossy(&run.stderr).contains("unsupported ROS argument `--enclave`"));
+    // An argument rcl does not know stops it, as rcl's UnknownROSArgsError does.
+    let run = costmap_node(&["--ros-args", "--encalve", "/x"]);
+    assert!(!run.status.success() && String::from_utf8_lossy(&run.stderr).contains("unknown ROS argument `--encalve`"));
 }
 
 /// The whole node over DDS: frames from a sample bag published by Cyclone DDS come back as the

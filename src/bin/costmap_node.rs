@@ -67,12 +67,8 @@ fn run() -> anyhow::Result<()> {
         }
         Some(Command::Replay { bag, out }) => {
             let mut configured = configure()?;
-            for file in &configured.files_without_section {
-                eprintln!(
-                    "costmap_node: warning: params file {} has no section for {} or /**",
-                    file.display(),
-                    configured.names.fully_qualified()
-                );
+            for warning in &configured.warnings {
+                eprintln!("costmap_node: warning: {warning}");
             }
             let bar = irl_costmap::progress::count_bar(0, "replaying");
             let summary = replay::replay(&mut configured, &bag, &out, |done, total| {

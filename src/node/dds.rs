@@ -211,7 +211,7 @@ fn start_message(
 /// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary).
 pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool>) -> Result<(), NodeError> {
     let input_topic = configured.input_topic()?;
-    let Configured { names, parameters: mut table, source, mapper, files_without_section } = configured;
+    let Configured { names, parameters: mut table, source, mapper, warnings } = configured;
     let params = table.params().clone();
     let fq_name = names.fully_qualified();
     let mapping = service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref())?;
@@ -224,8 +224,8 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
     let clock = Arc::new(RosClock::new(params.use_sim_time));
     RosLog::new(&fq_name, log_level, Some(node.logging_handle()), clock.clone()).install();
     let throttle = Arc::new(Throttle::default());
-    for file in &files_without_section {
-        log::warn!("params file {} has no section for {fq_name} or /**", file.display());
+    for warning in &warnings {
+        log::warn!("{warning}");
     }
     let mut endpoints = Endpoints::create(&mut node, &names, &params, &input_topic)?;
     let mut services = ParameterServices::create(&mut node, &fq_name, mapping)?;

@@ -25,24 +25,29 @@ use crate::pipeline::{CostFunction, CostMapper, FeatureSource, NonFiniteCost, Ou
 use crate::prior::PriorConfig;
 use crate::tf::FramesConfig;
 use crate::topics;
-use parameters::ParameterTable;
+use parameters::{ParameterTable, PARAMETERS};
 use ros_args::{NodeNames, RosArgs, RosArgsError};
 use serde::{Deserialize, Serialize};
 use std::path::PathBuf;
 
 /// The node's name unless `-r __node:=` says otherwise.
 pub const NODE_NAME: &str = "irl_costmap";
-/// Input topics per `input.kind` (remap them with `-r`).
-pub const GRID_TOPIC: &str = topics::GRID;
-pub const POINTS_TOPIC: &str = topics::POINTS;
+/// Input topics per `input.kind`, relative as rclcpp nodes name them, so that `__ns:=` and
+/// `-r` move them (in the root namespace they are the recorded [`topics::GRID`] and
+/// [`topics::POINTS`]).
+pub const GRID_TOPIC: &str = "lidar/grid";
+pub const POINTS_TOPIC: &str = "lidar/points";
 /// Output topics, under the node's name.
 pub const COSTMAP_TOPIC: &str = "~/costmap";
 pub const COSTMAP_RAW_TOPIC: &str = "~/costmap_raw";
 pub const DIAGNOSTICS_TOPIC: &str = topics::DIAGNOSTICS;
 pub const CLOCK_TOPIC: &str = topics::CLOCK;
-/// Odometry that places point clouds (`input.kind: point_cloud`).
-pub const ODOM_TOPIC: &str = topics::ODOM;
-/// Where the lidar sits on the vehicle (`input.kind: point_cloud`).
+/// Odometry that places point clouds (`input.kind: point_cloud`), relative ([`topics::ODOM`]
+/// in the root namespace).
+pub const ODOM_TOPIC: &str = "odom";
+/// Where the lidar sits on the vehicle (`input.kind: point_cloud`): absolute, as tf2's
+/// listeners read them (a namespaced bring-up remaps `/tf:=tf`, as Nav2's launch files do);
+/// so are `/clock` and `/diagnostics`, as rclcpp's time source and diagnostic_updater use them.
 pub const TF_STATIC_TOPIC: &str = topics::TF_STATIC;
 pub const TF_TOPIC: &str = topics::TF;
 
@@ -192,7 +197,9 @@ pub struct Configured {
     pub source: FeatureSource,
     pub mapper: CostMapper,
     /// Params files that have no section for this node (ROS ignores them; we say so).
-    pub files_without_section: Vec<PathBuf>,
+    /// What the start should warn about: params files without a section for the node,
+    /// parameters it has not and ROS arguments it ignores (rcl accepts both).
+    pub warnings: Vec<String>,
 }
 
 impl Configured {
@@ -213,7 +220,13 @@ impl Configured {
 /// pipeline with its model loaded and checked. Every problem is an error here, at start.
 pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configured, StartError> {
     let names = ros.node_name(NODE_NAME)?;
-    let (layers, files_without_section) = ros.params(&names.fully_qualified())?;
+    let (mut layers, files_without_section) = ros.params(&names.fully_qualified())?;
+    let fq_name = names.fully_qualified();
+    let mut warnings: Vec<String> =
+        files_without_section.iter().map(|f| format!("params file {} has no section for {fq_name} or /**", f.display())).collect();
+    let known = PARAMETERS.map(|p| p.name);
+    warnings.extend(layers.remove_unknown(&known).iter().map(|name| format!("parameter `{name}` is not one of this node's: ignored")));
+    warnings.extend(ros.ignored.iter().map(|arg| format!("ROS argument `{arg}` has no use in this node: ignored")));
     let params: NodeParams = layers.parse().map_err(|source| StartError::Params { node: names.fully_qualified(), source })?;
     let invalid = |name, why: String| Err(StartError::Invalid { name, why });
     let cost = CostFunction::load(&params.model, params.prior, device)?;
@@ -250,7 +263,7 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     }
     let source = FeatureSource::new(grid, accumulation, input.frames(), input.ground_z, input.odom_tolerance, cost.input_channels());
     let mapper = CostMapper { cost, output, publish_raw: parameters.params().publish_raw };
-    Ok(Configured { names, parameters, source, mapper, files_without_section })
+    Ok(Configured { names, parameters, source, mapper, warnings })
 }
 
 #[cfg(test)]
@@ -268,7 +281,7 @@ mod tests {
         let node =
             configure_line(&format!("n --ros-args --params-file {file} -p model:=manual -p input.kind:=point_cloud -p grid.rows:=100"))
                 .unwrap();
-        assert!(node.files_without_section.is_empty());
+        assert!(node.warnings.is_empty(), "{:?}", node.warnings);
         assert_eq!(node.params().input.kind, InputKind::PointCloud);
         assert_eq!((node.source.grid.rows, node.source.grid.cols), (100, 200));
         assert_eq!(node.input_topic().unwrap(), "/lidar/points");
@@ -280,6 +293,27 @@ mod tests {
         from_file.grid = None;
         from_file.threshold = None;
         assert_eq!(from_file, NodeParams::default());
+    }
+
+    /// The inputs and outputs follow the namespace, as an rclcpp node's relative names do;
+    /// TF, the clock and diagnostics stay absolute; in the root namespace the inputs are the
+    /// topics a drive records.
+    #[test]
+    fn a_namespace_moves_the_inputs_and_outputs_but_not_tf_or_the_clock() {
+        let node = configure_line("n --ros-args -p model:=manual -r __ns:=/robot1").unwrap();
+        let resolve = |name| node.names.resolve(name).unwrap();
+        assert_eq!(node.input_topic().unwrap(), "/robot1/lidar/grid");
+        assert_eq!(
+            [POINTS_TOPIC, ODOM_TOPIC, COSTMAP_TOPIC, COSTMAP_RAW_TOPIC].map(resolve),
+            ["/robot1/lidar/points", "/robot1/odom", "/robot1/irl_costmap/costmap", "/robot1/irl_costmap/costmap_raw"]
+        );
+        assert_eq!(
+            [TF_TOPIC, TF_STATIC_TOPIC, CLOCK_TOPIC, DIAGNOSTICS_TOPIC].map(resolve),
+            ["/tf", "/tf_static", "/clock", "/diagnostics"]
+        );
+        let root = configure_line("n --ros-args -p model:=manual -r odom:=/robot1/odometry/filtered").unwrap();
+        let resolve = |name| root.names.resolve(name).unwrap();
+        assert_eq!([GRID_TOPIC, POINTS_TOPIC, ODOM_TOPIC].map(resolve), [topics::GRID, topics::POINTS, "/robot1/odometry/filtered"]);
     }
 
     #[test]
@@ -299,10 +333,35 @@ mod tests {
         );
     }
 
+    /// As rcl: another node's keys (a shared `/**` section), a typo and rcl's arguments the
+    /// node has no use for are warned about by name and ignored; the known ones still apply.
+    #[test]
+    fn unknown_parameters_and_unused_ros_arguments_are_warned_about_and_ignored() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("nav2_params.yaml");
+        let shared = "/**:\n  ros__parameters:\n    use_sim_time: true\n    controller_frequency: 20.0\n";
+        std::fs::write(
+            &file,
+            format!("{shared}irl_costmap:\n  ros__parameters:\n    trinary: true\n    prior:\n      inflation_radus: 0.5\n"),
+        )
+        .unwrap();
+        let line = format!("n --ros-args --params-file {} -p model:=manual -p modle:=x --enclave /secure", file.display());
+        let node = configure_line(&line).unwrap();
+        assert!(node.params().use_sim_time && node.params().trinary && node.params().model == "manual");
+        assert_eq!(
+            node.warnings,
+            [
+                "parameter `controller_frequency` is not one of this node's: ignored",
+                "parameter `prior.inflation_radus` is not one of this node's: ignored",
+                "parameter `modle` is not one of this node's: ignored",
+                "ROS argument `--enclave /secure` has no use in this node: ignored",
+            ]
+        );
+    }
+
     #[test]
     fn bad_parameters_stop_the_start() {
         let err = |line: &str| configure_line(line).unwrap_err().to_string();
-        assert!(err("n --ros-args -p modle:=manual").contains("unknown field `modle`"));
         assert!(err("n --ros-args -p model:=/nonexistent.safetensors").contains("/nonexistent.safetensors"));
         assert!(err("n --ros-args -p threshold:=0").contains("threshold"));
         assert!(err("n --ros-args -p input.kind:=laser").contains("unknown variant `laser`"));

@@ -15,7 +15,7 @@ pub enum RosArgsError {
     MissingValue(String),
     #[error("`{flag} {value}`: expected `name:=value`")]
     NotAssignment { flag: String, value: String },
-    #[error("unsupported ROS argument `{0}` (supported: -p, --params-file, -r, --log-level)")]
+    #[error("unknown ROS argument `{0}` (read: -p, --params-file, -r, --log-level; accepted and ignored: rcl's others)")]
     Unsupported(String),
     #[error("`{0}` is not a valid ROS name")]
     BadName(String),
@@ -51,7 +51,22 @@ pub struct RosArgs {
     pub params_files: Vec<PathBuf>,
     pub remaps: Vec<Remap>,
     pub log_level: Option<LogLevel>,
+    /// rcl's arguments this node has no use for (`--enclave /x`, `--disable-stdout-logs`), as
+    /// typed: accepted as rcl accepts them, and warned about at start.
+    pub ignored: Vec<String>,
 }
+
+/// rcl's ROS arguments that take a value and that this node accepts and ignores.
+const IGNORED_WITH_VALUE: [&str; 4] = ["-e", "--enclave", "--log-config-file", "--log-file-name"];
+/// rcl's ROS flags that this node accepts and ignores (it logs to stderr and `/rosout` always).
+const IGNORED_FLAGS: [&str; 6] = [
+    "--enable-rosout-logs",
+    "--disable-rosout-logs",
+    "--enable-stdout-logs",
+    "--disable-stdout-logs",
+    "--enable-external-lib-logs",
+    "--disable-external-lib-logs",
+];
 
 /// Splits a command line into the program's arguments (the program name first) and the ROS
 /// arguments.
@@ -102,6 +117,8 @@ pub fn split(args: impl IntoIterator<Item = OsString>) -> Result<(Vec<OsString>,
                         _ => return Err(RosArgsError::LogLevel(level.into())),
                     });
                 }
+                flag if IGNORED_WITH_VALUE.contains(&flag) => ros.ignored.push(format!("{flag} {}", value(flag)?)),
+                flag if IGNORED_FLAGS.contains(&flag) => ros.ignored.push(flag.into()),
                 other => return Err(RosArgsError::Unsupported(other.into())),
             }
         }
@@ -261,7 +278,12 @@ mod tests {
     fn bad_command_lines_are_errors() {
         assert_eq!(split(args("n --ros-args -p")).unwrap_err(), RosArgsError::MissingValue("-p".into()));
         assert!(matches!(split(args("n --ros-args -p threshold=1")), Err(RosArgsError::NotAssignment { .. })));
-        assert_eq!(split(args("n --ros-args --enclave x")).unwrap_err(), RosArgsError::Unsupported("--enclave".into()));
+        assert_eq!(split(args("n --ros-args --encalve x")).unwrap_err(), RosArgsError::Unsupported("--encalve".into()));
+        // rcl's arguments the node has no use for: accepted (their values too) and kept for the warning.
+        let (own, ros) = split(args("n --ros-args --enclave /x -e /y --disable-stdout-logs --log-file-name f -p a:=1 -- --out o")).unwrap();
+        assert_eq!((own, ros.params.len()), (args("n --out o"), 1));
+        assert_eq!(ros.ignored, ["--enclave /x", "-e /y", "--disable-stdout-logs", "--log-file-name f"]);
+        assert_eq!(split(args("n --ros-args --enclave")).unwrap_err(), RosArgsError::MissingValue("--enclave".into()));
         assert!(matches!(split(args("n --ros-args --log-level loud")), Err(RosArgsError::LogLevel(_))));
         let (_, ros) = split(args("n --ros-args -r __node:=9lives")).unwrap();
         assert_eq!(ros.node_name("irl_costmap").unwrap_err(), RosArgsError::BadName("9lives".into()));
