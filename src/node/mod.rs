@@ -28,7 +28,6 @@ use crate::topics;
 use parameters::{ParameterTable, PARAMETERS};
 use ros_args::{NodeNames, RosArgs, RosArgsError};
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
 
 /// The node's name unless `-r __node:=` says otherwise.
 pub const NODE_NAME: &str = "irl_costmap";
