@@ -19,6 +19,8 @@ costmap_train:
                             # than what most drivers drove over); 0.85 chosen on the validation drives
                             # of three seeds (docs/experiments/calibration_recall.md); 0.95 published half as many
                             # truly lethal cells lethal
+    threshold_rule: recall  # recall (above) | separation: the cost that best tells the demonstrated cells from
+                            # the prior's obstacles 0.6 m or more from them (src/learn/calibrate.rs)
     range_offsets: true     # calibrate the cost MEDIRL leaves by place around the vehicle, which the node
                             # takes off (docs/decisions/0012-range-offsets.md); false: docs/design.md section 2's
                             # published values exactly

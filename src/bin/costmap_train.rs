@@ -7,6 +7,7 @@ use irl_costmap::bag::BagReader;
 use irl_costmap::eval::curve::{write_curve, CurvePoint};
 use irl_costmap::eval::metrics::EvalConfig;
 use irl_costmap::grid::AccumulationConfig;
+use irl_costmap::learn::calibrate::ThresholdRule;
 use irl_costmap::learn::dataset::{repeats, DatasetConfig, RepeatRule, SampleCache, SampleSet, Selection, Split};
 use irl_costmap::learn::train::{Mode, PretrainCells, RunFiles, TrainConfig};
 use irl_costmap::model::{CostModel, DriveRecord, Provenance};
@@ -294,6 +295,10 @@ struct CalibrateArgs {
     /// The share of the training demonstrations the threshold lies above (`threshold_recall`).
     #[arg(long)]
     recall: Option<f32>,
+    /// How the threshold is drawn (`threshold_rule`): recall, or separation from the prior's
+    /// obstacles (the params' `prior`).
+    #[arg(long, value_enum)]
+    threshold_rule: Option<ThresholdRule>,
     /// The repeats it was trained with (`train --repeat`), if any: a repeated drive counts as
     /// often in the calibration.
     #[arg(long, value_name = "PATTERN=N", num_args = 1..)]
@@ -305,6 +310,7 @@ struct CalibrateArgs {
 fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     let mut config = args.params.load()?;
     set_from_flag(&mut config.threshold_recall, args.recall);
+    set_from_flag(&mut config.threshold_rule, args.threshold_rule);
     set_from_flag(&mut config.repeat, args.repeat);
     config.validate()?;
     let mut model = irl_costmap::model::CostModel::load(&args.model, &irl_costmap::device())?;
@@ -324,14 +330,17 @@ fn run_calibrate(args: CalibrateArgs) -> anyhow::Result<()> {
     irl_costmap::learn::calibrate::calibrate(&mut model, &Selection::repeated(&train, &drive_samples, &repeats), &config)?;
     model.save(&args.model)?;
     println!(
-        "{}: lethal threshold {} -> {}, free level {} -> {}, range offsets {} (recall {}, {} training drives)",
+        "{}: lethal threshold {} -> {}, free level {} -> {}, range offsets {} ({}, {} training drives)",
         args.model.display(),
         before.0,
         model.header.threshold,
         before.1,
         model.header.free_level,
         model.header.range_offsets,
-        config.threshold_recall,
+        match config.threshold_rule {
+            ThresholdRule::Recall => format!("recall {}", config.threshold_recall),
+            ThresholdRule::Separation => format!("separated from the {} prior's obstacles", config.prior.rules.name()),
+        },
         train.len()
     );
     Ok(())

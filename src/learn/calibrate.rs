@@ -5,12 +5,15 @@
 //! trained model with another recall or other demonstrations.
 
 use super::dataset::SampleSet;
+use super::mdp::MdpConfig;
 use super::train::{TrainConfig, TrainError};
 use crate::eval::metrics::median;
-use crate::grid::{channel, range, FeatureGrid, Window};
+use crate::grid::{channel, distance_transform, range, FeatureGrid, Window};
 use crate::model::{CostModel, ModelError, RangeOffsets, RANGE_BAND, RANGE_BANDS, RANGE_SECTORS};
 use crate::pipeline::OutputConfig;
+use crate::prior::PriorConfig;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 /// Training demonstrations the lethal threshold is calibrated on, at most: every n-th of a
 /// larger set (a forward pass each, at every new best epoch).
@@ -27,6 +30,25 @@ const OFFSET_SAMPLES: usize = 250;
 /// A [`RangeOffsets`] band and sector is calibrated from at least this many observed cells;
 /// one with fewer takes its whole band's median, and a band with fewer its inner neighbour's.
 const MIN_OFFSET_CELLS: usize = 200;
+
+/// How the lethal threshold is drawn from the training demonstrations (docs/design.md
+/// section 3, "Calibration").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum ThresholdRule {
+    /// Just above the costliest cell of the `threshold_recall` share of the demonstrations
+    /// whose costliest cells are cheapest.
+    Recall,
+    /// Where the demonstrated cells and the prior's obstacles that no demonstration comes near
+    /// are told apart best ([`separation_threshold`]): what the drivers cross against what a
+    /// human rule is sure of, not one percentile of the drivers' cells alone.
+    Separation,
+}
+
+/// Obstacle cells nearer than this to the demonstration are left out of
+/// [`separation_threshold`] (m): a driver passing a kerb's end or a post's edge does not make
+/// it less of an obstacle, and the prior's edges are a cell or two off.
+const SEPARATION_CLEARANCE: f32 = 0.6;
 
 /// The costs a model's published values are scaled by, calibrated on the demonstrations.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,13 +70,90 @@ pub struct DemoLevels {
 pub fn calibrate(model: &mut CostModel, samples: &dyn SampleSet, config: &TrainConfig) -> Result<(), TrainError> {
     let cost = |grid: &FeatureGrid, window: &Window| model.cost_in(grid, window);
     let footprint = OutputConfig::default().footprint_radius;
-    let (offsets, levels) = calibration(cost, samples, config.threshold_recall, footprint, config.range_offsets)?;
+    let (offsets, mut levels) = calibration(cost, samples, config.threshold_recall, footprint, config.range_offsets)?;
+    let separating = config.threshold.is_none() && config.threshold_rule == ThresholdRule::Separation;
+    if separating {
+        levels.threshold = separation_threshold(cost, samples, &config.prior, &config.mdp, footprint, &offsets)?;
+    }
     model.header.range_offsets = offsets;
     let published = PublishedLevels::of(levels, config);
     model.header.threshold = published.threshold;
     model.header.free_level = published.free_level;
-    model.header.training.threshold_recall = published.recall;
+    model.header.training.threshold_recall = published.recall.filter(|_| !separating);
+    model.header.training.threshold_separation = separating.then_some(config.prior);
     Ok(())
+}
+
+/// The lethal threshold of [`ThresholdRule::Separation`]: the cost t at which the share of
+/// `prior`'s obstacles at or above t, less the share of the demonstrated cells at or above t,
+/// is largest (Youden's J, blind to how many cells each side has), over the demonstrations'
+/// MDP windows of `samples`, beyond `footprint_radius`, `offsets` taken off. The obstacles are
+/// the prior's rule before inflation, observed, at least [`SEPARATION_CLEARANCE`] from the
+/// demonstration; 1 (nothing lethal) if no window holds one.
+pub fn separation_threshold(
+    cost: impl Fn(&FeatureGrid, &Window) -> Result<Vec<f32>, ModelError> + Sync,
+    samples: &dyn SampleSet,
+    prior: &PriorConfig,
+    mdp: &MdpConfig,
+    footprint_radius: f32,
+    offsets: &RangeOffsets,
+) -> Result<f32, TrainError> {
+    let every = samples.len().div_ceil(THRESHOLD_SAMPLES).max(1);
+    // Per sample, (cost less its offset, is an obstacle) of its window's cells on either side.
+    let per_sample = (0..samples.len())
+        .into_par_iter()
+        .step_by(every)
+        .map(|i| {
+            let s = samples.get(i)?;
+            let spec = s.features.spec;
+            let window = mdp.window(&s.demo, spec.rows, spec.cols);
+            let cost = cost(&s.features, &window)?;
+            let obstacle = prior.obstacles(&s.features);
+            let mut driven = vec![false; spec.cells()];
+            s.demo.iter().for_each(|&k| driven[k] = true);
+            let clearance = distance_transform(&driven, spec.rows, spec.cols);
+            Ok((0..cost.len())
+                .filter_map(|local| {
+                    let k = window.global(local);
+                    let (x, y) = spec.center_of(k);
+                    let distance = range(x, y);
+                    let side = if driven[k] {
+                        false
+                    } else if obstacle[k] && clearance[k] * spec.resolution >= SEPARATION_CLEARANCE {
+                        true
+                    } else {
+                        return None;
+                    };
+                    (distance >= footprint_radius).then(|| (cost[local] - offsets.at(x, y, distance), side))
+                })
+                .collect())
+        })
+        .collect::<Result<Vec<Vec<(f32, bool)>>, TrainError>>()?;
+    let mut cells: Vec<(f32, bool)> = per_sample.into_iter().flatten().collect();
+    let obstacles = cells.iter().filter(|(_, o)| *o).count();
+    let driven = cells.len() - obstacles;
+    if obstacles == 0 || driven == 0 {
+        return Ok(1.0);
+    }
+    // From the costliest cell down: at each distinct cost, the shares at or above it.
+    cells.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let (mut above_obstacles, mut above_driven, mut best) = (0usize, 0usize, (f32::MIN, 1.0f32));
+    for (i, &(c, is_obstacle)) in cells.iter().enumerate() {
+        if is_obstacle {
+            above_obstacles += 1;
+        } else {
+            above_driven += 1;
+        }
+        if cells.get(i + 1).is_some_and(|next| next.0 == c) {
+            continue;
+        }
+        let j = above_obstacles as f32 / obstacles as f32 - above_driven as f32 / driven as f32;
+        if j > best.0 {
+            best = (j, c);
+        }
+    }
+    // Above 0, so that a free level stays below it.
+    Ok(best.1.clamp(1e-3, 1.0))
 }
 
 /// The levels a model file records from a calibration.
@@ -235,6 +334,47 @@ mod tests {
         assert_eq!(levels, DemoLevels { threshold: 0.3f32.next_up(), free_level: 0.25 });
         let all = demo_levels(cost, &drives, 1.0, 0.0, &none).unwrap();
         assert_eq!(all.threshold, 0.9f32.next_up());
+    }
+
+    /// The separation threshold lies between the drivers' cells and the prior's obstacles
+    /// away from them, where one percentile of the drivers' cells alone would follow their
+    /// costliest cell (a kerb the prior bars and the drivers cross).
+    #[test]
+    fn the_separation_threshold_tells_the_driven_cells_from_the_prior_s_obstacles() {
+        let spec = GridSpec { rows: 40, cols: 40, resolution: 0.25 };
+        let mut features = FeatureGrid::empty(Header::default(), spec);
+        features.channel_mut(channel::OBSERVED).fill(1.0);
+        // Driven from the vehicle 4 m ahead along +x (row 20); obstacles on rows 26-27, 1.5 m
+        // to the left, and a kerb the drive crosses 3 m out (on the demonstration: never an
+        // obstacle cell of the separation, but the costliest driven cell).
+        let demo: Vec<usize> = (20..37).map(|c| 20 * spec.cols + c).collect();
+        let wall: Vec<usize> = (26..28).flat_map(|r| (22..36).map(move |c| r * spec.cols + c)).collect();
+        for &k in &wall {
+            features.channel_mut(channel::RANGE_Z)[k] = 1.0;
+        }
+        let kerb = 20 * spec.cols + 32;
+        features.channel_mut(channel::RANGE_Z)[kerb] = 1.0;
+        let sample = Sample { features, demo: demo.clone(), demo_path: Vec::new(), truth: None, corner_cases: None };
+        let drives = vec![Drive { bag: "b".into(), samples: vec![sample], skipped_short: 0, frames: 1 }];
+        // Driven cells 0.2, the kerb 0.95; the wall 0.6, but for one cell at 0.1; the rest 0.3.
+        let cost = |_: &FeatureGrid, window: &Window| {
+            let mut c = vec![0.3; spec.cells()];
+            demo.iter().for_each(|&k| c[k] = 0.2);
+            wall.iter().for_each(|&k| c[k] = 0.6);
+            c[wall[3]] = 0.1;
+            c[kerb] = 0.95;
+            Ok(window.crop(&c))
+        };
+        let (prior, mdp, none) = (PriorConfig::default(), MdpConfig::default(), RangeOffsets::default());
+        let t = separation_threshold(cost, &drives, &prior, &mdp, 1.0, &none).unwrap();
+        assert_eq!(t, 0.6, "every obstacle cell but one at or above, one driven cell of 13 (the kerb)");
+        assert_eq!(demo_levels(cost, &drives, 0.85, 1.0, &none).unwrap().threshold, 0.95f32.next_up());
+        // Obstacles nearer the drive than the clearance are not counted: the wall moved next to it.
+        let near = |_: &FeatureGrid, window: &Window| Ok(window.crop(&vec![0.5; spec.cells()]));
+        let mut touching = drives.clone();
+        touching[0].samples[0].features.channel_mut(channel::RANGE_Z).fill(0.0);
+        touching[0].samples[0].features.channel_mut(channel::RANGE_Z)[21 * spec.cols + 30] = 1.0;
+        assert_eq!(separation_threshold(near, &touching, &prior, &mdp, 1.0, &none).unwrap(), 1.0, "no obstacle: nothing lethal");
     }
 
     #[test]

@@ -4,7 +4,7 @@
 //! resuming from it. The training loop lives here, apart from the model.
 
 use super::anchor::AnchorConfig;
-use super::calibrate::calibrate;
+use super::calibrate::{calibrate, ThresholdRule};
 use crate::grid::{channel, Window, CHANNELS};
 use crate::learn::dataset::{DatasetConfig, DatasetError, RepeatRule, Sample, SampleSet};
 use crate::learn::mdp::{DemoMdp, MdpConfig, MdpError};
@@ -106,6 +106,9 @@ pub struct TrainConfig {
     /// it is set just above the costliest cell of that share of them, so what the node calls
     /// lethal is costlier than nearly everything the drivers drove over.
     pub threshold_recall: f32,
+    /// How the threshold is calibrated: `recall` (`threshold_recall`) or `separation` (the
+    /// demonstrated cells told apart from `prior`'s obstacles; [`ThresholdRule`]).
+    pub threshold_rule: ThresholdRule,
     /// Calibrate range offsets ([`RangeOffsets`]); without them the node publishes by
     /// docs/design.md section 2's formula exactly.
     pub range_offsets: bool,
@@ -149,6 +152,7 @@ impl Default for TrainConfig {
             seed: 0,
             threshold: None,
             threshold_recall: 0.85,
+            threshold_rule: ThresholdRule::Recall,
             range_offsets: true,
             channels: CHANNELS.iter().map(|c| c.to_string()).collect(),
             net: MsFcnConfig::default(),

@@ -594,6 +594,11 @@ pub struct TrainingRecord {
     /// (`threshold_recall`); absent for a fixed threshold and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub threshold_recall: Option<f32>,
+    /// The prior whose obstacles the threshold separates from the demonstrated cells
+    /// (`threshold_rule: separation`); absent for the recall rule, a fixed threshold and in
+    /// older files.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub threshold_separation: Option<crate::prior::PriorConfig>,
     /// The decay per step of the moving average of the weights that was judged and saved
     /// (from `average_epochs`); absent when the live weights were, and in older files.
     #[serde(default, skip_serializing_if = "Option::is_none")]
