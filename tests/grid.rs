@@ -194,6 +194,24 @@ fn row_major_layers_are_read_too() {
     assert_eq!(FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap(), grid);
 }
 
+/// NaN is grid_map's "no data" (elevation_mapping fills its unmapped cells with it): the cell
+/// reads as one no beam reached, 0 in every layer and unobserved, the other cells unchanged.
+#[test]
+fn nan_in_a_grid_map_is_a_cell_without_data() {
+    let features = distinct_features(GridSpec { rows: 4, cols: 4, resolution: 0.5 });
+    let mut msg = features.to_grid_map();
+    msg.data[3].data[5] = f32::NAN; // range_z of the cell at row 2, col 2
+    let grid = FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap();
+    let cell = 2 * 4 + 2;
+    for c in 0..irl_costmap::grid::CHANNELS.len() {
+        for k in 0..16 {
+            let expected = if k == cell { 0.0 } else { features.channel(c)[k] };
+            assert_eq!(grid.channel(c)[k], expected, "channel {c}, cell {k}");
+        }
+    }
+    assert_eq!(grid.channel(channel::OBSERVED)[cell], 0.0);
+}
+
 #[test]
 fn bad_grid_maps_are_errors() {
     let good = distinct_features(GridSpec { rows: 4, cols: 4, resolution: 0.5 }).to_grid_map();
@@ -212,7 +230,7 @@ fn bad_grid_maps_are_errors() {
     ));
 
     let mut msg = good.clone();
-    msg.data[3].data[5] = f32::NAN;
+    msg.data[3].data[5] = f32::INFINITY;
     let err = FeatureGrid::from_grid_map(&msg, &irl_costmap::grid::channel::ALL).unwrap_err();
     assert_eq!(err, GridError::NonFinite { layer: "range_z".into(), count: 1, row: 2, col: 2 });
     // A finite value beyond f16, which the trainer's sample cache refuses, is refused here too

@@ -279,7 +279,7 @@ fn the_node_serves_a_cyclone_dds_peer() {
     let ours: Vec<&serde_json::Value> =
         r["diagnostics"].as_array().unwrap().iter().filter(|d| d["status"][0]["name"] == "irl_costmap: cost map pipeline").collect();
     let last = &ours.last().expect("diagnostics arrive")["status"][0]["values"];
-    // Missing layer, short data, NaN, 10^9 cells, each sent until counted, then the truncated
+    // Missing layer, short data, an infinity, 10^9 cells, each sent until counted, then the truncated
     // bytes until the node logged them (a best-effort reader may miss the first from a writer
     // it does not know yet): each counted once for every time it arrived.
     let bad: u64 = last["bad_frames_total"].as_str().unwrap().parse().unwrap();

@@ -72,9 +72,12 @@ impl FeatureGrid {
     }
 
     /// Reads the feature layers of a GridMap (other layers are ignored). Checks everything a
-    /// sender can get wrong: missing layers, sizes, layouts, start indices, non-finite values.
+    /// sender can get wrong: missing layers, sizes, layouts, start indices, values out of range.
     /// The `required` channels (indices of [`CHANNELS`]) must be there; a channel that is not
     /// required and not there is NaN in the grid, so that nothing can read it as a value.
+    /// NaN in a layer is grid_map's "no data": that cell is read as unobserved (0 in every
+    /// layer the message has, `observed` 0), as the gridder leaves a cell no beam reached; an
+    /// infinity or a magnitude of [`MAX_FEATURE_VALUE`] or more is an error.
     pub fn from_grid_map(msg: &GridMap, required: &[usize]) -> Result<FeatureGrid, GridError> {
         let info = &msg.info;
         if !(info.resolution.is_finite() && info.resolution > 0.0) {
@@ -121,6 +124,8 @@ impl FeatureGrid {
         // storage_index split into its column and row parts (no division per cell): cell (row,
         // col) is at b * size_x + a, or a * size_y + b when the layer is stored row-major.
         let a_of_col: Vec<usize> = (0..size_x).map(|col| storage_index(&spec, 0, col, outer, inner) % size_x).collect();
+        let mut no_data = vec![false; spec.cells()];
+        let present: Vec<usize> = layers.iter().map(|l| l.0).collect();
         for (c, name, array, values) in layers {
             let row_major = array.layout.dim.first().is_some_and(|d| d.label == "row_index");
             let (col_step, row_step) = if row_major { (size_y, 1) } else { (1, size_x) };
@@ -131,7 +136,9 @@ impl FeatureGrid {
                 let b = storage_index(&spec, row, 0, outer, inner) / size_x;
                 for (col, &a) in a_of_col.iter().enumerate() {
                     let v = values[a * col_step + b * row_step];
-                    if !(v.abs() < MAX_FEATURE_VALUE) {
+                    if v.is_nan() {
+                        no_data[row * spec.cols + col] = true;
+                    } else if !(v.abs() < MAX_FEATURE_VALUE) {
                         if bad == 0 {
                             first_bad = (row, col);
                         }
@@ -143,6 +150,10 @@ impl FeatureGrid {
             if bad > 0 {
                 return Err(GridError::NonFinite { layer: name.to_string(), count: bad, row: first_bad.0, col: first_bad.1 });
             }
+        }
+        for c in present {
+            let plane = grid.channel_mut(c);
+            no_data.iter().zip(plane.iter_mut()).filter(|(n, _)| **n).for_each(|(_, v)| *v = 0.0);
         }
         Ok(grid)
     }

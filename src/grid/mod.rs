@@ -208,7 +208,9 @@ pub enum GridError {
     LayerSize { layer: String, len: usize, offset: usize, expected: usize, size_x: usize, size_y: usize },
     #[error("GridMap layer `{layer}` has layout {labels:?}; expected column_index,row_index (or row_index,column_index) of sizes {size_x} x {size_y}")]
     Layout { layer: String, labels: Vec<String>, size_x: usize, size_y: usize },
-    #[error("GridMap layer `{layer}` has {count} values that are not finite or not below 65504 in magnitude (first at cell row {row}, col {col})")]
+    #[error(
+        "GridMap layer `{layer}` has {count} values that are infinite or not below 65504 in magnitude (first at cell row {row}, col {col})"
+    )]
     NonFinite { layer: String, count: usize, row: usize, col: usize },
     #[error("GridMap start indices ({outer}, {inner}) outside its {size_x} x {size_y} cells")]
     StartIndex { outer: u16, inner: u16, size_x: usize, size_y: usize },

@@ -432,11 +432,11 @@ def bad_frames(good):
     missing.data = [missing.data[i] for i in keep]
     short = variant(2)
     short.data[0].data = short.data[0].data[:-10]
-    nan = variant(3)
-    nan.data[2].data[123] = math.nan
+    inf = variant(3)
+    inf.data[2].data[123] = math.inf
     huge = variant(4)
     huge.info.length_x = huge.info.length_y = 31623 * huge.info.resolution
-    return [("missing layer", missing), ("short data", short), ("NaN", nan), ("10^9 cells", huge)]
+    return [("missing layer", missing), ("short data", short), ("infinity", inf), ("10^9 cells", huge)]
 
 
 def wait_matched(writer, what, timeout=30.0):
