@@ -659,6 +659,10 @@ fn the_node_serves_rclpy_on_fast_dds() {
     assert_eq!(types("subscriptions", "/lidar/points"), serde_json::json!(["sensor_msgs/msg/PointCloud2"]));
     assert_eq!(types("subscriptions", "/odom"), serde_json::json!(["nav_msgs/msg/Odometry"]));
     assert_eq!(types("subscriptions", "/clock"), serde_json::json!(["rosgraph_msgs/msg/Clock"]));
+    // One type on /clock over the whole graph, the client library's own reader included (before
+    // decision 19 it was typed builtin_interfaces/msg/Time, and `ros2 bag record -a` skipped
+    // /clock for having two types).
+    assert_eq!(types("topics", "/clock"), serde_json::json!(["rosgraph_msgs/msg/Clock"]));
 
     // Every parameter the node runs with, as the library's table has it, and its description.
     let line = format!("n --ros-args {}", params.iter().map(|p| format!("-p {p}")).collect::<Vec<_>>().join(" "));
