@@ -14,33 +14,50 @@
 # SEED=11 picks the simulator seed, SIZES="100 300" and TRAIN_SEEDS="1 2" the points;
 # CITY_SECONDS=180 the training drives. A finished model is kept and a cut-off one continues
 # from its checkpoint: rerunning resumes.
-# Results: out/curve/n<N>/t<seed>/report, out/curve/n<N>/pooled, and the curve in
-# out/curve/curve (curve.md, curve.png).
+# STEPS=12000 (issue #65 item 5) gives every size the same optimizer steps instead: STEPS / N
+# MEDIRL epochs (at least 1) with patience as long, so no size stops early. ARMS="NAME=MODE[:LAYER,...]
+# ..." names the models as scripts/arms.sh does (default: scratch and pretrained); OUT=DIR
+# (default out/curve) keeps a series apart.
+# Results: OUT/n<N>/t<seed>/report, OUT/n<N>/pooled, and the curve in OUT/curve (curve.md,
+# curve.png).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/seed_drives.sh
 cargo build --release --bin costmap_sim --bin costmap_train
 bin=$PWD/target/release
-out=out/curve
+out=${OUT:-out/curve}
 sizes=${SIZES:-100 300 1000 3000}
+arms=${ARMS:-scratch=scratch pretrained=pretrained}
 train_seeds=${TRAIN_SEEDS:-1 2}
 drives=$out/drives
 start=$(date +%s)
 [ -d $drives/corners ] || BIN=$bin simulate_seed $drives "${SEED:-11}" "${CITY_SECONDS:-180}"
 points=()
 for n in $sizes; do
-  epochs=$(( 12000 / n > 12 ? 12000 / n : 12 ))
+  if [ -n "${STEPS:-}" ]; then
+    epochs=$(( STEPS / n > 1 ? STEPS / n : 1 )) patience=(--patience $(( STEPS / n > 1 ? STEPS / n : 1 )))
+  else
+    epochs=$(( 12000 / n > 12 ? 12000 / n : 12 )) patience=()
+  fi
   for t in $train_seeds; do
     d=$out/n$n/t$t
     mkdir -p $d
-    for mode in scratch pretrained; do
+    models=manual
+    for arm in $arms; do
+      name=${arm%%=*} spec=${arm#*=}
+      mode=${spec%%:*} layers=(--params params/train.yaml)
+      if [ "$spec" != "$mode" ]; then
+        IFS=, read -ra extra <<< "${spec#*:}"
+        for l in "${extra[@]}"; do layers+=(--params "$l"); done
+      fi
       # A run cut off mid-way continues from its checkpoint.
-      resume=(); [ -f $d/$mode.safetensors.checkpoint.json ] && resume=(--resume)
-      [ -f $d/$mode.safetensors ] || $bin/costmap_train train --mode $mode --bags $drives/train --val-bags $drives/val \
-        --test-fraction 0 --cache $drives/samples --out $d/$mode.safetensors --max-samples $n --seed $t \
-        --epochs $epochs --pretrain-epochs 2 "${resume[@]}"
+      resume=(); [ -f $d/$name.safetensors.checkpoint.json ] && resume=(--resume)
+      [ -f $d/$name.safetensors ] || $bin/costmap_train train --mode $mode --bags $drives/train --val-bags $drives/val \
+        --test-fraction 0 --cache $drives/samples --out $d/$name.safetensors --max-samples $n --seed $t \
+        --epochs $epochs "${patience[@]}" --pretrain-epochs 2 "${layers[@]}" "${resume[@]}"
+      models+=,$(realpath $d/$name.safetensors)
     done
-    [ -f $d/report/report.json ] || (cd $d && $bin/costmap_train report --split all --models manual,scratch.safetensors,pretrained.safetensors \
+    [ -f $d/report/report.json ] || (cd $d && $bin/costmap_train report --split all --models $models \
       --bags ../../drives/city ../../drives/corners --out report > /dev/null)
   done
   $bin/costmap_train pool --reports $(for t in $train_seeds; do echo $out/n$n/t$t/report; done) --out $out/n$n/pooled > /dev/null
