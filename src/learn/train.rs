@@ -267,6 +267,11 @@ impl TrainConfig {
         Range::UnitInterval.check(self.threshold_recall.into()).map_err(|why| TrainError::Config(format!("threshold_recall {why}")))?;
         self.prior.check().map_err(TrainError::Config)?;
         ResidualPrior { prior: self.prior, margin: self.residual_margin }.check().map_err(TrainError::Config)?;
+        if self.mode == Mode::Residual {
+            if let Some(c) = self.prior.channels().into_iter().map(|c| CHANNELS[c]).find(|c| !self.channels.iter().any(|m| m == c)) {
+                return Err(TrainError::Config(format!("mode residual: the prior reads `{c}`, which `channels` lacks")));
+            }
+        }
         self.anchor.check().map_err(TrainError::Config)?;
         if cfg!(feature = "wgpu") && self.anchor.weights > 0.0 {
             return Err(TrainError::Config("anchor.weights (L2-SP) is computed by the CPU backward pass; the wgpu build has none".into()));

@@ -572,6 +572,12 @@ impl ModelHeader {
         self.accumulation.validate()?;
         if let Some(residual) = &self.residual {
             residual.check().map_err(|why| format!("its residual prior: {why}"))?;
+            // The node feeds a model the channels it reads: the prior's must be among them.
+            let unread: Vec<&str> =
+                residual.prior.channels().into_iter().map(|c| CHANNELS[c]).filter(|c| !self.channels.iter().any(|m| m == c)).collect();
+            if !unread.is_empty() {
+                return Err(format!("its residual prior reads {unread:?}, which the model's channels lack"));
+            }
         }
         self.mdp.validate().map_err(|e| e.to_string())
     }
@@ -936,6 +942,17 @@ mod tests {
         assert_eq!(model.header.residual.map(|r| r.margin), Some(0.05));
         let err = load(&rewritten(same, residual(0.7))).map(drop).unwrap_err().to_string();
         assert!(err.contains("a residual margin of 0.7"), "{err}");
+        // A prior reading a channel the network is not fed (the node grids only the model's).
+        let err = load(&rewritten(same, |h| {
+            residual(0.05)(h);
+            h["channels"] = serde_json::json!(["mean_z", "observed"]);
+            h["net"]["in_channels"] = 2.into();
+            h["normalization"] = serde_json::json!({"mean": [0.0, 0.0], "std": [1.0, 1.0]});
+        }))
+        .map(drop)
+        .unwrap_err()
+        .to_string();
+        assert!(err.contains("its residual prior reads [\"range_z\"]"), "{err}");
         let err = load(&rewritten(same, |h| {
             residual(0.05)(h);
             h["format"] = FORMAT.into();
