@@ -34,8 +34,7 @@ for seed in $seeds; do
   s=$out/s$seed
   from=${DRIVES_FROM:+$(realpath "$DRIVES_FROM")/s$seed}
   if [ ! -e $s/simulated ] && [ -n "$from" ] && [ -f "$from/simulated" ]; then
-    mkdir -p "$s"
-    for d in city corners train val samples simulated; do ln -sfn "$from/$d" "$s/$d"; done
+    link_drives "$from" "$s"
     for arm in $ARMS; do
       if [ -f "$from/${arm%%=*}.safetensors" ]; then ln -sfn "$from/${arm%%=*}.safetensors" "$s/${arm%%=*}.safetensors"; fi
     done
@@ -48,12 +47,7 @@ for seed in $seeds; do
   fi
   models=manual,expert
   for arm in ${ARMS:?ARMS=\"NAME=MODE[:LAYERS] ...\"}; do
-    name=${arm%%=*} spec=${arm#*=}
-    mode=${spec%%:*} layers=(--params $bin/params/train.yaml)
-    if [ "$spec" != "$mode" ]; then
-      IFS=, read -ra extra <<< "${spec#*:}"
-      for l in "${extra[@]}"; do layers+=(--params "${l/#params\//$bin/params/}"); done
-    fi
+    parse_arm "$arm" $bin/params
     if [ ! -f $s/$name.safetensors ]; then
       echo "== seed $seed, $name: $mode ${layers[*]} ($(( $(date +%s) - start )) s)"
       $bin/costmap_train train --mode $mode --bags $s/train --val-bags $s/val --test-fraction 0 --cache $s/samples \

@@ -8,13 +8,13 @@
 # the same drives) when FROM has none.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+source scripts/seed_drives.sh
 out=${OUT:?OUT=DIR} from=$(realpath "${FROM:?FROM=SERIES}")
 cargo build --release --bin costmap_train
 bin=target/release
 for seed in ${SEEDS:-11 21 31}; do
   s=$out/s$seed
-  mkdir -p "$s"
-  for d in city corners train val samples simulated; do ln -sfn "$from/s$seed/$d" "$s/$d"; done
+  link_drives "$from/s$seed" "$s"
   models=manual,expert
   for name in ${MODELS:?MODELS=\"NAME ...\"}; do
     src=$from/s$seed/$name.safetensors

@@ -35,7 +35,8 @@ start=$(date +%s)
 points=()
 for n in $sizes; do
   if [ -n "${STEPS:-}" ]; then
-    epochs=$(( STEPS / n > 1 ? STEPS / n : 1 )) patience=(--patience $(( STEPS / n > 1 ? STEPS / n : 1 )))
+    epochs=$(( STEPS / n > 1 ? STEPS / n : 1 ))
+    patience=(--patience $epochs)
   else
     epochs=$(( 12000 / n > 12 ? 12000 / n : 12 )) patience=()
   fi
@@ -44,12 +45,7 @@ for n in $sizes; do
     mkdir -p $d
     models=manual
     for arm in $arms; do
-      name=${arm%%=*} spec=${arm#*=}
-      mode=${spec%%:*} layers=(--params params/train.yaml)
-      if [ "$spec" != "$mode" ]; then
-        IFS=, read -ra extra <<< "${spec#*:}"
-        for l in "${extra[@]}"; do layers+=(--params "$l"); done
-      fi
+      parse_arm "$arm" params
       # A run cut off mid-way continues from its checkpoint.
       resume=(); [ -f $d/$name.safetensors.checkpoint.json ] && resume=(--resume)
       [ -f $d/$name.safetensors ] || $bin/costmap_train train --mode $mode --bags $drives/train --val-bags $drives/val \

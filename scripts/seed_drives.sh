@@ -27,3 +27,25 @@ simulate_seed() {
   local pid
   for pid in "${pids[@]}"; do wait "$pid"; done
 }
+
+# The drive folders of a seed simulated by simulate_seed (with its sample caches and its
+# `simulated` mark): link_drives FROM DIR links them from FROM into DIR, for a series that reuses
+# an earlier one's drives.
+link_drives() {
+  local from=$1 dir=$2 d
+  mkdir -p "$dir"
+  for d in city corners train val samples simulated; do ln -sfn "$from/$d" "$dir/$d"; done
+}
+
+# A training arm NAME=MODE[:LAYER[,LAYER...]]: parse_arm ARM PARAMS_DIR sets `name`, `mode` and
+# `layers` (the --params arguments: PARAMS_DIR/train.yaml, then each layer, one under params/
+# read from PARAMS_DIR instead).
+parse_arm() {
+  local arm=$1 params_dir=$2 spec l extra
+  name=${arm%%=*} spec=${arm#*=}
+  mode=${spec%%:*} layers=(--params "$params_dir/train.yaml")
+  if [ "$spec" != "$mode" ]; then
+    IFS=, read -ra extra <<< "${spec#*:}"
+    for l in "${extra[@]}"; do layers+=(--params "${l/#params\//$params_dir/}"); done
+  fi
+}

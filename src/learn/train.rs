@@ -266,11 +266,10 @@ impl TrainConfig {
         }
         Range::UnitInterval.check(self.threshold_recall.into()).map_err(|why| TrainError::Config(format!("threshold_recall {why}")))?;
         self.prior.check().map_err(TrainError::Config)?;
-        ResidualPrior { prior: self.prior, margin: self.residual_margin }.check().map_err(TrainError::Config)?;
+        let residual = ResidualPrior { prior: self.prior, margin: self.residual_margin };
+        residual.check().map_err(TrainError::Config)?;
         if self.mode == Mode::Residual {
-            if let Some(c) = self.prior.channels().into_iter().map(|c| CHANNELS[c]).find(|c| !self.channels.iter().any(|m| m == c)) {
-                return Err(TrainError::Config(format!("mode residual: the prior reads `{c}`, which `channels` lacks")));
-            }
+            residual.check_reads(&self.channels).map_err(|why| TrainError::Config(format!("mode residual: {why}")))?;
         }
         self.anchor.check().map_err(TrainError::Config)?;
         if cfg!(feature = "wgpu") && self.anchor.weights > 0.0 {

@@ -497,17 +497,15 @@ impl CpuNet {
         let coarse = self.coarse_3x3_b.forward(&[&coarse_a], Some(self.act), 0);
         let up = upsample(&coarse, rows, cols);
         let mixed = self.mix_1x1.forward(&[&full, &up], Some(self.act), 0);
-        let cost = match base {
-            // Without a base the sigmoid runs in the convolution's vectorised store.
-            None => {
-                let cost = self.out_1x1.forward(&[&mixed], Some(Activation::Sigmoid), 0);
-                (0..rows * cols).map(|k| cost.get(k / cols, 0, k % cols)).collect()
-            }
-            Some(base) => {
-                let z = self.out_1x1.forward(&[&mixed], None, 0);
-                (0..rows * cols).map(|k| sigmoid(z.get(k / cols, 0, k % cols) + base[k], false)).collect()
-            }
-        };
+        // Without a base the sigmoid runs in the convolution's vectorised store; with one, after
+        // the base is added.
+        let out = self.out_1x1.forward(&[&mixed], base.is_none().then_some(Activation::Sigmoid), 0);
+        let cost = (0..rows * cols)
+            .map(|k| {
+                let v = out.get(k / cols, 0, k % cols);
+                base.map_or(v, |base| sigmoid(v + base[k], false))
+            })
+            .collect();
         ForwardPass { x, full_5x5, full, pooled, coarse_a, coarse, up, mixed, cost }
     }
 }

@@ -418,6 +418,18 @@ impl ResidualPrior {
         }
         self.prior.check()
     }
+
+    /// Whether the prior reads only `channels` (names of [`CHANNELS`]): the node feeds a model
+    /// the channels it reads, so the prior's must be among them.
+    pub fn check_reads(&self, channels: &[String]) -> Result<(), String> {
+        let unread: Vec<&str> =
+            self.prior.channels().into_iter().map(|c| CHANNELS[c]).filter(|c| !channels.iter().any(|m| m == c)).collect();
+        if unread.is_empty() {
+            Ok(())
+        } else {
+            Err(format!("its residual prior reads {unread:?}, which the model's channels lack"))
+        }
+    }
 }
 
 /// What a model file records besides the weights.
@@ -572,12 +584,7 @@ impl ModelHeader {
         self.accumulation.validate()?;
         if let Some(residual) = &self.residual {
             residual.check().map_err(|why| format!("its residual prior: {why}"))?;
-            // The node feeds a model the channels it reads: the prior's must be among them.
-            let unread: Vec<&str> =
-                residual.prior.channels().into_iter().map(|c| CHANNELS[c]).filter(|c| !self.channels.iter().any(|m| m == c)).collect();
-            if !unread.is_empty() {
-                return Err(format!("its residual prior reads {unread:?}, which the model's channels lack"));
-            }
+            residual.check_reads(&self.channels)?;
         }
         self.mdp.validate().map_err(|e| e.to_string())
     }

@@ -219,14 +219,14 @@ impl Configured {
 /// pipeline with its model loaded and checked. Every problem is an error here, at start.
 pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configured, StartError> {
     let names = ros.node_name(NODE_NAME)?;
-    let (mut layers, files_without_section) = ros.params(&names.fully_qualified())?;
     let fq_name = names.fully_qualified();
+    let (mut layers, files_without_section) = ros.params(&fq_name)?;
     let mut warnings: Vec<String> =
         files_without_section.iter().map(|f| format!("params file {} has no section for {fq_name} or /**", f.display())).collect();
     let known = PARAMETERS.map(|p| p.name);
     warnings.extend(layers.remove_unknown(&known).iter().map(|name| format!("parameter `{name}` is not one of this node's: ignored")));
     warnings.extend(ros.ignored.iter().map(|arg| format!("ROS argument `{arg}` has no use in this node: ignored")));
-    let params: NodeParams = layers.parse().map_err(|source| StartError::Params { node: names.fully_qualified(), source })?;
+    let params: NodeParams = layers.parse().map_err(|source| StartError::Params { node: fq_name, source })?;
     let invalid = |name, why: String| Err(StartError::Invalid { name, why });
     let cost = CostFunction::load(&params.model, params.prior, device)?;
     let output = params.output(cost.output());
