@@ -15,18 +15,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/seed_drives.sh
 out=${OUT:?OUT=DIR}
-# The binaries and the params files are copied once, so that one series runs one build and
-# the parameters it reads while the tree moves on (a layer under params/ is read from the copy).
 bin=$out/bin
-if [ ! -x $bin/costmap_train ]; then
-  cargo build --release --bin costmap_sim --bin costmap_train
-  mkdir -p $bin
-  cp target/release/costmap_sim target/release/costmap_train $bin/
-  cp -r params $bin/params
-  git rev-parse --short HEAD > $bin/commit
-  git diff --quiet HEAD -- src params || echo "(with uncommitted changes to src/ or params/)" >> $bin/commit
-fi
-[ -d $bin/params ] || { echo "$bin has no params/: copy the ones its build read there" >&2; exit 1; }
+copy_build $bin
 export BIN=$bin
 seeds=${SEEDS:-11 21 31}
 start=$(date +%s)

@@ -17,15 +17,15 @@
 # STEPS=12000 (issue #65 item 5) gives every size the same optimizer steps instead: STEPS / N
 # MEDIRL epochs (at least 1) with patience as long, so no size stops early. ARMS="NAME=MODE[:LAYER,...]
 # ..." names the models as scripts/arms.sh does (default: scratch and pretrained); OUT=DIR
-# (default out/curve) keeps a series apart.
+# (default out/curve) keeps a series apart; its binaries and params are copied into OUT/bin.
 # Results: OUT/n<N>/t<seed>/report, OUT/n<N>/pooled, and the curve in OUT/curve (curve.md,
 # curve.png).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/seed_drives.sh
-cargo build --release --bin costmap_sim --bin costmap_train
-bin=$PWD/target/release
 out=${OUT:-out/curve}
+bin=$PWD/$out/bin
+copy_build $bin
 sizes=${SIZES:-100 300 1000 3000}
 arms=${ARMS:-scratch=scratch pretrained=pretrained}
 train_seeds=${TRAIN_SEEDS:-1 2}
@@ -45,7 +45,7 @@ for n in $sizes; do
     mkdir -p $d
     models=manual
     for arm in $arms; do
-      parse_arm "$arm" params
+      parse_arm "$arm" $bin/params
       # A run cut off mid-way continues from its checkpoint.
       resume=(); [ -f $d/$name.safetensors.checkpoint.json ] && resume=(--resume)
       [ -f $d/$name.safetensors ] || $bin/costmap_train train --mode $mode --bags $drives/train --val-bags $drives/val \
@@ -54,7 +54,8 @@ for n in $sizes; do
       models+=,$(realpath $d/$name.safetensors)
     done
     [ -f $d/report/report.json ] || (cd $d && $bin/costmap_train report --split all --models $models \
-      --bags ../../drives/city ../../drives/corners --out report > /dev/null)
+      --bags ../../drives/city ../../drives/corners --out report \
+      --params $bin/params/train.yaml --prior $bin/params/prior.yaml > /dev/null)
   done
   $bin/costmap_train pool --reports $(for t in $train_seeds; do echo $out/n$n/t$t/report; done) --out $out/n$n/pooled > /dev/null
   points+=("$n=$out/n$n/pooled/pooled.json")

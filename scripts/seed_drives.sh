@@ -49,3 +49,20 @@ parse_arm() {
     for l in "${extra[@]}"; do layers+=(--params "${l/#params\//$params_dir/}"); done
   fi
 }
+
+# One build for a whole series: copy_build DIR builds the release binaries once and copies them,
+# with params/, into DIR, so that a series runs one build and reads the parameters of that build
+# while the tree moves on (a layer under params/ is then read from the copy). DIR/commit says
+# which commit it was.
+copy_build() {
+  local bin=$1
+  if [ ! -x "$bin/costmap_train" ]; then
+    cargo build --release --bin costmap_sim --bin costmap_train
+    mkdir -p "$bin"
+    cp target/release/costmap_sim target/release/costmap_train "$bin/"
+    cp -r params "$bin/params"
+    git rev-parse --short HEAD > "$bin/commit"
+    git diff --quiet HEAD -- src params || echo "(with uncommitted changes to src/ or params/)" >> "$bin/commit"
+  fi
+  [ -d "$bin/params" ] || { echo "$bin has no params/: copy the ones its build read there" >&2; exit 1; }
+}
