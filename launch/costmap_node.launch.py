@@ -1,38 +1,41 @@
-"""Starts costmap_node beside a planner stack.
+"""Starts costmap_node beside a planner stack, from an installed irl_costmap package.
 
-    ros2 launch launch/costmap_node.launch.py [params_file:=...] [model:=...] [use_sim_time:=true]
+    ros2 launch irl_costmap costmap_node.launch.py [namespace:=robot1] [use_sim_time:=true]
+        [params_file:=...] [model:=...]
 
-costmap_node is a plain executable (not an ament package), so the launch file runs it by path:
-set IRL_COSTMAP_BIN to the binary (default: target/release/costmap_node of this checkout).
-Nav2 consumes the map with the StaticLayer settings in launch/nav2_costmap.yaml.
+The defaults are the package's own: share/irl_costmap/params/costmap_node.yaml and the shipped
+model share/irl_costmap/models/shipped.safetensors. In a namespace the node's relative topics
+move with it (lidar/grid, lidar/points, odom, ~/costmap) and /tf, /tf_static are remapped to
+the namespace's tf, tf_static, as Nav2's bring-up does. Nav2 reads the map with the StaticLayer
+settings in share/irl_costmap/launch/nav2_costmap.yaml (docs/node.md, "Beside Nav2").
 """
 import os
-from pathlib import Path
 
+from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, ExecuteProcess
+from launch.actions import DeclareLaunchArgument
 from launch.substitutions import LaunchConfiguration
-
-ROOT = Path(__file__).resolve().parents[1]
+from launch_ros.actions import Node
 
 
 def generate_launch_description():
-    binary = os.environ.get("IRL_COSTMAP_BIN", str(ROOT / "target" / "release" / "costmap_node"))
-    params_file = LaunchConfiguration("params_file")
-    model = LaunchConfiguration("model")
-    use_sim_time = LaunchConfiguration("use_sim_time")
+    share = get_package_share_directory("irl_costmap")
+    namespace = LaunchConfiguration("namespace")
     return LaunchDescription([
-        DeclareLaunchArgument("params_file", default_value=str(ROOT / "params" / "costmap_node.yaml")),
-        DeclareLaunchArgument("model", default_value=str(ROOT / "models" / "shipped.safetensors"),
+        DeclareLaunchArgument("namespace", default_value="", description="the robot's namespace"),
+        DeclareLaunchArgument("params_file", default_value=os.path.join(share, "params", "costmap_node.yaml")),
+        DeclareLaunchArgument("model", default_value=os.path.join(share, "models", "shipped.safetensors"),
                               description="a model file, or `manual` for the prior"),
         DeclareLaunchArgument("use_sim_time", default_value="false"),
-        ExecuteProcess(
-            cmd=[binary, "--ros-args",
-                 "-r", "__node:=irl_costmap",
-                 "--params-file", params_file,
-                 "-p", ["model:=", model],
-                 "-p", ["use_sim_time:=", use_sim_time]],
+        Node(
+            package="irl_costmap",
+            executable="costmap_node",
             name="irl_costmap",
+            namespace=namespace,
+            parameters=[LaunchConfiguration("params_file"),
+                        {"model": LaunchConfiguration("model"),
+                         "use_sim_time": LaunchConfiguration("use_sim_time")}],
+            remappings=[("/tf", "tf"), ("/tf_static", "tf_static")],
             output="screen",
             # ros2 launch stops it with SIGINT; the node exits cleanly on it.
             sigterm_timeout="5",
