@@ -75,6 +75,12 @@ irl_costmap:
     # Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock) instead of the wall clock. Cost
     # maps always carry their input's stamp.
     use_sim_time: false
+    # A managed node, as Nav2's lifecycle manager drives them: unconfigured at start; configure
+    # loads the model and opens the topics, activate starts publishing, deactivate stops, cleanup
+    # and shutdown close them (lifecycle_msgs services under the node's name, ~/transition_event,
+    # and the bond heartbeat on `bond` while active). False: configured and publishing from the
+    # start.
+    lifecycle: false
     # Seconds between diagnostic_msgs/DiagnosticArray messages on /diagnostics.
     diagnostics_period: 1.0
     prior:

@@ -460,6 +460,110 @@ fn the_node_maps_a_looped_bag_with_sim_time_and_refuses_a_stamp_from_the_future(
     assert!(node_stderr.contains("time went back from"), "{node_stderr}");
 }
 
+/// A managed node (`lifecycle:=true`) driven from real rclpy as Nav2's lifecycle manager drives
+/// one: unconfigured at start (no subscriptions, no maps), a request its state does not offer
+/// refused, configure opens the topics but maps nothing, activate maps, deactivate stops, cleanup
+/// and shutdown end in finalized; each transition's two edges on `~/transition_event`; while
+/// active, heartbeats on `/bond` that a Cyclone DDS listener (the lifecycle manager's side)
+/// receives, and one that breaks the bond on deactivation.
+#[test]
+fn a_managed_node_follows_its_lifecycle_manager_and_keeps_the_bond_while_active() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = points_bag(dir.path(), 2.0);
+    let ns = NetNs::new("lifecycle");
+    let node_log = dir.path().join("node.log");
+    let mut node_command = ns.command(NODE);
+    node_command.args(["--ros-args", "-p", "lifecycle:=true", "-p", "model:=manual", "-p", "input.kind:=point_cloud"]);
+    let node = Running::spawn(node_command.env_remove("RMW_IMPLEMENTATION"), &node_log);
+    let bond_out = dir.path().join("bond.json");
+    let bond_log = dir.path().join("bond.log");
+    let mut bond = Running::spawn(
+        ns.command("python3")
+            .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/cyclone_peer.py"))
+            .args(["bond", "--out"])
+            .arg(&bond_out),
+        &bond_log,
+    );
+    let result = dir.path().join("peer.json");
+    let peer = ns
+        .command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
+        .args(["lifecycle", "--bag"])
+        .arg(&bag)
+        .arg("--out")
+        .arg(&result)
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        .output()
+        .expect("python3 with rclpy and lifecycle_msgs (CI: pip install ros-jazzy-lifecycle-msgs)");
+    let status = node.stop();
+    let node_stderr = std::fs::read_to_string(&node_log).unwrap();
+    assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{node_stderr}", String::from_utf8_lossy(&peer.stderr));
+    assert!(status.success(), "the node exits cleanly on SIGINT, finalized:\n{node_stderr}");
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+
+    let steps = r["steps"].as_array().unwrap();
+    let step = |k: usize| (steps[k]["asked"].clone(), steps[k]["success"].clone(), steps[k]["state"].as_str().unwrap().to_string());
+    let offered = |k: usize| steps[k]["offered"].clone();
+    let mapped = |k: usize| steps[k]["cloud"]["mapped"].as_bool().unwrap();
+    assert_eq!(step(0).2, "unconfigured");
+    assert_eq!(offered(0), serde_json::json!(["configure", "shutdown"]));
+    assert!(!mapped(0), "no map before configure");
+    assert_eq!(step(1), (serde_json::json!("activate"), serde_json::json!(false), "unconfigured".into()), "refused: not offered");
+    assert_eq!(step(2), (serde_json::json!(1), serde_json::json!(true), "inactive".into()), "configure by id");
+    assert_eq!(offered(2), serde_json::json!(["cleanup", "activate", "shutdown"]));
+    assert!(!mapped(2), "inactive: no map");
+    assert_eq!(step(3), (serde_json::json!("activate"), serde_json::json!(true), "active".into()));
+    assert!(mapped(3));
+    assert_eq!(step(4).2, "inactive");
+    assert!(!mapped(4), "deactivated: no map");
+    assert_eq!(step(5).2, "unconfigured");
+    assert_eq!((step(6).1, step(6).2), (serde_json::json!(true), "finalized".into()));
+    assert_eq!(offered(6), serde_json::json!([]));
+
+    // rcl_lifecycle's states and graph; each transition taken as two events.
+    let states: Vec<&str> = r["available_states"].as_array().unwrap().iter().map(|s| s[1].as_str().unwrap()).collect();
+    assert_eq!(states.len(), 11);
+    assert_eq!(&states[..5], ["unknown", "unconfigured", "inactive", "active", "finalized"]);
+    assert_eq!(r["graph"].as_array().unwrap().len(), 25);
+    let events: Vec<(u64, String, String)> = r["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| (e[0].as_u64().unwrap(), e[2].as_str().unwrap().to_string(), e[3].as_str().unwrap().to_string()))
+        .collect();
+    let path: Vec<(u64, &str, &str)> = events.iter().map(|(id, a, b)| (*id, a.as_str(), b.as_str())).collect();
+    assert_eq!(
+        path,
+        [
+            (1, "unconfigured", "configuring"),
+            (10, "configuring", "inactive"),
+            (3, "inactive", "activating"),
+            (30, "activating", "active"),
+            (4, "active", "deactivating"),
+            (40, "deactivating", "inactive"),
+            (2, "inactive", "cleaningup"),
+            (20, "cleaningup", "unconfigured"),
+            (5, "unconfigured", "shuttingdown"),
+            (50, "shuttingdown", "finalized"),
+        ]
+    );
+    assert!(r["publishers"]["/bond"] == serde_json::json!(["bond/msg/Status"]), "{}", r["publishers"]);
+
+    // The bond: heartbeats named after the node, one instance, Nav2's period and timeout, then
+    // one that breaks it.
+    let ended = bond.exits_within(std::time::Duration::from_secs(10));
+    let bond_stderr = std::fs::read_to_string(&bond_log).unwrap();
+    assert!(ended.is_some_and(|s| s.success()), "the listener ends when the bond breaks:\n{bond_stderr}\nnode:\n{node_stderr}");
+    let b: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&bond_out).unwrap()).unwrap();
+    let beats = b["heartbeats"].as_array().unwrap();
+    let active: Vec<&serde_json::Value> = beats.iter().filter(|h| h["active"] == true).collect();
+    assert!(active.len() >= 5, "a second and more active, heartbeats every 0.1 s: {} heard\n{node_stderr}", active.len());
+    assert!(beats.iter().all(|h| h["id"] == "irl_costmap" && h["instance_id"] == beats[0]["instance_id"]), "{b}");
+    assert!(active.iter().all(|h| h["heartbeat_period"].as_f64() == Some(0.1f32 as f64) && h["heartbeat_timeout"] == 4.0), "{b}");
+    assert_eq!(b["broken"], true, "deactivation breaks the bond: {b}");
+    assert!(node_stderr.contains("refused: no transition `activate` from unconfigured"), "{node_stderr}");
+}
+
 /// `input.kind: point_cloud` accumulates clouds with `/odom` exactly as the simulator's
 /// `/lidar/grid` does: replaying a drive's clouds gives the maps of replaying its grids.
 #[test]

@@ -63,7 +63,13 @@ fn run() -> anyhow::Result<()> {
             let shutdown = Arc::new(AtomicBool::new(false));
             let flag = shutdown.clone();
             ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed))?;
-            dds::run(configure()?, ros.log_level.unwrap_or(ros_args::LogLevel::Info), shutdown)?;
+            let log_level = ros.log_level.unwrap_or(ros_args::LogLevel::Info);
+            let named = node::read_params(&ros)?;
+            if named.params.lifecycle {
+                dds::run_managed(&ros, &irl_costmap::device(), named, log_level, shutdown)?;
+            } else {
+                dds::run(configure()?, log_level, shutdown)?;
+            }
         }
         Some(Command::Replay { bag, out }) => {
             let mut configured = configure()?;

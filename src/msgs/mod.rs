@@ -9,10 +9,12 @@
 mod cdr;
 mod schema;
 
+pub mod bond;
 pub mod builtin_interfaces;
 pub mod diagnostic_msgs;
 pub mod geometry_msgs;
 pub mod grid_map_msgs;
+pub mod lifecycle_msgs;
 pub mod nav2_msgs;
 pub mod nav_msgs;
 pub mod rosgraph_msgs;

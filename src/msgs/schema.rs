@@ -2,6 +2,7 @@
 
 /// Every vendored definition, by `pkg/Type`.
 const DEFINITIONS: &[(&str, &str)] = &[
+    ("bond/Status", include_str!("../../msg/bond/Status.msg")),
     ("builtin_interfaces/Time", include_str!("../../msg/builtin_interfaces/Time.msg")),
     ("diagnostic_msgs/DiagnosticArray", include_str!("../../msg/diagnostic_msgs/DiagnosticArray.msg")),
     ("diagnostic_msgs/DiagnosticStatus", include_str!("../../msg/diagnostic_msgs/DiagnosticStatus.msg")),
@@ -18,6 +19,10 @@ const DEFINITIONS: &[(&str, &str)] = &[
     ("geometry_msgs/Vector3", include_str!("../../msg/geometry_msgs/Vector3.msg")),
     ("grid_map_msgs/GridMap", include_str!("../../msg/grid_map_msgs/GridMap.msg")),
     ("grid_map_msgs/GridMapInfo", include_str!("../../msg/grid_map_msgs/GridMapInfo.msg")),
+    ("lifecycle_msgs/State", include_str!("../../msg/lifecycle_msgs/State.msg")),
+    ("lifecycle_msgs/Transition", include_str!("../../msg/lifecycle_msgs/Transition.msg")),
+    ("lifecycle_msgs/TransitionDescription", include_str!("../../msg/lifecycle_msgs/TransitionDescription.msg")),
+    ("lifecycle_msgs/TransitionEvent", include_str!("../../msg/lifecycle_msgs/TransitionEvent.msg")),
     ("nav2_msgs/Costmap", include_str!("../../msg/nav2_msgs/Costmap.msg")),
     ("nav2_msgs/CostmapMetaData", include_str!("../../msg/nav2_msgs/CostmapMetaData.msg")),
     ("nav_msgs/MapMetaData", include_str!("../../msg/nav_msgs/MapMetaData.msg")),

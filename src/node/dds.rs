@@ -6,14 +6,16 @@
 //! is accumulated) and leaves the newest in a [`LatestSlot`]; the model runs on the inference
 //! thread. A slow model or a slow cloud never blocks DDS, and nothing queues without bound.
 
+use super::endpoint::service_mapping;
 use super::endpoint::{self, dds, domain_id, publisher, subscription, NodeError, DIAGNOSTICS, LATCHED, SENSOR};
+use super::lifecycle::{LifecycleServices, LifecycleState, Machine, Outcome};
 use super::log::{warn_throttled, RosClock, RosLog, Throttle};
-use super::parameter_services::{service_mapping, ParameterServices};
+use super::parameter_services::ParameterServices;
 use super::parameters::Tunables;
-use super::ros_args::LogLevel;
+use super::ros_args::{LogLevel, NodeNames, RosArgs};
 use super::{
-    Configured, FrameTimes, InputKind, LatestSlot, PipelineStats, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC, DIAGNOSTICS_TOPIC,
-    ODOM_TOPIC, TF_STATIC_TOPIC, TF_TOPIC,
+    Configured, FrameTimes, InputKind, LatestSlot, PipelineStats, BOND_TOPIC, CLOCK_TOPIC, COSTMAP_RAW_TOPIC, COSTMAP_TOPIC,
+    DIAGNOSTICS_TOPIC, ODOM_TOPIC, TF_STATIC_TOPIC, TF_TOPIC, TRANSITION_EVENT_TOPIC,
 };
 use crate::grid::FeatureGrid;
 use crate::msgs::diagnostic_msgs::{DiagnosticArray, DiagnosticStatus};
@@ -25,8 +27,10 @@ use crate::msgs::sensor_msgs::PointCloud2;
 use crate::msgs::std_msgs::Header;
 use crate::msgs::tf2_msgs::TFMessage;
 use crate::pipeline::{CostMapper, FeatureSource, FrameError, Input};
-use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Token};
+use ros2_client::dds::rustdds::mio1::event::Source;
+use ros2_client::dds::rustdds::mio1::{Events, Interest, Poll, Registry, Token};
 use ros2_client::qos::History;
+use ros2_client::service::ServiceMapping;
 use ros2_client::{Context, ContextOptions, Node, NodeName, NodeOptions, Publisher, QosProfile, Subscription};
 use serde::de::DeserializeOwned;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -46,12 +50,8 @@ fn why_it_ended(thread: std::thread::JoinHandle<()>) -> String {
     }
 }
 
-const INPUT: Token = Token(0);
-const CLOCK: Token = Token(1);
-const ODOM: Token = Token(2);
-const PARAMETERS: Token = Token(3);
-const TF_STATIC: Token = Token(4);
-const TF: Token = Token(5);
+/// Every subscription and server wakes the one poll; after a wake-up the loop takes all there is.
+const DDS: Token = Token(0);
 /// How often a warning of one kind may be logged.
 const WARN_EVERY: Duration = Duration::from_secs(5);
 /// Messages waiting for the features thread at most: a second of 50 Hz odometry, 100 Hz TF and
@@ -104,12 +104,13 @@ struct Frame {
     made_in: Duration,
 }
 
-/// The node's publishers and subscriptions.
+/// The cost maps' publishers, which the inference thread owns: `~/costmap` and, always there
+/// as Nav2's `costmap_raw` (`publish_raw` may be set while the node runs), `~/costmap_raw`.
+type MapPublishers = (Publisher<OccupancyGrid>, Publisher<Costmap>);
+
+/// The node's subscriptions and its diagnostics publisher.
 struct Endpoints {
     costmap_topic: String,
-    costmap: Publisher<OccupancyGrid>,
-    /// Always there, as Nav2's `costmap_raw`: `publish_raw` may be set while the node runs.
-    raw: Publisher<Costmap>,
     diagnostics: Publisher<DiagnosticArray>,
     input: InputSubscription,
     clock: Option<Subscription<Clock>>,
@@ -125,7 +126,7 @@ impl Endpoints {
         names: &super::ros_args::NodeNames,
         params: &super::NodeParams,
         input_topic: &str,
-    ) -> Result<Endpoints, NodeError> {
+    ) -> Result<(Endpoints, MapPublishers), NodeError> {
         let costmap_topic = names.resolve(COSTMAP_TOPIC)?;
         let costmap = publisher::<OccupancyGrid>(node, &costmap_topic, LATCHED)?;
         let raw = publisher::<Costmap>(node, &names.resolve(COSTMAP_RAW_TOPIC)?, LATCHED)?;
@@ -154,24 +155,22 @@ impl Endpoints {
             )),
             _ => None,
         };
-        Ok(Endpoints { costmap_topic, costmap, raw, diagnostics, input, clock, odom_topic, odom, tf })
+        Ok((Endpoints { costmap_topic, diagnostics, input, clock, odom_topic, odom, tf }, (costmap, raw)))
     }
 
-    /// Wakes the poll on every subscription.
-    fn register(&mut self, poll: &Poll) -> Result<(), NodeError> {
-        let registry = poll.registry();
-        self.input.register(registry).map_err(|e| dds("poll", e))?;
+    /// Every subscription, for the poll.
+    fn sources(&mut self) -> Vec<&mut dyn Source> {
+        let mut all: Vec<&mut dyn Source> = vec![self.input.source()];
         if let Some(c) = self.clock.as_mut() {
-            registry.register(c, CLOCK, Interest::READABLE).map_err(|e| dds("poll", e))?;
+            all.push(c);
         }
         if let Some(o) = self.odom.as_mut() {
-            registry.register(o, ODOM, Interest::READABLE).map_err(|e| dds("poll", e))?;
+            all.push(o);
         }
         if let Some((tf_static, tf)) = self.tf.as_mut() {
-            registry.register(tf_static, TF_STATIC, Interest::READABLE).map_err(|e| dds("poll", e))?;
-            registry.register(tf, TF, Interest::READABLE).map_err(|e| dds("poll", e))?;
+            all.extend([tf_static as &mut dyn Source, tf]);
         }
-        Ok(())
+        all
     }
 }
 
@@ -208,85 +207,164 @@ fn start_message(
     )
 }
 
-/// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary).
-pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool>) -> Result<(), NodeError> {
-    let input_topic = configured.input_topic()?;
-    let Configured { names, parameters: mut table, source, mapper, warnings } = configured;
-    let params = table.params().clone();
-    let fq_name = names.fully_qualified();
-    let mapping = service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref())?;
-    let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| dds("DDS participant", e))?;
-    // ros2-client's own parameter services have a fixed service mapping and no descriptions
-    // or read-only parameters: the node serves its own (parameter_services.rs).
-    let options = NodeOptions::new().enable_rosout(true).start_parameter_services(false);
-    let node_name = NodeName::new(&names.namespace, &names.name).map_err(|e| dds(format!("node name {fq_name}"), format!("{e:?}")))?;
-    let mut node = context.new_node(node_name, options).map_err(|e| dds(format!("node {fq_name}"), format!("{e:?}")))?;
-    let clock = Arc::new(RosClock::new(params.use_sim_time));
-    RosLog::new(&fq_name, log_level, Some(node.logging_handle()), clock.clone()).install();
-    let throttle = Arc::new(Throttle::default());
-    for warning in &warnings {
-        log::warn!("{warning}");
+/// The node's DDS side that lives from start to exit, whatever its lifecycle state: the
+/// participant and node, the clock and the log, the poll and the spinner thread.
+struct Participant {
+    node: Node,
+    names: NodeNames,
+    fq_name: String,
+    mapping: ServiceMapping,
+    clock: Arc<RosClock>,
+    throttle: Arc<Throttle>,
+    poll: Poll,
+    events: Events,
+    spin_thread: Option<std::thread::JoinHandle<Result<(), ros2_client::CreateError>>>,
+}
+
+impl Participant {
+    fn start(names: NodeNames, use_sim_time: bool, log_level: LogLevel) -> Result<Participant, NodeError> {
+        let fq_name = names.fully_qualified();
+        let mapping = service_mapping(std::env::var("RMW_IMPLEMENTATION").ok().as_deref())?;
+        let context = Context::with_options(ContextOptions::new().domain_id(domain_id()?)).map_err(|e| dds("DDS participant", e))?;
+        // ros2-client's own parameter services have a fixed service mapping and no descriptions
+        // or read-only parameters: the node serves its own (parameter_services.rs).
+        let options = NodeOptions::new().enable_rosout(true).start_parameter_services(false);
+        let node_name = NodeName::new(&names.namespace, &names.name).map_err(|e| dds(format!("node name {fq_name}"), format!("{e:?}")))?;
+        let mut node = context.new_node(node_name, options).map_err(|e| dds(format!("node {fq_name}"), format!("{e:?}")))?;
+        let clock = Arc::new(RosClock::new(use_sim_time));
+        RosLog::new(&fq_name, log_level, Some(node.logging_handle()), clock.clone()).install();
+        let spinner = node.spinner().map_err(|e| dds("spinner", e))?;
+        let spin_thread = std::thread::Builder::new()
+            .name("ros2-spinner".into())
+            .spawn(move || futures::executor::block_on(spinner.spin()))
+            .map_err(|e| dds("spinner thread", e))?;
+        Ok(Participant {
+            node,
+            names,
+            fq_name,
+            mapping,
+            clock,
+            throttle: Arc::new(Throttle::default()),
+            poll: Poll::new().map_err(|e| dds("poll", e))?,
+            events: Events::with_capacity(8),
+            spin_thread: Some(spin_thread),
+        })
     }
-    let mut endpoints = Endpoints::create(&mut node, &names, &params, &input_topic)?;
-    let mut services = ParameterServices::create(&mut node, &fq_name, mapping)?;
-    log::info!("{}", start_message(&params, &source, &mapper, &input_topic, &endpoints));
-    let [trained_on, built_by] = mapper.cost.provenance();
-    log::info!("model {}: trained on {trained_on}; by {built_by}", params.model);
-    let mut poll = Poll::new().map_err(|e| dds("poll", e))?;
-    endpoints.register(&poll)?;
-    services.register(poll.registry(), PARAMETERS).map_err(|e| dds("poll", e))?;
 
-    let spinner = node.spinner().map_err(|e| dds("spinner", e))?;
-    let spin_thread = std::thread::Builder::new()
-        .name("ros2-spinner".into())
-        .spawn(move || futures::executor::block_on(spinner.spin()))
-        .map_err(|e| dds("spinner thread", e))?;
-
-    let slot = Arc::new(LatestSlot::<Frame>::default());
-    let stats = Arc::new(PipelineStats::default());
-    let (queue, handed) = std::sync::mpsc::sync_channel(SOURCE_QUEUE);
-    let features = {
-        let (slot, stats, throttle, clock) = (slot.clone(), stats.clone(), throttle.clone(), clock.clone());
-        let max_ahead = params.input.max_stamp_ahead;
-        std::thread::Builder::new()
-            .name("features".into())
-            .spawn(move || make_features(source, &handed, &clock, max_ahead, &slot, &stats, &throttle))
-            .map_err(|e| dds("features thread", e))?
-    };
-    let tunables = Arc::new(Mutex::new(table.tunables()));
-    let inference = {
-        let (slot, stats, throttle, tunables) = (slot.clone(), stats.clone(), throttle.clone(), tunables.clone());
-        let publishers = (endpoints.costmap, endpoints.raw);
-        std::thread::Builder::new()
-            .name("inference".into())
-            .spawn(move || infer(mapper, &tunables, &slot, &stats, &throttle, publishers))
-            .map_err(|e| dds("inference thread", e))?
-    };
-
-    let period = Duration::from_secs_f64(params.diagnostics_period);
-    let mut next_report = Instant::now() + period;
-    let mut events = Events::with_capacity(8);
-    let status_name = format!("{}: cost map pipeline", fq_name.trim_start_matches('/'));
-    while !shutdown.load(Ordering::Relaxed) {
-        // A node without its features or inference thread would look alive and publish
-        // nothing: exit with an error instead, so that `ros2 launch` (respawn) can restart it.
-        let ended = [("features", &features), ("inference", &inference)].into_iter().find(|(_, t)| t.is_finished());
-        if let Some((thread, _)) = ended {
-            let handle = if thread == "features" { features } else { inference };
-            let err = NodeError::ThreadEnded { thread, why: why_it_ended(handle) };
-            log::error!("{err}");
-            node.stop_spinner();
-            let _ = spin_thread.join();
-            return Err(err);
-        }
-        // Wake at least every 100 ms to notice a shutdown; a signal may also interrupt the poll.
-        let timeout = next_report.saturating_duration_since(Instant::now()).min(Duration::from_millis(100));
-        if let Err(e) = poll.poll(&mut events, Some(timeout)) {
+    /// Waits for DDS until `until`, 100 ms at most (to notice a shutdown; a signal may also
+    /// interrupt the poll).
+    fn wait(&mut self, until: Instant) {
+        let timeout = until.saturating_duration_since(Instant::now()).min(Duration::from_millis(100));
+        if let Err(e) = self.poll.poll(&mut self.events, Some(timeout)) {
             if e.kind() != std::io::ErrorKind::Interrupted {
                 log::error!("poll: {e}");
             }
         }
-        // Readiness is edge-triggered: take everything there is after every wake-up.
+    }
+}
+
+impl Drop for Participant {
+    fn drop(&mut self) {
+        self.node.stop_spinner();
+        if let Some(t) = self.spin_thread.take() {
+            let _ = t.join();
+        }
+    }
+}
+
+/// The cost-map pipeline while the node is configured: its endpoints and parameter services,
+/// the features and inference threads, and its diagnostics.
+struct Pipeline {
+    input_topic: String,
+    model: String,
+    endpoints: Endpoints,
+    services: ParameterServices,
+    table: super::parameters::ParameterTable,
+    tunables: Arc<Mutex<Tunables>>,
+    /// Whether the inference thread publishes (a managed node only while active).
+    publishing: Arc<AtomicBool>,
+    queue: SyncSender<ToSource>,
+    slot: Arc<LatestSlot<Frame>>,
+    stats: Arc<PipelineStats>,
+    features: Option<std::thread::JoinHandle<()>>,
+    inference: Option<std::thread::JoinHandle<()>>,
+    period: Duration,
+    next_report: Instant,
+    status_name: String,
+}
+
+impl Pipeline {
+    fn start(p: &mut Participant, configured: Configured, publishing: bool) -> Result<Pipeline, NodeError> {
+        let input_topic = configured.input_topic()?;
+        let Configured { parameters: table, source, mapper, .. } = configured;
+        let params = table.params().clone();
+        let (mut endpoints, publishers) = Endpoints::create(&mut p.node, &p.names, &params, &input_topic)?;
+        let mut services = ParameterServices::create(&mut p.node, &p.fq_name, p.mapping)?;
+        log::info!("{}", start_message(&params, &source, &mapper, &input_topic, &endpoints));
+        let [trained_on, built_by] = mapper.cost.provenance();
+        log::info!("model {}: trained on {trained_on}; by {built_by}", params.model);
+        for source in endpoints.sources().into_iter().chain(services.sources()) {
+            p.poll.registry().register(source, DDS, Interest::READABLE).map_err(|e| dds("poll", e))?;
+        }
+
+        let slot = Arc::new(LatestSlot::<Frame>::default());
+        let stats = Arc::new(PipelineStats::default());
+        let (queue, handed) = std::sync::mpsc::sync_channel(SOURCE_QUEUE);
+        let features = {
+            let (slot, stats, throttle, clock) = (slot.clone(), stats.clone(), p.throttle.clone(), p.clock.clone());
+            let max_ahead = params.input.max_stamp_ahead;
+            std::thread::Builder::new()
+                .name("features".into())
+                .spawn(move || make_features(source, &handed, &clock, max_ahead, &slot, &stats, &throttle))
+                .map_err(|e| dds("features thread", e))?
+        };
+        let tunables = Arc::new(Mutex::new(table.tunables()));
+        let publishing = Arc::new(AtomicBool::new(publishing));
+        let inference = {
+            let (slot, stats, throttle, tunables, on) =
+                (slot.clone(), stats.clone(), p.throttle.clone(), tunables.clone(), publishing.clone());
+            std::thread::Builder::new()
+                .name("inference".into())
+                .spawn(move || infer(mapper, &tunables, &on, &slot, &stats, &throttle, publishers))
+                .map_err(|e| dds("inference thread", e))?
+        };
+        let period = Duration::from_secs_f64(params.diagnostics_period);
+        Ok(Pipeline {
+            status_name: format!("{}: cost map pipeline", p.fq_name.trim_start_matches('/')),
+            input_topic,
+            model: params.model,
+            endpoints,
+            services,
+            table,
+            tunables,
+            publishing,
+            queue,
+            slot,
+            stats,
+            features: Some(features),
+            inference: Some(inference),
+            period,
+            next_report: Instant::now() + period,
+        })
+    }
+
+    /// A pipeline without its features or inference thread would look alive and publish
+    /// nothing: the error that says which ended, so that the node exits and `ros2 launch`
+    /// (respawn) can restart it.
+    fn thread_ended(&mut self) -> Option<NodeError> {
+        for (thread, handle) in [("features", &mut self.features), ("inference", &mut self.inference)] {
+            if handle.as_ref().is_some_and(|t| t.is_finished()) {
+                let why = handle.take().map(why_it_ended).unwrap_or_default();
+                return Some(NodeError::ThreadEnded { thread, why });
+            }
+        }
+        None
+    }
+
+    /// Takes everything DDS has (readiness is edge-triggered: after every wake-up), answers the
+    /// parameter services, and publishes the diagnostics when they are due.
+    fn step(&mut self, clock: &RosClock, throttle: &Throttle) {
+        let (endpoints, stats, queue) = (&self.endpoints, &*self.stats, &self.queue);
         if let Some(c) = &endpoints.clock {
             while let Ok(Some((msg, _))) = c.take() {
                 clock.set(msg.clock);
@@ -296,21 +374,21 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
         if let Some((tf_static, tf)) = &endpoints.tf {
             for (sub, is_static) in [(tf_static, true), (tf, false)] {
                 while let Ok(Some((msg, _))) = sub.take() {
-                    hand_on(&queue, ToSource::Transforms { msg, is_static }, &stats, &throttle);
+                    hand_on(queue, ToSource::Transforms { msg, is_static }, stats, throttle);
                 }
             }
         }
         if let Some(o) = &endpoints.odom {
             while let Ok(Some((msg, _))) = o.take() {
-                hand_on(&queue, ToSource::Odometry(Box::new(msg)), &stats, &throttle);
+                hand_on(queue, ToSource::Odometry(Box::new(msg)), stats, throttle);
             }
         }
-        endpoints.input.drain(&input_topic, &queue, &stats, &throttle);
-        if let Some(changed) = services.serve(&mut table, &throttle, clock.now()) {
-            *tunables.lock().unwrap_or_else(PoisonError::into_inner) = changed;
+        endpoints.input.drain(&self.input_topic, queue, stats, throttle);
+        if let Some(changed) = self.services.serve(&mut self.table, throttle, clock.now()) {
+            *self.tunables.lock().unwrap_or_else(PoisonError::into_inner) = changed;
         }
-        if Instant::now() >= next_report {
-            let status = stats.status(&status_name, &params.model, period);
+        if Instant::now() >= self.next_report {
+            let status = stats.status(&self.status_name, &self.model, self.period);
             if status.level == DiagnosticStatus::ERROR {
                 log::error!("{}", status.message);
             }
@@ -318,19 +396,123 @@ pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool
             if let Err(e) = endpoints.diagnostics.publish(msg) {
                 warn_throttled!(throttle, "diagnostics", WARN_EVERY, "could not publish diagnostics: {e}");
             }
-            next_report += period;
-            if next_report < Instant::now() {
-                next_report = Instant::now() + period;
+            self.next_report += self.period;
+            if self.next_report < Instant::now() {
+                self.next_report = Instant::now() + self.period;
             }
         }
     }
+
+    /// Ends the threads (the features thread when its queue closes, the inference thread when
+    /// its slot does) and closes the endpoints.
+    fn stop(mut self, registry: &Registry) {
+        for source in self.endpoints.sources().into_iter().chain(self.services.sources()) {
+            let _ = registry.deregister(source);
+        }
+        let Pipeline { queue, features, slot, inference, .. } = self;
+        drop(queue);
+        features.map(std::thread::JoinHandle::join);
+        slot.close();
+        inference.map(std::thread::JoinHandle::join);
+    }
+}
+
+/// Runs the node until `shutdown` is set (by SIGINT/SIGTERM in the binary), configured at
+/// start and publishing at once.
+pub fn run(configured: Configured, log_level: LogLevel, shutdown: Arc<AtomicBool>) -> Result<(), NodeError> {
+    let mut p = Participant::start(configured.names.clone(), configured.params().use_sim_time, log_level)?;
+    for warning in &configured.warnings {
+        log::warn!("{warning}");
+    }
+    let mut pipeline = Pipeline::start(&mut p, configured, true)?;
+    while !shutdown.load(Ordering::Relaxed) {
+        if let Some(err) = pipeline.thread_ended() {
+            log::error!("{err}");
+            return Err(err);
+        }
+        p.wait(pipeline.next_report);
+        pipeline.step(&p.clock, &p.throttle);
+    }
     log::info!("shutting down");
-    drop(queue);
-    let _ = features.join();
-    slot.close();
-    let _ = inference.join();
-    node.stop_spinner();
-    let _ = spin_thread.join();
+    pipeline.stop(p.poll.registry());
+    Ok(())
+}
+
+/// Runs a managed node (`lifecycle: true`) until `shutdown` is set: unconfigured at start, its
+/// lifecycle manager's transitions do the rest (lifecycle.rs): configure reads the parameters
+/// and loads the model (a model that does not load fails the transition and leaves the node
+/// unconfigured), activate starts publishing, deactivate stops, cleanup and shutdown close
+/// the pipeline.
+pub fn run_managed(
+    ros: &RosArgs,
+    device: &burn::tensor::Device,
+    named: super::Named,
+    log_level: LogLevel,
+    shutdown: Arc<AtomicBool>,
+) -> Result<(), NodeError> {
+    let mut p = Participant::start(named.names, named.params.use_sim_time, log_level)?;
+    for warning in &named.warnings {
+        log::warn!("{warning}");
+    }
+    let node_name = p.names.name.clone();
+    let (events_topic, bond_topic) = (p.names.resolve(TRANSITION_EVENT_TOPIC)?, p.names.resolve(BOND_TOPIC)?);
+    let mut lifecycle = LifecycleServices::create(&mut p.node, p.mapping, (&p.fq_name, &node_name), &events_topic, &bond_topic)?;
+    lifecycle.register(p.poll.registry(), DDS).map_err(|e| dds("poll", e))?;
+    let mut machine = Machine::default();
+    let mut pipeline: Option<Pipeline> = None;
+    log::info!("managed node: unconfigured, waiting for its lifecycle manager on {}/change_state", p.fq_name);
+    while !shutdown.load(Ordering::Relaxed) {
+        if let Some(err) = pipeline.as_mut().and_then(Pipeline::thread_ended) {
+            log::error!("{err}");
+            return Err(err);
+        }
+        p.wait(pipeline.as_ref().map_or(Instant::now() + Duration::from_millis(100), |pl| pl.next_report));
+        let clock = p.clock.clone();
+        let throttle = p.throttle.clone();
+        lifecycle.serve(
+            &mut machine,
+            &throttle,
+            || clock.now(),
+            |edge| match edge.goal {
+                LifecycleState::Configuring => match super::configure(ros, device) {
+                    Ok(configured) => match Pipeline::start(&mut p, configured, false) {
+                        Ok(started) => {
+                            pipeline = Some(started);
+                            Outcome::Success
+                        }
+                        Err(e) => {
+                            log::error!("configure: {e}");
+                            Outcome::Error
+                        }
+                    },
+                    Err(e) => {
+                        log::error!("configure: {e}");
+                        Outcome::Failure
+                    }
+                },
+                LifecycleState::Activating | LifecycleState::Deactivating => {
+                    let on = edge.goal == LifecycleState::Activating;
+                    pipeline.as_ref().inspect(|pl| pl.publishing.store(on, Ordering::Relaxed));
+                    Outcome::Success
+                }
+                _ => {
+                    // Cleaning up, shutting down, error processing: the pipeline closes.
+                    if let Some(pl) = pipeline.take() {
+                        pl.stop(p.poll.registry());
+                    }
+                    Outcome::Success
+                }
+            },
+        )?;
+        lifecycle.heartbeat(machine.state() == LifecycleState::Active, clock.now());
+        if let Some(pl) = pipeline.as_mut() {
+            pl.step(&clock, &throttle);
+        }
+    }
+    log::info!("shutting down");
+    if let Some(pl) = pipeline.take() {
+        pl.stop(p.poll.registry());
+    }
     Ok(())
 }
 
@@ -341,10 +523,10 @@ enum InputSubscription {
 }
 
 impl InputSubscription {
-    fn register(&mut self, registry: &ros2_client::dds::rustdds::mio1::Registry) -> std::io::Result<()> {
+    fn source(&mut self) -> &mut dyn Source {
         match self {
-            InputSubscription::GridMap(s) => registry.register(s, INPUT, Interest::READABLE),
-            InputSubscription::PointCloud(s) => registry.register(s, INPUT, Interest::READABLE),
+            InputSubscription::GridMap(s) => s,
+            InputSubscription::PointCloud(s) => s,
         }
     }
 
@@ -447,16 +629,21 @@ fn make_features(
 }
 
 /// The inference thread: frames from the slot through the pipeline to the publishers, with
-/// the output settings of the moment.
+/// the output settings of the moment, while `publishing` is set.
 fn infer(
     mut mapper: CostMapper,
     tunables: &Mutex<Tunables>,
+    publishing: &AtomicBool,
     slot: &LatestSlot<Frame>,
     stats: &PipelineStats,
     throttle: &Throttle,
-    (costmap, raw): (Publisher<OccupancyGrid>, Publisher<Costmap>),
+    (costmap, raw): MapPublishers,
 ) {
     while let Some(frame) = slot.take() {
+        // An inactive managed node makes no maps: the frame goes, the model does not run.
+        if !publishing.load(Ordering::Relaxed) {
+            continue;
+        }
         stats.inferring(true);
         // Tests end or stall the thread here (FAILPOINTS=inference=panic, =sleep(ms)): no
         // input can.

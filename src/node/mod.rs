@@ -7,6 +7,7 @@
 pub mod dds;
 mod endpoint;
 mod latest;
+mod lifecycle;
 mod log;
 mod parameter_services;
 pub mod parameters;
@@ -49,6 +50,10 @@ pub const ODOM_TOPIC: &str = "odom";
 /// so are `/clock` and `/diagnostics`, as rclcpp's time source and diagnostic_updater use them.
 pub const TF_STATIC_TOPIC: &str = topics::TF_STATIC;
 pub const TF_TOPIC: &str = topics::TF;
+/// A managed node's (`lifecycle: true`) transitions, under its name, and the bond with its
+/// lifecycle manager, relative as nav2_util's managed nodes name it.
+pub const TRANSITION_EVENT_TOPIC: &str = "~/transition_event";
+pub const BOND_TOPIC: &str = "bond";
 
 /// Which message the node reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -128,6 +133,8 @@ pub struct NodeParams {
     pub use_sim_time: bool,
     /// Seconds between two `/diagnostics` messages.
     pub diagnostics_period: f64,
+    /// A managed node: unconfigured at start, driven by a lifecycle manager.
+    pub lifecycle: bool,
     /// The manual prior's parameters (for `model: manual`).
     pub prior: PriorConfig,
 }
@@ -148,6 +155,7 @@ impl Default for NodeParams {
             publish_raw: false,
             use_sim_time: false,
             diagnostics_period: 1.0,
+            lifecycle: false,
             prior: PriorConfig::default(),
         }
     }
@@ -215,9 +223,18 @@ impl Configured {
     }
 }
 
-/// Reads the ROS arguments into a node: names, parameters (params files, then `-p`), and the
-/// pipeline with its model loaded and checked. Every problem is an error here, at start.
-pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configured, StartError> {
+/// A node's names and parameters as its ROS arguments give them, before a model is read.
+#[derive(Debug)]
+pub struct Named {
+    pub names: NodeNames,
+    pub params: NodeParams,
+    /// What the start should warn about: params files without a section for the node,
+    /// parameters it has not and ROS arguments it ignores (rcl accepts both).
+    pub warnings: Vec<String>,
+}
+
+/// Reads the ROS arguments into the node's names and parameters (params files, then `-p`).
+pub fn read_params(ros: &RosArgs) -> Result<Named, StartError> {
     let names = ros.node_name(NODE_NAME)?;
     let fq_name = names.fully_qualified();
     let (mut layers, files_without_section) = ros.params(&fq_name)?;
@@ -227,6 +244,13 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     warnings.extend(layers.remove_unknown(&known).iter().map(|name| format!("parameter `{name}` is not one of this node's: ignored")));
     warnings.extend(ros.ignored.iter().map(|arg| format!("ROS argument `{arg}` has no use in this node: ignored")));
     let params: NodeParams = layers.parse().map_err(|source| StartError::Params { node: fq_name, source })?;
+    Ok(Named { names, params, warnings })
+}
+
+/// Reads the ROS arguments into a node: names, parameters (params files, then `-p`), and the
+/// pipeline with its model loaded and checked. Every problem is an error here, at start.
+pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configured, StartError> {
+    let Named { names, params, warnings } = read_params(ros)?;
     let invalid = |name, why: String| Err(StartError::Invalid { name, why });
     let cost = CostFunction::load(&params.model, params.prior, device)?;
     let output = params.output(cost.output());

@@ -7,6 +7,9 @@ costmap_node over real DDS. Run it only inside a private network namespace.
       cost map, diagnostics, /rosout and a late joiner's map.
   cyclone_peer.py bench --bag BAG --rate HZ --seconds S --out JSON
       publishes frames at HZ and records the latency from publish to cost map received.
+  cyclone_peer.py bond --out JSON [--seconds S]
+      listens on /bond as Nav2's lifecycle manager does (bond/msg/Status) until a heartbeat
+      breaks the bond (active false) or S seconds pass; records every heartbeat.
 
 Message types are the ROS 2 Humble/Jazzy definitions as final (plain CDR) IDL structs.
 """
@@ -819,6 +822,30 @@ def bench(args):
                                    for d in diagnostics.samples for st in d.status if st.name == "irl_costmap: cost map pipeline"]}, f)
 
 
+@dataclass
+@annotate.final
+class BondStatus(IdlStruct, typename=ros_type("bond", "Status")):
+    header: Header
+    id: str
+    instance_id: str
+    active: bool
+    heartbeat_timeout: types.float32
+    heartbeat_period: types.float32
+
+
+def bond(args):
+    dp = DomainParticipant(int(os.environ.get("ROS_DOMAIN_ID", "0")))
+    # bondcpp's subscription: reliable, volatile, depth 100.
+    heartbeats = Collector(DataReader(dp, Topic(dp, "rt/bond", BondStatus), qos=VOLATILE_READER), is_sample)
+    broken, at = heartbeats.wait(lambda s: not s.active, args.seconds)
+    with heartbeats.cond:
+        got = [{"t": t, "id": s.id, "instance_id": s.instance_id, "active": s.active,
+                "heartbeat_timeout": s.heartbeat_timeout, "heartbeat_period": s.heartbeat_period}
+               for s, t in zip(heartbeats.samples, heartbeats.times)]
+    with open(args.out, "w") as f:
+        json.dump({"heartbeats": got, "broken": broken is not None}, f)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -833,8 +860,11 @@ def main():
     b.add_argument("--rate", type=float, default=10.0)
     b.add_argument("--seconds", type=float, default=10.0)
     b.add_argument("--out", required=True)
+    d = sub.add_parser("bond")
+    d.add_argument("--seconds", type=float, default=60.0)
+    d.add_argument("--out", required=True)
     args = p.parse_args()
-    {"check": check, "bench": bench}[args.command](args)
+    {"check": check, "bench": bench, "bond": bond}[args.command](args)
 
 
 if __name__ == "__main__":

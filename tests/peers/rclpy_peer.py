@@ -3,6 +3,7 @@
 
   rclpy_peer.py check --bag BAG --frames N --out JSON
   rclpy_peer.py loop --bag BAG --out JSON
+  rclpy_peer.py lifecycle --bag BAG --out JSON
 
 check replays BAG's point clouds (with its /odom, and /clock from their stamps) to the node in the
 order they were recorded, each until its cost map comes back; looks at the node as a ROS 2 user does
@@ -11,6 +12,10 @@ threshold and trinary, then sends one more frame; records what a late joiner get
 /diagnostics, /rosout and the node's /parameter_events. Messages are rclpy's own types, decoded
 from the bag's CDR bytes by rclpy's serialization. loop replays them twice in a row with
 /clock, as `ros2 bag play --loop --clock` does, one odometry message stamped years ahead.
+lifecycle drives a managed node (lifecycle:=true) through its lifecycle services as Nav2's
+lifecycle manager does (configure, activate, deactivate, cleanup, shutdown; and one refused
+request), sending clouds in each state and recording which came back as maps, every state the
+node reports, its transitions offered and its ~/transition_event messages.
 """
 
 import argparse
@@ -21,6 +26,8 @@ import time
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
+from lifecycle_msgs.msg import Transition, TransitionEvent
+from lifecycle_msgs.srv import ChangeState, GetAvailableStates, GetAvailableTransitions, GetState
 from nav_msgs.msg import OccupancyGrid, Odometry
 from rcl_interfaces.msg import Log, ParameterEvent
 from rclpy.parameter import Parameter, parameter_value_to_python
@@ -246,17 +253,101 @@ def loop(args):
     rclpy.shutdown()
 
 
+def lifecycle(args):
+    rclpy.init()
+    peer = Peer()
+    node = peer.node
+    events = []
+    node.create_subscription(TransitionEvent, f"/{NODE}/transition_event", events.append, 10)
+    types = {"change_state": ChangeState, "get_state": GetState, "get_available_states": GetAvailableStates,
+             "get_available_transitions": GetAvailableTransitions, "get_transition_graph": GetAvailableTransitions}
+    clients = {name: node.create_client(t, f"/{NODE}/{name}") for name, t in types.items()}
+    peer.spin_until(lambda: all(c.service_is_ready() for c in clients.values()), "the node's lifecycle services")
+    call = lambda name, request=None: peer.result(clients[name].call_async(request or types[name].Request()), name)
+    state = lambda: call("get_state").current_state.label
+    offered = lambda: [t.transition.label for t in call("get_available_transitions").available_transitions]
+
+    # The clouds with their odometry, one at a time: sent once (`mapped` None while no map may
+    # come) or until mapped.
+    clouds, odometry = [], []
+    for topic, msg in recorded(args.bag):
+        if topic == "/odom":
+            odometry.append(msg)
+        else:
+            clouds.append((msg, odometry))
+            odometry = []
+    clouds = iter(clouds)
+
+    def send_one():
+        cloud, poses = next(clouds)
+        def send():
+            for pose in poses:
+                peer.odom.publish(pose)
+            peer.clock.publish(Clock(clock=cloud.header.stamp))
+            peer.points.publish(cloud)
+        return cloud, send
+
+    def no_map_for_one(seconds=1.5):
+        cloud, send = send_one()
+        send()
+        stamp = stamp_of(cloud.header.stamp)
+        end = time.time() + seconds
+        while time.time() < end:
+            rclpy.spin_once(node, timeout_sec=0.05)
+        return {"stamp": stamp, "mapped": any(stamp_of(m.header.stamp) == stamp for m in peer.maps)}
+
+    def map_for_one():
+        cloud, send = send_one()
+        costmap, _ = peer.send_until_mapped(send, stamp_of(cloud.header.stamp))
+        return {"stamp": stamp_of(costmap.header.stamp), "mapped": True}
+
+    def change(label, transition_id=0):
+        success = call("change_state", ChangeState.Request(transition=Transition(id=transition_id, label=label))).success
+        return {"asked": label or transition_id, "success": success, "state": state(), "offered": offered()}
+
+    steps = [{"asked": None, "success": None, "state": state(), "offered": offered()}]
+    steps[-1]["cloud"] = no_map_for_one()
+    steps.append(change("activate"))  # refused: unconfigured
+    steps.append(change("", Transition.TRANSITION_CONFIGURE))
+    peer.spin_until(lambda: peer.points.get_subscription_count() > 0 and peer.odom.get_subscription_count() > 0,
+                    "the configured node's subscriptions to /lidar/points and /odom")
+    steps[-1]["cloud"] = no_map_for_one()
+    steps.append(change("activate"))
+    steps[-1]["cloud"] = map_for_one()
+    # A second of heartbeats on the bond for the Cyclone DDS listener.
+    end = time.time() + 1.0
+    while time.time() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    steps.append(change("deactivate"))
+    steps[-1]["cloud"] = no_map_for_one()
+    steps.append(change("cleanup"))
+    steps.append(change("shutdown"))
+    peer.spin_until(lambda: len(events) >= 2 * 5, "the node's ten transition events")
+    with open(args.out, "w") as f:
+        json.dump({
+            "steps": steps,
+            "available_states": [[s.id, s.label] for s in call("get_available_states").available_states],
+            "graph": [[t.transition.id, t.start_state.label, t.goal_state.label]
+                      for t in call("get_transition_graph").available_transitions],
+            "events": [[e.transition.id, e.transition.label, e.start_state.label, e.goal_state.label, e.timestamp]
+                       for e in events],
+            "publishers": {name: types for name, types in node.get_publisher_names_and_types_by_node(NODE, "/")},
+        }, f)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
-    for name in ["check", "loop"]:
+    for name in ["check", "loop", "lifecycle"]:
         c = sub.add_parser(name)
         c.add_argument("--bag", required=True, help="a drive recorded with its point clouds (costmap_sim --points)")
         c.add_argument("--out", required=True, help="JSON of what was seen")
         if name == "check":
             c.add_argument("--frames", type=int, default=5, help="frames before the parameters change")
     args = p.parse_args()
-    {"check": check, "loop": loop}[args.command](args)
+    {"check": check, "loop": loop, "lifecycle": lifecycle}[args.command](args)
 
 
 if __name__ == "__main__":
