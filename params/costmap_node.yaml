@@ -75,6 +75,14 @@ irl_costmap:
     # Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock) instead of the wall clock. Cost
     # maps always carry their input's stamp.
     use_sim_time: false
+    output:
+      # The frame the maps are published in: base_link, the vehicle frame (x ahead, centred on the
+      # vehicle; input.base_frame, or the GridMap's frame), or odom, the odometry frame (the /odom
+      # messages' frame): axis-aligned, the origin on a multiple of the resolution, centred on the
+      # vehicle's cell, cells outside the vehicle's grid unknown, as a mapper publishes; for
+      # input.kind point_cloud. Nav2's StaticLayer in a rolling local costmap whose global_frame is
+      # odom then needs no transform at all (docs/node.md, Beside Nav2).
+      frame: base_link
     # A managed node, as Nav2's lifecycle manager drives them: unconfigured at start; configure
     # loads the model and opens the topics, activate starts publishing, deactivate stops, cleanup
     # and shutdown close them (lifecycle_msgs services under the node's name, ~/transition_event,

@@ -4,12 +4,16 @@
 //! `nav_msgs/OccupancyGrid` (and Nav2's `nav2_msgs/Costmap`) ([`CostMapper`]). The node and
 //! `replay` are thin adapters around it.
 
-use crate::grid::{channel, range, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose};
+use crate::grid::{
+    channel, range, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose, Placement,
+};
 use crate::model::{CostModel, ModelError, RangeOffsets};
+use crate::msgs::geometry_msgs::{Point, Pose, Quaternion};
 use crate::msgs::grid_map_msgs::GridMap;
 use crate::msgs::nav2_msgs::{cost, Costmap, CostmapMetaData};
 use crate::msgs::nav_msgs::{occupancy, MapMetaData, OccupancyGrid, Odometry};
 use crate::msgs::sensor_msgs::PointCloud2;
+use crate::msgs::std_msgs::Header;
 use crate::msgs::tf2_msgs::TFMessage;
 use crate::prior::{PriorConfig, PriorRules};
 use crate::tf::FramesConfig;
@@ -342,6 +346,10 @@ pub enum FrameError {
     /// accumulating a cloud twice would count its returns twice.
     #[error("a resend of the frame before it (the same stamp, frame `{frame_id}`)")]
     Duplicate { frame_id: String },
+    /// A map for the odometry frame of a grid whose pose there is unknown: never published in
+    /// the vehicle frame under the odometry frame's name.
+    #[error("the grid has no pose in the odometry frame: maps in it are made of point clouds placed by odometry")]
+    NotPlaced,
 }
 
 impl FrameError {
@@ -386,6 +394,8 @@ pub struct FeatureSource {
     /// function reads.
     pub required: Vec<usize>,
     clouds: CloudAccumulator,
+    /// The odometry's frame (its messages' `header.frame_id`), where the clouds' grids are placed.
+    odom_frame: String,
     /// The stamp and frame of the last frame that became features: the next one with both the
     /// same is a resend ([`FrameError::Duplicate`]).
     last: Option<crate::msgs::std_msgs::Header>,
@@ -404,7 +414,8 @@ impl FeatureSource {
         odom_tolerance: f32,
         required: Vec<usize>,
     ) -> FeatureSource {
-        FeatureSource { grid, required, clouds: CloudAccumulator::new(accumulation, grid, frames, ground_z, odom_tolerance), last: None }
+        let clouds = CloudAccumulator::new(accumulation, grid, frames, ground_z, odom_tolerance);
+        FeatureSource { grid, required, clouds, odom_frame: String::new(), last: None }
     }
 
     pub fn accumulation(&self) -> AccumulationConfig {
@@ -414,7 +425,11 @@ impl FeatureSource {
     /// Where the vehicle was: point clouds are placed with it. A pose that is not finite or
     /// not a rotation is refused (the clouds it would place find no odometry and are dropped).
     pub fn odometry(&mut self, odom: &Odometry) -> Result<(), AccumulationError> {
-        self.clouds.odometry(odom.header.stamp.as_nanos(), GroundPose::of_odometry(odom)?)
+        self.clouds.odometry(odom.header.stamp.as_nanos(), GroundPose::of_odometry(odom)?)?;
+        if self.odom_frame != odom.header.frame_id {
+            self.odom_frame.clone_from(&odom.header.frame_id);
+        }
+        Ok(())
     }
 
     /// Where the sensors sit: a `/tf_static` (`is_static`) or `/tf` message.
@@ -446,7 +461,8 @@ impl FeatureSource {
             Input::GridMap(msg) => FeatureGrid::from_grid_map(msg, &self.required)?,
             Input::PointCloud(msg) => {
                 self.clouds.push(msg)?;
-                self.clouds.grid()
+                let placement = Placement { frame_id: self.odom_frame.clone(), pose: self.clouds.pose() };
+                FeatureGrid { odometry: Some(placement), ..self.clouds.grid() }
             }
         };
         let same = grid.spec.rows == self.grid.rows
@@ -460,23 +476,92 @@ impl FeatureSource {
     }
 }
 
+/// The frame the cost maps are published in (docs/design.md section 2, the output frame).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutputFrame {
+    /// The input's: the vehicle frame, x ahead, the grid centred on the vehicle.
+    #[default]
+    BaseLink,
+    /// The odometry frame, as a mapper publishes: axis-aligned, the origin on a multiple of
+    /// the resolution (so that consecutive maps' cells coincide), centred on the vehicle's cell;
+    /// each cell takes the vehicle-frame cell under its centre, unknown outside the vehicle's
+    /// grid. For grids accumulated from point clouds (their pose in odometry is known).
+    Odom,
+}
+
 /// Features -> cost -> output messages.
 #[derive(Debug)]
 pub struct CostMapper {
     pub cost: CostFunction,
     pub output: OutputConfig,
     pub publish_raw: bool,
+    pub frame: OutputFrame,
 }
 
 impl CostMapper {
-    /// The cost maps of one frame's features.
+    /// The cost maps of one frame's features, in the output frame.
     pub fn process(&self, grid: &FeatureGrid) -> Result<Output, FrameError> {
         let start = std::time::Instant::now();
         let cost = self.cost.cost(grid)?;
         let costed = std::time::Instant::now();
-        let costmap = self.output.occupancy_grid(grid, &cost);
-        let raw = self.publish_raw.then(|| self.output.nav2_costmap(grid, &cost));
+        let mut costmap = self.output.occupancy_grid(grid, &cost);
+        let mut raw = self.publish_raw.then(|| self.output.nav2_costmap(grid, &cost));
+        if self.frame == OutputFrame::Odom {
+            let placed = grid.odometry.as_ref().ok_or(FrameError::NotPlaced)?;
+            let onto = OdometryGrid::new(grid.spec, placed);
+            costmap.data = onto.resample(&costmap.data, occupancy::UNKNOWN);
+            (costmap.header, costmap.info.origin) = (onto.header(&grid.header), onto.origin);
+            if let Some(m) = raw.as_mut() {
+                m.data = onto.resample(&m.data, cost::NO_INFORMATION);
+                (m.header, m.metadata.origin) = (onto.header(&grid.header), onto.origin);
+            }
+        }
         Ok(Output { costmap, raw, timing: OutputTiming { cost: costed - start, values: costed.elapsed() } })
+    }
+}
+
+/// A vehicle grid's cells laid axis-aligned in the odometry frame ([`OutputFrame::Odom`]).
+struct OdometryGrid<'a> {
+    spec: GridSpec,
+    placed: &'a Placement,
+    /// The odometry-frame grid's corner (cell (0, 0)'s outer corner), identity orientation.
+    origin: Pose,
+}
+
+impl<'a> OdometryGrid<'a> {
+    fn new(spec: GridSpec, placed: &'a Placement) -> OdometryGrid<'a> {
+        let res = spec.resolution as f64;
+        // The vehicle's cell, on the odometry frame's lattice of cells.
+        let snap = |v: f32| (v as f64 / res).floor() * res;
+        let (half_x, half_y) = ((spec.cols / 2) as f64 * res, (spec.rows / 2) as f64 * res);
+        let origin = Pose {
+            position: Point { x: snap(placed.pose.x) - half_x, y: snap(placed.pose.y) - half_y, z: 0.0 },
+            orientation: Quaternion::from_yaw(0.0),
+        };
+        OdometryGrid { spec, placed, origin }
+    }
+
+    fn header(&self, input: &Header) -> Header {
+        Header { stamp: input.stamp, frame_id: self.placed.frame_id.clone() }
+    }
+
+    /// The vehicle-frame `values` (row-major over `spec`) at each odometry-frame cell's centre
+    /// (nearest cell: a lethal cell stays lethal, no value is invented), `unknown` outside.
+    fn resample<T: Copy>(&self, values: &[T], unknown: T) -> Vec<T> {
+        let (spec, vehicle) = (self.spec, self.placed.pose.frame());
+        let (x0, y0) = (self.origin.position.x, self.origin.position.y);
+        let res = spec.resolution as f64;
+        let mut out = Vec::with_capacity(spec.cells());
+        for row in 0..spec.rows {
+            let y = (y0 + (row as f64 + 0.5) * res) as f32;
+            for col in 0..spec.cols {
+                let x = (x0 + (col as f64 + 0.5) * res) as f32;
+                let (lx, ly) = vehicle.to_local(x, y);
+                out.push(spec.cell_of(lx, ly).map_or(unknown, |(r, c)| values[r * spec.cols + c]));
+            }
+        }
+        out
     }
 }
 
@@ -493,6 +578,34 @@ mod tests {
         // Observed: the first four cells; the last two are unobserved, 1.5 m and 2.5 m out.
         g.channel_mut(channel::OBSERVED)[..4].fill(1.0);
         g
+    }
+
+    /// A vehicle-frame cell lands where the vehicle's pose puts it, on the odometry frame's
+    /// lattice; cells the turned vehicle grid does not cover are unknown.
+    #[test]
+    fn an_odometry_grid_places_each_cell_by_the_vehicles_pose() {
+        let spec = GridSpec { rows: 8, cols: 8, resolution: 1.0 };
+        let placed = Placement { frame_id: "odom".into(), pose: crate::pose::Pose2 { x: 10.3, y: -4.1, yaw: std::f32::consts::FRAC_PI_2 } };
+        let onto = OdometryGrid::new(spec, &placed);
+        // The vehicle's cell [10, 11) x [-5, -4) is the one past the centre, as in the vehicle grid.
+        assert_eq!((onto.origin.position.x, onto.origin.position.y), (6.0, -9.0));
+        assert_eq!(onto.header(&grid().header), Header { stamp: grid().header.stamp, frame_id: "odom".into() });
+        // One marked cell, 2.5 m ahead and 0.5 m left of the vehicle: facing +y, it lies at
+        // (10.3 - 0.5, -4.1 + 2.5) in odom.
+        let mut values = vec![0u8; spec.cells()];
+        let (r, c) = spec.cell_of(2.5, 0.5).unwrap();
+        values[r * spec.cols + c] = 7;
+        let out = onto.resample(&values, 255);
+        let marked: Vec<usize> = (0..out.len()).filter(|&k| out[k] == 7).collect();
+        let (col, row) = ((9.8f64 - 6.0).floor() as usize, (-1.6f64 + 9.0).floor() as usize);
+        assert_eq!(marked, [row * spec.cols + col]);
+        // The vehicle grid reaches 4 m either way of the vehicle, y in [-8.1, -0.1]: the lattice's
+        // bottom row, y in [-9, -8), lies beyond it.
+        let unknown: Vec<usize> = (0..out.len()).filter(|&k| out[k] == 255).collect();
+        assert_eq!(unknown, (0..8).collect::<Vec<_>>(), "{out:?}");
+        let turned = Placement { pose: crate::pose::Pose2 { yaw: std::f32::consts::FRAC_PI_4, ..placed.pose }, ..placed.clone() };
+        let corners = OdometryGrid::new(spec, &turned).resample(&values, 255);
+        assert_eq!((corners[0], corners[spec.cells() - 1]), (255, 255), "an eighth turn leaves the corners unknown");
     }
 
     #[test]
@@ -535,7 +648,7 @@ mod tests {
     fn mapper(publish_raw: bool) -> CostMapper {
         // Lethal next to the vehicle too: these grids are a few metres wide.
         let output = OutputConfig { footprint_radius: 0.0, ..OutputConfig::default() };
-        CostMapper { cost: CostFunction::Manual(PriorConfig::default()), output, publish_raw }
+        CostMapper { cost: CostFunction::Manual(PriorConfig::default()), output, publish_raw, frame: OutputFrame::BaseLink }
     }
 
     fn source() -> FeatureSource {

@@ -132,3 +132,60 @@ fn a_cloud_whose_frame_has_no_transform_is_dropped_and_says_why() {
         "{err}"
     );
 }
+
+/// `output.frame: odom` (docs/design.md section 2, the output frame): a turning drive's posts
+/// stay where they stand. Each map is axis-aligned in the odometry frame, its origin on the
+/// resolution's lattice, with the input's stamp; a lethal cell of one map is lethal at the same
+/// place a second later, where the vehicle-frame maps have moved and turned under it.
+#[test]
+fn in_the_odometry_frame_a_turning_drives_obstacles_stay_where_they_are() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut sim = Command::new(env!("CARGO_BIN_EXE_costmap_sim"));
+    // Seed 5's bollard drive turns by 0.8 rad in its 6 s and moves 8 m.
+    sim.args(["--scene", "bollards", "--seed", "5", "--duration", "6", "--drivers", "1", "--points"]);
+    let run = sim.arg("--out").arg(dir.path().join("bags")).output().unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let bag = dir.path().join("bags/bollards_s5_d00");
+    replay(&bag, &dir.path().join("vehicle"), &[]);
+    replay(&bag, &dir.path().join("odom"), &["output.frame:=odom"]);
+    let (vehicle, odom) = (maps(&dir.path().join("vehicle")), maps(&dir.path().join("odom")));
+    assert_eq!(vehicle.len(), odom.len());
+    assert!(odom.len() > 40, "{} maps", odom.len());
+    for (v, o) in vehicle.iter().zip(&odom) {
+        assert_eq!((o.header.stamp, o.header.frame_id.as_str(), v.header.frame_id.as_str()), (v.header.stamp, "odom", "base_link"));
+        assert_eq!((o.info.width, o.info.height, o.info.resolution), (v.info.width, v.info.height, v.info.resolution));
+        let res = o.info.resolution as f64;
+        let on_lattice = |c: f64| ((c / res) - (c / res).round()).abs() < 1e-6;
+        assert!(on_lattice(o.info.origin.position.x) && on_lattice(o.info.origin.position.y), "{:?}", o.info.origin);
+        assert_eq!(o.info.origin.orientation.w, 1.0);
+    }
+    // The lethal cells of a map, by their place: in the map's frame (the cell's centre).
+    let lethal = |m: &OccupancyGrid| -> std::collections::HashSet<(i64, i64)> {
+        let (res, x0, y0) = (m.info.resolution as f64, m.info.origin.position.x, m.info.origin.position.y);
+        let w = m.info.width as usize;
+        m.data
+            .iter()
+            .enumerate()
+            .filter(|(_, &v)| v == 100)
+            .map(|(k, _)| {
+                (((x0 + ((k % w) as f64 + 0.5) * res) / res).floor() as i64, ((y0 + ((k / w) as f64 + 0.5) * res) / res).floor() as i64)
+            })
+            .collect()
+    };
+    // Of the lethal cells of each map, the share lethal a second (ten maps) later at that place.
+    let kept = |maps: &[OccupancyGrid]| -> f64 {
+        let (mut kept, mut all) = (0usize, 0usize);
+        for (a, b) in maps.iter().zip(&maps[10..]) {
+            let (a, b) = (lethal(a), lethal(b));
+            kept += a.intersection(&b).count();
+            all += a.len();
+        }
+        assert!(all > 1000, "{all} lethal cells: the drive passes the posts");
+        kept as f64 / all as f64
+    };
+    let (in_odom, in_vehicle) = (kept(&odom), kept(&vehicle));
+    // Measured: 0.82 against 0.30 (new ground comes into view; a turned lattice aliases by up to
+    // half a cell).
+    assert!(in_odom > 0.7, "in the odometry frame {in_odom:.2} of the lethal cells stay");
+    assert!(in_vehicle < in_odom - 0.3, "in the vehicle frame {in_vehicle:.2} stay, in odom {in_odom:.2}");
+}

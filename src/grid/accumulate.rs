@@ -406,6 +406,11 @@ impl CloudAccumulator {
     pub fn grid(&self) -> FeatureGrid {
         self.history.grid(self.newest.clone().unwrap_or_default(), self.spec)
     }
+
+    /// The vehicle's pose in the odometry frame at the newest cloud's stamp.
+    pub fn pose(&self) -> crate::pose::Pose2 {
+        self.history.newest.pose
+    }
 }
 
 #[cfg(test)]

@@ -156,14 +156,24 @@ pub struct FeatureGrid {
     pub header: Header,
     /// Pose of the grid centre in `header.frame_id` (identity for an egocentric grid).
     pub center: Pose,
+    /// Where the grid centre (the vehicle) stood in the odometry frame at the stamp, for grids
+    /// accumulated from point clouds: what a map published in that frame is placed by.
+    pub odometry: Option<Placement>,
     pub spec: GridSpec,
     pub data: Vec<f32>,
+}
+
+/// A planar pose in a named frame.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Placement {
+    pub frame_id: String,
+    pub pose: crate::pose::Pose2,
 }
 
 impl FeatureGrid {
     /// An all-unobserved grid centred on the frame's origin.
     pub fn empty(header: Header, spec: GridSpec) -> FeatureGrid {
-        FeatureGrid { header, center: Pose::default(), spec, data: vec![0.0; CHANNELS.len() * spec.cells()] }
+        FeatureGrid { header, center: Pose::default(), odometry: None, spec, data: vec![0.0; CHANNELS.len() * spec.cells()] }
     }
 
     /// The plane of channel `c` (an index from [`channel`]).

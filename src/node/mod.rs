@@ -22,7 +22,7 @@ pub use stats::{FrameTimes, PipelineStats};
 use crate::grid::{AccumulationConfig, GridSpec};
 use crate::model::ModelError;
 use crate::params::ParamsError;
-use crate::pipeline::{CostFunction, CostMapper, FeatureSource, NonFiniteCost, OutputConfig};
+use crate::pipeline::{CostFunction, CostMapper, FeatureSource, NonFiniteCost, OutputConfig, OutputFrame};
 use crate::prior::PriorConfig;
 use crate::tf::FramesConfig;
 use crate::topics;
@@ -107,6 +107,13 @@ impl InputParams {
     }
 }
 
+/// Where the maps are published.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputParams {
+    pub frame: OutputFrame,
+}
+
 /// Every parameter of the node; [`parameters::PARAMETERS`] describes each, and this struct's
 /// [`Default`] is each one's default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -115,6 +122,7 @@ pub struct NodeParams {
     /// A model file, or `manual` for the prior alone.
     pub model: String,
     pub input: InputParams,
+    pub output: OutputParams,
     /// The grid every frame must have; absent: the model file's (200 x 200 at 0.25 m for the
     /// prior).
     pub grid: Option<GridSpec>,
@@ -145,6 +153,7 @@ impl Default for NodeParams {
         NodeParams {
             model: "manual".into(),
             input: InputParams::default(),
+            output: OutputParams::default(),
             grid: None,
             threshold: None,
             free_level: None,
@@ -285,7 +294,14 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
         return invalid("input.base_frame", why);
     }
     let source = FeatureSource::new(grid, accumulation, input.frames(), input.ground_z, input.odom_tolerance, cost.input_channels());
-    let mapper = CostMapper { cost, output, publish_raw: parameters.params().publish_raw };
+    // A GridMap's pose in the odometry frame is not known here.
+    if parameters.params().output.frame == OutputFrame::Odom && input.kind != InputKind::PointCloud {
+        return invalid(
+            "output.frame",
+            "odom: maps are placed in the odometry frame by the odometry that places point clouds (input.kind: point_cloud); a GridMap is published in its own frame".into(),
+        );
+    }
+    let mapper = CostMapper { cost, output, publish_raw: parameters.params().publish_raw, frame: parameters.params().output.frame };
     Ok(Configured { names, parameters, source, mapper, warnings })
 }
 
@@ -395,6 +411,9 @@ mod tests {
         assert!(err(&format!("n --ros-args -p model:={model} -p grid.resolution:=0.5")).contains("trained at 0.25 m"));
         let window = err(&format!("n --ros-args -p model:={model} -p input.accumulation.window:=0.5"));
         assert!(window.contains("a window of 0.5 s, but the model was trained on grids of 2 s"), "{window}");
+        let frame = err("n --ros-args -p output.frame:=odom");
+        assert!(frame.contains("output.frame") && frame.contains("input.kind: point_cloud"), "{frame}");
+        assert!(configure_line("n --ros-args -p output.frame:=odom -p input.kind:=point_cloud").is_ok());
     }
 
     /// An untrained model of `channels`, with a neutral normalisation, written to `dir`.

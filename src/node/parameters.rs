@@ -116,7 +116,7 @@ const NON_NEGATIVE: Rule = Rule::Range(Range::NonNegative);
 const POSITIVE: Rule = Rule::Range(Range::Positive);
 
 /// Every parameter of the node, in the order of its params file.
-pub const PARAMETERS: [ParamSpec; 32] = [
+pub const PARAMETERS: [ParamSpec; 33] = [
     param("model", Rule::Any, "A model file trained by costmap_train, `manual` for the hand-made prior alone, or `expert` for it with the expert rules. Relative paths are relative to the working directory; launch files pass absolute ones."),
     param("input.kind", Rule::Any, "grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an accumulated grid, as costmap_sim records it); point_cloud: sensor_msgs/PointCloud2 on /lidar/points (x, y, z, intensity), accumulated with nav_msgs/Odometry on /odom and gridded in the node. Remap the topics with -r."),
     param("input.base_frame", Rule::Any, "The vehicle frame (point_cloud input): each cloud is moved from its own frame into it (by input.sensor_pose, or /tf_static and /tf) before gridding, and the maps are published in it. Its z = 0 plane is the ground (a base_footprint-style frame), unless input.ground_z says otherwise."),
@@ -138,6 +138,7 @@ pub const PARAMETERS: [ParamSpec; 32] = [
     tunable("non_finite_cost", Rule::Any, |p, v| set_non_finite(&mut p.non_finite_cost, v), "What a cell whose cost is not a finite number (a poisoned model, an overflow) is published as: lethal or unknown, never free."),
     tunable("publish_raw", Rule::Any, |p, v| set_bool(&mut p.publish_raw, v), "Also publish nav2_msgs/Costmap (0..252 graded, 254 lethal, 255 unknown) on ~/costmap_raw."),
     param("use_sim_time", Rule::Any, "Stamp logs and diagnostics with /clock (rosgraph_msgs/Clock) instead of the wall clock. Cost maps always carry their input's stamp."),
+    param("output.frame", Rule::Any, "The frame the maps are published in: base_link, the vehicle frame (x ahead, centred on the vehicle; input.base_frame, or the GridMap's frame), or odom, the odometry frame (the /odom messages' frame): axis-aligned, the origin on a multiple of the resolution, centred on the vehicle's cell, cells outside the vehicle's grid unknown, as a mapper publishes; for input.kind point_cloud. Nav2's StaticLayer in a rolling local costmap whose global_frame is odom then needs no transform at all (docs/node.md, Beside Nav2)."),
     param("lifecycle", Rule::Any, "A managed node, as Nav2's lifecycle manager drives them: unconfigured at start; configure loads the model and opens the topics, activate starts publishing, deactivate stops, cleanup and shutdown close them (lifecycle_msgs services under the node's name, ~/transition_event, and the bond heartbeat on `bond` while active). False: configured and publishing from the start."),
     param("diagnostics_period", POSITIVE, "Seconds between diagnostic_msgs/DiagnosticArray messages on /diagnostics."),
     param("prior.height_threshold", NON_NEGATIVE, "The hand-made prior (model: manual or expert): an obstacle is taller than this (m): range_z by the manual rule, the surface interval's thickness by the expert rules."),
@@ -574,7 +575,7 @@ mod tests {
         let all = t.list(&[], 0);
         assert_eq!(all.names.len(), t.names().count());
         // rclcpp's order: each name's prefix as the sorted names first show it.
-        assert_eq!(all.prefixes, ["grid", "input", "prior.expert", "prior"]);
+        assert_eq!(all.prefixes, ["grid", "input", "output", "prior.expert", "prior"]);
     }
 
     #[test]
@@ -589,7 +590,12 @@ mod tests {
         let mut offsets = crate::model::RangeOffsets::default();
         offsets.0[4][2] = 0.05;
         let output = OutputConfig { range_offsets: offsets, ..OutputConfig::default() };
-        let mut mapper = CostMapper { cost: crate::pipeline::CostFunction::Manual(Default::default()), output, publish_raw: false };
+        let mut mapper = CostMapper {
+            cost: crate::pipeline::CostFunction::Manual(Default::default()),
+            output,
+            publish_raw: false,
+            frame: Default::default(),
+        };
         changed.apply(&mut mapper);
         assert_eq!(mapper.output, OutputConfig { range_offsets: offsets, ..changed.output });
         assert!(mapper.publish_raw);

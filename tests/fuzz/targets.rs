@@ -59,7 +59,12 @@ fn source(frames: FramesConfig) -> FeatureSource {
 }
 
 fn mapper() -> CostMapper {
-    CostMapper { cost: CostFunction::Manual(PriorConfig::default()), output: OutputConfig::default(), publish_raw: true }
+    CostMapper {
+        cost: CostFunction::Manual(PriorConfig::default()),
+        output: OutputConfig::default(),
+        publish_raw: true,
+        frame: Default::default(),
+    }
 }
 
 /// Features through the cost map, as the node does.
