@@ -43,6 +43,34 @@ irl_costmap:
       # the input back. The clock going back by more than 1 s (a bag played again with --clock)
       # clears the odometry, /tf and revolutions held, as tf2_ros does.
       max_stamp_ahead: 1.0
+      layers:
+        # The GridMap layer the max_z channel is read from (grid_map input): its own name by
+        # default, as costmap_sim records it; a mapper's layer of the same meaning otherwise
+        # (elevation_mapping: see docs/node.md). Each input.layers.<channel> likewise; the model's
+        # channels must be there, the others are ignored.
+        max_z: max_z
+        # The GridMap layer of the min_z channel.
+        min_z: min_z
+        # The GridMap layer of the mean_z channel.
+        mean_z: mean_z
+        # The GridMap layer of the range_z channel.
+        range_z: range_z
+        # The GridMap layer of the count channel.
+        count: count
+        # The GridMap layer of the intensity channel.
+        intensity: intensity
+        # The GridMap layer of the observed channel.
+        observed: observed
+        # The GridMap layer of the recency channel.
+        recency: recency
+        # The GridMap layer of the surface_z channel.
+        surface_z: surface_z
+        # The GridMap layer of the thickness channel.
+        thickness: thickness
+        # The GridMap layer of the headroom channel.
+        headroom: headroom
+        # The GridMap layer of the gap_below channel.
+        gap_below: gap_below
     grid:
       # Cells along y of every frame (frames of another size are dropped; point clouds are gridded
       # so). Absent: the model file's grid (200 x 200 at 0.25 m for `manual`).

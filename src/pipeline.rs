@@ -6,6 +6,7 @@
 
 use crate::grid::{
     channel, range, AccumulationConfig, AccumulationError, CloudAccumulator, FeatureGrid, GridError, GridSpec, GroundPose, Placement,
+    CHANNELS,
 };
 use crate::model::{CostModel, ModelError, RangeOffsets};
 use crate::msgs::geometry_msgs::{Point, Pose, Quaternion};
@@ -393,6 +394,8 @@ pub struct FeatureSource {
     /// The channels a GridMap must carry (indices of [`crate::grid::CHANNELS`]): what the cost
     /// function reads.
     pub required: Vec<usize>,
+    /// The GridMap layer each channel is read from ([`CHANNELS`]'s names unless a mapper's).
+    layers: [String; CHANNELS.len()],
     clouds: CloudAccumulator,
     /// The odometry's frame (its messages' `header.frame_id`), where the clouds' grids are placed.
     odom_frame: String,
@@ -415,7 +418,12 @@ impl FeatureSource {
         required: Vec<usize>,
     ) -> FeatureSource {
         let clouds = CloudAccumulator::new(accumulation, grid, frames, ground_z, odom_tolerance);
-        FeatureSource { grid, required, clouds, odom_frame: String::new(), last: None }
+        FeatureSource { grid, required, layers: CHANNELS.map(String::from), clouds, odom_frame: String::new(), last: None }
+    }
+
+    /// Reads channel `c` of a GridMap from its layer `layers[c]`.
+    pub fn with_layers(self, layers: [&str; CHANNELS.len()]) -> FeatureSource {
+        FeatureSource { layers: layers.map(String::from), ..self }
     }
 
     pub fn accumulation(&self) -> AccumulationConfig {
@@ -458,7 +466,7 @@ impl FeatureSource {
             return Err(FrameError::Duplicate { frame_id: header.frame_id.clone() });
         }
         let grid = match input {
-            Input::GridMap(msg) => FeatureGrid::from_grid_map(msg, &self.required)?,
+            Input::GridMap(msg) => FeatureGrid::from_grid_map_layers(msg, &self.required, &self.layers.each_ref().map(String::as_str))?,
             Input::PointCloud(msg) => {
                 self.clouds.push(msg)?;
                 let placement = Placement { frame_id: self.odom_frame.clone(), pose: self.clouds.pose() };

@@ -79,6 +79,12 @@ impl FeatureGrid {
     /// layer the message has, `observed` 0), as the gridder leaves a cell no beam reached; an
     /// infinity or a magnitude of [`MAX_FEATURE_VALUE`] or more is an error.
     pub fn from_grid_map(msg: &GridMap, required: &[usize]) -> Result<FeatureGrid, GridError> {
+        Self::from_grid_map_layers(msg, required, &CHANNELS)
+    }
+
+    /// As [`Self::from_grid_map`], channel `c` read from the layer named `layers[c]`: a mapper's
+    /// own layer names (the node's `input.layers`).
+    pub fn from_grid_map_layers(msg: &GridMap, required: &[usize], layers: &[&str; CHANNELS.len()]) -> Result<FeatureGrid, GridError> {
         let info = &msg.info;
         if !(info.resolution.is_finite() && info.resolution > 0.0) {
             return Err(GridError::BadResolution(info.resolution));
@@ -101,7 +107,7 @@ impl FeatureGrid {
             return Err(GridError::LayerCount { layers: msg.layers.len(), arrays: msg.data.len() });
         }
         let layer_of = |name: &str| msg.layers.iter().position(|l| l == name);
-        let missing: Vec<&'static str> = required.iter().map(|&c| CHANNELS[c]).filter(|c| layer_of(c).is_none()).collect();
+        let missing: Vec<String> = required.iter().map(|&c| layers[c]).filter(|l| layer_of(l).is_none()).map(String::from).collect();
         if !missing.is_empty() {
             return Err(GridError::MissingLayers { missing, present: msg.layers.clone() });
         }
@@ -111,7 +117,7 @@ impl FeatureGrid {
         }
         // Every layer's length is checked before the grid is allocated: a message that only
         // declares a large grid costs nothing.
-        let layers = CHANNELS
+        let layers = layers
             .iter()
             .enumerate()
             .filter_map(|(c, name)| layer_of(name).map(|layer| (c, name, &msg.data[layer])))

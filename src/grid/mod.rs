@@ -207,7 +207,7 @@ pub enum GridError {
     #[error("PointCloud2 declares {width} x {height} points ({needed} bytes) but its data holds {len} bytes")]
     ShortData { width: u32, height: u32, needed: u64, len: usize },
     #[error("GridMap lacks layer(s) {missing:?} (it has {present:?})")]
-    MissingLayers { missing: Vec<&'static str>, present: Vec<String> },
+    MissingLayers { missing: Vec<String>, present: Vec<String> },
     #[error("GridMap has {layers} layer names but {arrays} data arrays")]
     LayerCount { layers: usize, arrays: usize },
     #[error("GridMap resolution {0} is not a positive finite number")]

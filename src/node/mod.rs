@@ -84,6 +84,55 @@ pub struct InputParams {
     pub odom_tolerance: f32,
     /// A message stamped more than this many seconds ahead of the node's clock is dropped.
     pub max_stamp_ahead: f32,
+    /// The GridMap layer each feature channel is read from.
+    pub layers: LayerNames,
+}
+
+/// The GridMap layer of each feature channel (`input.layers.<channel>`): the channel's own name
+/// by default, as costmap_sim records them; a mapper's names otherwise.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LayerNames {
+    pub max_z: String,
+    pub min_z: String,
+    pub mean_z: String,
+    pub range_z: String,
+    pub count: String,
+    pub intensity: String,
+    pub observed: String,
+    pub recency: String,
+    pub surface_z: String,
+    pub thickness: String,
+    pub headroom: String,
+    pub gap_below: String,
+}
+
+impl Default for LayerNames {
+    fn default() -> Self {
+        let [max_z, min_z, mean_z, range_z, count, intensity, observed, recency, surface_z, thickness, headroom, gap_below] =
+            crate::grid::CHANNELS.map(String::from);
+        LayerNames { max_z, min_z, mean_z, range_z, count, intensity, observed, recency, surface_z, thickness, headroom, gap_below }
+    }
+}
+
+impl LayerNames {
+    /// The layer names in the order of [`crate::grid::CHANNELS`].
+    pub fn in_channel_order(&self) -> [&str; crate::grid::CHANNELS.len()] {
+        [
+            &self.max_z,
+            &self.min_z,
+            &self.mean_z,
+            &self.range_z,
+            &self.count,
+            &self.intensity,
+            &self.observed,
+            &self.recency,
+            &self.surface_z,
+            &self.thickness,
+            &self.headroom,
+            &self.gap_below,
+        ]
+    }
 }
 
 impl Default for InputParams {
@@ -97,6 +146,7 @@ impl Default for InputParams {
             accumulation: None,
             odom_tolerance: 0.1,
             max_stamp_ahead: crate::grid::DEFAULT_MAX_AHEAD,
+            layers: LayerNames::default(),
         }
     }
 }
@@ -293,7 +343,8 @@ pub fn configure(ros: &RosArgs, device: &burn::tensor::Device) -> Result<Configu
     if let Err(why) = input.frames().validate() {
         return invalid("input.base_frame", why);
     }
-    let source = FeatureSource::new(grid, accumulation, input.frames(), input.ground_z, input.odom_tolerance, cost.input_channels());
+    let source = FeatureSource::new(grid, accumulation, input.frames(), input.ground_z, input.odom_tolerance, cost.input_channels())
+        .with_layers(input.layers.in_channel_order());
     // A GridMap's pose in the odometry frame is not known here.
     if parameters.params().output.frame == OutputFrame::Odom && input.kind != InputKind::PointCloud {
         return invalid(
@@ -454,6 +505,31 @@ mod tests {
         assert!(map.data.iter().all(|v| (-1..=100).contains(v)));
         // Its grids need no vehicle height: another one is accepted.
         assert!(configure_line(&format!("n --ros-args -p model:={model} -p input.accumulation.vehicle_height:=3.0")).is_ok());
+    }
+
+    /// A mapper's own layer names, as `input.layers` maps them to the channels: the same
+    /// features as the channels' names give; without the map the layers are missing, by name.
+    #[test]
+    fn input_layers_read_a_mappers_own_layer_names() {
+        use crate::pipeline::Input;
+        let dir = tempfile::tempdir().unwrap();
+        let model = untrained_model(dir.path(), &crate::grid::HEIGHT_CHANNELS);
+        let Input::GridMap(mut msg) = height_layers_only() else { unreachable!() };
+        let expected = configure_line(&format!("n --ros-args -p model:={model}")).unwrap().source.features(&Input::GridMap(msg.clone()));
+        for layer in msg.layers.iter_mut() {
+            *layer = match layer.as_str() {
+                "range_z" => "elevation_range".into(),
+                "observed" => "is_valid".into(),
+                other => other.into(),
+            };
+        }
+        let renamed = Input::GridMap(msg);
+        let mapped = format!("n --ros-args -p model:={model} -p input.layers.range_z:=elevation_range -p input.layers.observed:=is_valid");
+        // Bit for bit: the absent surface channels are NaN in both.
+        let bits = |g: crate::grid::FeatureGrid| g.data.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert!(bits(configure_line(&mapped).unwrap().source.features(&renamed).unwrap()) == bits(expected.unwrap()));
+        let err = configure_line(&format!("n --ros-args -p model:={model}")).unwrap().source.features(&renamed).unwrap_err().to_string();
+        assert!(err.contains(r#"lacks layer(s) ["range_z", "observed"]"#) && err.contains("elevation_range"), "{err}");
     }
 
     #[test]

@@ -116,7 +116,7 @@ const NON_NEGATIVE: Rule = Rule::Range(Range::NonNegative);
 const POSITIVE: Rule = Rule::Range(Range::Positive);
 
 /// Every parameter of the node, in the order of its params file.
-pub const PARAMETERS: [ParamSpec; 33] = [
+pub const PARAMETERS: [ParamSpec; 45] = [
     param("model", Rule::Any, "A model file trained by costmap_train, `manual` for the hand-made prior alone, or `expert` for it with the expert rules. Relative paths are relative to the working directory; launch files pass absolute ones."),
     param("input.kind", Rule::Any, "grid_map: grid_map_msgs/GridMap on /lidar/grid with a layer per feature channel (an accumulated grid, as costmap_sim records it); point_cloud: sensor_msgs/PointCloud2 on /lidar/points (x, y, z, intensity), accumulated with nav_msgs/Odometry on /odom and gridded in the node. Remap the topics with -r."),
     param("input.base_frame", Rule::Any, "The vehicle frame (point_cloud input): each cloud is moved from its own frame into it (by input.sensor_pose, or /tf_static and /tf) before gridding, and the maps are published in it. Its z = 0 plane is the ground (a base_footprint-style frame), unless input.ground_z says otherwise."),
@@ -127,6 +127,18 @@ pub const PARAMETERS: [ParamSpec; 33] = [
     unset(param("input.accumulation.vehicle_height", POSITIVE, "A cell's surface is the lowest interval of its returns with this much free height above it (m): the surface_z, thickness, headroom and gap_below channels. Absent: the model file's; another than the model's is refused at start if the model reads those channels."), "2.0"),
     param("input.odom_tolerance", NON_NEGATIVE, "A point cloud without odometry within this many seconds of its stamp is dropped (s)."),
     param("input.max_stamp_ahead", NON_NEGATIVE, "A cloud, odometry or /tf message stamped more than this many seconds ahead of the node's clock (/clock with use_sim_time) is dropped, so that one stamp from the future cannot hold the input back. The clock going back by more than 1 s (a bag played again with --clock) clears the odometry, /tf and revolutions held, as tf2_ros does."),
+    param("input.layers.max_z", Rule::Any, "The GridMap layer the max_z channel is read from (grid_map input): its own name by default, as costmap_sim records it; a mapper's layer of the same meaning otherwise (elevation_mapping: see docs/node.md). Each input.layers.<channel> likewise; the model's channels must be there, the others are ignored."),
+    param("input.layers.min_z", Rule::Any, "The GridMap layer of the min_z channel."),
+    param("input.layers.mean_z", Rule::Any, "The GridMap layer of the mean_z channel."),
+    param("input.layers.range_z", Rule::Any, "The GridMap layer of the range_z channel."),
+    param("input.layers.count", Rule::Any, "The GridMap layer of the count channel."),
+    param("input.layers.intensity", Rule::Any, "The GridMap layer of the intensity channel."),
+    param("input.layers.observed", Rule::Any, "The GridMap layer of the observed channel."),
+    param("input.layers.recency", Rule::Any, "The GridMap layer of the recency channel."),
+    param("input.layers.surface_z", Rule::Any, "The GridMap layer of the surface_z channel."),
+    param("input.layers.thickness", Rule::Any, "The GridMap layer of the thickness channel."),
+    param("input.layers.headroom", Rule::Any, "The GridMap layer of the headroom channel."),
+    param("input.layers.gap_below", Rule::Any, "The GridMap layer of the gap_below channel."),
     unset(param("grid.rows", POSITIVE, "Cells along y of every frame (frames of another size are dropped; point clouds are gridded so). Absent: the model file's grid (200 x 200 at 0.25 m for `manual`)."), "200"),
     unset(param("grid.cols", POSITIVE, "Cells along x of every frame."), "200"),
     unset(param("grid.resolution", POSITIVE, "Metres per cell: the model's."), "0.25"),
@@ -575,7 +587,7 @@ mod tests {
         let all = t.list(&[], 0);
         assert_eq!(all.names.len(), t.names().count());
         // rclcpp's order: each name's prefix as the sorted names first show it.
-        assert_eq!(all.prefixes, ["grid", "input", "output", "prior.expert", "prior"]);
+        assert_eq!(all.prefixes, ["grid", "input", "input.layers", "output", "prior.expert", "prior"]);
     }
 
     #[test]
