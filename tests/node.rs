@@ -460,6 +460,45 @@ fn the_node_maps_a_looped_bag_with_sim_time_and_refuses_a_stamp_from_the_future(
     assert!(node_stderr.contains("time went back from"), "{node_stderr}");
 }
 
+/// Clouds as a lidar driver sends them from rclpy (best effort, SensorDataQoS's depth 5, 10 Hz,
+/// nobody waiting for maps): every revolution is taken, and each is either mapped or counted
+/// as dropped (replaced by a newer one before the model was free, a resend, bad).
+#[test]
+fn a_lidar_drivers_best_effort_clouds_are_each_mapped_or_counted() {
+    let dir = tempfile::tempdir().unwrap();
+    let bag = points_bag(dir.path(), 3.0);
+    let ns = NetNs::new("driver");
+    let node_log = dir.path().join("node.log");
+    let mut node_command = ns.command(NODE);
+    node_command.args(["--ros-args", "-p", "model:=manual", "-p", "input.kind:=point_cloud"]);
+    let node = Running::spawn(node_command.env_remove("RMW_IMPLEMENTATION"), &node_log);
+    let result = dir.path().join("peer.json");
+    let peer = ns
+        .command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
+        .args(["drive", "--bag"])
+        .arg(&bag)
+        .arg("--out")
+        .arg(&result)
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        .output()
+        .expect("python3 with rclpy");
+    drop(node);
+    let node_stderr = std::fs::read_to_string(&node_log).unwrap();
+    assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{node_stderr}", String::from_utf8_lossy(&peer.stderr));
+    let r: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+    let count = |key: &str| r["counts"][key].as_str().unwrap().parse::<u64>().unwrap();
+    let sent = r["sent"].as_u64().unwrap();
+    assert!(sent >= 25, "{r}");
+    assert_eq!(count("frames_received_total"), sent, "every revolution taken on loopback: {r}");
+    let accounted = count("maps_published_total")
+        + count("dropped_frames_total")
+        + count("duplicate_frames_total")
+        + count("bad_frames_total")
+        + count("queue_full_dropped_total");
+    assert_eq!(accounted, sent, "each mapped or counted: {r}");
+}
+
 /// A managed node (`lifecycle:=true`) driven from real rclpy as Nav2's lifecycle manager drives
 /// one: unconfigured at start (no subscriptions, no maps), a request its state does not offer
 /// refused, configure opens the topics but maps nothing, activate maps, deactivate stops, cleanup

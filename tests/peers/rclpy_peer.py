@@ -4,6 +4,7 @@
   rclpy_peer.py check --bag BAG --frames N --out JSON
   rclpy_peer.py loop --bag BAG --out JSON
   rclpy_peer.py lifecycle --bag BAG --out JSON
+  rclpy_peer.py drive --bag BAG --out JSON
 
 check replays BAG's point clouds (with its /odom, and /clock from their stamps) to the node in the
 order they were recorded, each until its cost map comes back; looks at the node as a ROS 2 user does
@@ -15,7 +16,10 @@ from the bag's CDR bytes by rclpy's serialization. loop replays them twice in a 
 lifecycle drives a managed node (lifecycle:=true) through its lifecycle services as Nav2's
 lifecycle manager does (configure, activate, deactivate, cleanup, shutdown; and one refused
 request), sending clouds in each state and recording which came back as maps, every state the
-node reports, its transitions offered and its ~/transition_event messages.
+node reports, its transitions offered and its ~/transition_event messages. drive publishes the
+bag's clouds as a lidar driver does, best effort with SensorDataQoS (depth 5), at their recorded
+rate (10 Hz) without waiting for maps, with the odometry at its own, and records the node's
+counts on /diagnostics when it has taken them all.
 """
 
 import argparse
@@ -32,7 +36,7 @@ from nav_msgs.msg import OccupancyGrid, Odometry
 from rcl_interfaces.msg import Log, ParameterEvent
 from rclpy.parameter import Parameter, parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_parameter_events
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_parameter_events, qos_profile_sensor_data
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader
 from rosgraph_msgs.msg import Clock
@@ -253,6 +257,51 @@ def loop(args):
     rclpy.shutdown()
 
 
+def drive(args):
+    rclpy.init()
+    peer = Peer()
+    node = peer.node
+    # As a lidar driver publishes (ouster_ros, velodyne_driver: SensorDataQoS).
+    points = node.create_publisher(PointCloud2, "/lidar/points", qos_profile_sensor_data)
+    peer.spin_until(lambda: points.get_subscription_count() > 0 and peer.odom.get_subscription_count() > 0,
+                    "the node's subscriptions to /lidar/points and /odom")
+    messages = recorded(args.bag)
+    # The first cloud until its map comes back (the node's best-effort reader may not know our
+    # writers yet), then the rest at the recorded pace.
+    first = next(k for k, (topic, _) in enumerate(messages) if topic == "/lidar/points")
+    for topic, msg in messages[:first]:
+        peer.odom.publish(msg)
+    cloud = messages[first][1]
+    peer.send_until_mapped(lambda: points.publish(cloud), stamp_of(cloud.header.stamp))
+    stamps = lambda m: m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+    t0, start, sent = stamps(cloud), time.time(), 1
+    for topic, msg in messages[first + 1:]:
+        while time.time() - start < stamps(msg) - t0:
+            rclpy.spin_once(node, timeout_sec=0.002)
+        if topic == "/odom":
+            peer.odom.publish(msg)
+        else:
+            points.publish(msg)
+            sent += 1
+    ours = lambda d: {kv.key: kv.value for s in d.status for kv in s.values if s.name.startswith(NODE)}
+    count = lambda d, key: int(ours(d).get(key, 0))
+    keys = ["maps_published_total", "dropped_frames_total", "duplicate_frames_total", "bad_frames_total",
+            "queue_full_dropped_total"]
+    # Until a report has taken every cloud and settled each (the last may still be in the model
+    # when the first such report goes out); past 20 s the last report, for the test to judge.
+    settled = lambda d: count(d, "frames_received_total") >= sent and sum(count(d, k) for k in keys) >= sent
+    end = time.time() + TIMEOUT
+    while not any(settled(d) for d in peer.diagnostics) and time.time() < end:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    if not peer.diagnostics:
+        raise SystemExit("no diagnostics from the node")
+    last = next((d for d in peer.diagnostics if settled(d)), peer.diagnostics[-1])
+    with open(args.out, "w") as f:
+        json.dump({"sent": sent, "counts": ours(last), "maps": len(peer.maps)}, f)
+    node.destroy_node()
+    rclpy.shutdown()
+
+
 def lifecycle(args):
     rclpy.init()
     peer = Peer()
@@ -340,14 +389,14 @@ def lifecycle(args):
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
-    for name in ["check", "loop", "lifecycle"]:
+    for name in ["check", "loop", "lifecycle", "drive"]:
         c = sub.add_parser(name)
         c.add_argument("--bag", required=True, help="a drive recorded with its point clouds (costmap_sim --points)")
         c.add_argument("--out", required=True, help="JSON of what was seen")
         if name == "check":
             c.add_argument("--frames", type=int, default=5, help="frames before the parameters change")
     args = p.parse_args()
-    {"check": check, "loop": loop, "lifecycle": lifecycle}[args.command](args)
+    {"check": check, "loop": loop, "lifecycle": lifecycle, "drive": drive}[args.command](args)
 
 
 if __name__ == "__main__":
