@@ -2,10 +2,12 @@
 //! type the project reads or writes: every field must come back equal.
 
 use irl_costmap::bag::{BagMessage, BagReader, BagWriter, Qos};
+use irl_costmap::msgs::bond::Status;
 use irl_costmap::msgs::builtin_interfaces::Time;
 use irl_costmap::msgs::diagnostic_msgs::*;
 use irl_costmap::msgs::geometry_msgs::*;
 use irl_costmap::msgs::grid_map_msgs::*;
+use irl_costmap::msgs::lifecycle_msgs::{State, Transition, TransitionDescription, TransitionEvent};
 use irl_costmap::msgs::nav2_msgs::*;
 use irl_costmap::msgs::nav_msgs::*;
 use irl_costmap::msgs::rosgraph_msgs::Clock;
@@ -163,6 +165,27 @@ fn cases() -> Vec<Case> {
         case(key_value),
         case(status.clone()),
         case(DiagnosticArray { header: header(15), status: vec![status.clone(), status] }),
+        case(Status {
+            header: header(16),
+            id: "irl_costmap".into(),
+            instance_id: "0f8e2c1a-4b3d-4e5f-9a6b-7c8d9e0f1a2b".into(),
+            active: true,
+            heartbeat_timeout: 4.0,
+            heartbeat_period: 0.1,
+        }),
+        case(State { id: 3, label: "active".into() }),
+        case(Transition { id: 30, label: "transition_success".into() }),
+        case(TransitionDescription {
+            transition: Transition { id: 3, label: "activate".into() },
+            start_state: State { id: 2, label: "inactive".into() },
+            goal_state: State { id: 13, label: "activating".into() },
+        }),
+        case(TransitionEvent {
+            timestamp: 1_700_000_000_123_456_789,
+            transition: Transition { id: 4, label: "deactivate".into() },
+            start_state: State { id: 3, label: "active".into() },
+            goal_state: State { id: 14, label: "deactivating".into() },
+        }),
     ]
 }
 

@@ -59,6 +59,20 @@ fn surface_model(dir: &Path) -> String {
     path.display().to_string()
 }
 
+/// `rclpy_peer.py COMMAND... --bag BAG --out OUT` inside `ns`, on Fast DDS (ROS 2's default RMW).
+fn rclpy_peer(ns: &NetNs, command: &[&str], bag: &Path, out: &Path) -> std::process::Output {
+    ns.command("python3")
+        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
+        .args(command)
+        .arg("--bag")
+        .arg(bag)
+        .arg("--out")
+        .arg(out)
+        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
+        .output()
+        .expect("python3 with rclpy and the message wheels (CI: .ci/run's pip line)")
+}
+
 /// The cost maps of a replayed bag, by their stamp.
 fn replayed_maps(out: &Path) -> BTreeMap<(i32, u32), OccupancyGrid> {
     BagReader::open(out)
@@ -436,16 +450,7 @@ fn the_node_maps_a_looped_bag_with_sim_time_and_refuses_a_stamp_from_the_future(
     node_command.args(["--ros-args", "-p", "model:=manual", "-p", "input.kind:=point_cloud", "-p", "use_sim_time:=true"]);
     let node = Running::spawn(node_command.env_remove("RMW_IMPLEMENTATION"), &node_log);
     let result = dir.path().join("peer.json");
-    let peer = ns
-        .command("python3")
-        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
-        .args(["loop", "--bag"])
-        .arg(&bag)
-        .arg("--out")
-        .arg(&result)
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .output()
-        .expect("python3 with rclpy");
+    let peer = rclpy_peer(&ns, &["loop"], &bag, &result);
     drop(node);
     let node_stderr = std::fs::read_to_string(&node_log).unwrap();
     assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{node_stderr}", String::from_utf8_lossy(&peer.stderr));
@@ -473,16 +478,7 @@ fn a_lidar_drivers_best_effort_clouds_are_each_mapped_or_counted() {
     node_command.args(["--ros-args", "-p", "model:=manual", "-p", "input.kind:=point_cloud"]);
     let node = Running::spawn(node_command.env_remove("RMW_IMPLEMENTATION"), &node_log);
     let result = dir.path().join("peer.json");
-    let peer = ns
-        .command("python3")
-        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
-        .args(["drive", "--bag"])
-        .arg(&bag)
-        .arg("--out")
-        .arg(&result)
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .output()
-        .expect("python3 with rclpy");
+    let peer = rclpy_peer(&ns, &["drive"], &bag, &result);
     drop(node);
     let node_stderr = std::fs::read_to_string(&node_log).unwrap();
     assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{node_stderr}", String::from_utf8_lossy(&peer.stderr));
@@ -524,16 +520,7 @@ fn a_managed_node_follows_its_lifecycle_manager_and_keeps_the_bond_while_active(
         &bond_log,
     );
     let result = dir.path().join("peer.json");
-    let peer = ns
-        .command("python3")
-        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
-        .args(["lifecycle", "--bag"])
-        .arg(&bag)
-        .arg("--out")
-        .arg(&result)
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .output()
-        .expect("python3 with rclpy and lifecycle_msgs (CI: pip install ros-jazzy-lifecycle-msgs)");
+    let peer = rclpy_peer(&ns, &["lifecycle"], &bag, &result);
     let status = node.stop();
     let node_stderr = std::fs::read_to_string(&node_log).unwrap();
     assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{node_stderr}", String::from_utf8_lossy(&peer.stderr));
@@ -775,16 +762,7 @@ fn the_node_serves_rclpy_on_fast_dds() {
     }
     let node = Running::spawn(&mut node_command, &node_log);
     let result = dir.path().join("peer.json");
-    let peer = ns
-        .command("python3")
-        .arg(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/peers/rclpy_peer.py"))
-        .args(["check", "--frames", "5", "--bag"])
-        .arg(&bag)
-        .arg("--out")
-        .arg(&result)
-        .env("RMW_IMPLEMENTATION", "rmw_fastrtps_cpp")
-        .output()
-        .expect("python3 with rclpy (CI: pip install ros-jazzy-rclpy[fastrtps])");
+    let peer = rclpy_peer(&ns, &["check", "--frames", "5"], &bag, &result);
     let status = node.stop();
     let node_stderr = std::fs::read_to_string(&node_log).unwrap();
     assert!(peer.status.success(), "peer failed:\n{}\nnode:\n{node_stderr}", String::from_utf8_lossy(&peer.stderr));

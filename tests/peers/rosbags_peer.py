@@ -29,10 +29,13 @@ DTYPES = {
 
 
 def typestore():
+    """Humble's types, and each vendored type that rosbags does not ship (grid_map_msgs,
+    nav2_msgs, bond) from the project's own definition."""
     store = get_typestore(Stores.ROS2_HUMBLE)
-    for pkg in ("grid_map_msgs", "nav2_msgs"):
-        for path in sorted((MSG_DIR / pkg).glob("*.msg")):
-            store.register(get_types_from_msg(path.read_text(), f"{pkg}/msg/{path.stem}"))
+    for path in sorted(MSG_DIR.glob("*/*.msg")):
+        name = f"{path.parent.name}/msg/{path.stem}"
+        if name not in store.fielddefs:
+            store.register(get_types_from_msg(path.read_text(), name))
     return store
 
 
