@@ -531,10 +531,12 @@ impl CostMapper {
 
 /// A vehicle grid's cells laid axis-aligned in the odometry frame ([`OutputFrame::Odom`]).
 struct OdometryGrid<'a> {
-    spec: GridSpec,
     placed: &'a Placement,
     /// The odometry-frame grid's corner (cell (0, 0)'s outer corner), identity orientation.
     origin: Pose,
+    /// For each odometry-frame cell (row-major), the vehicle-frame cell under its centre, if
+    /// the vehicle grid reaches it: found once, for the map and its raw twin alike.
+    source: Vec<Option<usize>>,
 }
 
 impl<'a> OdometryGrid<'a> {
@@ -542,34 +544,29 @@ impl<'a> OdometryGrid<'a> {
         let res = spec.resolution as f64;
         // The vehicle's cell, on the odometry frame's lattice of cells.
         let snap = |v: f32| (v as f64 / res).floor() * res;
-        let (half_x, half_y) = ((spec.cols / 2) as f64 * res, (spec.rows / 2) as f64 * res);
-        let origin = Pose {
-            position: Point { x: snap(placed.pose.x) - half_x, y: snap(placed.pose.y) - half_y, z: 0.0 },
-            orientation: Quaternion::from_yaw(0.0),
-        };
-        OdometryGrid { spec, placed, origin }
+        let (x0, y0) = (snap(placed.pose.x) - (spec.cols / 2) as f64 * res, snap(placed.pose.y) - (spec.rows / 2) as f64 * res);
+        let origin = Pose { position: Point { x: x0, y: y0, z: 0.0 }, orientation: Quaternion::from_yaw(0.0) };
+        let vehicle = placed.pose.frame();
+        let mut source = Vec::with_capacity(spec.cells());
+        for row in 0..spec.rows {
+            let y = (y0 + (row as f64 + 0.5) * res) as f32;
+            for col in 0..spec.cols {
+                let x = (x0 + (col as f64 + 0.5) * res) as f32;
+                let (lx, ly) = vehicle.to_local(x, y);
+                source.push(spec.cell_of(lx, ly).map(|(r, c)| r * spec.cols + c));
+            }
+        }
+        OdometryGrid { placed, origin, source }
     }
 
     fn header(&self, input: &Header) -> Header {
         Header { stamp: input.stamp, frame_id: self.placed.frame_id.clone() }
     }
 
-    /// The vehicle-frame `values` (row-major over `spec`) at each odometry-frame cell's centre
-    /// (nearest cell: a lethal cell stays lethal, no value is invented), `unknown` outside.
+    /// The vehicle-frame `values` (row-major) at each odometry-frame cell's centre (nearest
+    /// cell: a lethal cell stays lethal, no value is invented), `unknown` outside.
     fn resample<T: Copy>(&self, values: &[T], unknown: T) -> Vec<T> {
-        let (spec, vehicle) = (self.spec, self.placed.pose.frame());
-        let (x0, y0) = (self.origin.position.x, self.origin.position.y);
-        let res = spec.resolution as f64;
-        let mut out = Vec::with_capacity(spec.cells());
-        for row in 0..spec.rows {
-            let y = (y0 + (row as f64 + 0.5) * res) as f32;
-            for col in 0..spec.cols {
-                let x = (x0 + (col as f64 + 0.5) * res) as f32;
-                let (lx, ly) = vehicle.to_local(x, y);
-                out.push(spec.cell_of(lx, ly).map_or(unknown, |(r, c)| values[r * spec.cols + c]));
-            }
-        }
-        out
+        self.source.iter().map(|k| k.map_or(unknown, |k| values[k])).collect()
     }
 }
 

@@ -457,7 +457,9 @@ pub fn run_managed(
     let node_name = p.names.name.clone();
     let (events_topic, bond_topic) = (p.names.resolve(TRANSITION_EVENT_TOPIC)?, p.names.resolve(BOND_TOPIC)?);
     let mut lifecycle = LifecycleServices::create(&mut p.node, p.mapping, (&p.fq_name, &node_name), &events_topic, &bond_topic)?;
-    lifecycle.register(p.poll.registry(), DDS).map_err(|e| dds("poll", e))?;
+    for source in lifecycle.sources() {
+        p.poll.registry().register(source, DDS, Interest::READABLE).map_err(|e| dds("poll", e))?;
+    }
     let mut machine = Machine::default();
     let mut pipeline: Option<Pipeline> = None;
     log::info!("managed node: unconfigured, waiting for its lifecycle manager on {}/change_state", p.fq_name);

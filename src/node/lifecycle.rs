@@ -16,7 +16,7 @@ use crate::msgs::bond::Status;
 use crate::msgs::builtin_interfaces::Time;
 use crate::msgs::lifecycle_msgs::{State, Transition, TransitionDescription, TransitionEvent};
 use crate::msgs::std_msgs::Header;
-use ros2_client::dds::rustdds::mio1::{Interest, Registry, Token};
+use ros2_client::dds::rustdds::mio1::event::Source;
 use ros2_client::qos::{Durability, History, Reliability, WhenFull};
 use ros2_client::service::{Server, ServiceMapping};
 use ros2_client::{Message, Node, Publisher, QosProfile};
@@ -293,13 +293,15 @@ impl LifecycleServices {
         })
     }
 
-    /// Wakes the poll with `token` on every request.
-    pub fn register(&mut self, registry: &Registry, token: Token) -> std::io::Result<()> {
-        registry.register(&mut self.change_state, token, Interest::READABLE)?;
-        registry.register(&mut self.get_state, token, Interest::READABLE)?;
-        registry.register(&mut self.available_states, token, Interest::READABLE)?;
-        registry.register(&mut self.available_transitions, token, Interest::READABLE)?;
-        registry.register(&mut self.transition_graph, token, Interest::READABLE)
+    /// Every server, for the poll.
+    pub fn sources(&mut self) -> Vec<&mut dyn Source> {
+        vec![
+            &mut self.change_state,
+            &mut self.get_state,
+            &mut self.available_states,
+            &mut self.available_transitions,
+            &mut self.transition_graph,
+        ]
     }
 
     /// Answers every waiting request: `change` does the work of a transition state and says
@@ -361,14 +363,14 @@ impl LifecycleServices {
     }
 
     /// While `active`, a heartbeat on the bond every [`BOND_PERIOD`]; on leaving it, one that
-    /// breaks the bond (as bondcpp does when a node deactivates). The next time to call.
-    pub fn heartbeat(&mut self, active: bool, stamp: Time) -> Option<Instant> {
-        let beating = self.next_heartbeat.is_some();
-        if !active && !beating {
-            return None;
-        }
-        if active && self.next_heartbeat.is_some_and(|t| Instant::now() < t) {
-            return self.next_heartbeat;
+    /// breaks the bond (as bondcpp does when a node deactivates).
+    pub fn heartbeat(&mut self, active: bool, stamp: Time) {
+        let due = match self.next_heartbeat {
+            None => active,
+            Some(next) => !active || Instant::now() >= next,
+        };
+        if !due {
+            return;
         }
         let status = Status {
             header: Header { stamp, frame_id: String::new() },
@@ -382,7 +384,6 @@ impl LifecycleServices {
             log::warn!("could not publish on the bond: {e}");
         }
         self.next_heartbeat = active.then(|| Instant::now() + BOND_PERIOD);
-        self.next_heartbeat
     }
 }
 
